@@ -1,0 +1,1058 @@
+"""Validated configuration: vehicle, docking station and scenario files.
+
+Every YAML file of the project goes through one generic validator, :func:`from_mapping`, which turns a
+mapping into a frozen dataclass after checking required and unknown keys, types, finiteness and ranges.
+The specific loaders (:func:`load_vehicle`, :func:`load_station`, :func:`load_scenario`) describe their
+YAML schemas as private dataclasses and convert the validated values to the public parameter types
+(SI units, radians; degrees only appear in YAML keys ending in ``_deg`` / ``_deg_s``).
+
+Every problem raises :class:`ConfigError`, whose message is one line naming the file and the dotted key,
+e.g. ``config/scenarios/s1.yaml: start.heading_deg: expected a finite number, got nan``.
+
+The parameter sets implement DESIGN.md sections 2, 3, 6 and 9: the reduced 4-DoF model (3-18)-(3-21),
+the funnel docking station and its docking-enabling conditions (3-52), and the docking problem's
+boundary data (3-22)-(3-25), constraints (3-42)/(3-43) and costs (3-35)/(3-36).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import sys
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal, TypeVar
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+
+__all__ = [
+    "ConfigError",
+    "DockPose",
+    "Limits",
+    "NoFlyZone",
+    "Objective",
+    "Scenario",
+    "StartState",
+    "StationParams",
+    "VehicleParams",
+    "default_config_dir",
+    "from_mapping",
+    "load_scenario",
+    "load_settings",
+    "load_station",
+    "load_vehicle",
+    "scenario_names",
+]
+
+T = TypeVar("T")
+
+#: Environment variable that overrides the configuration directory.
+CONFIG_DIR_ENV = "AUV_DOCK_CONFIG_DIR"
+
+
+# --------------------------------------------------------------------------------------------------
+# Errors
+# --------------------------------------------------------------------------------------------------
+
+
+class ConfigError(ValueError):
+    """Bad configuration.
+
+    ``str()`` is one line: ``'<file>: <dotted.key>: <what is wrong>'`` (the key part is left out for
+    file-level problems such as a missing file or a YAML syntax error).
+
+    Parameters
+    ----------
+    source : Path or None
+        The file the bad value came from (None for in-memory data).
+    key : str
+        Dotted key path of the bad value, e.g. ``limits.yaw_rate_deg_s`` or ``no_fly_zones[2].radius_m``;
+        empty for problems with the file as a whole.
+    detail : str
+        What is wrong.
+
+    Attributes
+    ----------
+    source : Path or None
+    key : str
+    detail : str
+    """
+
+    source: Path | None
+    key: str
+    detail: str
+
+    def __init__(self, source: Path | None, key: str, detail: str) -> None:
+        self.source = Path(source) if source is not None else None
+        self.key = key
+        self.detail = " ".join(str(detail).split())
+        parts = [_display_path(self.source)]
+        if key:
+            parts.append(key)
+        parts.append(self.detail)
+        super().__init__(": ".join(parts))
+
+
+def _display_path(path: Path | None) -> str:
+    """Path as shown in messages: relative to the working directory when below it."""
+    if path is None:
+        return "<no file>"
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except (ValueError, OSError):
+        return str(path)
+
+
+def _join(prefix: str, name: str) -> str:
+    """Dotted key path: ``_join('start', 'heading_deg') == 'start.heading_deg'``."""
+    prefix = prefix.rstrip(".")
+    return f"{prefix}.{name}" if prefix else name
+
+
+def _describe(value: object) -> str:
+    """Short one-line description of a YAML value for error messages."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return f"a boolean ({str(value).lower()})"
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, int):
+        return repr(value)
+    if isinstance(value, str):
+        text = value if len(value) <= 40 else value[:37] + "..."
+        return f"the string {text!r}"
+    if isinstance(value, Mapping):
+        return "a mapping"
+    if isinstance(value, (list, tuple)):
+        return "a list"
+    return type(value).__name__
+
+
+def _num(value: float) -> str:
+    """Compact number for messages (``2.0``, ``0.8``, ``1.234``)."""
+    return repr(round(float(value), 3))
+
+
+# --------------------------------------------------------------------------------------------------
+# Generic validator
+# --------------------------------------------------------------------------------------------------
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _check_range(value: float, meta: Mapping[str, Any], source: Path | None, key: str) -> None:
+    bounds = (
+        ("min", lambda v, b: v >= b, ">="),
+        ("max", lambda v, b: v <= b, "<="),
+        ("gt", lambda v, b: v > b, ">"),
+        ("lt", lambda v, b: v < b, "<"),
+    )
+    for name, ok, symbol in bounds:
+        if name in meta and not ok(value, meta[name]):
+            raise ConfigError(source, key, f"must be {symbol} {meta[name]}, got {_describe(value)}")
+
+
+def _convert(
+    value: object, hint: Any, meta: Mapping[str, Any], source: Path | None, key: str
+) -> object:
+    """Check one value against a type hint and the field metadata; return the converted value."""
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        if len(args) != 1 or len(typing.get_args(hint)) != 2:
+            raise TypeError(f"{key}: only 'X | None' unions are supported, got {hint!r}")
+        none_word = meta.get("none_word")
+        if value is None or (none_word is not None and value == none_word):
+            return None
+        try:
+            return _convert(value, args[0], meta, source, key)
+        except ConfigError as err:
+            alternative = f"the word {none_word}" if none_word is not None else "null"
+            raise ConfigError(source, key, f"{err.detail} (or {alternative})") from None
+    if origin is Literal:
+        choices = typing.get_args(hint)
+        if not any(type(value) is type(c) and value == c for c in choices):
+            allowed = ", ".join(str(c) for c in choices)
+            raise ConfigError(source, key, f"expected one of {allowed}; got {_describe(value)}")
+        return value
+    if hint is Any:
+        return value
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(source, key, f"expected true or false, got {_describe(value)}")
+        return value
+    if hint is int:
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise ConfigError(source, key, f"expected an integer, got {_describe(value)}")
+        _check_range(value, meta, source, key)
+        return value
+    if hint is float:
+        if not _is_number(value) or not math.isfinite(value):  # type: ignore[arg-type]
+            raise ConfigError(source, key, f"expected a finite number, got {_describe(value)}")
+        result = float(value)  # type: ignore[arg-type]
+        _check_range(result, meta, source, key)
+        return result
+    if hint is str:
+        if not isinstance(value, str):
+            raise ConfigError(source, key, f"expected a string, got {_describe(value)}")
+        return value
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
+        return from_mapping(hint, value, source, key)  # type: ignore[arg-type]
+    raise TypeError(f"{key}: unsupported field type {hint!r}")
+
+
+def from_mapping(cls: type[T], data: Mapping[str, Any], source: Path | None, prefix: str) -> T:
+    """Validate a mapping and build the frozen dataclass ``cls`` from it.
+
+    Supported field annotations: ``float``, ``int``, ``str``, ``bool``, ``Literal[...]``, ``X | None``,
+    ``Any`` (accepted as is; the caller validates it) and nested dataclasses (validated recursively,
+    keys ``prefix.field.sub``). Field ``metadata`` may carry ``min``/``max`` (inclusive) and ``gt``/``lt``
+    (exclusive) bounds for numbers, and for ``X | None`` fields a ``none_word`` (e.g. ``"free"``) that
+    means None besides YAML ``null``. Fields with ``init=False`` are not read.
+
+    Checks: the value is a mapping; every field without a default is present; no unknown keys (the
+    message names them and lists the allowed keys); types (a bool is not a number, an int is accepted
+    for a float, numeric strings are rejected); floats are finite (no ``.nan``/``.inf``); ranges;
+    Literal membership.
+
+    Parameters
+    ----------
+    cls : type
+        A dataclass type (normally frozen).
+    data : Mapping
+        The values, e.g. one section of a YAML file.
+    source : Path or None
+        File the data came from, used in error messages.
+    prefix : str
+        Dotted key path of ``data`` inside the file ("" for the top level).
+
+    Returns
+    -------
+    T
+        An instance of ``cls``.
+
+    Raises
+    ------
+    ConfigError
+        If the data does not match ``cls``.
+    TypeError
+        If ``cls`` is not a dataclass or uses an unsupported annotation (a programming error).
+    """
+    if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)):
+        raise TypeError(f"from_mapping needs a dataclass type, got {cls!r}")
+    if not isinstance(data, Mapping):
+        where = prefix.rstrip(".")
+        raise ConfigError(source, where, f"expected a mapping, got {_describe(data)}")
+    hints = typing.get_type_hints(cls)
+    fields = [f for f in dataclasses.fields(cls) if f.init]
+    allowed = [f.name for f in fields]
+    unknown = [k for k in data if not isinstance(k, str) or k not in allowed]
+    if unknown:
+        names = ", ".join(repr(str(k)) for k in unknown)
+        plural = "keys" if len(unknown) > 1 else "key"
+        raise ConfigError(
+            source,
+            _join(prefix, str(unknown[0])),
+            f"unknown {plural} {names}; allowed keys: {', '.join(allowed)}",
+        )
+    values: dict[str, object] = {}
+    for f in fields:
+        key = _join(prefix, f.name)
+        if f.name not in data:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise ConfigError(source, key, "required key is missing")
+            continue
+        values[f.name] = _convert(data[f.name], hints[f.name], f.metadata, source, key)
+    return cls(**values)
+
+
+# --------------------------------------------------------------------------------------------------
+# Files
+# --------------------------------------------------------------------------------------------------
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """Safe loader that rejects duplicate keys in a mapping (PyYAML silently keeps the last one)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=deep)  # type: ignore[no-untyped-call]
+            try:
+                duplicate = key in seen
+                seen.add(key)
+            except TypeError:
+                continue
+            if duplicate:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark
+                )
+        return super().construct_mapping(node, deep=deep)
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    """Read a YAML file whose top level is a mapping; every failure is a ConfigError."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(path, "", "file not found") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(path, "", f"cannot read file ({err})") from None
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        problem = getattr(err, "problem", None) or str(err)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ConfigError(path, "", f"YAML syntax error{where}: {problem}") from None
+    if data is None:
+        raise ConfigError(path, "", "the file is empty; expected a mapping at the top level")
+    if not isinstance(data, dict):
+        raise ConfigError(path, "", f"expected a mapping at the top level, got {_describe(data)}")
+    return data
+
+
+def default_config_dir() -> Path:
+    """Directory holding ``vehicles/``, ``stations/`` and ``scenarios/``.
+
+    Returns
+    -------
+    Path
+        ``$AUV_DOCK_CONFIG_DIR`` if set; else the repository's ``config/`` (found relative to this
+        file); else ``<sys.prefix>/share/auv_dock_guidance/config`` (an installed package).
+
+    Raises
+    ------
+    ConfigError
+        If ``$AUV_DOCK_CONFIG_DIR`` names no directory, or no candidate exists.
+    """
+    env = os.environ.get(CONFIG_DIR_ENV)
+    if env:
+        path = Path(env)
+        if not path.is_dir():
+            raise ConfigError(path, "", f"${CONFIG_DIR_ENV} does not name a directory")
+        return path
+    candidates = [
+        Path(__file__).resolve().parents[3] / "config",
+        Path(sys.prefix) / "share" / "auv_dock_guidance" / "config",
+    ]
+    for path in candidates:
+        if (path / "vehicles").is_dir() or (path / "scenarios").is_dir():
+            return path
+    raise ConfigError(
+        None, "", f"no configuration directory found (set ${CONFIG_DIR_ENV}; looked in "
+        + ", ".join(str(p) for p in candidates) + ")"
+    )
+
+
+def scenario_names(config_dir: Path | None = None) -> list[str]:
+    """Sorted names (file stems) of ``<config_dir>/scenarios/*.yaml``.
+
+    Parameters
+    ----------
+    config_dir : Path, optional
+        Configuration directory; :func:`default_config_dir` if None.
+
+    Returns
+    -------
+    list of str
+        E.g. ``['s1', 's2', 's3', 's4']``; empty if there is no ``scenarios/`` directory.
+    """
+    directory = (config_dir if config_dir is not None else default_config_dir()) / "scenarios"
+    return sorted(p.stem for p in directory.glob("*.yaml") if p.is_file())
+
+
+def _is_path_like(name_or_path: str | Path) -> bool:
+    if isinstance(name_or_path, Path):
+        return True
+    return "/" in name_or_path or os.sep in name_or_path or Path(name_or_path).suffix != ""
+
+
+def _resolve(
+    name_or_path: str | Path,
+    kind: str,
+    config_dir: Path | None,
+    relative_to: Path | None = None,
+) -> Path:
+    """File for a name (``<config_dir>/<kind>/<name>.yaml``, case-insensitive) or a path.
+
+    Relative paths are taken relative to ``relative_to`` (the referring file's directory) if given,
+    else to the working directory. A name that matches no file raises ConfigError(source=expected path).
+    """
+    if _is_path_like(name_or_path):
+        path = Path(name_or_path).expanduser()
+        if not path.is_absolute() and relative_to is not None:
+            path = relative_to / path
+        return path
+    name = str(name_or_path)
+    directory = (config_dir if config_dir is not None else default_config_dir()) / kind
+    exact = directory / f"{name}.yaml"
+    if exact.is_file():
+        return exact
+    if directory.is_dir():
+        for candidate in sorted(directory.glob("*.yaml")):
+            if candidate.stem.lower() == name.lower():
+                return candidate
+    available = sorted(p.stem for p in directory.glob("*.yaml")) if directory.is_dir() else []
+    raise ConfigError(
+        exact, "", f"file not found: no {kind[:-1]} named {name!r} in {directory} "
+        f"(available: {', '.join(available) or 'none'})"
+    )
+
+
+def load_settings(cls: type[T], path: Path, section: str) -> T:
+    """Load one section of a YAML file into the frozen dataclass ``cls``.
+
+    Parameters
+    ----------
+    cls : type
+        Dataclass describing the section (see :func:`from_mapping` for the supported fields).
+    path : Path
+        The YAML file. Other top-level sections are ignored.
+    section : str
+        Top-level key of the section. A dotted path (``"planner.ros__parameters"``) walks nested
+        mappings, so ROS parameter files can be read with the same validator.
+
+    Returns
+    -------
+    T
+        The validated settings.
+
+    Raises
+    ------
+    ConfigError
+        Missing or unreadable file, YAML syntax error, missing section or invalid values.
+    """
+    path = Path(path)
+    node: Any = _read_yaml(path)
+    walked: list[str] = []
+    for part in section.split("."):
+        parent = ".".join(walked)
+        walked.append(part)
+        if not isinstance(node, Mapping):
+            raise ConfigError(path, parent, f"expected a mapping, got {_describe(node)}")
+        if part not in node:
+            raise ConfigError(path, ".".join(walked), "required section is missing")
+        node = node[part]
+    return from_mapping(cls, node, path, section)
+
+
+# --------------------------------------------------------------------------------------------------
+# Public parameter types
+# --------------------------------------------------------------------------------------------------
+
+
+def _wrap_angle(angle: float) -> float:
+    """Angle wrapped to (-pi, pi]."""
+    wrapped = math.remainder(angle, 2.0 * math.pi)
+    return math.pi if wrapped == -math.pi else wrapped
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Reduced 4-DoF planning model (3-18)-(3-21), DESIGN.md section 9.
+
+    Inertias are effective (rigid body plus added mass); drag coefficients are negative.
+
+    Attributes
+    ----------
+    name : str
+    mass_surge_kg : float
+        m_u = m - X_udot (kg).
+    mass_heave_kg : float
+        m_w = m - Z_wdot (kg).
+    inertia_yaw_kg_m2 : float
+        I_r = I_z - N_rdot (kg m^2).
+    x_u, x_uu : float
+        Surge drag X_u (kg/s) and X_u|u| (kg/m).
+    z_w, z_ww : float
+        Heave drag Z_w (kg/s) and Z_w|w| (kg/m).
+    n_r, n_rr : float
+        Yaw drag N_r (kg m^2/s) and N_r|r| (kg m^2).
+    source : Path or None
+        File the parameters were loaded from.
+    """
+
+    name: str
+    mass_surge_kg: float
+    mass_heave_kg: float
+    inertia_yaw_kg_m2: float
+    x_u: float
+    x_uu: float
+    z_w: float
+    z_ww: float
+    n_r: float
+    n_rr: float
+    source: Path | None = None
+
+
+@dataclass(frozen=True)
+class StationParams:
+    """Funnel docking station (DESIGN.md section 9, thesis Fig. 3.2) and its tolerances (3-52).
+
+    Attributes
+    ----------
+    name : str
+    mouth_radius_m : float
+        R_d (m).
+    throat_radius_m : float
+        r_d (m), smaller than R_d.
+    sector_length_m : float
+        h_d (m).
+    entrance_angle_rad : float
+        alpha_d (rad), in (0, 2 pi].
+    heading_tolerance_fraction : float
+        Fraction of alpha_d allowed as heading error (0.15 in (3-52)).
+    surge_tolerance_m_s, heave_tolerance_m_s : float
+        eps_u, eps_w (m/s).
+    yaw_rate_tolerance_rad_s : float
+        eps_r (rad/s).
+    source : Path or None
+        File the parameters were loaded from.
+    """
+
+    name: str
+    mouth_radius_m: float
+    throat_radius_m: float
+    sector_length_m: float
+    entrance_angle_rad: float
+    heading_tolerance_fraction: float
+    surge_tolerance_m_s: float
+    heave_tolerance_m_s: float
+    yaw_rate_tolerance_rad_s: float
+    source: Path | None = None
+
+    @property
+    def position_tolerance_m(self) -> float:
+        """Arrival position tolerance h_d (m), (3-52)."""
+        return self.sector_length_m
+
+    @property
+    def heading_tolerance_rad(self) -> float:
+        """Arrival heading tolerance 0.15 alpha_d (rad), (3-52)."""
+        return self.heading_tolerance_fraction * self.entrance_angle_rad
+
+
+@dataclass(frozen=True)
+class NoFlyZone:
+    """Spherical no-fly zone (3-43): centre in {n} (NED, m) and radius (m)."""
+
+    north_m: float
+    east_m: float
+    depth_m: float = field(metadata={"min": 0.0})
+    radius_m: float = field(metadata={"gt": 0.0})
+
+    @property
+    def center(self) -> NDArray[np.float64]:
+        """Centre [x, y, z] (m), shape (3,)."""
+        return np.array([self.north_m, self.east_m, self.depth_m], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class StartState:
+    """Initial state X(t0) of the 7-state model (3-22): position NED (m), heading (rad), velocities."""
+
+    north_m: float
+    east_m: float
+    depth_m: float
+    heading_rad: float
+    surge_m_s: float
+    heave_m_s: float
+    yaw_rate_rad_s: float
+
+    @property
+    def as_array(self) -> NDArray[np.float64]:
+        """State [x, y, z, psi, u, w, r] in the thesis's order, shape (7,)."""
+        return np.array(
+            [
+                self.north_m,
+                self.east_m,
+                self.depth_m,
+                self.heading_rad,
+                self.surge_m_s,
+                self.heave_m_s,
+                self.yaw_rate_rad_s,
+            ],
+            dtype=np.float64,
+        )
+
+    @property
+    def position(self) -> NDArray[np.float64]:
+        """Position [x, y, z] (m), shape (3,)."""
+        return np.array([self.north_m, self.east_m, self.depth_m], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class DockPose:
+    """Docking-station pose: position NED (m) and heading psi_d (rad), the direction the mouth faces."""
+
+    north_m: float
+    east_m: float
+    depth_m: float
+    heading_rad: float
+
+    @property
+    def arrival_heading_rad(self) -> float:
+        """Heading the vehicle must arrive with, psi_f = psi_d - pi wrapped to (-pi, pi] (rad)."""
+        return _wrap_angle(self.heading_rad - math.pi)
+
+    @property
+    def position(self) -> NDArray[np.float64]:
+        """Position [x, y, z] (m), shape (3,)."""
+        return np.array([self.north_m, self.east_m, self.depth_m], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Objective:
+    """Cost weights: J = energy_weight * J_energy (3-35)/(4-9) + time_weight * t_f (3-36)."""
+
+    energy_weight: float
+    time_weight: float
+
+    @property
+    def kind(self) -> Literal["energy", "time", "mixed"]:
+        """``"energy"`` (time weight 0), ``"time"`` (energy weight 0) or ``"mixed"``."""
+        if self.time_weight == 0.0:
+            return "energy"
+        if self.energy_weight == 0.0:
+            return "time"
+        return "mixed"
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Actuator and path bounds (3-42), (4-17): thrust (N), moment (N m), yaw rate (rad/s), rates."""
+
+    surge_thrust_n: float
+    heave_thrust_n: float
+    yaw_moment_nm: float
+    yaw_rate_rad_s: float
+    thrust_rate_n_s: float
+    yaw_moment_rate_nm_s: float
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One docking problem (3-22)-(3-25) with the vehicle and station it uses.
+
+    Attributes
+    ----------
+    name, description : str
+    vehicle : VehicleParams
+    station : StationParams
+    formulation : {"7-state", "10-state"}
+        Controls as inputs (3-18)-(3-21) or as states with bounded rates (4-16)/(4-17).
+    current_north_m_s, current_east_m_s : float
+        Constant current (cx, cy) in {n} (m/s).
+    start : StartState
+    dock : DockPose
+    arrival_surge_m_s : float or None
+        u_f; None when free.
+    arrival_time_s : float or None
+        t_f; None when free.
+    objective : Objective
+    limits : Limits
+    no_fly_zones : tuple of NoFlyZone
+    source : Path or None
+        File the scenario was loaded from.
+    """
+
+    name: str
+    description: str
+    vehicle: VehicleParams
+    station: StationParams
+    formulation: Literal["7-state", "10-state"]
+    current_north_m_s: float
+    current_east_m_s: float
+    start: StartState
+    dock: DockPose
+    arrival_surge_m_s: float | None
+    arrival_time_s: float | None
+    objective: Objective
+    limits: Limits
+    no_fly_zones: tuple[NoFlyZone, ...]
+    source: Path | None = None
+
+
+# --------------------------------------------------------------------------------------------------
+# YAML schemas (validated by from_mapping, then converted to the public types)
+# --------------------------------------------------------------------------------------------------
+
+_POS = {"gt": 0.0}
+_NONPOS = {"max": 0.0}
+_NONNEG = {"min": 0.0}
+
+
+@dataclass(frozen=True)
+class _ReducedModelYaml:
+    mass_surge_kg: float = field(metadata=_POS)
+    mass_heave_kg: float = field(metadata=_POS)
+    inertia_yaw_kg_m2: float = field(metadata=_POS)
+    drag_surge_linear_kg_s: float = field(metadata=_NONPOS)
+    drag_surge_quadratic_kg_m: float = field(metadata=_NONPOS)
+    drag_heave_linear_kg_s: float = field(metadata=_NONPOS)
+    drag_heave_quadratic_kg_m: float = field(metadata=_NONPOS)
+    drag_yaw_linear_kg_m2_s: float = field(metadata=_NONPOS)
+    drag_yaw_quadratic_kg_m2: float = field(metadata=_NONPOS)
+
+
+@dataclass(frozen=True)
+class _VehicleYaml:
+    name: str
+    reduced_model: _ReducedModelYaml
+    description: str = ""
+    sim: Any = None  # 6-DoF simulation section, read by the simulator (ignored here)
+
+
+@dataclass(frozen=True)
+class _GeometryYaml:
+    mouth_radius_m: float = field(metadata=_POS)
+    throat_radius_m: float = field(metadata=_POS)
+    sector_length_m: float = field(metadata=_POS)
+    entrance_angle_deg: float = field(metadata={"gt": 0.0, "max": 360.0})
+
+
+@dataclass(frozen=True)
+class _EnablingYaml:
+    heading_fraction_of_entrance_angle: float = field(metadata={"gt": 0.0, "max": 1.0})
+    surge_m_s: float = field(metadata=_POS)
+    heave_m_s: float = field(metadata=_POS)
+    yaw_rate_deg_s: float = field(metadata=_POS)
+
+
+@dataclass(frozen=True)
+class _StationYaml:
+    name: str
+    geometry: _GeometryYaml
+    docking_enabling: _EnablingYaml
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class _CurrentYaml:
+    north: float
+    east: float
+
+
+@dataclass(frozen=True)
+class _StartYaml:
+    north_m: float
+    east_m: float
+    depth_m: float = field(metadata=_NONNEG)
+    heading_deg: float
+    surge_m_s: float
+    heave_m_s: float
+    yaw_rate_deg_s: float
+
+
+@dataclass(frozen=True)
+class _DockYaml:
+    north_m: float
+    east_m: float
+    depth_m: float = field(metadata=_NONNEG)
+    heading_deg: float
+
+
+_FREE = {"gt": 0.0, "none_word": "free"}
+
+
+@dataclass(frozen=True)
+class _ArrivalYaml:
+    surge_m_s: float | None = field(metadata=_FREE)
+    time_s: float | None = field(metadata=_FREE)
+
+
+@dataclass(frozen=True)
+class _ObjectiveYaml:
+    energy: float = field(default=0.0, metadata=_NONNEG)
+    time: float = field(default=0.0, metadata=_NONNEG)
+
+
+@dataclass(frozen=True)
+class _LimitsYaml:
+    surge_thrust_n: float = field(metadata=_POS)
+    heave_thrust_n: float = field(metadata=_POS)
+    yaw_moment_nm: float = field(metadata=_POS)
+    yaw_rate_deg_s: float = field(metadata=_POS)
+    thrust_rate_n_s: float = field(metadata=_POS)
+    yaw_moment_rate_nm_s: float = field(metadata=_POS)
+
+
+@dataclass(frozen=True)
+class _ScenarioYaml:
+    name: str
+    vehicle: str
+    station: str
+    formulation: Literal["7-state", "10-state"]
+    current_m_s: _CurrentYaml
+    start: _StartYaml
+    dock: _DockYaml
+    arrival: _ArrivalYaml
+    objective: Any  # energy | time | {energy: w, time: w}: see _objective()
+    limits: _LimitsYaml
+    description: str = ""
+    no_fly_zones: Any = None  # list of NoFlyZone mappings: see _no_fly_zones()
+
+
+# --------------------------------------------------------------------------------------------------
+# Loaders
+# --------------------------------------------------------------------------------------------------
+
+
+def load_vehicle(name_or_path: str | Path, config_dir: Path | None = None) -> VehicleParams:
+    """Load the reduced-model parameters (3-18)-(3-21) of a vehicle.
+
+    Top-level keys: ``name``, ``description`` (optional) and ``reduced_model`` (masses, inertia and the
+    six drag coefficients; masses > 0, drags <= 0). A top-level ``sim`` section (the 6-DoF simulation
+    model, read by the simulator) may be present and is ignored here; any other key is an error.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A name (``"flinders_auv"`` -> ``<config_dir>/vehicles/flinders_auv.yaml``) or a path (anything
+        with a suffix or a path separator; relative to the working directory).
+    config_dir : Path, optional
+        Configuration directory; :func:`default_config_dir` if None.
+
+    Returns
+    -------
+    VehicleParams
+
+    Raises
+    ------
+    ConfigError
+        Missing file, YAML syntax error or invalid values.
+    """
+    path = _resolve(name_or_path, "vehicles", config_dir)
+    raw = from_mapping(_VehicleYaml, _read_yaml(path), path, "")
+    m = raw.reduced_model
+    return VehicleParams(
+        name=raw.name,
+        mass_surge_kg=m.mass_surge_kg,
+        mass_heave_kg=m.mass_heave_kg,
+        inertia_yaw_kg_m2=m.inertia_yaw_kg_m2,
+        x_u=m.drag_surge_linear_kg_s,
+        x_uu=m.drag_surge_quadratic_kg_m,
+        z_w=m.drag_heave_linear_kg_s,
+        z_ww=m.drag_heave_quadratic_kg_m,
+        n_r=m.drag_yaw_linear_kg_m2_s,
+        n_rr=m.drag_yaw_quadratic_kg_m2,
+        source=path,
+    )
+
+
+def load_station(name_or_path: str | Path, config_dir: Path | None = None) -> StationParams:
+    """Load a funnel docking station and its docking-enabling tolerances (3-52).
+
+    Top-level keys: ``name``, ``description`` (optional), ``geometry`` (``mouth_radius_m``,
+    ``throat_radius_m`` < mouth radius, ``sector_length_m``, ``entrance_angle_deg`` in (0, 360]) and
+    ``docking_enabling`` (``heading_fraction_of_entrance_angle`` in (0, 1], ``surge_m_s``,
+    ``heave_m_s``, ``yaw_rate_deg_s``; all > 0).
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A name (``<config_dir>/stations/<name>.yaml``) or a path.
+    config_dir : Path, optional
+        Configuration directory; :func:`default_config_dir` if None.
+
+    Returns
+    -------
+    StationParams
+
+    Raises
+    ------
+    ConfigError
+        Missing file, YAML syntax error or invalid values.
+    """
+    path = _resolve(name_or_path, "stations", config_dir)
+    raw = from_mapping(_StationYaml, _read_yaml(path), path, "")
+    g, e = raw.geometry, raw.docking_enabling
+    if g.throat_radius_m >= g.mouth_radius_m:
+        raise ConfigError(
+            path,
+            "geometry.throat_radius_m",
+            f"must be smaller than mouth_radius_m ({_num(g.mouth_radius_m)} m), "
+            f"got {_num(g.throat_radius_m)}",
+        )
+    return StationParams(
+        name=raw.name,
+        mouth_radius_m=g.mouth_radius_m,
+        throat_radius_m=g.throat_radius_m,
+        sector_length_m=g.sector_length_m,
+        entrance_angle_rad=math.radians(g.entrance_angle_deg),
+        heading_tolerance_fraction=e.heading_fraction_of_entrance_angle,
+        surge_tolerance_m_s=e.surge_m_s,
+        heave_tolerance_m_s=e.heave_m_s,
+        yaw_rate_tolerance_rad_s=math.radians(e.yaw_rate_deg_s),
+        source=path,
+    )
+
+
+def _objective(value: object, path: Path) -> Objective:
+    words = {"energy": Objective(1.0, 0.0), "time": Objective(0.0, 1.0)}
+    if isinstance(value, str):
+        if value not in words:
+            raise ConfigError(
+                path,
+                "objective",
+                f"expected energy, time or a mapping {{energy: <weight>, time: <weight>}}; "
+                f"got {_describe(value)}",
+            )
+        return words[value]
+    if isinstance(value, Mapping):
+        raw = from_mapping(_ObjectiveYaml, value, path, "objective")
+        if raw.energy == 0.0 and raw.time == 0.0:
+            raise ConfigError(path, "objective", "at least one of the weights energy, time must be > 0")
+        return Objective(energy_weight=raw.energy, time_weight=raw.time)
+    raise ConfigError(
+        path,
+        "objective",
+        f"expected energy, time or a mapping {{energy: <weight>, time: <weight>}}; got {_describe(value)}",
+    )
+
+
+def _no_fly_zones(value: object, path: Path) -> tuple[NoFlyZone, ...]:
+    if value is None:
+        return ()
+    if not isinstance(value, list):
+        raise ConfigError(path, "no_fly_zones", f"expected a list of mappings, got {_describe(value)}")
+    return tuple(
+        from_mapping(NoFlyZone, item, path, f"no_fly_zones[{i}]") for i, item in enumerate(value)
+    )
+
+
+def _check_outside(
+    zones: tuple[NoFlyZone, ...], point: NDArray[np.float64], what: str, path: Path
+) -> None:
+    for i, zone in enumerate(zones):
+        distance = float(np.linalg.norm(point - zone.center))
+        if distance <= zone.radius_m:
+            relation = "<" if distance < zone.radius_m else "="
+            raise ConfigError(
+                path,
+                f"no_fly_zones[{i}]",
+                f"the {what} position lies inside this no-fly zone "
+                f"(distance {_num(distance)} m {relation} radius {_num(zone.radius_m)} m)",
+            )
+
+
+def load_scenario(name_or_path: str | Path, config_dir: Path | None = None) -> Scenario:
+    """Load a docking scenario (DESIGN.md section 7) with its vehicle and station.
+
+    Schema (see ``config/scenarios/s1.yaml``): ``name``, ``description``, ``vehicle`` and ``station``
+    (names in ``<config_dir>/vehicles|stations/``, or paths relative to the scenario file),
+    ``formulation`` (``7-state`` | ``10-state``), ``current_m_s: {north, east}``, ``start`` (position,
+    ``heading_deg``, ``surge_m_s``, ``heave_m_s``, ``yaw_rate_deg_s``), ``dock`` (position and
+    ``heading_deg``, the direction the funnel mouth faces), ``arrival: {surge_m_s, time_s}`` (each a
+    positive number or the word ``free``), ``objective`` (``energy`` | ``time`` |
+    ``{energy: w, time: w}``), ``limits`` (all > 0) and optionally ``no_fly_zones`` (list of
+    ``{north_m, east_m, depth_m, radius_m}``). Depths are >= 0; neither the start nor the dock
+    position may lie inside (or on) a no-fly zone.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A name, case-insensitive (``"s1"`` or ``"S1"`` -> ``<config_dir>/scenarios/s1.yaml``), or a path
+        (anything with a suffix or a path separator; relative to the working directory).
+    config_dir : Path, optional
+        Configuration directory used for the scenario name and the vehicle/station names;
+        :func:`default_config_dir` if None (also for a scenario given by path).
+
+    Returns
+    -------
+    Scenario
+        Angles in radians, speeds in m/s; free arrival values are None.
+
+    Raises
+    ------
+    ConfigError
+        Missing file, YAML syntax error, invalid values, or a vehicle/station that cannot be loaded
+        (a missing one is reported against the scenario's ``vehicle``/``station`` key).
+    """
+    path = _resolve(name_or_path, "scenarios", config_dir)
+    raw = from_mapping(_ScenarioYaml, _read_yaml(path), path, "")
+    objective = _objective(raw.objective, path)
+    zones = _no_fly_zones(raw.no_fly_zones, path)
+
+    start = StartState(
+        north_m=raw.start.north_m,
+        east_m=raw.start.east_m,
+        depth_m=raw.start.depth_m,
+        heading_rad=math.radians(raw.start.heading_deg),
+        surge_m_s=raw.start.surge_m_s,
+        heave_m_s=raw.start.heave_m_s,
+        yaw_rate_rad_s=math.radians(raw.start.yaw_rate_deg_s),
+    )
+    dock = DockPose(
+        north_m=raw.dock.north_m,
+        east_m=raw.dock.east_m,
+        depth_m=raw.dock.depth_m,
+        heading_rad=math.radians(raw.dock.heading_deg),
+    )
+    _check_outside(zones, start.position, "start", path)
+    _check_outside(zones, dock.position, "dock", path)
+
+    vehicle = _load_referenced(load_vehicle, raw.vehicle, "vehicle", path, config_dir)
+    station = _load_referenced(load_station, raw.station, "station", path, config_dir)
+    lim = raw.limits
+    return Scenario(
+        name=raw.name,
+        description=raw.description,
+        vehicle=vehicle,
+        station=station,
+        formulation=raw.formulation,
+        current_north_m_s=raw.current_m_s.north,
+        current_east_m_s=raw.current_m_s.east,
+        start=start,
+        dock=dock,
+        arrival_surge_m_s=raw.arrival.surge_m_s,
+        arrival_time_s=raw.arrival.time_s,
+        objective=objective,
+        limits=Limits(
+            surge_thrust_n=lim.surge_thrust_n,
+            heave_thrust_n=lim.heave_thrust_n,
+            yaw_moment_nm=lim.yaw_moment_nm,
+            yaw_rate_rad_s=math.radians(lim.yaw_rate_deg_s),
+            thrust_rate_n_s=lim.thrust_rate_n_s,
+            yaw_moment_rate_nm_s=lim.yaw_moment_rate_nm_s,
+        ),
+        no_fly_zones=zones,
+        source=path,
+    )
+
+
+def _load_referenced(
+    loader: typing.Callable[[str | Path, Path | None], T],
+    ref: str,
+    key: str,
+    scenario_path: Path,
+    config_dir: Path | None,
+) -> T:
+    """Load the vehicle/station a scenario names; a missing file is reported against the scenario."""
+    kind = f"{key}s"
+    if _is_path_like(ref):
+        target = _resolve(ref, kind, config_dir, relative_to=scenario_path.parent)
+        if not target.is_file():
+            raise ConfigError(scenario_path, key, f"file not found: {target}")
+        return loader(target, config_dir)
+    try:
+        target = _resolve(ref, kind, config_dir)
+    except ConfigError as err:
+        raise ConfigError(scenario_path, key, err.detail) from None
+    return loader(target, config_dir)
