@@ -1,0 +1,27 @@
+# auv-dock: every target sets up .venv/ first (scripts/bootstrap.sh; a no-op when up to date).
+ROOT := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
+VENV := $(ROOT)/.venv
+PYTHON := $(VENV)/bin/python
+PYTEST_ARGS ?=
+# Set by .ci/run: file that receives pytest's exit status (make itself only reports 0 or 2).
+PYTEST_STATUS_FILE ?=
+
+# Set by a parent ROS-wheels python, this would stop the venv's python from setting LD_LIBRARY_PATH.
+unexport _ROS_WHEELS_BOOTSTRAP_COMPLETE
+
+.PHONY: bootstrap demo test clean
+
+bootstrap:
+	@bash "$(ROOT)/scripts/bootstrap.sh"
+
+demo: bootstrap
+	@mkdir -p "$(ROOT)/out"
+	cd "$(ROOT)" && "$(VENV)/bin/auv-dock" plan --scenario s1 --method idvd --plot out/s1_idvd.png
+
+test: bootstrap
+	@cd "$(ROOT)" && rc=0 && "$(PYTHON)" -m pytest $(PYTEST_ARGS) || rc=$$?; \
+	if [ -n "$(PYTEST_STATUS_FILE)" ]; then echo "$$rc" > "$(PYTEST_STATUS_FILE)"; fi; \
+	exit $$rc
+
+clean:
+	rm -rf "$(ROOT)/.venv" "$(ROOT)/build" "$(ROOT)/out"

@@ -1,0 +1,27 @@
+from setuptools import find_packages, setup
+
+package_name = 'auv_dock_sim'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'tests', 'tests.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='auv-dock maintainers',
+    maintainer_email='auv-dock@example.org',
+    description='AUV docking simulation: 6-DoF model, sensors, scenarios, MCAP, campaigns, CLI.',
+    license='Apache-2.0',
+    # ROS 2 ament_python template field; setuptools >= 72 ignores it with a warning. The test
+    # dependencies are installed from requirements.txt.
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'auv-dock = auv_dock_sim.cli:main',
+        ],
+    },
+)

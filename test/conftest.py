@@ -1,0 +1,126 @@
+"""Session-wide ROS 2 environment and fixtures for the whole test suite.
+
+Isolation of DDS traffic, set here at import time, i.e. before any test module imports rclpy:
+
+* ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` keeps discovery on this host (it still works across
+  processes, so system tests may start nodes in subprocesses that inherit the environment).
+* ``ROS_DOMAIN_ID`` is distinct per pytest run: each run takes an exclusive ``flock`` on
+  ``$TMPDIR/auv_dock_ros_domain_<id>.lock`` for the first free id, starting from an offset derived from
+  the pid, in 1..101 (the Fast DDS port range; 0 is the default domain that interactive ROS sessions
+  use). The lock is released when the process exits. ``AUV_DOCK_TEST_DOMAIN_ID=<id>`` forces an id.
+
+Fixtures (no imports needed in tests):
+
+* ``ros_context``: a fresh, initialised ``rclpy.context.Context`` per test, shut down afterwards.
+* ``ros_executor``: a ``SingleThreadedExecutor`` on ``ros_context``, shut down afterwards.
+* ``spin_until``: the :func:`spin_until` helper below.
+"""
+from __future__ import annotations
+
+import fcntl
+import os
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from typing import IO, TYPE_CHECKING
+
+import pytest
+
+if TYPE_CHECKING:
+    from rclpy.context import Context
+    from rclpy.executors import Executor
+
+_DOMAIN_IDS = range(1, 102)
+_domain_lock: IO[str] | None = None  # held open for the whole session
+
+
+def _claim_domain_id() -> int:
+    """Return a ROS domain id no other concurrent pytest run on this host holds."""
+    global _domain_lock
+    forced = os.environ.get('AUV_DOCK_TEST_DOMAIN_ID')
+    if forced:
+        return int(forced)
+    n = len(_DOMAIN_IDS)
+    start = os.getpid() % n
+    for k in range(n):
+        domain_id = _DOMAIN_IDS[(start + k) % n]
+        path = os.path.join(tempfile.gettempdir(), f'auv_dock_ros_domain_{domain_id}.lock')
+        lock = open(path, 'a')  # noqa: SIM115 - kept open on purpose: the lock lives with the fd
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            lock.close()
+            continue
+        _domain_lock = lock
+        return domain_id
+    raise RuntimeError(f'all ROS domain ids {_DOMAIN_IDS.start}..{_DOMAIN_IDS.stop - 1} are in use')
+
+
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ['ROS_DOMAIN_ID'] = str(_claim_domain_id())
+
+
+def pytest_report_header(config: pytest.Config) -> str:
+    return (f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} "
+            f"ROS_AUTOMATIC_DISCOVERY_RANGE={os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']}")
+
+
+def spin_until(executor: Executor, predicate: Callable[[], bool], timeout_s: float,
+               *, spin_period_s: float = 0.05) -> bool:
+    """Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` of wall time has passed.
+
+    Parameters
+    ----------
+    executor
+        Executor with the nodes under test added.
+    predicate
+        Condition to wait for; evaluated before each spin.
+    timeout_s
+        Deadline in seconds of wall-clock time.
+    spin_period_s
+        Upper bound of one ``spin_once`` wait, in seconds.
+
+    Returns
+    -------
+    bool
+        ``predicate()`` at return: callers assert on it.
+    """
+    deadline = time.monotonic() + timeout_s
+    while not predicate():
+        remaining = deadline - time.monotonic()
+        if remaining <= 0.0:
+            return bool(predicate())
+        executor.spin_once(timeout_sec=min(spin_period_s, remaining))
+    return True
+
+
+@pytest.fixture(name='spin_until')
+def spin_until_fixture() -> Callable[..., bool]:
+    """The :func:`spin_until` helper."""
+    return spin_until
+
+
+@pytest.fixture
+def ros_context() -> Iterator[Context]:
+    """A fresh rclpy Context, initialised for this test and shut down after it."""
+    import rclpy
+    from rclpy.context import Context
+
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        yield context
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+@pytest.fixture
+def ros_executor(ros_context: Context) -> Iterator[Executor]:
+    """A SingleThreadedExecutor on ``ros_context``; nodes added to it are the test's to destroy."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor(context=ros_context)
+    try:
+        yield executor
+    finally:
+        executor.shutdown()
