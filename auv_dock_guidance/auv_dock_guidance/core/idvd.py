@@ -1,0 +1,594 @@
+"""Inverse Dynamics in the Virtual Domain (IDVD), thesis chapter 5.
+
+The path is a polynomial-plus-trigonometric reference function of the scaled virtual arc
+tau_bar = tau / tau_f in [0, 1] per coordinate, (5-25) (or (5-2)), whose coefficients follow from the
+boundary conditions (5-3)-(5-6) and the free jerks at both ends, (5-29). A speed factor
+lambda = dtau/dt (5-11) maps it to time, and inverse dynamics (5-20)-(5-22) give the states and the
+thrusts. An NLP over a handful of parameters (tau_f and the jerks; u_f when it is free) minimises
+the cost (5-23) subject to the bounds behind the penalties (5-24).
+
+Choices where the thesis is silent or inconsistent (documented in README.md):
+
+* Final velocity (5-4) includes the current: x'(tau_f) = u_f cos(psi_f) + c_x, as (3-18) demands;
+  the thesis's literal (5-4) leaves c_x, c_y out, which contradicts the model in a current.
+* Speed factor. The recursion (5-19) (time step = chord / ground speed at the previous node) is a
+  forward-Euler form of dt = dtau / lambda whose limit depends on the node spacing. We use the
+  smooth speed factor 1/lambda(tau_bar) = 1 + kappa * 16 tau_bar^2 (1 - tau_bar)^2, which meets
+  (5-14) exactly (lambda = 1, lambda' = 0 at both ends, so virtual and time derivatives agree there,
+  (5-15)), and integrate dt = dtau / lambda in closed form. kappa follows from tf and tau_f for a
+  fixed arrival time; with a free arrival time lambda = 1 and tf = tau_f.
+* Inverse dynamics use analytic time derivatives (velocity, acceleration and jerk of the path
+  through the chain rule (5-12)), not finite differences.
+* Cost: the integral of (5-23) by Gauss-Legendre quadrature in tau_bar (the normalised form (4-9));
+  bounds as hard NLP constraints at the N nodes (default) or as the penalties (5-24).
+* No-fly zones: clearance is enforced at a dense set of path points, each sphere inflated by the
+  sagitta a chord between neighbouring points can cut, so the path cannot pass between checks.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from .model import hydrodynamic_forces
+from .problem import DockingProblem
+from .result import TrajectoryResult
+
+BasisName = Literal["quintic-trig", "cubic-trig"]
+
+
+@dataclass(frozen=True)
+class IdvdSettings:
+    """IDVD generator settings (``config/generators/idvd.yaml``, section ``idvd``)."""
+
+    basis: BasisName = "quintic-trig"
+    nodes_fixed_time: int = field(default=50, metadata={"min": 5, "max": 5000})
+    nodes_free_time: int = field(default=70, metadata={"min": 5, "max": 5000})
+    quadrature_nodes: int = field(default=40, metadata={"min": 4, "max": 500})
+    nfz_check_spacing_m: float = field(default=0.5, metadata={"gt": 0.0})
+    min_surge_m_s: float = field(default=0.05, metadata={"gt": 0.0})
+    max_arrival_surge_m_s: float = field(default=2.0, metadata={"gt": 0.0})
+    constraint_handling: Literal["constraints", "penalty"] = "constraints"
+    penalty_weight: float = field(default=1.0e4, metadata={"gt": 0.0})
+    tolerance: float = field(default=1.0e-8, metadata={"gt": 0.0, "lt": 1.0})
+    max_iterations: int = field(default=500, metadata={"min": 1})
+    smooth_abs_eps: float = field(default=1.0e-8, metadata={"min": 0.0})
+
+    def nodes_for(self, problem: DockingProblem) -> int:
+        return self.nodes_free_time if problem.free_time else self.nodes_fixed_time
+
+
+# ---------------------------------------------------------------------------------------------
+# Reference functions (5-2) / (5-25) and their coefficients (5-9) / (5-29)
+# ---------------------------------------------------------------------------------------------
+_POLY_DEGREE = {"quintic-trig": 5, "cubic-trig": 3}
+
+
+def basis_matrix(tau_bar: NDArray[np.float64], derivative: int, basis: BasisName
+                 ) -> NDArray[np.float64]:
+    """Rows [1, t, ..., t^n, sin(pi t), sin(2 pi t)] differentiated ``derivative`` times in t.
+
+    n = 5 for (5-25), 3 for (5-2); shape (len(tau_bar), n + 3).
+    """
+    tb = np.atleast_1d(np.asarray(tau_bar, dtype=float))
+    cols = []
+    for n in range(_POLY_DEGREE[basis] + 1):
+        if derivative > n:
+            cols.append(np.zeros_like(tb))
+        else:
+            cols.append(math.perm(n, derivative) * tb ** (n - derivative))
+    for k in (1, 2):
+        w = k * np.pi
+        cols.append(w ** derivative * np.sin(w * tb + derivative * np.pi / 2.0))
+    return np.stack(cols, axis=1)
+
+
+def boundary_matrix(basis: BasisName) -> NDArray[np.float64]:
+    """The linear system (5-9) / (5-29): rows are the basis's derivatives 0..d at tau_bar = 0 and 1,
+    in the order [P(0), P(1), P'(0), P'(1), ...]."""
+    orders = 4 if basis == "quintic-trig" else 3
+    rows = []
+    for d in range(orders):
+        rows.append(basis_matrix(np.array([0.0, 1.0]), d, basis))
+    return np.concatenate(rows, axis=0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Speed factor (5-11)-(5-15)
+# ---------------------------------------------------------------------------------------------
+_SHAPE_INTEGRAL = 8.0 / 15.0  # integral of 16 t^2 (1 - t)^2 over [0, 1]
+
+
+def _speed_shape(tb: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """phi = 16 t^2 (1-t)^2, its integral Phi, and phi', phi''."""
+    phi = 16.0 * tb ** 2 * (1.0 - tb) ** 2
+    big_phi = 16.0 * (tb ** 3 / 3.0 - tb ** 4 / 2.0 + tb ** 5 / 5.0)
+    dphi = 32.0 * tb * (1.0 - tb) * (1.0 - 2.0 * tb)
+    ddphi = 32.0 * (1.0 - 6.0 * tb + 6.0 * tb ** 2)
+    return big_phi, phi, dphi, ddphi
+
+
+def speed_factor_kappa(tau_f: Any, tf: Any) -> Any:
+    """kappa such that tf = integral of dtau / lambda = tau_f (1 + kappa * 8/15)."""
+    return (tf / tau_f - 1.0) / _SHAPE_INTEGRAL
+
+
+def virtual_arc_of_time(t: NDArray[np.float64], tau_f: float, kappa: float) -> NDArray[np.float64]:
+    """Invert t(tau_bar) = tau_f (tau_bar + kappa Phi(tau_bar)) (monotone) by Newton's method."""
+    tf = tau_f * (1.0 + kappa * _SHAPE_INTEGRAL)
+    target = np.clip(np.asarray(t, dtype=float), 0.0, tf) / tau_f
+    tb = target / (1.0 + kappa * _SHAPE_INTEGRAL)
+    for _ in range(50):
+        big_phi, phi, _, _ = _speed_shape(tb)
+        step = (tb + kappa * big_phi - target) / (1.0 + kappa * phi)
+        tb = np.clip(tb - step, 0.0, 1.0)
+        if np.max(np.abs(step), initial=0.0) < 1e-14:
+            break
+    return tb
+
+
+# ---------------------------------------------------------------------------------------------
+# Inverse dynamics (5-20)-(5-22), one definition for numpy and CasADi
+# ---------------------------------------------------------------------------------------------
+class _Num:
+    """numpy operations mirroring the CasADi ones used below."""
+
+    atan2 = staticmethod(np.arctan2)
+    cos = staticmethod(np.cos)
+    sin = staticmethod(np.sin)
+
+    @staticmethod
+    def const(a: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.asarray(a, dtype=float)
+
+    @staticmethod
+    def col(m: Any, j: int) -> Any:
+        return m[:, j]
+
+    @staticmethod
+    def vec(items: list[Any]) -> Any:
+        return np.array(items, dtype=float)
+
+    @staticmethod
+    def stack(rows: list[Any]) -> Any:
+        return np.stack([np.broadcast_to(r, np.shape(rows[0])) for r in rows], axis=1)
+
+
+class _Sym:
+    """CasADi operations."""
+
+    atan2 = staticmethod(ca.atan2)
+    cos = staticmethod(ca.cos)
+    sin = staticmethod(ca.sin)
+
+    @staticmethod
+    def const(a: NDArray[np.float64]) -> ca.DM:
+        return ca.DM(np.asarray(a, dtype=float))
+
+    @staticmethod
+    def col(m: Any, j: int) -> Any:
+        return m[:, j]
+
+    @staticmethod
+    def vec(items: list[Any]) -> Any:
+        return ca.vertcat(*items)
+
+    @staticmethod
+    def stack(rows: list[Any]) -> Any:
+        return ca.horzcat(*rows)
+
+
+@dataclass(frozen=True)
+class _NodeSet:
+    """Constant data of a set of tau_bar points: basis derivatives and speed-factor shape."""
+
+    tau_bar: NDArray[np.float64]
+    basis: tuple[NDArray[np.float64], ...]
+    shape: tuple[NDArray[np.float64], ...]
+
+    @classmethod
+    def make(cls, tau_bar: NDArray[np.float64], basis: BasisName) -> _NodeSet:
+        tb = np.asarray(tau_bar, dtype=float)
+        return cls(tb, tuple(basis_matrix(tb, d, basis) for d in range(4)), _speed_shape(tb))
+
+
+@dataclass(frozen=True)
+class _Boundary:
+    """Boundary data entering the coefficient solve (5-29) (floats or CasADi expressions)."""
+
+    p0: Any
+    pf: Any
+    v0: Any
+    vf: Any
+    a0: Any
+    jerk0: Any
+    jerkf: Any
+
+
+def _coefficients(ops: Any, ainv: NDArray[np.float64], bc: _Boundary, tau_f: Any,
+                  basis: BasisName) -> list[Any]:
+    """Per-axis coefficient vectors from (5-29): A c = [P0, Pf, tau_f P'0, tau_f P'f,
+    tau_f^2 P''0, tau_f^2 P''f (= 0, (5-6)), tau_f^3 P'''0, tau_f^3 P'''f]."""
+    coeffs = []
+    for k in range(3):
+        rhs = [bc.p0[k], bc.pf[k], tau_f * bc.v0[k], tau_f * bc.vf[k], tau_f ** 2 * bc.a0[k], 0.0]
+        if basis == "quintic-trig":
+            rhs += [tau_f ** 3 * bc.jerk0[k], tau_f ** 3 * bc.jerkf[k]]
+        coeffs.append(ops.const(ainv) @ ops.vec(rhs))
+    return coeffs
+
+
+def _profile(ops: Any, nodes: _NodeSet, coeffs: list[Any], tau_f: Any, kappa: Any,
+             current: tuple[Any, Any], problem: DockingProblem, smooth_eps: float
+             ) -> dict[str, Any]:
+    """States, thrusts and time at ``nodes`` by inverse dynamics (5-20)-(5-22).
+
+    Time derivatives of the path p(t) = P(tau(t)) by the chain rule (5-12), with ' = d/dtau:
+    v = lam P', a = lam^2 P'' + lam lam' P', j = lam (lam^2 P''' + 3 lam lam' P'' + (lam'^2 +
+    lam lam'') P'). Then h = v_xy - c, u = |h|, psi = atan2(h_y, h_x), w = v_z (5-20),
+    udot = h.a/u (5-22), r = h x a / u^2, rdot = h x j / u^2 - 2 r udot / u, and the thrusts (5-21).
+    """
+    big_phi, phi, dphi, ddphi = (ops.const(s) for s in nodes.shape)
+    s = 1.0 + kappa * phi
+    lam = 1.0 / s
+    lam_t = -kappa * dphi / s ** 2 / tau_f
+    lam_tt = (-kappa * ddphi / s ** 2 + 2.0 * kappa ** 2 * dphi ** 2 / s ** 3) / tau_f ** 2
+    pos, vel, acc, jerk = [], [], [], []
+    for c in coeffs:
+        d = [ops.const(b) @ c for b in nodes.basis]
+        d1, d2, d3 = d[1] / tau_f, d[2] / tau_f ** 2, d[3] / tau_f ** 3
+        pos.append(d[0])
+        vel.append(lam * d1)
+        acc.append(lam ** 2 * d2 + lam * lam_t * d1)
+        jerk.append(lam * (lam ** 2 * d3 + 3.0 * lam * lam_t * d2 + (lam_t ** 2 + lam * lam_tt) * d1))
+    hx, hy = vel[0] - current[0], vel[1] - current[1]
+    u_sq = hx ** 2 + hy ** 2
+    u = u_sq ** 0.5
+    udot = (hx * acc[0] + hy * acc[1]) / u
+    r = (hx * acc[1] - hy * acc[0]) / u_sq
+    rdot = (hx * jerk[1] - hy * jerk[0]) / u_sq - 2.0 * r * udot / u
+    w, wdot = vel[2], acc[2]
+    veh = problem.vehicle
+    fx, fz, fn = hydrodynamic_forces(u, w, r, veh, smooth_eps)
+    return {
+        "t": tau_f * (ops.const(nodes.tau_bar) + kappa * big_phi),
+        "lam": lam,
+        "pos": pos,
+        "psi": ops.atan2(hy, hx),
+        "u": u, "w": w, "r": r,
+        "Tu": veh.mass_surge_kg * udot - fx,
+        "Tw": veh.mass_heave_kg * wdot - fz,
+        "Tr": veh.inertia_yaw_kg_m2 * rdot - fn,
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# The NLP, built once per problem structure
+# ---------------------------------------------------------------------------------------------
+_P_START = 0          # p0 (3), v0 (3), a0 (3)
+_P_DOCK = 9           # pf (3), psi_f, u_f, tf
+_P_CURRENT = 15       # cx, cy
+_P_LIMITS = 17        # Tu_max, Tw_max, Tr_max, r_max
+_P_WEIGHTS = 21       # w_energy, w_time
+_P_SCALES = 23        # tau scale, jerk scale (start-dock distance)
+_P_NFZ = 25           # (x, y, z, radius + margin) per zone
+
+
+def jerk_orientation(jerk: NDArray[np.float64]) -> tuple[float, float, float]:
+    """Magnitude, horizontal orientation (azimuth from north) and vertical orientation (elevation,
+    positive down) of a jerk vector: the thesis's parametrisation of the jerk BCs (Table 5.1)."""
+    jx, jy, jz = (float(v) for v in jerk)
+    return float(np.linalg.norm(jerk)), math.atan2(jy, jx), math.atan2(jz, math.hypot(jx, jy))
+
+
+class _IdvdNlp:
+    """CasADi NLP for one problem structure; boundary data are parameters (warm re-solves)."""
+
+    def __init__(self, problem: DockingProblem, settings: IdvdSettings, n_nodes: int,
+                 n_nfz_points: int) -> None:
+        self.settings = settings
+        self.basis = settings.basis
+        self.free_time = problem.free_time
+        self.free_surge = problem.free_arrival_surge
+        self.n_zones = len(problem.no_fly_zones)
+        self.ainv = np.linalg.inv(boundary_matrix(self.basis))
+        self.names = ["tau_f"]
+        if self.basis == "quintic-trig":
+            # Cartesian jerk components (scaled): the thesis's magnitude + two orientations is the
+            # same vector in polar form, singular at zero jerk; Cartesian converged in fewer
+            # iterations (S1: 39 vs 60). Both forms are reported.
+            self.names += ["jerk0_x", "jerk0_y", "jerk0_z", "jerkf_x", "jerkf_y", "jerkf_z"]
+        if self.free_surge:
+            self.names.append("arrival_surge")
+        self.nz = len(self.names)
+        self.np = _P_NFZ + 4 * self.n_zones
+        self.nodes = _NodeSet.make(np.linspace(0.0, 1.0, n_nodes), self.basis)
+        gl_x, gl_w = np.polynomial.legendre.leggauss(settings.quadrature_nodes)
+        self.quad = _NodeSet.make(0.5 * (gl_x + 1.0), self.basis)
+        self.quad_weights = 0.5 * gl_w
+        self.nfz_points = _NodeSet.make(np.linspace(0.0, 1.0, n_nfz_points), self.basis)
+
+        z = ca.SX.sym("z", self.nz)
+        p = ca.SX.sym("p", self.np)
+        ops = _Sym
+        coeffs, tau_f, kappa, tf = self._trajectory(ops, z, p, problem)
+        cur = (p[_P_CURRENT], p[_P_CURRENT + 1])
+        eps = settings.smooth_abs_eps
+        at_nodes = _profile(ops, self.nodes, coeffs, tau_f, kappa, cur, problem, eps)
+        at_quad = _profile(ops, self.quad, coeffs, tau_f, kappa, cur, problem, eps)
+
+        # energy (4-9) by Gauss-Legendre quadrature in tau_bar: dt = tau_f dtau_bar / lambda
+        thrust_sq = at_quad["Tu"] ** 2 + at_quad["Tw"] ** 2 + at_quad["Tr"] ** 2
+        integral = tau_f * ca.dot(ca.DM(self.quad_weights), thrust_sq / at_quad["lam"])
+        energy = integral / (tf * p[_P_LIMITS] ** 2)
+        objective = p[_P_WEIGHTS] * energy + p[_P_WEIGHTS + 1] * tf
+
+        g, lbg, ubg = [], [], []
+        for key, k in (("Tu", 0), ("Tw", 1), ("Tr", 2), ("r", 3)):
+            g.append(at_nodes[key] / p[_P_LIMITS + k])
+            lbg.append(-np.ones(n_nodes))
+            ubg.append(np.ones(n_nodes))
+        g.append(at_nodes["u"])
+        lbg.append(np.full(n_nodes, settings.min_surge_m_s))
+        ubg.append(np.full(n_nodes, np.inf))
+        pos = [ca.DM(self.nfz_points.basis[0]) @ c for c in coeffs]
+        for m in range(self.n_zones):
+            q = p[_P_NFZ + 4 * m: _P_NFZ + 4 * m + 4]
+            dist_sq = (pos[0] - q[0]) ** 2 + (pos[1] - q[1]) ** 2 + (pos[2] - q[2]) ** 2
+            g.append(dist_sq / q[3] ** 2 - 1.0)
+            lbg.append(np.zeros(n_nfz_points))
+            ubg.append(np.full(n_nfz_points, np.inf))
+        g_all = ca.vertcat(*g)
+        self.lbg = np.concatenate(lbg)
+        self.ubg = np.concatenate(ubg)
+        violation = ca.fmax(0.0, g_all - self.ubg) + ca.fmax(0.0, self.lbg - g_all)
+        penalty = settings.penalty_weight * ca.sumsqr(violation)
+        self.penalty = ca.Function("penalty_5_24", [z, p], [penalty])
+        self.objective = ca.Function("objective", [z, p], [objective, energy, tf])
+
+        nlp: dict[str, Any] = {"x": z, "p": p}
+        self.has_g = settings.constraint_handling != "penalty"
+        if self.has_g:
+            nlp.update(f=objective, g=g_all)
+        else:
+            nlp["f"] = objective + penalty
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                "ipopt.tol": settings.tolerance, "ipopt.max_iter": settings.max_iterations}
+        self.solver = ca.nlpsol("idvd", "ipopt", nlp, opts)
+
+    def _trajectory(self, ops: Any, z: Any, p: Any, problem: DockingProblem
+                    ) -> tuple[list[Any], Any, Any, Any]:
+        """Coefficients, tau_f, kappa and tf for decision vector z and parameters p."""
+        tau_f = z[0] * p[_P_SCALES]
+        if self.free_time:
+            kappa, tf = 0.0 * tau_f, tau_f
+        else:
+            tf = p[_P_DOCK + 5]
+            kappa = speed_factor_kappa(tau_f, tf)
+        psi_f = p[_P_DOCK + 3]
+        uf = z[self.names.index("arrival_surge")] if self.free_surge else p[_P_DOCK + 4]
+        vf = [uf * ops.cos(psi_f) + p[_P_CURRENT], uf * ops.sin(psi_f) + p[_P_CURRENT + 1], 0.0]
+        jerk0 = jerkf = [0.0, 0.0, 0.0]
+        if self.basis == "quintic-trig":
+            # scaled jerks: tau_f^3 P'''(end) / L, L the start-dock distance, enter (5-29) linearly
+            js = p[_P_SCALES + 1] / tau_f ** 3
+            jerk0 = [z[1] * js, z[2] * js, z[3] * js]
+            jerkf = [z[4] * js, z[5] * js, z[6] * js]
+        bc = _Boundary(p0=[p[i] for i in range(0, 3)], pf=[p[_P_DOCK + i] for i in range(3)],
+                       v0=[p[i] for i in range(3, 6)], vf=vf, a0=[p[i] for i in range(6, 9)],
+                       jerk0=jerk0, jerkf=jerkf)
+        return _coefficients(ops, self.ainv, bc, tau_f, self.basis), tau_f, kappa, tf
+
+
+def _parameters(problem: DockingProblem, nlp: _IdvdNlp, tau_scale: float,
+                nfz_margins: NDArray[np.float64]) -> NDArray[np.float64]:
+    x0 = problem.start
+    psi0, u0, w0, r0 = x0[3], x0[4], x0[5], x0[6]
+    cx, cy = problem.current.north, problem.current.east
+    udot0, wdot0, _ = problem.start_accelerations()
+    v0 = [u0 * np.cos(psi0) + cx, u0 * np.sin(psi0) + cy, w0]
+    # (5-5): acceleration of the path at the start from (3-17)
+    a0 = [udot0 * np.cos(psi0) - u0 * r0 * np.sin(psi0),
+          udot0 * np.sin(psi0) + u0 * r0 * np.cos(psi0), wdot0]
+    lim = problem.limits
+    tf = problem.arrival_time_s if problem.arrival_time_s is not None else 0.0
+    uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else 0.0
+    jerk_scale = max(problem.straight_distance_m, 1.0)
+    p = [*x0[:3], *v0, *a0, *problem.dock_position, problem.arrival_heading_rad, uf, tf, cx, cy,
+         lim.surge_thrust_n, lim.heave_thrust_n, lim.yaw_moment_nm, lim.yaw_rate_rad_s,
+         problem.objective.energy_weight, problem.objective.time_weight, tau_scale, jerk_scale]
+    for zone, margin in zip(problem.no_fly_zones, nfz_margins):
+        p += [zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + margin]
+    return np.asarray(p, dtype=float)
+
+
+@dataclass(frozen=True)
+class _WarmStart:
+    key: tuple[Any, ...]
+    z: NDArray[np.float64]
+    tau_scale: float
+    lam_g: NDArray[np.float64] | None
+
+
+class IdvdGenerator:
+    """The IDVD trajectory generator. NLPs are built on first use per problem structure and reused,
+    so re-planning from a new start or dock is a warm re-solve.
+
+    Examples
+    --------
+    >>> gen = IdvdGenerator()
+    >>> result = gen.solve(problem)               # doctest: +SKIP
+    >>> again = gen.solve(moved, warm_start=result)  # doctest: +SKIP
+    """
+
+    method = "idvd"
+
+    def __init__(self, settings: IdvdSettings | None = None, nodes: int | None = None) -> None:
+        self.settings = settings or IdvdSettings()
+        self.nodes_override = nodes
+        self._nlps: dict[tuple[Any, ...], _IdvdNlp] = {}
+
+    # -- structure ---------------------------------------------------------------------------
+    def _n_nodes(self, problem: DockingProblem) -> int:
+        return self.nodes_override or self.settings.nodes_for(problem)
+
+    def _n_nfz_points(self, problem: DockingProblem) -> int:
+        if not problem.no_fly_zones:
+            return 0
+        # a generous bound on the path length: detours are rarely longer than twice the chord
+        length = 2.0 * problem.straight_distance_m + 10.0
+        return int(np.ceil(length / self.settings.nfz_check_spacing_m)) + 1
+
+    def _key(self, problem: DockingProblem) -> tuple[Any, ...]:
+        return (problem.vehicle, problem.free_time, problem.free_arrival_surge,
+                len(problem.no_fly_zones), self._n_nodes(problem), self._n_nfz_points(problem))
+
+    def nlp_for(self, problem: DockingProblem) -> _IdvdNlp:
+        key = self._key(problem)
+        if key not in self._nlps:
+            self._nlps[key] = _IdvdNlp(problem, self.settings, self._n_nodes(problem),
+                                       self._n_nfz_points(problem))
+        return self._nlps[key]
+
+    def n_decision_variables(self, problem: DockingProblem) -> int:
+        return self.nlp_for(problem).nz
+
+    # -- solving -----------------------------------------------------------------------------
+    def _nfz_margins(self, problem: DockingProblem, n_points: int) -> NDArray[np.float64]:
+        """Sagitta of a chord of length s across a sphere of radius R: R - sqrt(R^2 - s^2/4)."""
+        if not problem.no_fly_zones:
+            return np.zeros(0)
+        spacing = (2.0 * problem.straight_distance_m + 10.0) / max(n_points - 1, 1)
+        radii = np.array([z.radius_m for z in problem.no_fly_zones])
+        half = np.minimum(spacing / 2.0, radii)
+        return radii - np.sqrt(radii ** 2 - half ** 2)
+
+    def _initial_guess(self, problem: DockingProblem, nlp: _IdvdNlp) -> tuple[NDArray, float]:
+        if problem.free_time:
+            v0 = np.hypot(problem.start[4], problem.start[5])
+            tau_scale = problem.straight_distance_m / max(v0, 0.5)
+        else:
+            tau_scale = float(problem.arrival_time_s)
+        z0 = np.zeros(nlp.nz)
+        z0[0] = 1.0
+        if nlp.basis == "quintic-trig":
+            z0[1:7] = 0.01  # a small jerk, as the thesis's guesses (Table 5.1)
+        if nlp.free_surge:
+            z0[-1] = float(np.clip(problem.start[4], self.settings.min_surge_m_s,
+                                   self.settings.max_arrival_surge_m_s))
+        return z0, tau_scale
+
+    def _bounds(self, problem: DockingProblem, nlp: _IdvdNlp, tau_scale: float
+                ) -> tuple[NDArray, NDArray]:
+        lbx = np.full(nlp.nz, -np.inf)
+        ubx = np.full(nlp.nz, np.inf)
+        if problem.free_time:
+            lbx[0] = 0.1 * problem.straight_distance_m / tau_scale / 5.0
+            ubx[0] = 20.0
+        else:
+            tf = float(problem.arrival_time_s)
+            # 1 + kappa phi > 0 needs kappa > -1, i.e. tau_f < tf / (1 - 8/15)
+            lbx[0] = 0.02 * tf / tau_scale
+            ubx[0] = 0.95 * tf / (1.0 - _SHAPE_INTEGRAL) / tau_scale
+        if nlp.free_surge:
+            lbx[-1] = self.settings.min_surge_m_s
+            ubx[-1] = self.settings.max_arrival_surge_m_s
+        return lbx, ubx
+
+    def solve(self, problem: DockingProblem, warm_start: TrajectoryResult | None = None
+              ) -> TrajectoryResult:
+        """Plan a docking trajectory.
+
+        Parameters
+        ----------
+        problem : the docking problem (7-state BCs; a 10-state problem is planned with the same
+            reference functions, and its thrust-rate limits are left to evaluation).
+        warm_start : a previous result of this generator for a problem of the same structure; its
+            decision vector (and multipliers) seed the solve.
+
+        Returns
+        -------
+        TrajectoryResult with ``sample`` evaluating the analytic trajectory at any time.
+        """
+        nlp = self.nlp_for(problem)
+        key = self._key(problem)
+        z0, tau_scale = self._initial_guess(problem, nlp)
+        lam_g0 = None
+        ws = warm_start.warm_start if warm_start is not None else None
+        if isinstance(ws, _WarmStart) and ws.key == key:
+            z0, tau_scale, lam_g0 = ws.z.copy(), ws.tau_scale, ws.lam_g
+        margins = self._nfz_margins(problem, self._n_nfz_points(problem))
+        p = _parameters(problem, nlp, tau_scale, margins)
+        lbx, ubx = self._bounds(problem, nlp, tau_scale)
+        z0 = np.clip(z0, lbx, ubx)
+        args: dict[str, Any] = {"x0": z0, "p": p, "lbx": lbx, "ubx": ubx}
+        if nlp.has_g:
+            args.update(lbg=nlp.lbg, ubg=nlp.ubg)
+            if lam_g0 is not None:
+                args["lam_g0"] = lam_g0
+        start = time.perf_counter()
+        sol = nlp.solver(**args)
+        solve_time = time.perf_counter() - start
+        stats = nlp.solver.stats()
+        z = np.asarray(sol["x"], dtype=float).ravel()
+        lam_g = np.asarray(sol["lam_g"], dtype=float).ravel() if nlp.has_g else None
+        return self._result(problem, nlp, z, p, stats, solve_time,
+                            _WarmStart(key, z, tau_scale, lam_g))
+
+    def _result(self, problem: DockingProblem, nlp: _IdvdNlp, z: NDArray, p: NDArray,
+                stats: dict[str, Any], solve_time: float, warm: _WarmStart) -> TrajectoryResult:
+        status = str(stats.get("return_status", "unknown"))
+        success = bool(stats.get("success", False))
+        cost = float(nlp.objective(z, p)[0])
+        if not np.all(np.isfinite(z)) or not np.isfinite(cost):
+            success = False
+        coeffs, tau_f, kappa, tf = nlp._trajectory(_Num, z, p, problem)
+        tau_f, kappa = float(tau_f), float(kappa)
+        cur = (problem.current.north, problem.current.east)
+        psi0 = float(problem.start[3])
+
+        def evaluate(tau_bar: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
+            prof = _profile(_Num, _NodeSet.make(tau_bar, nlp.basis), coeffs, tau_f, kappa, cur,
+                            problem, 0.0)
+            psi = np.unwrap(np.atleast_1d(prof["psi"]))
+            psi += 2.0 * np.pi * np.round((psi0 - psi[0]) / (2.0 * np.pi))
+            x = _Num.stack([*prof["pos"], psi, prof["u"], prof["w"], prof["r"]])
+            u = _Num.stack([prof["Tu"], prof["Tw"], prof["Tr"]])
+            return np.atleast_1d(prof["t"]), x, u
+
+        def sample(t: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+            tb = virtual_arc_of_time(np.concatenate([[0.0], np.atleast_1d(t)]), tau_f, kappa)
+            _, x, u = evaluate(tb)  # includes t = 0 so the heading unwraps from psi0
+            return x[1:], u[1:]
+
+        t, x, u = evaluate(nlp.nodes.tau_bar)
+        decision = dict(zip(nlp.names, z.tolist()))
+        decision["tau_f"] = tau_f
+        decision["kappa"] = kappa
+        for end in ("jerk0", "jerkf"):
+            if f"{end}_x" in decision:
+                jerk = np.array([decision[f"{end}_{c}"] for c in "xyz"]) * float(
+                    p[_P_SCALES + 1]) / tau_f ** 3
+                decision.update(zip((f"{end}_{c}" for c in "xyz"), jerk.tolist()))
+                decision.update(zip((f"{end}_magnitude", f"{end}_azimuth", f"{end}_elevation"),
+                                    jerk_orientation(jerk)))
+        message = "converged" if success else f"solver did not converge: {status}"
+        return TrajectoryResult(
+            success=success, status=status, message=message, method=self.method, t=t, x=x, u=u,
+            cost=cost, solve_time_s=solve_time, iterations=int(stats.get("iter_count", -1)),
+            n_decision_variables=nlp.nz, sample=sample, decision=decision, warm_start=warm)
+
+    def penalty(self, problem: DockingProblem, result: TrajectoryResult) -> float:
+        """The penalty (5-24) of a result of this generator: weighted squared violations of the
+        thrust, yaw-rate, surge and no-fly-zone bounds at the NLP's check points."""
+        ws = result.warm_start
+        nlp = self.nlp_for(problem)
+        margins = self._nfz_margins(problem, self._n_nfz_points(problem))
+        p = _parameters(problem, nlp, ws.tau_scale, margins)
+        return float(nlp.penalty(ws.z, p))

@@ -1,0 +1,141 @@
+"""The docking optimal-control problem (3-22)-(3-25), independent of any generator (STYLE.md §5)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .config import Limits, NoFlyZone, Objective, Scenario, VehicleParams
+from .model import Current, body_accelerations, equilibrium_thrust, wrap_angle
+
+
+@dataclass(frozen=True)
+class DockingProblem:
+    """Bring the vehicle from ``start`` to the funnel mouth, arriving along the dock axis.
+
+    Boundary conditions: X(0) = ``start`` with thrust ``start_thrust`` (its accelerations follow from
+    (3-17)); X(tf) = [x_d, y_d, z_d, psi_f, u_f, 0, 0] with zero acceleration at arrival (4-6), i.e.
+    the arrival thrust (4-8). Path constraints: |Tu| <= Tu_max, |Tw| <= Tw_max, |Tr| <= Tr_max,
+    |r| <= r_max (3-42); outside every no-fly sphere (3-43).
+
+    Attributes
+    ----------
+    start : (7,) X0 = [x, y, z, psi, u, w, r] in {n} (m, rad, m/s, rad/s).
+    start_thrust : (3,) U0 = [Tu, Tw, Tr] acting at t0 (N, N, N m).
+    dock_position : (3,) funnel mouth [x_d, y_d, z_d] (m).
+    arrival_heading_rad : psi_f = psi_d - pi, the funnel axis heading the vehicle must arrive with.
+    arrival_surge_m_s : u_f, or None when free.
+    arrival_time_s : tf measured from the start, or None when free.
+    """
+
+    name: str
+    vehicle: VehicleParams
+    current: Current
+    start: NDArray[np.float64]
+    start_thrust: NDArray[np.float64]
+    dock_position: NDArray[np.float64]
+    arrival_heading_rad: float
+    arrival_surge_m_s: float | None
+    arrival_time_s: float | None
+    limits: Limits
+    objective: Objective
+    no_fly_zones: tuple[NoFlyZone, ...] = ()
+    formulation: str = "7-state"
+
+    @classmethod
+    def from_scenario(cls, scenario: Scenario) -> DockingProblem:
+        """The problem a scenario file describes; the start is at equilibrium (zero acceleration),
+        as the thesis assumes for (5-5)."""
+        start = scenario.start.as_array.astype(float)
+        return cls(
+            name=scenario.name,
+            vehicle=scenario.vehicle,
+            current=Current(scenario.current_north_m_s, scenario.current_east_m_s),
+            start=start,
+            start_thrust=equilibrium_thrust(start[4], start[5], start[6], scenario.vehicle),
+            dock_position=scenario.dock.position.astype(float),
+            arrival_heading_rad=float(scenario.dock.arrival_heading_rad),
+            arrival_surge_m_s=scenario.arrival_surge_m_s,
+            arrival_time_s=scenario.arrival_time_s,
+            limits=scenario.limits,
+            objective=scenario.objective,
+            no_fly_zones=tuple(scenario.no_fly_zones),
+            formulation=scenario.formulation,
+        )
+
+    # -- re-targeting (receding horizon) ---------------------------------------------------------
+    def with_start(self, state: NDArray[np.float64], thrust: NDArray[np.float64] | None = None,
+                   arrival_time_s: float | None = None) -> DockingProblem:
+        """A copy starting from ``state`` with ``thrust`` (default: equilibrium thrust), optionally
+        with a new remaining arrival time."""
+        state = np.asarray(state, dtype=float).copy()
+        if thrust is None:
+            thrust = equilibrium_thrust(state[4], state[5], state[6], self.vehicle)
+        tf = self.arrival_time_s if arrival_time_s is None else float(arrival_time_s)
+        return dataclasses.replace(self, start=state, start_thrust=np.asarray(thrust, float).copy(),
+                                   arrival_time_s=tf)
+
+    def with_dock(self, position: NDArray[np.float64], arrival_heading_rad: float | None = None
+                  ) -> DockingProblem:
+        """A copy with a new dock estimate."""
+        heading = self.arrival_heading_rad if arrival_heading_rad is None else arrival_heading_rad
+        return dataclasses.replace(self, dock_position=np.asarray(position, float).copy(),
+                                   arrival_heading_rad=float(heading))
+
+    # -- boundary conditions ----------------------------------------------------------------------
+    @property
+    def free_time(self) -> bool:
+        return self.arrival_time_s is None
+
+    @property
+    def free_arrival_surge(self) -> bool:
+        return self.arrival_surge_m_s is None
+
+    def start_accelerations(self) -> NDArray[np.float64]:
+        """[udot0, wdot0, rdot0] from U0 through (3-19), (3-21); zero at equilibrium."""
+        return body_accelerations(self.start, self.start_thrust, self.vehicle, self.current)
+
+    def final_state(self, arrival_surge_m_s: float | None = None) -> NDArray[np.float64]:
+        """X(tf) = [x_d, y_d, z_d, psi_f, u_f, 0, 0]; pass u_f when it is free."""
+        uf = self.arrival_surge_m_s if self.arrival_surge_m_s is not None else arrival_surge_m_s
+        if uf is None:
+            raise ValueError("arrival surge is free: pass the planned value")
+        return np.array([*self.dock_position, wrap_angle(self.arrival_heading_rad), uf, 0.0, 0.0])
+
+    def final_thrust(self, arrival_surge_m_s: float | None = None) -> NDArray[np.float64]:
+        """Arrival thrust (4-8): holds u_f against drag, zero heave force and yaw moment."""
+        uf = self.final_state(arrival_surge_m_s)[4]
+        return equilibrium_thrust(uf, 0.0, 0.0, self.vehicle)
+
+    @property
+    def straight_distance_m(self) -> float:
+        return float(np.linalg.norm(self.dock_position - self.start[:3]))
+
+    @property
+    def thrust_limits(self) -> NDArray[np.float64]:
+        """[Tu_max, Tw_max, Tr_max] (N, N, N m)."""
+        lim = self.limits
+        return np.array([lim.surge_thrust_n, lim.heave_thrust_n, lim.yaw_moment_nm])
+
+    @property
+    def thrust_rate_limits(self) -> NDArray[np.float64]:
+        """Bounds on dT/dt of the 10-state form (4-17) (N/s, N/s, N m/s)."""
+        lim = self.limits
+        return np.array([lim.thrust_rate_n_s, lim.thrust_rate_n_s, lim.yaw_moment_rate_nm_s])
+
+    # -- costs --------------------------------------------------------------------------------------
+    def energy_index(self, tf: float, thrust_square_integral: float) -> float:
+        """Normalised energy (4-9): J = 1/(tf Tu_max^2) * integral(Tu^2 + Tw^2 + Tr^2) dt."""
+        return thrust_square_integral / (tf * self.limits.surge_thrust_n ** 2)
+
+    def objective_value(self, energy_index: float, tf: float) -> float:
+        """Weighted time-energy objective: w_E * J (4-9) + w_T * tf / (1 s) ((3-35), (3-36))."""
+        return self.objective.energy_weight * energy_index + self.objective.time_weight * tf
+
+
+def energy_saving_percent(energy_index: float) -> float:
+    """ES = 100 (1 - sqrt(J)) %: saving against flying at the thrust bound throughout (thesis 4.6)."""
+    return 100.0 * (1.0 - float(np.sqrt(energy_index)))
