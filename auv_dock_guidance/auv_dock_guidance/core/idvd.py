@@ -30,12 +30,14 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal
 
 import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from .config import default_config_dir, load_settings
 from .model import hydrodynamic_forces
 from .problem import DockingProblem
 from .result import TrajectoryResult
@@ -59,6 +61,12 @@ class IdvdSettings:
     tolerance: float = field(default=1.0e-8, metadata={"gt": 0.0, "lt": 1.0})
     max_iterations: int = field(default=500, metadata={"min": 1})
     smooth_abs_eps: float = field(default=1.0e-8, metadata={"min": 0.0})
+
+    @classmethod
+    def load(cls, config_dir: Path | None = None) -> IdvdSettings:
+        """Settings from ``<config_dir>/generators/idvd.yaml`` (section ``idvd``)."""
+        directory = config_dir if config_dir is not None else default_config_dir()
+        return load_settings(cls, Path(directory) / "generators" / "idvd.yaml", "idvd")
 
     def nodes_for(self, problem: DockingProblem) -> int:
         return self.nodes_free_time if problem.free_time else self.nodes_fixed_time

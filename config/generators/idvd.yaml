@@ -1,0 +1,14 @@
+# IDVD trajectory generator (thesis chapter 5); read by auv_dock_guidance.core.idvd.IdvdSettings.
+idvd:
+  basis: quintic-trig          # (5-25) with free jerk BCs; cubic-trig = (5-2), tau_f only
+  nodes_fixed_time: 50         # N of (5-17) for fixed-time problems (thesis 5.2: N = 50)
+  nodes_free_time: 70          # N for free-time problems (thesis 5.3: N = 70)
+  quadrature_nodes: 40         # Gauss-Legendre nodes of the cost integral (4-9)
+  nfz_check_spacing_m: 0.5     # spacing of the no-fly-zone check points along the path
+  min_surge_m_s: 0.05          # keeps the heading (5-20) defined: u >= this at every node
+  max_arrival_surge_m_s: 2.0   # upper bound of a free arrival surge
+  constraint_handling: constraints   # constraints (hard, in the NLP) | penalty ((5-24))
+  penalty_weight: 10000.0       # k of (5-24) when constraint_handling is penalty
+  tolerance: 1.0e-8            # IPOPT tol
+  max_iterations: 500          # IPOPT max_iter
+  smooth_abs_eps: 1.0e-8       # |a| ~ sqrt(a^2 + eps) inside the NLP (reported costs use |a|)
