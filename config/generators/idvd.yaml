@@ -11,4 +11,5 @@ idvd:
   penalty_weight: 10000.0       # k of (5-24) when constraint_handling is penalty
   tolerance: 1.0e-8            # IPOPT tol
   max_iterations: 500          # IPOPT max_iter
+  tightening_passes: 3         # re-solves that tighten bounds exceeded between nodes
   smooth_abs_eps: 1.0e-8       # |a| ~ sqrt(a^2 + eps) inside the NLP (reported costs use |a|)

@@ -27,6 +27,7 @@ Choices where the thesis is silent or inconsistent (documented in README.md):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -60,6 +61,7 @@ class IdvdSettings:
     penalty_weight: float = field(default=1.0e4, metadata={"gt": 0.0})
     tolerance: float = field(default=1.0e-8, metadata={"gt": 0.0, "lt": 1.0})
     max_iterations: int = field(default=500, metadata={"min": 1})
+    tightening_passes: int = field(default=3, metadata={"min": 0, "max": 20})
     smooth_abs_eps: float = field(default=1.0e-8, metadata={"min": 0.0})
 
     @classmethod
@@ -395,7 +397,8 @@ class _IdvdNlp:
 
 
 def _parameters(problem: DockingProblem, nlp: _IdvdNlp, tau_scale: float,
-                nfz_margins: NDArray[np.float64]) -> NDArray[np.float64]:
+                nfz_margins: NDArray[np.float64], bound_scale: NDArray[np.float64]
+                ) -> NDArray[np.float64]:
     x0 = problem.start
     psi0, u0, w0, r0 = x0[3], x0[4], x0[5], x0[6]
     cx, cy = problem.current.north, problem.current.east
@@ -409,7 +412,8 @@ def _parameters(problem: DockingProblem, nlp: _IdvdNlp, tau_scale: float,
     uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else 0.0
     jerk_scale = max(problem.straight_distance_m, 1.0)
     p = [*x0[:3], *v0, *a0, *problem.dock_position, problem.arrival_heading_rad, uf, tf, cx, cy,
-         lim.surge_thrust_n, lim.heave_thrust_n, lim.yaw_moment_nm, lim.yaw_rate_rad_s,
+         *(bound_scale * [lim.surge_thrust_n, lim.heave_thrust_n, lim.yaw_moment_nm,
+                          lim.yaw_rate_rad_s]),
          problem.objective.energy_weight, problem.objective.time_weight, tau_scale, jerk_scale]
     for zone, margin in zip(problem.no_fly_zones, nfz_margins):
         p += [zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + margin]
@@ -422,6 +426,7 @@ class _WarmStart:
     z: NDArray[np.float64]
     tau_scale: float
     lam_g: NDArray[np.float64] | None
+    bound_scale: NDArray[np.float64]
 
 
 class IdvdGenerator:
@@ -527,30 +532,55 @@ class IdvdGenerator:
         nlp = self.nlp_for(problem)
         key = self._key(problem)
         z0, tau_scale = self._initial_guess(problem, nlp)
-        lam_g0 = None
+        lam_g0, scale = None, np.ones(4)
         ws = warm_start.warm_start if warm_start is not None else None
         if isinstance(ws, _WarmStart) and ws.key == key:
-            z0, tau_scale, lam_g0 = ws.z.copy(), ws.tau_scale, ws.lam_g
+            z0, tau_scale, lam_g0, scale = ws.z.copy(), ws.tau_scale, ws.lam_g, ws.bound_scale
         margins = self._nfz_margins(problem, self._n_nfz_points(problem))
-        p = _parameters(problem, nlp, tau_scale, margins)
         lbx, ubx = self._bounds(problem, nlp, tau_scale)
-        z0 = np.clip(z0, lbx, ubx)
-        args: dict[str, Any] = {"x0": z0, "p": p, "lbx": lbx, "ubx": ubx}
-        if nlp.has_g:
-            args.update(lbg=nlp.lbg, ubg=nlp.ubg)
-            if lam_g0 is not None:
-                args["lam_g0"] = lam_g0
-        start = time.perf_counter()
-        sol = nlp.solver(**args)
-        solve_time = time.perf_counter() - start
-        stats = nlp.solver.stats()
-        z = np.asarray(sol["x"], dtype=float).ravel()
-        lam_g = np.asarray(sol["lam_g"], dtype=float).ravel() if nlp.has_g else None
-        return self._result(problem, nlp, z, p, stats, solve_time,
-                            _WarmStart(key, z, tau_scale, lam_g))
+        solve_time, iterations = 0.0, 0
+        # Bounds hold at the N nodes; between nodes |r| and |T| can peak slightly higher. Each pass
+        # tightens the violated bounds by the dense excess and re-solves warm (the thesis checks
+        # nodes only).
+        for _ in range(self.settings.tightening_passes + 1):
+            p = _parameters(problem, nlp, tau_scale, margins, scale)
+            args: dict[str, Any] = {"x0": np.clip(z0, lbx, ubx), "p": p, "lbx": lbx, "ubx": ubx}
+            if nlp.has_g:
+                args.update(lbg=nlp.lbg, ubg=nlp.ubg)
+                if lam_g0 is not None:
+                    args["lam_g0"] = lam_g0
+            start = time.perf_counter()
+            sol = nlp.solver(**args)
+            solve_time += time.perf_counter() - start
+            stats = nlp.solver.stats()
+            iterations += int(stats.get("iter_count", 0))
+            z0 = np.asarray(sol["x"], dtype=float).ravel()
+            lam_g0 = np.asarray(sol["lam_g"], dtype=float).ravel() if nlp.has_g else None
+            result = self._result(problem, nlp, z0, p, stats, solve_time, iterations,
+                                  _WarmStart(key, z0, tau_scale, lam_g0, scale.copy()))
+            excess = self._dense_excess(problem, result)
+            if not result.success or np.all(excess <= 1.0 + 1e-9):
+                break
+            scale = scale / np.maximum(excess, 1.0) ** 1.5
+        if result.success and np.any(excess > 1.0 + 1e-6):
+            worst = ("Tu", "Tw", "Tr", "r")[int(np.argmax(excess))]
+            result = dataclasses.replace(
+                result, success=False,
+                message=f"{worst} exceeds its bound by {100 * (excess.max() - 1):.2f} % between "
+                        f"nodes after {self.settings.tightening_passes} tightening passes")
+        return result
+
+    @staticmethod
+    def _dense_excess(problem: DockingProblem, result: TrajectoryResult,
+                      n: int = 2001) -> NDArray[np.float64]:
+        """max |Tu|, |Tw|, |Tr|, |r| on a dense time grid over their bounds."""
+        x, u = result.sample(np.linspace(0.0, result.tf, n))
+        peak = np.concatenate([np.max(np.abs(u), axis=0), [np.max(np.abs(x[:, 6]))]])
+        return peak / np.append(problem.thrust_limits, problem.limits.yaw_rate_rad_s)
 
     def _result(self, problem: DockingProblem, nlp: _IdvdNlp, z: NDArray, p: NDArray,
-                stats: dict[str, Any], solve_time: float, warm: _WarmStart) -> TrajectoryResult:
+                stats: dict[str, Any], solve_time: float, iterations: int, warm: _WarmStart
+                ) -> TrajectoryResult:
         status = str(stats.get("return_status", "unknown"))
         success = bool(stats.get("success", False))
         cost = float(nlp.objective(z, p)[0])
@@ -589,7 +619,7 @@ class IdvdGenerator:
         message = "converged" if success else f"solver did not converge: {status}"
         return TrajectoryResult(
             success=success, status=status, message=message, method=self.method, t=t, x=x, u=u,
-            cost=cost, solve_time_s=solve_time, iterations=int(stats.get("iter_count", -1)),
+            cost=cost, solve_time_s=solve_time, iterations=iterations,
             n_decision_variables=nlp.nz, sample=sample, decision=decision, warm_start=warm)
 
     def penalty(self, problem: DockingProblem, result: TrajectoryResult) -> float:
@@ -598,5 +628,5 @@ class IdvdGenerator:
         ws = result.warm_start
         nlp = self.nlp_for(problem)
         margins = self._nfz_margins(problem, self._n_nfz_points(problem))
-        p = _parameters(problem, nlp, ws.tau_scale, margins)
+        p = _parameters(problem, nlp, ws.tau_scale, margins, ws.bound_scale)
         return float(nlp.penalty(ws.z, p))

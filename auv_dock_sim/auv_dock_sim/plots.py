@@ -1,0 +1,75 @@
+"""Figures of planned trajectories (thesis Figs 5.1-5.4 in one sheet)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from auv_dock_guidance.core.evaluation import dense_samples  # noqa: E402
+from auv_dock_guidance.core.problem import DockingProblem  # noqa: E402
+from auv_dock_guidance.core.result import TrajectoryResult  # noqa: E402
+
+
+def _sphere(ax: plt.Axes, center: np.ndarray, radius: float) -> None:
+    a, b = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
+    ax.plot_surface(center[0] + radius * np.cos(a) * np.sin(b),
+                    center[1] + radius * np.sin(a) * np.sin(b),
+                    center[2] + radius * np.cos(b), color="tab:red", alpha=0.35, linewidth=0)
+
+
+def plot_plan(problem: DockingProblem, result: TrajectoryResult, path: Path,
+              title: str = "") -> Path:
+    """Write a PNG: 3D path with no-fly spheres and the station, heading and yaw rate, surge and
+    heave, thrusts against their bounds. Returns ``path``."""
+    t, x, u = dense_samples(result, 1201)
+    fig = plt.figure(figsize=(14, 8.5), constrained_layout=True)
+    grid = fig.add_gridspec(3, 2, width_ratios=(1.25, 1.0))
+    ax3 = fig.add_subplot(grid[:, 0], projection="3d")
+    ax3.plot(x[:, 0], x[:, 1], x[:, 2], color="tab:blue", label=f"{result.method} path")
+    ax3.scatter(*problem.start[:3], color="tab:green", marker="o", s=40, label="start")
+    dock = problem.dock_position
+    ax3.scatter(*dock, color="black", marker="^", s=60, label="docking station")
+    axis = np.array([np.cos(problem.arrival_heading_rad), np.sin(problem.arrival_heading_rad), 0.0])
+    ax3.plot(*np.stack([dock - 8.0 * axis, dock]).T, color="black", linestyle=":",
+             label="funnel axis")
+    for zone in problem.no_fly_zones:
+        _sphere(ax3, zone.center, zone.radius_m)
+    ax3.set_xlabel("north (m)")
+    ax3.set_ylabel("east (m)")
+    ax3.set_zlabel("depth (m)")
+    ax3.invert_zaxis()
+    ax3.legend(loc="upper left")
+
+    ax = fig.add_subplot(grid[0, 1])
+    ax.plot(t, np.degrees(x[:, 3]), label="heading (deg)")
+    ax.plot(t, np.degrees(x[:, 6]), label="yaw rate (deg/s)")
+    r_max = np.degrees(problem.limits.yaw_rate_rad_s)
+    ax.axhline(r_max, color="grey", linestyle="--", linewidth=0.8)
+    ax.axhline(-r_max, color="grey", linestyle="--", linewidth=0.8)
+    ax.set_ylabel("heading, yaw rate")
+    ax.legend()
+    ax = fig.add_subplot(grid[1, 1])
+    ax.plot(t, x[:, 4], label="surge u (m/s)")
+    ax.plot(t, x[:, 5], label="heave w (m/s)")
+    ax.set_ylabel("velocity (m/s)")
+    ax.legend()
+    ax = fig.add_subplot(grid[2, 1])
+    for k, name in enumerate(("Tu (N)", "Tw (N)", "Tr (N m)")):
+        line, = ax.plot(t, u[:, k], label=name)
+        bound = problem.thrust_limits[k]
+        ax.axhline(bound, color=line.get_color(), linestyle="--", linewidth=0.8)
+        ax.axhline(-bound, color=line.get_color(), linestyle="--", linewidth=0.8)
+    ax.set_ylabel("thrust")
+    ax.set_xlabel("time (s)")
+    ax.legend()
+    fig.suptitle(title or f"{problem.name}: {result.method}, J = {result.cost:.4f}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
