@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'auv_dock_guidance'
@@ -9,6 +11,10 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        # the repository's config/ (vehicles, stations, scenarios, generators), found by
+        # core.config.default_config_dir() in an installed package
+        *[('share/' + package_name + '/config/' + sub, sorted(glob('../config/' + sub + '/*.yaml')))
+          for sub in ('vehicles', 'stations', 'scenarios', 'generators')],
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -334,7 +334,8 @@ def default_config_dir() -> Path:
     -------
     Path
         ``$AUV_DOCK_CONFIG_DIR`` if set; else the repository's ``config/`` (found relative to this
-        file); else ``<sys.prefix>/share/auv_dock_guidance/config`` (an installed package).
+        file); else ``share/auv_dock_guidance/config`` of the install prefix holding this package
+        (colcon), or of ``sys.prefix``.
 
     Raises
     ------
@@ -347,8 +348,11 @@ def default_config_dir() -> Path:
         if not path.is_dir():
             raise ConfigError(path, "", f"${CONFIG_DIR_ENV} does not name a directory")
         return path
+    here = Path(__file__).resolve()
     candidates = [
-        Path(__file__).resolve().parents[3] / "config",
+        here.parents[3] / "config",
+        # an install prefix (colcon: install/auv_dock_guidance/lib/python3.x/site-packages/...)
+        here.parents[5] / "share" / "auv_dock_guidance" / "config",
         Path(sys.prefix) / "share" / "auv_dock_guidance" / "config",
     ]
     for path in candidates:
