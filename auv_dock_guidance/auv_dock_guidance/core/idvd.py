@@ -368,9 +368,23 @@ class _IdvdNlp:
             nlp.update(f=objective, g=g_all)
         else:
             nlp["f"] = objective + penalty
-        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                "ipopt.tol": settings.tolerance, "ipopt.max_iter": settings.max_iterations}
-        self.solver = ca.nlpsol("idvd", "ipopt", nlp, opts)
+        self._nlp = nlp
+        self._opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                      "ipopt.tol": settings.tolerance, "ipopt.max_iter": settings.max_iterations}
+        self.solver = ca.nlpsol("idvd", "ipopt", nlp, self._opts)
+        self._warm_solver: Any = None
+
+    @property
+    def warm_solver(self) -> Any:
+        """IPOPT started from given primal and dual values (built on first use): without
+        warm_start_init_point IPOPT ignores the multipliers."""
+        if self._warm_solver is None:
+            opts = dict(self._opts)
+            opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                         "ipopt.warm_start_bound_push": 1e-9,
+                         "ipopt.warm_start_mult_bound_push": 1e-9})
+            self._warm_solver = ca.nlpsol("idvd_warm", "ipopt", self._nlp, opts)
+        return self._warm_solver
 
     def _trajectory(self, ops: Any, z: Any, p: Any, problem: DockingProblem
                     ) -> tuple[list[Any], Any, Any, Any]:
@@ -426,7 +440,8 @@ class _WarmStart:
     z: NDArray[np.float64]
     tau_scale: float
     lam_g: NDArray[np.float64] | None
-    bound_scale: NDArray[np.float64]
+    lam_x: NDArray[np.float64]
+    bound_scale: NDArray[np.float64]  # tightening of the bounds this solution was solved with
 
 
 class IdvdGenerator:
@@ -532,10 +547,11 @@ class IdvdGenerator:
         nlp = self.nlp_for(problem)
         key = self._key(problem)
         z0, tau_scale = self._initial_guess(problem, nlp)
-        lam_g0, scale = None, np.ones(4)
+        lam_g0 = lam_x0 = None
+        scale = np.ones(4)  # tightening is per problem, never inherited from the warm start
         ws = warm_start.warm_start if warm_start is not None else None
         if isinstance(ws, _WarmStart) and ws.key == key:
-            z0, tau_scale, lam_g0, scale = ws.z.copy(), ws.tau_scale, ws.lam_g, ws.bound_scale
+            z0, tau_scale, lam_g0, lam_x0 = ws.z.copy(), ws.tau_scale, ws.lam_g, ws.lam_x
         margins = self._nfz_margins(problem, self._n_nfz_points(problem))
         lbx, ubx = self._bounds(problem, nlp, tau_scale)
         solve_time, iterations = 0.0, 0
@@ -545,19 +561,24 @@ class IdvdGenerator:
         for _ in range(self.settings.tightening_passes + 1):
             p = _parameters(problem, nlp, tau_scale, margins, scale)
             args: dict[str, Any] = {"x0": np.clip(z0, lbx, ubx), "p": p, "lbx": lbx, "ubx": ubx}
+            solver = nlp.solver
+            if lam_x0 is not None:
+                solver = nlp.warm_solver
+                args["lam_x0"] = lam_x0
             if nlp.has_g:
                 args.update(lbg=nlp.lbg, ubg=nlp.ubg)
                 if lam_g0 is not None:
                     args["lam_g0"] = lam_g0
             start = time.perf_counter()
-            sol = nlp.solver(**args)
+            sol = solver(**args)
             solve_time += time.perf_counter() - start
-            stats = nlp.solver.stats()
+            stats = solver.stats()
             iterations += int(stats.get("iter_count", 0))
             z0 = np.asarray(sol["x"], dtype=float).ravel()
             lam_g0 = np.asarray(sol["lam_g"], dtype=float).ravel() if nlp.has_g else None
+            lam_x0 = np.asarray(sol["lam_x"], dtype=float).ravel()
             result = self._result(problem, nlp, z0, p, stats, solve_time, iterations,
-                                  _WarmStart(key, z0, tau_scale, lam_g0, scale.copy()))
+                                  _WarmStart(key, z0, tau_scale, lam_g0, lam_x0, scale.copy()))
             excess = self._dense_excess(problem, result)
             if not result.success or np.all(excess <= 1.0 + 1e-9):
                 break

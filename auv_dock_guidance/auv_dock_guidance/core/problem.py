@@ -18,7 +18,9 @@ class DockingProblem:
 
     Boundary conditions: X(0) = ``start`` with thrust ``start_thrust`` (its accelerations follow from
     (3-17)); X(tf) = [x_d, y_d, z_d, psi_f, u_f, 0, 0] with zero acceleration at arrival (4-6), i.e.
-    the arrival thrust (4-8). Path constraints: |Tu| <= Tu_max, |Tw| <= Tw_max, |Tr| <= Tr_max,
+    the arrival thrust (4-8). (IDVD meets the start and arrival thrusts in surge and heave; its
+    free end jerks leave the yaw moment at both ends free. The 10-state form imposes all three.)
+    Path constraints: |Tu| <= Tu_max, |Tw| <= Tw_max, |Tr| <= Tr_max,
     |r| <= r_max (3-42); outside every no-fly sphere (3-43).
 
     Attributes
