@@ -74,7 +74,6 @@ def _finite(value: float) -> float | None:
 def plan_report(scenario: str, problem: DockingProblem, result: TrajectoryResult,
                 ev: Evaluation, solve_times: list[float], build_time_s: float) -> dict[str, Any]:
     """The JSON report of ``auv-dock plan`` (angles in degrees, SI otherwise)."""
-    decision = {k: v for k, v in result.decision.items()}
     return {
         "scenario": scenario,
         "method": result.method,
@@ -98,7 +97,7 @@ def plan_report(scenario: str, problem: DockingProblem, result: TrajectoryResult
         "terminal_error": ev.terminal_error.as_dict(),
         "boundary_error": ev.boundary_error.as_dict(),
         "reintegration_max_deviation_m": ev.reintegration_max_deviation_m,
-        "decision": decision,
+        "decision": dict(result.decision),
     }
 
 
@@ -121,6 +120,8 @@ def _table(report: dict[str, Any]) -> str:
         ("max violation", f"thrust {mv['thrust_n']:.2e} N, yaw rate {mv['yaw_rate_deg_s']:.2e} "
                           f"deg/s, NFZ {mv['nfz_m']:.2e} m"),
         ("NFZ clearance", "no zones" if clearance is None else f"{clearance:.3f} m"),
+        *([("thrust rate", f"exceeds (4-17) by {mv['thrust_rate']:.3f} N/s (not enforced by "
+                           "IDVD)")] if "thrust_rate" in mv else []),
         ("terminal error", f"{te['position_m']:.2e} m, {te['heading_deg']:.2e} deg, "
                            f"du {te['surge_m_s']:.1e} m/s, dw {te['heave_m_s']:.1e} m/s, "
                            f"dr {te['yaw_rate_deg_s']:.1e} deg/s (re-integrated)"),

@@ -517,7 +517,8 @@ class IdvdGenerator:
         lbx = np.full(nlp.nz, -np.inf)
         ubx = np.full(nlp.nz, np.inf)
         if problem.free_time:
-            lbx[0] = 0.1 * problem.straight_distance_m / tau_scale / 5.0
+            # tf = tau_f: an average ground speed between 5 m/s and 1/20 of the guess
+            lbx[0] = problem.straight_distance_m / 5.0 / tau_scale
             ubx[0] = 20.0
         else:
             tf = float(problem.arrival_time_s)
