@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from auv_dock_guidance.core.config import ConfigError, load_scenario, scenario_names
+from auv_dock_guidance.core.config import ConfigError, load_scenario
 from auv_dock_guidance.core.evaluation import Evaluation, evaluate
 from auv_dock_guidance.core.idvd import IdvdGenerator, IdvdSettings
 from auv_dock_guidance.core.problem import DockingProblem
@@ -171,14 +171,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "plan":
             return cmd_plan(args)
-    except ConfigError as err:
-        hint = ""
-        if getattr(args, "scenario", None) is not None and "not found" in str(err).lower():
-            try:
-                hint = f" (known scenarios: {', '.join(scenario_names(args.config_dir))})"
-            except ConfigError:
-                hint = ""
-        print(f"auv-dock: error: {err}{hint}", file=sys.stderr)
+    except ConfigError as err:  # the loader's message already lists the known scenarios
+        print(f"auv-dock: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     parser.error(f"unknown command {args.command!r}")
     return EXIT_BAD_INPUT

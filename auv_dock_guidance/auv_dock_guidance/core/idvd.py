@@ -158,10 +158,6 @@ class _Num:
         return np.asarray(a, dtype=float)
 
     @staticmethod
-    def col(m: Any, j: int) -> Any:
-        return m[:, j]
-
-    @staticmethod
     def vec(items: list[Any]) -> Any:
         return np.array(items, dtype=float)
 
@@ -180,10 +176,6 @@ class _Sym:
     @staticmethod
     def const(a: NDArray[np.float64]) -> ca.DM:
         return ca.DM(np.asarray(a, dtype=float))
-
-    @staticmethod
-    def col(m: Any, j: int) -> Any:
-        return m[:, j]
 
     @staticmethod
     def vec(items: list[Any]) -> Any:
@@ -360,7 +352,7 @@ class _IdvdNlp:
         violation = ca.fmax(0.0, g_all - self.ubg) + ca.fmax(0.0, self.lbg - g_all)
         penalty = settings.penalty_weight * ca.sumsqr(violation)
         self.penalty = ca.Function("penalty_5_24", [z, p], [penalty])
-        self.objective = ca.Function("objective", [z, p], [objective, energy, tf])
+        self.objective = ca.Function("objective", [z, p], [objective])
 
         nlp: dict[str, Any] = {"x": z, "p": p}
         self.has_g = settings.constraint_handling != "penalty"
@@ -605,7 +597,7 @@ class IdvdGenerator:
                 ) -> TrajectoryResult:
         status = str(stats.get("return_status", "unknown"))
         success = bool(stats.get("success", False))
-        cost = float(nlp.objective(z, p)[0])
+        cost = float(nlp.objective(z, p))
         if not np.all(np.isfinite(z)) or not np.isfinite(cost):
             success = False
         coeffs, tau_f, kappa, tf = nlp._trajectory(_Num, z, p, problem)

@@ -21,12 +21,6 @@ from numpy.typing import NDArray
 
 from .config import VehicleParams
 
-N_STATES_7 = 7
-N_STATES_10 = 10
-N_CONTROLS = 3
-STATE_NAMES_7 = ("x", "y", "z", "psi", "u", "w", "r")
-CONTROL_NAMES = ("Tu", "Tw", "Tr")
-
 
 @dataclass(frozen=True)
 class Current:
