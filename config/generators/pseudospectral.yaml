@@ -26,7 +26,9 @@ pseudospectral:
   hp_min_degree: 4             # degree of new subintervals
   hp_max_degree: 12            # above this an interval is split instead of raised
   hp_tolerance: 1.0e-6         # eps_d of (4-46)/(4-47) (thesis 1e-6)
-  hp_error_estimate: residual  # residual = (4-46) as written | integrated (GPOPS-II form)
+  hp_error_estimate: integrated  # integrated = (4-46) integrated over the interval: the state
+                               # error (GPOPS-II form) | residual = (4-46) as written, which
+                               # stalls on S4 (peaks at the non-collocated end; see mesh.py)
   hp_max_mesh_iterations: 10   # thesis 10
   hp_degree_increment: 1       # A of (4-50)
   hp_subdivision_factor: 2     # beta of (4-51)

@@ -10,12 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from auv_dock_guidance.core.config import load_scenario
 from auv_dock_guidance.core.evaluation import Evaluation, evaluate
 from auv_dock_guidance.core.generators import make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.pseudospectral import PseudospectralGenerator, PseudospectralSettings
+from auv_dock_guidance.core.pseudospectral import nodes
+from auv_dock_guidance.core.pseudospectral.mesh import interval_errors
+from auv_dock_guidance.core.pseudospectral.transcription import dynamics
 from auv_dock_guidance.core.result import TrajectoryResult
 
 METHODS = ("lgl", "cgl", "lgr-hp")
@@ -179,6 +183,65 @@ def test_s4_rates_bounded_and_costlier_than_s1(s4_plan: tuple, s1_plans: dict) -
     assert ev.terminal_error.position_m < 0.05
     # smooth departure and arrival cost energy: J(S4) > J(S1) (thesis: 0.2107 vs 0.2060)
     assert ev.objective > s1_plans["lgl"][1].objective + 5e-3
+
+
+@pytest.fixture(scope="module")
+def s4_hp(settings: PseudospectralSettings) -> tuple[DockingProblem, TrajectoryResult]:
+    problem = _problem("s4")
+    return problem, PseudospectralGenerator("lgr-hp", settings).solve(problem)
+
+
+def test_s4_hp_reaches_its_mesh_tolerance_and_thrust_bcs(s4_hp: tuple,
+                                                         settings: PseudospectralSettings
+                                                         ) -> None:
+    """hp-LGR on the 10-state problem: the mesh meets eps_d within the iteration limit (the
+    literal residual (4-46) stalled above it), and the thrusts meet (4-7)/(4-8) to 1e-3 N."""
+    problem, result = s4_hp
+    assert result.success, result.message
+    mesh = result.diagnostics["mesh"]
+    assert mesh["converged"], result.message
+    assert mesh["history"][-1]["max_error"] <= settings.hp_tolerance
+    assert mesh["iterations"] <= settings.hp_max_mesh_iterations
+    np.testing.assert_allclose(result.u[0], problem.start_thrust, atol=1e-3)    # (4-7)
+    np.testing.assert_allclose(result.u[-1], problem.final_thrust(), atol=1e-3)  # (4-8)
+    _, u = result.sample(np.array([0.0, result.tf]))
+    np.testing.assert_allclose(u, [problem.start_thrust, problem.final_thrust()], atol=1e-3)
+    rates = result.diagnostics["controls"]
+    assert np.all(np.abs(rates) <= problem.thrust_rate_limits + 1e-7)
+
+
+def test_s4_hp_integrated_error_is_the_local_integration_error(s4_hp: tuple,
+                                                               settings: PseudospectralSettings
+                                                               ) -> None:
+    """The mesh error (4-46) in its integrated form equals the error of the state polynomial
+    against the model integrated by solve_ivp from the interval start with the interpolated
+    controls (checked on the intervals with the largest estimates)."""
+    problem, result = s4_hp
+    sol = result.warm_start.solution
+    grid = sol.grid
+    gen = PseudospectralGenerator("lgr-hp", settings)
+    structure = gen._structure(problem)
+    errors = interval_errors(problem, grid, structure, sol.x, sol.u, sol.tf, "integrated")
+    worst = np.argsort([e.dynamics_error for e in errors])[-4:]
+    for k in worst:
+        seg = grid.segments[k]
+        xs = sol.x[:, seg.offset: seg.offset + seg.support.size]
+        row0 = sum(s.n_colloc for s in grid.segments[:k])
+        us = sol.u[:, row0: row0 + seg.n_colloc]
+        pts = seg.support[: seg.n_colloc]
+
+        def rhs(tau: float, y: np.ndarray, us: np.ndarray = us, pts: np.ndarray = pts,
+                seg: object = seg) -> np.ndarray:
+            uu = us @ nodes.interpolation_matrix(pts, np.array([tau])).T
+            f = dynamics(structure, y[:, None], uu, problem.current)
+            return seg.half * sol.tf * np.asarray(f).ravel()
+
+        check = np.append(nodes.lgr(seg.n_colloc + 1)[0], 1.0)
+        out = solve_ivp(rhs, (-1.0, 1.0), xs[:, 0], t_eval=check, method="DOP853",
+                        rtol=1e-12, atol=1e-13)
+        xh = xs @ nodes.interpolation_matrix(seg.support, check).T
+        true = float(np.max(np.abs(out.y - xh) / (1.0 + np.max(np.abs(xs), axis=1))[:, None]))
+        assert errors[k].dynamics_error == pytest.approx(true, rel=0.2, abs=1e-9), k
 
 
 # ---------------------------------------------------------------------------------------------

@@ -65,7 +65,7 @@ class PseudospectralSettings:
     hp_min_degree: int = field(default=4, metadata={"min": 2, "max": 30})
     hp_max_degree: int = field(default=12, metadata={"min": 3, "max": 40})
     hp_tolerance: float = field(default=1.0e-6, metadata={"gt": 0.0, "lt": 1.0})
-    hp_error_estimate: Literal["residual", "integrated"] = "residual"
+    hp_error_estimate: Literal["residual", "integrated"] = "integrated"
     hp_max_mesh_iterations: int = field(default=10, metadata={"min": 1, "max": 50})
     hp_degree_increment: int = field(default=1, metadata={"min": 0, "max": 10})
     hp_subdivision_factor: int = field(default=2, metadata={"min": 1, "max": 10})

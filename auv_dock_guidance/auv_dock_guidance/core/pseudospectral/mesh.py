@@ -10,10 +10,13 @@ curvature density (4-52)-(4-55).
 Choices where the thesis is silent (documented in the settings file):
 * support points: the N_k + 1 LGR points of the interval (they interleave the N_k collocation
   points), plus its end point;
-* the residual (4-46) is divided by 1 + max |X_j| over the interval (a relative error, so
+* the error of (4-46) is divided by 1 + max |X_j| over the interval (a relative error, so
   positions in metres and rates in rad/s share one tolerance); (4-47) uses violations relative to
   each bound and to each sphere radius, for the state constraints (yaw rate, 10-state thrusts,
   no-fly spheres): control bounds hold at the collocation points, where the controls live;
+* the default error is (4-46) integrated over the interval (the state error, GPOPS-II form,
+  ``hp_error_estimate: integrated``) rather than the residual itself (``residual``): see
+  :func:`interval_errors` for why the literal residual stalls on S4;
 * new subintervals start at the minimum degree.
 """
 
@@ -90,8 +93,22 @@ def interval_errors(problem: DockingProblem, grid: Grid, structure: Structure, x
 
     ``estimate="residual"`` is (4-46) literally: |dX/dtau - (h/2) f| at the support points.
     ``"integrated"`` integrates that residual from the interval start (Patterson, Hager & Rao
-    2015, GPOPS-II): |X(-1) + (h/2) int f - X| at the support points, which stays finite across
-    a control switch inside an interval (bang-bang arcs of (4-20), minimum time (3-48)).
+    2015, GPOPS-II): |X(-1) + (h/2) int f - X| at the support points, i.e. the difference between
+    the state polynomial and the model integrated from the interval's first point with the
+    interpolated controls, the local state error the tolerance is meant to bound.
+
+    Why ``integrated`` is the default: the residual is the error of the *derivative* of the state
+    polynomial, and it peaks at the interval's non-collocated end tau = +1, where dX/dtau is an
+    extrapolation of the N_k collocated slopes. Near the non-smooth points of the 10-state
+    solution (S4: the thrust-rate controls (4-17) switch from their bounds to a singular arc,
+    so the thrust states have corners, and the rate controls ring at the NLP tolerance on the
+    singular arcs), the residual at tau = +1 stays 10-100x above the state error, neither a higher
+    degree (4-50) nor a subdivision (4-51) brings it down quickly, and the mesh cycles between
+    both until the iteration limit (measured on S4: residual 2.8e-6 at tau = +1 of a degree-12
+    interval whose integrated error, and whose error against ``solve_ivp`` at rtol 1e-12, was
+    3.3e-8). The integrated error matches that ``solve_ivp`` error to two digits on every interval
+    checked and stays finite across a control switch inside an interval (bang-bang arcs of
+    (4-20), minimum time (3-48)).
     """
     out = []
     tmax, rmax = problem.thrust_limits, problem.limits.yaw_rate_rad_s
