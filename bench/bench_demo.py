@@ -2,7 +2,8 @@
 errors against the TRUE station, plans, replan latency (estimate in -> trajectory out, wall) and
 the real-time factor.
 
-    .venv/bin/python bench/bench_demo.py [--seeds 0 1 2 ...] [--scenario s5] [--out DIR] 2>/dev/null
+    .venv/bin/python bench/bench_demo.py [--seeds 0 1 2 ...] [--scenario s5] [--out DIR]
+        [--config-dir DIR] 2>/dev/null
 """
 
 from __future__ import annotations
@@ -19,13 +20,16 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(8)))
     parser.add_argument("--scenario", default="s5")
     parser.add_argument("--out", type=Path, default=Path("out/bench_demo"))
+    parser.add_argument("--config-dir", type=Path, default=None,
+                        help="configuration directory (default: the package's config/)")
     args = parser.parse_args()
     print(f"{'seed':>4s} {'docked':>6s} {'pos m':>6s} {'head deg':>8s} {'du m/s':>7s} "
           f"{'dw m/s':>7s} {'dr deg/s':>8s} {'plans':>5s} {'acc':>3s} {'lat med ms':>10s} "
           f"{'lat max ms':>10s} {'wall s':>6s} {'x RT':>5s} {'lost':>4s}")
     rows = []
     for seed in args.seeds:
-        run = run_demo(args.scenario, args.out / f"seed{seed}", seed=seed)
+        run = run_demo(args.scenario, args.out / f"seed{seed}", seed=seed,
+                       config_dir=args.config_dir)
         r = demo_report(run)
         e = {k: (v if v is not None else float("nan")) for k, v in (r["errors"] or {}).items()}
         lat = {k: (v if v is not None else float("nan"))

@@ -3,7 +3,8 @@ idvd:
   basis: quintic-trig          # (5-25) with free jerk BCs; cubic-trig = (5-2), tau_f only
   nodes_fixed_time: 50         # N of (5-17) for fixed-time problems (thesis 5.2: N = 50)
   nodes_free_time: 70          # N for free-time problems (thesis 5.3: N = 70)
-  quadrature_nodes: 40         # Gauss-Legendre nodes of the cost integral (4-9)
+  quadrature_nodes: 24         # Gauss-Legendre nodes of the cost integral (4-9); 40 gave the same
+                               # optimum (S1 J by Simpson equal to 7 digits), 10 % dearer Hessian
   bound_check_points: 8        # extra points between nodes where the bounds hold, moved to the peaks
   nfz_points_per_zone: 40      # no-fly-zone check points per sphere, spread where the path passes it
   nfz_window_margin_m: 5.0     # the zone checks cover the path within this distance of each sphere

@@ -5,7 +5,8 @@ idvd_planner:
   ros__parameters:
     scenario: s5                    # config/scenarios/<name>.yaml (or a path): vehicle, bounds, zones, arrival
     method: idvd                    # trajectory generator (idvd online; lgl, cgl, lgr-hp for offline use)
-    arrival_standoff_m: 0.0         # plans end this far short of the estimated station, on its axis
+    arrival_standoff_m: 2.0         # plans end this far short of the estimated station, on its axis (the
+                                    #   controller flies the rest straight); 0: at the estimate
     replan_on_estimate: true        # the thesis's replanning flag on each new station estimate
     dock_change_threshold_m: 0.0    # ignore estimates that move the station less than this
     replan_period_s: 0.0            # also replan this long after the active plan started (0: off)
@@ -16,3 +17,5 @@ idvd_planner:
     position_tolerance_m: 0.05      # acceptance: plan start/end position against X0 / Xf
     heading_tolerance_deg: 0.5      # acceptance: plan start/end heading against X0 / Xf
     bound_tolerance: 1.0e-3         # acceptance: allowed bound excess, fraction of the bound
+    arrival_delay_step_s: 5.0       # a rejected plan is tried again arriving this much later, ...
+    max_arrival_delay_s: 20.0       #   up to this in all (0: never later; vehicle_sim stops 30 s after)

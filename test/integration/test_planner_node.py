@@ -92,7 +92,10 @@ def test_plans_on_an_estimate_and_falls_back_on_an_infeasible_one(harness: _Harn
     t0, t, x, u = conv.msg_to_trajectory(traj)
     assert t0 == pytest.approx(0.0) and t[-1] == pytest.approx(120.0)
     np.testing.assert_allclose(x[0, :3], start[:3], atol=1e-6)
-    np.testing.assert_allclose(x[-1, :3], dock, atol=1e-4)
+    psi = S5.dock.arrival_heading_rad
+    standoff = harness.planner.settings.arrival_standoff_m
+    np.testing.assert_allclose(x[-1, :3], dock - standoff * np.array([np.cos(psi), np.sin(psi), 0.0]),
+                               atol=1e-4)
     assert np.all(np.diff(t) > 0) and np.all(np.abs(u[:, 0]) <= 20.0 + 1e-6)
     assert len(harness.paths[-1].poses) == t.size
     # 60 s later, on the plan: an estimate the vehicle cannot reach in the 60 s left
@@ -101,6 +104,7 @@ def test_plans_on_an_estimate_and_falls_back_on_an_infeasible_one(harness: _Harn
     assert harness.wait(lambda: len(harness.statuses) >= 2)
     rejected = harness.statuses[-1]
     assert not rejected.accepted and rejected.fallback_in_use
+    assert "20 s later" in rejected.reason  # a later arrival was tried as well
     assert rejected.active_plan_id == 1 and "keeping plan 1" in rejected.reason
     assert len(harness.trajectories) == 1  # nothing new was published
     assert len(harness.planner.latencies_s) == 1

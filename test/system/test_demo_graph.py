@@ -32,7 +32,9 @@ def test_s5_docks_with_every_plan_accepted_and_feasible(demo: DemoRun) -> None:
     plans = report["plans"]
     assert plans["count"] >= 3 and plans["accepted"] == plans["count"] == plans["trajectories"]
     assert len(report["replan_latency_ms"]["all"]) == plans["accepted"]
-    assert report["sim_time_s"] == pytest.approx(120.0, abs=1.0)
+    # the plans end at 120 s, arrival_standoff_m (2 m) short of the estimate on the station's
+    # axis; the controller flies the rest at the arrival surge (about 1 m/s)
+    assert 119.0 <= report["sim_time_s"] <= 125.0
 
 
 def test_recording_lost_nothing_and_decodes_without_ros(demo: DemoRun) -> None:

@@ -60,7 +60,9 @@ def test_replans_on_each_estimate_and_keeps_the_arrival_time(
     assert second.plan_id == 2 and second.t0 == 40.0
     assert second.result.tf == pytest.approx(80.0)  # arrival still at mission time 120 s
     end, _ = second.sample(120.0)
-    np.testing.assert_allclose(end[:3], new_dock, atol=1e-4)
+    psi = s5.arrival_heading_rad
+    standoff = replanner.settings.arrival_standoff_m * np.array([np.cos(psi), np.sin(psi), 0.0])
+    np.testing.assert_allclose(end[:3], new_dock - standoff, atol=1e-4)
     start, start_u = second.sample(40.0)
     np.testing.assert_allclose(start, x, atol=1e-6)  # continuous hand-over
     np.testing.assert_allclose(start_u[:2], u[:2], atol=1e-6)
@@ -75,6 +77,8 @@ def test_infeasible_estimate_keeps_the_previous_plan(replanner: Replanner,
     outcome = replanner.replan(60.0, x, u, "new station estimate")
     assert not outcome.accepted
     assert "keeping plan 1" in outcome.reason
+    assert f"{replanner.settings.max_arrival_delay_s:g} s later" in outcome.reason  # tried too
+    assert replanner.arrival_time_s == pytest.approx(120.0)
     assert replanner.active.plan_id == 1 and replanner.fallback_in_use
     assert [o.accepted for o in replanner.outcomes] == [True, False]
 
@@ -150,3 +154,35 @@ def test_standoff_ends_the_plan_short_of_the_station_on_its_axis(
     np.testing.assert_allclose(end[:3], s5.dock_position - 2.0 * np.array(
         [np.cos(psi), np.sin(psi), 0.0]), atol=1e-4)
     assert end[3] == pytest.approx(psi, abs=1e-6)
+
+
+def test_an_estimate_out_of_reach_in_time_is_planned_with_a_later_arrival(
+        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    """S5's plan flies near the surge bound: a station 10 m further on cannot be reached by the
+    fixed arrival time; the retry arrives a step later and later replans keep that time."""
+    replanner = replanner_for(s5, generator, settings)
+    _first_plan(replanner, s5, s5.dock_position)
+    x, u = replanner.active.sample(60.0)
+    replanner.update_dock(s5.dock_position + np.array([10.0, 4.0, 0.0]))
+    outcome = replanner.replan(60.0, x, u, "new station estimate")
+    assert outcome.accepted, outcome.reason
+    assert outcome.reason.startswith("feasible with the arrival")
+    assert "on time: solver" in outcome.reason
+    delay = replanner.arrival_time_s - 120.0
+    step = settings.arrival_delay_step_s
+    assert 0.0 < delay <= settings.max_arrival_delay_s
+    assert delay / step == pytest.approx(round(delay / step))
+    assert replanner.active.result.tf == pytest.approx(60.0 + delay)
+    later = replanner.problem_at(80.0, *replanner.active.sample(80.0))
+    assert later.arrival_time_s == pytest.approx(40.0 + delay)
+
+
+def test_no_later_arrival_when_the_delay_is_off(s5: DockingProblem, generator: IdvdGenerator,
+                                                settings: ReplannerSettings) -> None:
+    replanner = replanner_for(s5, generator, dataclasses.replace(settings, max_arrival_delay_s=0.0))
+    _first_plan(replanner, s5, s5.dock_position)
+    x, u = replanner.active.sample(60.0)
+    replanner.update_dock(s5.dock_position + np.array([10.0, 4.0, 0.0]))
+    outcome = replanner.replan(60.0, x, u, "new station estimate")
+    assert not outcome.accepted and "later" not in outcome.reason
+    assert replanner.arrival_time_s == pytest.approx(120.0)

@@ -460,6 +460,11 @@ class _Checks:
                    np.zeros(nlp.n_zones))
 
 
+def _jerk_scale(problem: DockingProblem) -> float:
+    """L of the scaled jerk variables P''' tau_f^3 / L: the start-dock distance (>= 1 m)."""
+    return max(problem.straight_distance_m, 1.0)
+
+
 def _parameters(problem: DockingProblem, nlp: _IdvdNlp, tau_scale: float, checks: _Checks
                 ) -> NDArray[np.float64]:
     """The NLP's parameter vector: boundary data, bounds (times the checks' tightening), scales,
@@ -475,7 +480,7 @@ def _parameters(problem: DockingProblem, nlp: _IdvdNlp, tau_scale: float, checks
     lim = problem.limits
     tf = problem.arrival_time_s if problem.arrival_time_s is not None else 0.0
     uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else 0.0
-    jerk_scale = max(problem.straight_distance_m, 1.0)
+    jerk_scale = _jerk_scale(problem)
     p = [*x0[:3], *v0, *a0, *problem.dock_position, problem.arrival_heading_rad, uf, tf, cx, cy,
          *(checks.bound_scale * [lim.surge_thrust_n, lim.heave_thrust_n, lim.yaw_moment_nm,
                                  lim.yaw_rate_rad_s]),
@@ -596,6 +601,28 @@ class _WarmStart:
     lam_g: NDArray[np.float64] | None
     lam_x: NDArray[np.float64]
     checks: _Checks  # the check points this solution was solved with
+    jerk_scale: float  # of the problem it solved
+
+
+def _carried_over(ws: _WarmStart, problem: DockingProblem, nlp: _IdvdNlp, tau_scale: float
+                  ) -> NDArray[np.float64]:
+    """A previous solution's decision vector as the guess for ``problem`` (a replan from a later
+    start, often to a moved dock), in the new problem's scaling.
+
+    tau_f keeps its fraction of a fixed arrival time (or, with a free one, its ratio to the
+    jerk scale L, the start-dock distance), and the end jerks P''' keep their physical values
+    (the variables are P''' tau_f^3 / L). Carrying the raw vector over kept the old tau_f (120 s
+    of virtual arc for an 80 s replan) and made SQP's first steps overshoot.
+    """
+    z = ws.z.copy()
+    jerk_scale = _jerk_scale(problem)
+    tau_f_old = z[0] * ws.tau_scale
+    if problem.free_time:
+        z[0] = tau_f_old * jerk_scale / ws.jerk_scale / tau_scale
+    tau_f = z[0] * tau_scale
+    jerks = [i for i, name in enumerate(nlp.names) if name.startswith("jerk")]
+    z[jerks] *= ws.jerk_scale / jerk_scale * (tau_f / tau_f_old) ** 3
+    return z
 
 
 class IdvdGenerator:
@@ -624,11 +651,18 @@ class IdvdGenerator:
         return (problem.vehicle, problem.free_time, problem.free_arrival_surge,
                 len(problem.no_fly_zones), self._n_nodes(problem))
 
-    def nlp_for(self, problem: DockingProblem) -> _IdvdNlp:
+    def nlp_for(self, problem: DockingProblem, *, fallback: bool = False) -> _IdvdNlp:
+        """The NLP of ``problem``'s structure (built on first use, with the configured solver).
+        ``fallback`` also builds the fallback solver now, for cold and warm starts (about 0.5 s
+        each on S5), so an online plan whose SQP fails does not wait for its build."""
         key = self._key(problem)
         if key not in self._nlps:
             self._nlps[key] = _IdvdNlp(problem, self.settings, self._n_nodes(problem))
-        return self._nlps[key]
+        nlp = self._nlps[key]
+        if fallback and self.settings.fallback_solver is not None:
+            for warm in (False, True):
+                nlp.solver(self.settings.fallback_solver, warm=warm)
+        return nlp
 
     def n_decision_variables(self, problem: DockingProblem) -> int:
         return self.nlp_for(problem).nz
@@ -690,7 +724,7 @@ class IdvdGenerator:
         lam_g0 = lam_x0 = None
         ws = warm_start.warm_start if warm_start is not None else None
         if isinstance(ws, _WarmStart) and ws.key == key:
-            z0, tau_scale, lam_g0, lam_x0 = ws.z.copy(), ws.tau_scale, ws.lam_g, ws.lam_x
+            z0, lam_g0, lam_x0 = _carried_over(ws, problem, nlp, tau_scale), ws.lam_g, ws.lam_x
         lbx, ubx = self._bounds(problem, nlp, tau_scale)
         z0 = np.clip(z0, lbx, ubx)
         p = _parameters(problem, nlp, tau_scale, _Checks.placeholder(nlp))
@@ -740,7 +774,8 @@ class IdvdGenerator:
         reported[_P_LIMITS:_P_LIMITS + 4] = _bound_vector(problem)
         return self._result(problem, nlp, z0, reported, solved and not problems, status, message,
                             time.perf_counter() - wall, iterations,
-                            _WarmStart(key, z0, tau_scale, lam_g0, lam_x0, checks))
+                            _WarmStart(key, z0, tau_scale, lam_g0, lam_x0, checks,
+                                       _jerk_scale(problem)))
 
     def _dense_profile_and_peaks(self, problem: DockingProblem, nlp: _IdvdNlp,
                                  z: NDArray[np.float64], p: NDArray[np.float64]
@@ -777,7 +812,10 @@ class IdvdGenerator:
                 stats = {"return_status": "no_status", "success": False}
             if stats.get("success", False) and np.all(np.isfinite(np.asarray(sol["x"]))):
                 break
-            failed.append(f"{name} returned {stats.get('return_status', 'unknown')}")
+            status = stats.get("return_status", "unknown")
+            if status == "Solve_Succeeded":  # sqpmethod can say so with success false
+                status = f"no success after {stats.get('iter_count', '?')} iterations"
+            failed.append(f"{name} returned {status}")
         if not failed:
             used = name
         elif len(failed) < len(names):

@@ -40,11 +40,15 @@ class ReplannerSettings:
     ``arrival_standoff_m``: plans end this far short of the estimated station on its axis, so an
     estimate beyond the true station still has the vehicle aligned when it meets the mouth; the
     controller flies the rest along the axis at the arrival state (its final-leg extension).
+    ``arrival_delay_step_s`` / ``max_arrival_delay_s``: a rejected plan to a fixed arrival time is
+    tried again with the arrival this much later, step by step up to the maximum in all (0: off).
+    An estimate that moves the station further away can leave the arrival time out of reach of the
+    thrust bounds; keeping the old plan would then dock at the old, wrong estimate.
     """
 
     scenario: str = "s5"
     method: str = "idvd"
-    arrival_standoff_m: float = field(default=0.0, metadata={"min": 0.0})
+    arrival_standoff_m: float = field(default=2.0, metadata={"min": 0.0})
     replan_on_estimate: bool = True
     dock_change_threshold_m: float = field(default=0.0, metadata={"min": 0.0})
     replan_period_s: float = field(default=0.0, metadata={"min": 0.0})
@@ -55,6 +59,8 @@ class ReplannerSettings:
     position_tolerance_m: float = field(default=0.05, metadata={"gt": 0.0})
     heading_tolerance_deg: float = field(default=0.5, metadata={"gt": 0.0})
     bound_tolerance: float = field(default=1.0e-3, metadata={"min": 0.0})
+    arrival_delay_step_s: float = field(default=5.0, metadata={"min": 0.0})
+    max_arrival_delay_s: float = field(default=20.0, metadata={"min": 0.0})
 
     @classmethod
     def load(cls, config_dir: Path | None = None) -> ReplannerSettings:
@@ -89,7 +95,7 @@ class PlanOutcome:
     reason: str
     result: TrajectoryResult
     t0: float
-    solve_time_s: float  # the generator's solve
+    solve_time_s: float  # the generator's solves (all arrival times tried)
     latency_s: float     # trigger handled -> decision (solve + acceptance check)
 
 
@@ -154,9 +160,11 @@ class Replanner:
         return None
 
     # -- replanning ----------------------------------------------------------------------------
-    def problem_at(self, t: float, state: Array, thrust: Array | None) -> DockingProblem:
+    def problem_at(self, t: float, state: Array, thrust: Array | None, delay_s: float = 0.0
+                   ) -> DockingProblem:
         """The docking problem from (t, X(t), U(t)) to the latest station estimate (U(t) None or
-        no plan flown yet: the equilibrium thrust of X(t))."""
+        no plan flown yet: the equilibrium thrust of X(t)), arriving ``delay_s`` after the
+        arrival time."""
         if self.dock_position is None:
             raise RuntimeError("no station estimate yet")
         state = np.asarray(state, dtype=float)
@@ -164,7 +172,7 @@ class Replanner:
             thrust = equilibrium_thrust(state[4], state[5], state[6], self.base.vehicle)
         lim = self.base.thrust_limits
         u0 = np.clip(np.asarray(thrust, dtype=float), -lim, lim)
-        tf = None if self.arrival_time_s is None else self.arrival_time_s - t
+        tf = None if self.arrival_time_s is None else self.arrival_time_s + delay_s - t
         if tf is not None and tf <= 0.0:
             raise ValueError(f"the arrival time has passed ({tf:.2f} s to go)")
         problem = self.base.with_start(state, u0, arrival_time_s=tf)
@@ -178,20 +186,42 @@ class Replanner:
         start = time.perf_counter()
         self._flag = None
         self._last_attempt_t = t
-        problem = self.problem_at(t, state, thrust)
         warm = self.active.result if self.active is not None else None
-        result = self.generator.solve(problem, warm_start=warm)
-        accepted, reason = self.accept(problem, result)
+        reasons, solve_time = [], 0.0
+        for delay in self._delays():
+            problem = self.problem_at(t, state, thrust, delay)
+            result = self.generator.solve(problem, warm_start=warm)
+            solve_time += result.solve_time_s
+            accepted, why = self.accept(problem, result)
+            reasons.append(why)
+            if accepted:
+                break
+        if accepted and delay > 0.0:
+            self.arrival_time_s += delay
+            reason = (f"feasible with the arrival {delay:g} s later, at t = "
+                      f"{self.arrival_time_s:.1f} s (on time: {reasons[0]})")
+        elif delay > 0.0:
+            reason = f"{reasons[0]}; {delay:g} s later: {reasons[-1]}"
+        else:
+            reason = reasons[0]
         plan_id = self._next_id
         self._next_id += 1
         if accepted:
             self.active = Plan(plan_id, t, problem, result)
         elif self.active is not None:
             reason += f"; keeping plan {self.active.plan_id}"
-        outcome = PlanOutcome(plan_id, trigger, accepted, reason, result, t,
-                              result.solve_time_s, time.perf_counter() - start)
+        outcome = PlanOutcome(plan_id, trigger, accepted, reason, result, t, solve_time,
+                              time.perf_counter() - start)
         self.outcomes.append(outcome)
         return outcome
+
+    def _delays(self) -> list[float]:
+        """Arrival delays to try in turn: 0, then steps up to the maximum (fixed arrival only)."""
+        s = self.settings
+        if self.arrival_time_s is None or s.arrival_delay_step_s <= 0.0:
+            return [0.0]
+        n = int(math.floor(s.max_arrival_delay_s / s.arrival_delay_step_s + 1e-9))
+        return [k * s.arrival_delay_step_s for k in range(n + 1)]
 
     def accept(self, problem: DockingProblem, result: TrajectoryResult) -> tuple[bool, str]:
         """Fig. 5.29's feasibility check, independent of the generator's own verdict."""

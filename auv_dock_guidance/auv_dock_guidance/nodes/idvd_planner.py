@@ -27,6 +27,7 @@ from auv_dock_msgs.msg import NoFlyZoneArray, PlannerStatus, ReferenceTrajectory
 
 from ..core.config import default_config_dir, load_scenario
 from ..core.generators import make_generator
+from ..core.idvd import IdvdGenerator
 from ..core.problem import DockingProblem
 from ..core.replanner import PlanOutcome, Replanner, ReplannerSettings, replanner_for
 from . import conversions as conv
@@ -50,7 +51,12 @@ class IdvdPlannerNode(Node):
         base = DockingProblem.from_scenario(scenario)
         self._current = np.array([base.current.north, base.current.east, 0.0])
         generator = make_generator(self.settings.method, directory)
-        generator.nlp_for(base)  # build the NLP now, not on the first estimate
+        # build the NLP now, not on the first estimate (and IDVD's fallback solver: a replan whose
+        # SQP fails would otherwise wait for its build)
+        if isinstance(generator, IdvdGenerator):
+            generator.nlp_for(base, fallback=True)
+        else:
+            generator.nlp_for(base)
         self._base, self._generator = base, generator
         self.replanner: Replanner | None = None  # made at the first odometry (mission start)
         self.latencies_s: list[float] = []
@@ -140,8 +146,10 @@ class IdvdPlannerNode(Node):
             self._traj_pub.publish(conv.trajectory_to_msg(
                 t, x, u, outcome.t0, plan_id=outcome.plan_id, method=result.method,
                 formulation=rp.base.formulation, cost=result.cost))
-            self._path_pub.publish(conv.trajectory_to_path(x, outcome.t0, t))
+            # latency = estimate in -> trajectory out; the viewers' Path (4 ms of message
+            # construction for 241 poses) and the status follow it
             self.latencies_s.append(time.perf_counter() - started_wall)
+            self._path_pub.publish(conv.trajectory_to_path(x, outcome.t0, t))
         status = PlannerStatus(
             plan_id=outcome.plan_id, method=outcome.result.method, accepted=outcome.accepted,
             reason=f"{outcome.trigger}: {outcome.reason}", solve_time_s=outcome.solve_time_s,
