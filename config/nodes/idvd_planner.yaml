@@ -17,5 +17,6 @@ idvd_planner:
     position_tolerance_m: 0.05      # acceptance: plan start/end position against X0 / Xf
     heading_tolerance_deg: 0.5      # acceptance: plan start/end heading against X0 / Xf
     bound_tolerance: 1.0e-3         # acceptance: allowed bound excess, fraction of the bound
+    check_points: 1001              # acceptance: bounds and zones at this many uniform times over the plan
     arrival_delay_step_s: 5.0       # a rejected plan is tried again arriving this much later, ...
     max_arrival_delay_s: 20.0       #   up to this in all (0: never later; vehicle_sim stops 30 s after)

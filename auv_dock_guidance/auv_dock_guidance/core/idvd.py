@@ -57,7 +57,7 @@ class IdvdSettings:
     basis: BasisName = "quintic-trig"
     nodes_fixed_time: int = field(default=50, metadata={"min": 5, "max": 5000})
     nodes_free_time: int = field(default=70, metadata={"min": 5, "max": 5000})
-    quadrature_nodes: int = field(default=40, metadata={"min": 4, "max": 500})
+    quadrature_nodes: int = field(default=24, metadata={"min": 4, "max": 500})
     bound_check_points: int = field(default=8, metadata={"min": 0, "max": 200})
     nfz_points_per_zone: int = field(default=40, metadata={"min": 4, "max": 2000})
     nfz_window_margin_m: float = field(default=5.0, metadata={"gt": 0.0})

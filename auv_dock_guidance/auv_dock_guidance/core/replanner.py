@@ -59,6 +59,7 @@ class ReplannerSettings:
     position_tolerance_m: float = field(default=0.05, metadata={"gt": 0.0})
     heading_tolerance_deg: float = field(default=0.5, metadata={"gt": 0.0})
     bound_tolerance: float = field(default=1.0e-3, metadata={"min": 0.0})
+    check_points: int = field(default=1001, metadata={"min": 101})
     arrival_delay_step_s: float = field(default=5.0, metadata={"min": 0.0})
     max_arrival_delay_s: float = field(default=20.0, metadata={"min": 0.0})
 
@@ -228,7 +229,7 @@ class Replanner:
         if not result.success:
             return False, f"solver: {result.message}"
         s = self.settings
-        check = quick_check(problem, result)
+        check = quick_check(problem, result, s.check_points)
         lim = problem.thrust_limits
         thrust_tol = s.bound_tolerance * float(np.max(lim))
         rate_tol = math.degrees(s.bound_tolerance * problem.limits.yaw_rate_rad_s)
