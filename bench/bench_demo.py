@@ -1,6 +1,7 @@
 """The online docking demo (S5, the whole ROS graph in one process) over several seeds: docking
-errors against the TRUE station, plans, replan latency (estimate in -> trajectory out, wall) and
-the real-time factor.
+errors against the TRUE station, the error of the station estimate the last plan aimed at ("aim m":
+the part of the position error the guidance cannot remove), plans, replan latency (estimate in ->
+trajectory out, wall) and the real-time factor.
 
     .venv/bin/python bench/bench_demo.py [--seeds 0 1 2 ...] [--scenario s5] [--out DIR]
         [--config-dir DIR] 2>/dev/null
@@ -12,7 +13,12 @@ import argparse
 import statistics
 from pathlib import Path
 
+import numpy as np
+
+from auv_dock_guidance.core.config import load_scenario
+from auv_dock_guidance.core.replanner import ReplannerSettings
 from auv_dock_sim.demo import demo_report, run_demo
+from auv_dock_sim.recording import load_run
 
 
 def main() -> None:
@@ -23,7 +29,11 @@ def main() -> None:
     parser.add_argument("--config-dir", type=Path, default=None,
                         help="configuration directory (default: the package's config/)")
     args = parser.parse_args()
-    print(f"{'seed':>4s} {'docked':>6s} {'pos m':>6s} {'head deg':>8s} {'du m/s':>7s} "
+    dock = load_scenario(args.scenario, args.config_dir).dock
+    psi = dock.arrival_heading_rad
+    standoff = ReplannerSettings.load(args.config_dir).arrival_standoff_m * np.array(
+        [np.cos(psi), np.sin(psi), 0.0])
+    print(f"{'seed':>4s} {'docked':>6s} {'pos m':>6s} {'aim m':>6s} {'head deg':>8s} {'du m/s':>7s} "
           f"{'dw m/s':>7s} {'dr deg/s':>8s} {'plans':>5s} {'acc':>3s} {'lat med ms':>10s} "
           f"{'lat max ms':>10s} {'wall s':>6s} {'x RT':>5s} {'lost':>4s}")
     rows = []
@@ -35,7 +45,10 @@ def main() -> None:
         lat = {k: (v if v is not None else float("nan"))
                for k, v in r["replan_latency_ms"].items() if k != "all"}
         rows.append(r)
-        print(f"{seed:4d} {str(r['docked']):>6s} {e.get('position_m', float('nan')):6.3f} "
+        plans = load_run(run.mcap_path).plans  # the accepted ones
+        est = (float(np.linalg.norm(plans[-1].states[-1, :3] + standoff - dock.position))
+               if plans else float("nan"))
+        print(f"{seed:4d} {str(r['docked']):>6s} {e.get('position_m', float('nan')):6.3f} {est:6.3f} "
               f"{e.get('heading_deg', float('nan')):8.2f} {e.get('surge_m_s', float('nan')):7.4f} "
               f"{e.get('heave_m_s', float('nan')):7.4f} {e.get('yaw_rate_deg_s', float('nan')):8.2f} "
               f"{r['plans']['count']:5d} {r['plans']['accepted']:3d} {lat['median']:10.1f} "
