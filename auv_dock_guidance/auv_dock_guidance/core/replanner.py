@@ -7,7 +7,8 @@ U0 <- the last thrust command (clipped into the planner's bounds, which the star
 thrust of the current velocities, as the thesis's missions do), Xf <- the latest station estimate, the remaining time to the fixed arrival
 time, and the previous solution as the warm start. The new plan is accepted only if the solver
 succeeded and an independent check passes (bounds and no-fly zones on a dense grid, start and end
-states against X0 and Xf); otherwise the vehicle keeps flying the previous plan.
+states against X0 and Xf); otherwise it is tried again with a later arrival (a choice beyond the
+thesis, ``max_arrival_delay_s``), and if that fails too the vehicle keeps flying the previous plan.
 
 Times are mission times in seconds (the ROS node passes ROS time); a plan starts at its ``t0``.
 """
@@ -44,6 +45,7 @@ class ReplannerSettings:
     tried again with the arrival this much later, step by step up to the maximum in all (0: off).
     An estimate that moves the station further away can leave the arrival time out of reach of the
     thrust bounds; keeping the old plan would then dock at the old, wrong estimate.
+    ``check_points``: uniform times of the acceptance check over the plan.
     """
 
     scenario: str = "s5"
