@@ -327,9 +327,6 @@ class _IdvdNlp:
         self.p_nfz_points = self.p_checks + self.n_checks
         self.np = self.p_nfz_points + self.n_zones * self.n_nfz_points
         self.nodes = _NodeSet.make(np.linspace(0.0, 1.0, n_nodes), self.basis)
-        gl_x, gl_w = np.polynomial.legendre.leggauss(settings.quadrature_nodes)
-        self.quad = _NodeSet.make(0.5 * (gl_x + 1.0), self.basis)
-        self.quad_weights = 0.5 * gl_w
         self.dense = _NodeSet.make(_DENSE, self.basis)
 
         z = ca.SX.sym("z", self.nz)
@@ -343,13 +340,18 @@ class _IdvdNlp:
         checks = _NodeSet.make(p[self.p_checks:self.p_nfz_points], self.basis)
         at_nodes = _profile(ops, interior, coeffs, tau_f, kappa, cur, problem, eps)
         at_checks = _profile(ops, checks, coeffs, tau_f, kappa, cur, problem, eps)
-        at_quad = _profile(ops, self.quad, coeffs, tau_f, kappa, cur, problem, eps)
 
-        # energy (4-9) by Gauss-Legendre quadrature in tau_bar: dt = tau_f dtau_bar / lambda
-        thrust_sq = at_quad["Tu"] ** 2 + at_quad["Tw"] ** 2 + at_quad["Tr"] ** 2
-        integral = tau_f * ca.dot(ca.DM(self.quad_weights), thrust_sq / at_quad["lam"])
-        energy = integral / (tf * p[_P_LIMITS] ** 2)
-        objective = p[_P_WEIGHTS] * energy + p[_P_WEIGHTS + 1] * tf
+        def cost(quadrature_nodes: int) -> Any:
+            """(4-9) by Gauss-Legendre quadrature in tau_bar: dt = tau_f dtau_bar / lambda."""
+            gl_x, gl_w = np.polynomial.legendre.leggauss(quadrature_nodes)
+            at = _profile(ops, _NodeSet.make(0.5 * (gl_x + 1.0), self.basis), coeffs, tau_f,
+                          kappa, cur, problem, eps)
+            thrust_sq = at["Tu"] ** 2 + at["Tw"] ** 2 + at["Tr"] ** 2
+            integral = tau_f * ca.dot(ca.DM(0.5 * gl_w), thrust_sq / at["lam"])
+            energy = integral / (tf * p[_P_LIMITS] ** 2)
+            return p[_P_WEIGHTS] * energy + p[_P_WEIGHTS + 1] * tf
+
+        objective = cost(settings.quadrature_nodes)
 
         g, lbg, ubg = [], [], []
         for at, count in ((at_nodes, n_nodes - 1), (at_checks, self.n_checks)):
@@ -375,7 +377,9 @@ class _IdvdNlp:
         violation = ca.fmax(0.0, g_all - self.ubg) + ca.fmax(0.0, self.lbg - g_all)
         penalty = settings.penalty_weight * ca.sumsqr(violation)
         self.penalty = ca.Function("penalty_5_24", [z, p], [penalty])
-        self.objective = ca.Function("objective", [z, p], [objective])
+        # the reported cost: quadrature_nodes suffice for the optimum (24 and 40 give the same S1
+        # plan), not for J's 6th digit
+        self.objective = ca.Function("objective", [z, p], [cost(_REPORT_QUADRATURE_NODES)])
 
         nlp: dict[str, Any] = {"x": z, "p": p}
         self.has_g = settings.constraint_handling != "penalty"
@@ -491,6 +495,7 @@ def _parameters(problem: DockingProblem, nlp: _IdvdNlp, tau_scale: float, checks
 
 
 _DENSE = np.linspace(0.0, 1.0, 1001)  # tau_bar grid of the checks between NLP points
+_REPORT_QUADRATURE_NODES = 80  # Gauss-Legendre nodes of a result's reported cost
 
 
 def _place_checks(problem: DockingProblem, nlp: _IdvdNlp, profile: dict[str, Any],
