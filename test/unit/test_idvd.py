@@ -12,6 +12,7 @@ import pytest
 from numpy.polynomial import polynomial as npoly
 from scipy.integrate import solve_ivp
 
+from auv_dock_guidance.core import idvd as idvd_module
 from auv_dock_guidance.core.evaluation import evaluate
 from auv_dock_guidance.core.idvd import (
     IdvdGenerator,
@@ -295,6 +296,22 @@ def test_warm_resolve_meets_the_new_boundary_conditions(idvd: IdvdGenerator,
     old_x, old_u = s1_result.sample(np.array([10.0]))
     np.testing.assert_allclose(warm.x[0], old_x[0], atol=BC_TOL)
     np.testing.assert_allclose(warm.u[0, :2], old_u[0, :2], atol=BC_TOL)
+
+
+def test_warm_start_is_carried_over_in_the_new_problems_scaling(
+        idvd: IdvdGenerator, moved_problem: DockingProblem, s1_result: TrajectoryResult) -> None:
+    """The guess for a replan keeps tau_f / tf and the physical end jerks P''' of the old plan
+    (the variables are P''' tau_f^3 / L, with L the start-dock distance)."""
+    old = s1_result.decision
+    ws = s1_result.warm_start
+    tf_new = float(moved_problem.arrival_time_s)
+    z = idvd_module._carried_over(ws, moved_problem, idvd.nlp_for(moved_problem), tf_new)
+    assert z[0] == pytest.approx(ws.z[0], rel=1e-15)  # same fraction of tf
+    tau_f_new = z[0] * tf_new
+    scale_new = max(moved_problem.straight_distance_m, 1.0) / tau_f_new ** 3
+    for k, axis in enumerate("xyz"):
+        assert z[4 + k] * scale_new == pytest.approx(old[f"jerkf_{axis}"], rel=1e-12)
+        assert z[1 + k] * scale_new == pytest.approx(old[f"jerk0_{axis}"], rel=1e-12)
 
 
 def test_warm_resolve_needs_no_more_iterations_than_cold(idvd: IdvdGenerator,
