@@ -21,7 +21,8 @@ pseudospectral:
   smooth_abs_eps: 1.0e-8       # |a| ~ sqrt(a^2 + eps) inside the NLP
   # hp-adaptive LGR (4.5): initial mesh hp-(2,4) as in thesis 4.6
   hp_initial_intervals: 2
-  hp_initial_intervals_nfz: 10 # ... with no-fly zones (hp-(2,4) cannot steer around the spheres)
+  hp_initial_intervals_nfz: 20 # ... with no-fly zones (hp-(2,4) cannot steer around the spheres;
+                               # 20: S2 4 meshes, 0.26 s, vs 10: 6 meshes, 0.45 s; S5 7 vs 9)
   hp_initial_degree: 4
   hp_min_degree: 4             # degree of new subintervals
   hp_max_degree: 12            # above this an interval is split instead of raised
@@ -33,7 +34,10 @@ pseudospectral:
   hp_degree_increment: 1       # A of (4-50)
   hp_subdivision_factor: 2     # beta of (4-51)
   hp_max_curvature_ratio: 2.0  # r_max of (4-49)
-  hp_max_subintervals: 4       # cap on n_k of (4-51)
+  hp_max_subintervals: 4       # cap on n_k of (4-51) (8: S1/S2 one mesh fewer, S4 10-25 % slower)
+  hp_keep_points_on_split: true  # a split interval gets at least the N_k+ of (4-50) in total
+                               # (ceil(N_k+ / hp_min_degree) subintervals, Patterson, Hager & Rao
+                               # 2015): a degree-12 interval is never cut into 2 x degree 4
   # post-optimality checks (relative deviations, see core/optimality.py)
   check_tolerance_global: 5.0e-2   # LGL / CGL (costates oscillate, thesis 4.6.1)
   check_tolerance_hp: 5.0e-3       # hp-LGR

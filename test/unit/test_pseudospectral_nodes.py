@@ -12,6 +12,7 @@ from numpy.polynomial import polynomial as P
 
 from auv_dock_guidance.core.pseudospectral import nodes
 from auv_dock_guidance.core.pseudospectral.grid import Grid
+from auv_dock_guidance.core.pseudospectral.mesh import IntervalError, MeshSettings, refine
 
 ORDERS = (3, 4, 7, 15, 25, 50, 80)
 RNG = np.random.default_rng(3)
@@ -198,3 +199,24 @@ def test_radau_grid_layout_shares_interval_ends() -> None:
     np.testing.assert_allclose(grid.differentiation @ s ** 4, 4 * grid.s_colloc ** 3, atol=1e-11)
     e = grid.state_interpolation(np.linspace(0, 1, 23))
     np.testing.assert_allclose(e @ s ** 3, np.linspace(0, 1, 23) ** 3, atol=1e-12)
+
+
+@pytest.mark.parametrize("keep", [True, False])
+def test_hp_split_keeps_the_points_the_degree_rule_asked_for(keep: bool) -> None:
+    """(4-50) would raise a degree-12 interval with e_max = 20 eps_d to 12 + 2 + 1 = 15 > N_max:
+    it is split (4-51) into degree-N_min subintervals, at least ceil(15 / 4) = 4 of them when
+    ``keep_points_on_split`` (Patterson, Hager & Rao 2015), the 2 of (4-51) alone otherwise; the
+    interval that meets eps_d is kept."""
+    grid = Grid.radau(np.array([0.0, 0.5, 1.0]), (12, 6))
+    eps = 1e-6
+    errors = [IntervalError(20 * eps, 20 * eps, 0.0, 0, 1.0), IntervalError(eps / 2, eps / 2, 0.0,
+                                                                           0, 1.0)]
+    x = np.tile(np.sin(3.0 * grid.s_state), (2, 1))
+    settings = MeshSettings(eps, 10, 4, 12, 1, 1, 2.0, 8, keep)
+    new = refine(grid, errors, x, settings)
+    assert new is not None
+    n_sub = len(new.segments) - 1
+    assert n_sub == (4 if keep else 2)
+    assert new.degrees == (4,) * n_sub + (6,)
+    np.testing.assert_allclose(new.breakpoints[[0, n_sub, -1]], [0.0, 0.5, 1.0])
+    assert refine(grid, [errors[1], errors[1]], x, settings) is None

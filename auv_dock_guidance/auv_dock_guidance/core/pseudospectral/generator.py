@@ -60,7 +60,7 @@ class PseudospectralSettings:
     warm_duals_between_meshes: bool = True
     smooth_abs_eps: float = field(default=1.0e-8, metadata={"min": 0.0})
     hp_initial_intervals: int = field(default=2, metadata={"min": 1, "max": 100})
-    hp_initial_intervals_nfz: int = field(default=10, metadata={"min": 1, "max": 100})
+    hp_initial_intervals_nfz: int = field(default=20, metadata={"min": 1, "max": 100})
     hp_initial_degree: int = field(default=4, metadata={"min": 2, "max": 30})
     hp_min_degree: int = field(default=4, metadata={"min": 2, "max": 30})
     hp_max_degree: int = field(default=12, metadata={"min": 3, "max": 40})
@@ -71,6 +71,7 @@ class PseudospectralSettings:
     hp_subdivision_factor: int = field(default=2, metadata={"min": 1, "max": 10})
     hp_max_curvature_ratio: float = field(default=2.0, metadata={"gt": 1.0})
     hp_max_subintervals: int = field(default=4, metadata={"min": 2, "max": 20})
+    hp_keep_points_on_split: bool = True
     check_tolerance_global: float = field(default=5.0e-2, metadata={"gt": 0.0})
     check_tolerance_hp: float = field(default=5.0e-3, metadata={"gt": 0.0})
 
@@ -85,7 +86,7 @@ class PseudospectralSettings:
         return MeshSettings(self.hp_tolerance, self.hp_max_mesh_iterations, self.hp_min_degree,
                             self.hp_max_degree, self.hp_degree_increment,
                             self.hp_subdivision_factor, self.hp_max_curvature_ratio,
-                            self.hp_max_subintervals)
+                            self.hp_max_subintervals, self.hp_keep_points_on_split)
 
     def ipopt_options(self) -> dict[str, Any]:
         return {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",

@@ -17,7 +17,11 @@ Choices where the thesis is silent (documented in the settings file):
 * the default error is (4-46) integrated over the interval (the state error, GPOPS-II form,
   ``hp_error_estimate: integrated``) rather than the residual itself (``residual``): see
   :func:`interval_errors` for why the literal residual stalls on S4;
-* new subintervals start at the minimum degree.
+* new subintervals start at the minimum degree; with ``keep_points_on_split`` (default) a split
+  interval gets at least ceil(N_k+ / N_min) subintervals, N_k+ the degree (4-50) would have given
+  it (Patterson, Hager & Rao 2015), so a split never lowers the number of collocation points the
+  degree rule asked for ((4-51) alone cut a degree-12 interval into 2 x degree 4, and
+  the error of the next mesh rose: S2 1.2e-6 -> 7.9e-6).
 """
 
 from __future__ import annotations
@@ -48,6 +52,7 @@ class MeshSettings:
     subdivision_factor: int   # beta of (4-51)
     max_curvature_ratio: float  # r_max of (4-49)
     max_subintervals: int
+    keep_points_on_split: bool = True
 
 
 @dataclass(frozen=True)
@@ -173,8 +178,10 @@ def refine(grid: Grid, errors: list[IntervalError], x: FloatArray, settings: Mes
             breaks.append(seg.s1)
             degrees.append(grown)
             continue
-        n_sub = min(max(2, settings.subdivision_factor * orders),             # (4-51)
-                    settings.max_subintervals)
+        n_sub = max(2, settings.subdivision_factor * orders)                   # (4-51)
+        if settings.keep_points_on_split:  # no fewer points than the degree (4-50) asked for
+            n_sub = max(n_sub, math.ceil(grown / settings.min_degree))
+        n_sub = min(n_sub, settings.max_subintervals)
         xm = x[err.component, seg.offset: seg.offset + seg.support.size]
         cuts = _split_points(seg, xm, n_sub)
         breaks.extend(cuts.tolist())
