@@ -7,6 +7,8 @@ Solve time: IPOPT wall time of one plan from the default initial guess with the 
 built (lgr-hp: all mesh iterations; no-fly problems: including the re-solves that inflate a
 sphere the dense path cuts). The IDVD initial guess and the NLP builds are listed apart; the
 "warm" column re-solves the same problem warm-started from the plan (receding-horizon re-plan).
+"mesh err" is the hp mesh error of the last mesh (against hp_tolerance), "BC N" the largest
+deviation of the planned thrust from (4-7)/(4-8) at t = 0 and tf (10-state problems).
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+
+import numpy as np
 
 from auv_dock_guidance.core.config import load_scenario
 from auv_dock_guidance.core.evaluation import evaluate
@@ -34,7 +38,8 @@ def main() -> None:
     args = parser.parse_args()
     head = (f"{'method':7s} {'nodes':>5s} {'nz':>5s} {'J':>8s} {'ES %':>6s} {'median ms':>9s} "
             f"{'min ms':>7s} {'warm ms':>7s} {'build ms':>8s} {'guess ms':>8s} {'mesh it':>7s} "
-            f"{'viol N':>7s} {'NFZ m':>7s} {'term m':>8s} {'H dev':>8s} {'checks':>6s}")
+            f"{'mesh err':>8s} {'viol N':>7s} {'NFZ m':>7s} {'term m':>8s} {'BC N':>7s} {'H dev':>8s} "
+            f"{'checks':>6s}")
     for name in args.scenarios:
         problem = DockingProblem.from_scenario(load_scenario(name))
         print(f"\n{name} ({problem.formulation}); {THESIS.get(name, '')}")
@@ -58,14 +63,20 @@ def main() -> None:
                       if report is not None else "-")
             hdev = f"{report.checks['hamiltonian'].deviation:8.1e}" if report else f"{'-':>8s}"
             clearance = ev.min_nfz_clearance_m
+            mesh_err = (f"{diag['mesh']['history'][-1].get('max_error', float('nan')):8.1e}"
+                        if "mesh" in diag and "max_error" in diag["mesh"]["history"][-1] else f"{'-':>8s}")
+            bc = f"{'-':>7s}"
+            if problem.formulation == "10-state":  # (4-7)/(4-8) on the planned thrust
+                _, ends = plan.sample(np.array([0.0, plan.tf]))
+                bc = f"{float(np.max(np.abs(ends - [problem.start_thrust, problem.final_thrust()]))):7.1e}"
             print(f"{method:7s} {nodes:5d} {plan.n_decision_variables:5d} {ev.objective:8.5f} "
                   f"{ev.es_percent:6.2f} {1e3 * statistics.median(times):9.1f} "
                   f"{1e3 * min(times):7.1f} {1e3 * warm.solve_time_s:7.1f} {1e3 * build:8.0f} "
                   f"{1e3 * diag.get('guess_time_s', 0.0):8.0f} "
-                  f"{diag['mesh']['iterations'] if 'mesh' in diag else '-':>7} "
+                  f"{diag['mesh']['iterations'] if 'mesh' in diag else '-':>7} {mesh_err} "
                   f"{max(ev.max_violation.get('thrust_n', 0.0), 0.0):7.1e} "
                   f"{'-' if clearance == float('inf') else f'{clearance:.3f}':>7s} "
-                  f"{ev.terminal_error.position_m:8.1e} {hdev} {checks:>6s}"
+                  f"{ev.terminal_error.position_m:8.1e} {bc} {hdev} {checks:>6s}"
                   + ("" if plan.success else f"  FAILED {plan.message}")
                   + ("" if "mesh" not in diag or diag["mesh"]["converged"]
                      else "  (mesh tolerance not met)"))
