@@ -109,6 +109,29 @@ def test_control_law_3_41_recovers_the_thrust_from_the_costates(s1: DockingProbl
     assert not check_control_law(s1, thrust, lam, tf, 1e-3).passed
 
 
+def test_10_state_law_on_singular_arcs_only_not_at_a_lone_switching_node() -> None:
+    """10-state: the law (3-41)/(4-19) is checked on singular arcs (small |v| at 3 or more
+    consecutive points); a lone small-rate node between two bang arcs of (4-20) is a switch from
+    +v_max to -v_max and is skipped, an error on a singular arc fails."""
+    problem = DockingProblem.from_scenario(load_scenario("s4"))
+    tf, n = 120.0, 20
+    thrust = RNG.uniform(-15, 15, size=(n, 3))
+    inertia = np.array([problem.vehicle.mass_surge_kg, problem.vehicle.mass_heave_kg,
+                        problem.vehicle.inertia_yaw_kg_m2])
+    lam = np.zeros((n, 10))
+    lam[:, 4:7] = -2.0 * inertia * thrust / (tf * problem.limits.surge_thrust_n ** 2)
+    vmax = problem.thrust_rate_limits
+    rates = np.zeros((n, 3))
+    rates[:8] = vmax                     # bang arc, a switching node at 8, bang arc 9..11
+    rates[8] = 0.01 * vmax
+    rates[9:12] = -vmax                  # singular arc 12..19
+    lam[8, 4:7] *= 3.0                   # the switching node's costate is off the law
+    check = check_control_law(problem, thrust, lam, tf, 1e-9, rates)
+    assert check.passed and check.points == 3 * 8
+    lam[15, 6] *= 1.1                    # on the singular arc
+    assert not check_control_law(problem, thrust, lam, tf, 1e-3, rates).passed
+
+
 def test_bang_bang_law_3_48_for_minimum_time(s1: DockingProblem) -> None:
     problem = dataclasses.replace(s1, objective=Objective(0.0, 1.0), arrival_time_s=None)
     lam = np.zeros((10, 7))

@@ -15,7 +15,9 @@ For the minimum-energy docking problem with the normalised cost (4-9) the Hamilt
 * ``control_law`` (3-41)/(4-14): stationarity dH/dT = 0 gives T* = -tf T_max^2 lambda_v / (2 m w_E)
   per axis (m the axis inertia, lambda_v the surge/heave/yaw-rate costate), checked where no bound
   is active: |T| < (1 - margin) T_max, and in the 10-state form on the singular arcs of (4-20)
-  (|v| < 10 % of v_max), where lambda_T = 0 makes (4-19) the same law. Deviation:
+  (|v| < 10 % of v_max at 3 or more consecutive points: a single such point is a node the rate
+  passes while switching between -v_max and +v_max, not an arc), where lambda_T = 0 makes (4-19)
+  the same law. Deviation:
   max |T - T*| / T_max. For minimum time, the bang-bang law (3-48).
 """
 
@@ -34,8 +36,10 @@ FloatArray = NDArray[np.float64]
 
 #: a bound counts as active within this fraction of it
 ACTIVE_MARGIN = 0.02
-#: 10-state: a point is on a singular arc of (4-20) when |v| is below this fraction of v_max
+#: 10-state: a point is on a singular arc of (4-20) when |v| is below this fraction of v_max ...
 SINGULAR_RATE_FRACTION = 0.1
+#: ... in a run of at least this many consecutive such points (a lone one is a bang-bang switch)
+SINGULAR_ARC_MIN_POINTS = 3
 
 
 @dataclass(frozen=True)
@@ -126,6 +130,17 @@ def _arcs(active: NDArray[np.bool_]) -> list[NDArray[np.int64]]:
     return [run for run in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1) if run.size >= 2]
 
 
+def _runs_of(mask: NDArray[np.bool_], min_points: int) -> NDArray[np.bool_]:
+    """``mask`` (n, m) kept only in runs of at least ``min_points`` consecutive True per column."""
+    out = np.zeros_like(mask, dtype=bool)
+    for j in range(mask.shape[1]):
+        idx = np.flatnonzero(mask[:, j])
+        for run in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1):
+            if run.size >= min_points:
+                out[run, j] = True
+    return out
+
+
 def check_spatial_costates(costates: FloatArray, tolerance: float,
                            path_active: NDArray[np.bool_] | None = None) -> Check:
     """(3-38): lambda_x, lambda_y, lambda_z constant (per arc between active path constraints)."""
@@ -177,7 +192,8 @@ def check_control_law(problem: DockingProblem, thrust: FloatArray, costates: Flo
                      "bang-bang points (|lambda| > 1e-3 max)")
     free = np.abs(thrust) < (1.0 - ACTIVE_MARGIN) * tmax[None, :]
     if rates is not None:
-        free &= np.abs(rates) < SINGULAR_RATE_FRACTION * problem.thrust_rate_limits[None, :]
+        free &= _runs_of(np.abs(rates) < SINGULAR_RATE_FRACTION
+                         * problem.thrust_rate_limits[None, :], SINGULAR_ARC_MIN_POINTS)
     err = np.abs(thrust - control_law_thrust(problem, costates, tf)) / tmax[None, :]
     n = int(np.sum(free))
     dev = float(np.max(err[free])) if n else np.nan
