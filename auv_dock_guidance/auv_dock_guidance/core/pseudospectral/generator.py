@@ -189,17 +189,24 @@ class PseudospectralGenerator:
             return Structure.of(problem, 0, 1.0 / s.nfz_min_checks, s.smooth_abs_eps)
         return Structure.of(problem, s.nfz_points_per_gap, 1.0, s.smooth_abs_eps)
 
-    def _nlp(self, grid: Grid, structure: Structure) -> tuple[PsNlp, float]:
+    def _nlp(self, grid: Grid, structure: Structure, warm: tuple[bool, ...] = (False, True)
+             ) -> tuple[PsNlp, float]:
+        """The NLP of (grid, structure) with its cold and/or warm IPOPT (``warm``) built, and the
+        seconds spent building (an hp mesh after the first is only ever solved warm, so each
+        IPOPT instance is built when a solve first needs it)."""
         key = (grid.key, structure)
-        if key in self._nlps:
-            return self._nlps[key], 0.0
         start = time.perf_counter()
-        nlp = PsNlp(grid, structure, self.settings.ipopt_options())
-        self._nlps[key] = nlp
+        nlp = self._nlps.get(key)
+        if nlp is None:
+            nlp = self._nlps[key] = PsNlp(grid, structure, self.settings.ipopt_options())
+        elif all(nlp.has_solver(w) for w in warm):
+            return nlp, 0.0
+        for w in warm:
+            _ = nlp.warm_solver if w else nlp.solver
         return nlp, time.perf_counter() - start
 
     def nlp_for(self, problem: DockingProblem) -> PsNlp:
-        """The NLP of the initial grid (built on first use)."""
+        """The NLP of the initial grid with its solvers (built on first use)."""
         return self._nlp(self.initial_grid(problem), self._structure(problem))[0]
 
     # -- initial guesses ----------------------------------------------------------------------
@@ -257,11 +264,16 @@ class PseudospectralGenerator:
         converged_mesh = not self.hp
         sol: _Solution | None = None
         for it in range(max_mesh):
-            nlp, built = self._nlp(grid, structure)
+            # a cold plan of a global method gets its warm solver too (for its re-plans); other
+            # solves build the one they use in _solve_nlp
+            first = it == 0 and previous is None
+            nlp, built = self._nlp(grid, structure, ((False,) if self.hp else (False, True))
+                                   if first else ())
             build_seconds += built
             margin = max(margin, _sagitta_margin(problem, nlp, traj))
-            sol, seconds = self._solve_nlp(problem, nlp, traj, tf_guess, final_heading, margin,
-                                           previous)
+            sol, seconds, built = self._solve_nlp(problem, nlp, traj, tf_guess, final_heading,
+                                                  margin, previous)
+            build_seconds += built
             solve_seconds += seconds
             iterations += int(sol.stats.get("iter_count", 0))
             # no-fly spheres: the checks are points; tighten if the dense path cuts a sphere
@@ -270,8 +282,9 @@ class PseudospectralGenerator:
                 if cut <= 0.0 or not sol.stats.get("success", False):
                     break
                 margin += 1.5 * cut + 1e-4
-                sol, seconds = self._solve_nlp(problem, nlp, sol.trajectory(), sol.tf,
-                                               final_heading, margin, sol)
+                sol, seconds, built = self._solve_nlp(problem, nlp, sol.trajectory(), sol.tf,
+                                                      final_heading, margin, sol)
+                build_seconds += built
                 solve_seconds += seconds
                 iterations += int(sol.stats.get("iter_count", 0))
             entry = {"iteration": it + 1, "intervals": len(grid.segments),
@@ -300,7 +313,8 @@ class PseudospectralGenerator:
 
     def _solve_nlp(self, problem: DockingProblem, nlp: PsNlp, traj: Trajectory, tf_guess: float,
                    final_heading: float, margin: float, previous: _Solution | None
-                   ) -> tuple[_Solution, float]:
+                   ) -> tuple[_Solution, float, float]:
+        """(solution, IPOPT seconds, seconds spent building the IPOPT instance it used)."""
         grid = nlp.grid
         s = self.settings
         xg = traj(grid.s_state)[0]
@@ -313,15 +327,21 @@ class PseudospectralGenerator:
         p = nlp.parameters(problem, final_heading, margin)
         args: dict[str, Any] = {"x0": np.clip(z0, lbx, ubx), "p": p, "lbx": lbx, "ubx": ubx,
                                 "lbg": nlp.lbg, "ubg": nlp.ubg}
-        solver = nlp.solver
+        warm = False
         if previous is not None and previous.nlp is nlp:
-            solver = nlp.warm_solver
+            warm = True
             args.update(x0=np.clip(previous.z, lbx, ubx), lam_g0=previous.lam_g,
                         lam_x0=previous.lam_x)
         elif previous is not None and self.settings.warm_duals_between_meshes:
-            solver = nlp.warm_solver
+            warm = True
             lam_g0, lam_x0 = nlp.transfer_duals(previous.nlp, previous.lam_g, previous.lam_x)
             args.update(lam_g0=lam_g0, lam_x0=lam_x0)
+        built = 0.0
+        if not nlp.has_solver(warm):
+            start = time.perf_counter()
+            _ = nlp.warm_solver if warm else nlp.solver
+            built = time.perf_counter() - start
+        solver = nlp.warm_solver if warm else nlp.solver
         start = time.perf_counter()
         out = solver(**args)
         seconds = time.perf_counter() - start
@@ -329,7 +349,7 @@ class PseudospectralGenerator:
         x, u, tf = nlp.unpack(z, p)
         return _Solution(grid, x, u, tf, z, np.asarray(out["lam_g"], float).ravel(),
                          np.asarray(out["lam_x"], float).ravel(), p, dict(solver.stats()),
-                         seconds, nlp), seconds
+                         seconds, nlp), seconds, built
 
     def _result(self, problem: DockingProblem, structure: Structure, nlp: PsNlp, sol: _Solution,
                 label: str, guess_seconds: float, build_seconds: float, solve_seconds: float,

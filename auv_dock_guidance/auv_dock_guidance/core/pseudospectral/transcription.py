@@ -169,8 +169,20 @@ class PsNlp:
         nlp = {"x": z, "p": p, "f": objective, "g": ca.vertcat(*g)}
         self._nlp = nlp
         self._options = dict(ipopt_options)
-        self.solver = ca.nlpsol("ps", "ipopt", nlp, self._options)
+        self._cold: Any = None
         self._warm: Any = None
+
+    # -- solvers (each nlpsol derives its own Jacobian and Hessian: built only when needed; an hp
+    # mesh after the first is only ever solved warm) -----------------------------------------
+    def has_solver(self, warm: bool) -> bool:
+        return (self._warm if warm else self._cold) is not None
+
+    @property
+    def solver(self) -> Any:
+        """IPOPT from a primal guess (built on first use)."""
+        if self._cold is None:
+            self._cold = ca.nlpsol("ps", "ipopt", self._nlp, self._options)
+        return self._cold
 
     @property
     def warm_solver(self) -> Any:
