@@ -38,6 +38,8 @@ pseudospectral:
   hp_keep_points_on_split: true  # a split interval gets at least the N_k+ of (4-50) in total
                                # (ceil(N_k+ / hp_min_degree) subintervals, Patterson, Hager & Rao
                                # 2015): a degree-12 interval is never cut into 2 x degree 4
+  dense_check_points: 2001      # plan samples for the dense no-fly and bound checks
+  dense_bound_tolerance: 1.0e-4  # excess over a bound (fraction of it) that the message reports
   # post-optimality checks (relative deviations, see core/optimality.py)
   check_tolerance_global: 5.0e-2   # LGL / CGL (costates oscillate, thesis 4.6.1)
   check_tolerance_hp: 5.0e-3       # hp-LGR

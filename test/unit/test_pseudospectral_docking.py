@@ -244,6 +244,26 @@ def test_s4_hp_integrated_error_is_the_local_integration_error(s4_hp: tuple,
         assert errors[k].dynamics_error == pytest.approx(true, rel=0.2, abs=1e-9), k
 
 
+def test_dense_bound_excess_is_reported(s1_plans: dict, settings: PseudospectralSettings) -> None:
+    """Bounds hold at the nodes; between them the plan is checked densely and an excess is in
+    the diagnostics and the message. S1 (no bound active): none. S3 (minimum time, bang-bang
+    thrust, yaw rate on its bound): the LGL polynomial overshoots near the arc corners (Gibbs),
+    by the amount evaluate() measures on its own denser samples."""
+    for method, (result, ev) in s1_plans.items():
+        excess = result.diagnostics["dense_bound_excess"]
+        assert excess["thrust_n"] == 0.0 and excess["yaw_rate_deg_s"] == 0.0, method
+        assert result.message == "converged"
+    problem = _problem("s3")
+    result = PseudospectralGenerator("lgl", settings).solve(problem)
+    assert result.success, result.message
+    excess = result.diagnostics["dense_bound_excess"]
+    measured = evaluate(problem, result).max_violation
+    assert excess["yaw_rate_deg_s"] > 0.0
+    for key in ("thrust_n", "yaw_rate_deg_s"):
+        assert excess[key] == pytest.approx(measured[key], rel=0.05, abs=1e-6), key
+    assert "exceeds its bounds" in result.message and "deg/s (yaw rate)" in result.message
+
+
 # ---------------------------------------------------------------------------------------------
 # S2: no-fly zones
 # ---------------------------------------------------------------------------------------------

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..config import default_config_dir, load_settings
+from ..evaluation import constraint_violations
 from ..model import equilibrium_thrust, wrap_angle
 from ..optimality import post_optimality
 from ..problem import DockingProblem
@@ -72,6 +73,8 @@ class PseudospectralSettings:
     hp_max_curvature_ratio: float = field(default=2.0, metadata={"gt": 1.0})
     hp_max_subintervals: int = field(default=4, metadata={"min": 2, "max": 20})
     hp_keep_points_on_split: bool = True
+    dense_check_points: int = field(default=2001, metadata={"min": 2, "max": 1000000})
+    dense_bound_tolerance: float = field(default=1.0e-4, metadata={"min": 0.0})
     check_tolerance_global: float = field(default=5.0e-2, metadata={"gt": 0.0})
     check_tolerance_hp: float = field(default=5.0e-3, metadata={"gt": 0.0})
 
@@ -278,7 +281,7 @@ class PseudospectralGenerator:
             iterations += int(sol.stats.get("iter_count", 0))
             # no-fly spheres: the checks are points; tighten if the dense path cuts a sphere
             for _ in range(self.settings.nfz_tightening_passes if structure.n_zones else 0):
-                cut = _dense_penetration(problem, sol)
+                cut = _dense_penetration(problem, sol, self.settings.dense_check_points)
                 if cut <= 0.0 or not sol.stats.get("success", False):
                     break
                 margin += 1.5 * cut + 1e-4
@@ -385,11 +388,26 @@ class PseudospectralGenerator:
             message = (f"converged; mesh tolerance {self.settings.hp_tolerance:g} not met after "
                        f"{len(history)} mesh iterations (max error "
                        f"{history[-1].get('max_error', float('nan')):.2e})")
+        # bounds hold at the nodes; between them the polynomials can overshoot (global LGL/CGL
+        # polynomials at the corners of bang-bang arcs, S3): measured on the plan and reported
+        t_dense = np.linspace(0.0, tf, self.settings.dense_check_points)
+        x_dense, thrust_dense = sample(t_dense)
+        excess, _ = constraint_violations(problem, t_dense, x_dense, thrust_dense)
+        excess.pop("nfz_m", None)  # the no-fly spheres: nfz_margin_m and the tightening passes
+        relative = {"thrust_n": float(np.min(problem.thrust_limits)),
+                    "yaw_rate_deg_s": float(np.degrees(problem.limits.yaw_rate_rad_s)),
+                    "thrust_rate": float(np.min(problem.thrust_rate_limits))}
+        over = {k: v for k, v in excess.items()
+                if v > self.settings.dense_bound_tolerance * relative[k]}
+        if success and over:
+            message += ("; between the nodes the plan exceeds its bounds by "
+                        + ", ".join(f"{v:.3g} {_UNITS[k]}" for k, v in over.items()))
         diagnostics = {
             "scheme": self.method, "guess": label, "guess_time_s": guess_seconds,
             "build_time_s": build_seconds, "n_nlp_variables": nlp.n_z,
             "n_nlp_constraints": nlp.n_g, "n_collocation": grid.n_colloc,
             "energy_index_nlp": energy, "nfz_margin_m": margin, "mesh": mesh,
+            "dense_bound_excess": excess,
             "optimality": report,
             "controls": sol.u.T.copy(), "t_collocation": grid.s_colloc * tf,
         }
@@ -473,7 +491,11 @@ def _sagitta_margin(problem: DockingProblem, nlp: PsNlp, traj: Trajectory) -> fl
                for r in (z.radius_m for z in problem.no_fly_zones))
 
 
-def _dense_penetration(problem: DockingProblem, sol: _Solution, n: int = 2001) -> float:
+_UNITS = {"thrust_n": "N (thrust)", "yaw_rate_deg_s": "deg/s (yaw rate)",
+          "thrust_rate": "N/s (thrust rate)"}
+
+
+def _dense_penetration(problem: DockingProblem, sol: _Solution, n: int) -> float:
     """Deepest penetration (m) of the interpolated path into any no-fly sphere (0 if none)."""
     xs, _ = sol.trajectory()(np.linspace(0.0, 1.0, n))
     depth = 0.0
