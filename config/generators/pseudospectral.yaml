@@ -17,6 +17,9 @@ pseudospectral:
   hessian: exact               # exact | limited-memory (IPOPT hessian_approximation)
   linear_solver: mumps         # the casadi wheels bundle MUMPS only
   mu_strategy: adaptive        # IPOPT barrier update; adaptive took 7 instead of 23 iterations (S1 hp)
+  mu_oracle: quality-function  # its mu oracle for lgl/cgl (probing: S2 0.30 -> 0.46 s, loqo 0.88 s)
+  mu_oracle_hp: probing        # ... for the hp meshes (vs quality-function: S1 -7 %, S2 -15 %,
+                               # S4 -20 % IPOPT time, same meshes and J; medians of 2 on a 2-core VM)
   warm_duals_between_meshes: true   # hp: carry multipliers to the next mesh (warm IPOPT start)
   smooth_abs_eps: 1.0e-8       # |a| ~ sqrt(a^2 + eps) inside the NLP
   # hp-adaptive LGR (4.5): initial mesh hp-(2,4) as in thesis 4.6

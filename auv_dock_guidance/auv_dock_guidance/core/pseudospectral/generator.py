@@ -58,6 +58,8 @@ class PseudospectralSettings:
     hessian: Literal["exact", "limited-memory"] = "exact"
     linear_solver: Literal["mumps"] = "mumps"
     mu_strategy: Literal["adaptive", "monotone"] = "adaptive"
+    mu_oracle: Literal["quality-function", "probing", "loqo"] = "quality-function"
+    mu_oracle_hp: Literal["quality-function", "probing", "loqo"] = "probing"
     warm_duals_between_meshes: bool = True
     smooth_abs_eps: float = field(default=1.0e-8, metadata={"min": 0.0})
     hp_initial_intervals: int = field(default=2, metadata={"min": 1, "max": 100})
@@ -91,12 +93,14 @@ class PseudospectralSettings:
                             self.hp_subdivision_factor, self.hp_max_curvature_ratio,
                             self.hp_max_subintervals, self.hp_keep_points_on_split)
 
-    def ipopt_options(self) -> dict[str, Any]:
+    def ipopt_options(self, hp: bool = False) -> dict[str, Any]:
+        """IPOPT options of the global methods, or of the hp meshes (``hp``: its mu oracle)."""
         return {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                 "ipopt.tol": self.tolerance, "ipopt.max_iter": self.max_iterations,
                 "ipopt.linear_solver": self.linear_solver,
                 "ipopt.hessian_approximation": self.hessian,
-                "ipopt.mu_strategy": self.mu_strategy}
+                "ipopt.mu_strategy": self.mu_strategy,
+                "ipopt.mu_oracle": self.mu_oracle_hp if hp else self.mu_oracle}
 
 
 @dataclass(frozen=True)
@@ -201,7 +205,7 @@ class PseudospectralGenerator:
         start = time.perf_counter()
         nlp = self._nlps.get(key)
         if nlp is None:
-            nlp = self._nlps[key] = PsNlp(grid, structure, self.settings.ipopt_options())
+            nlp = self._nlps[key] = PsNlp(grid, structure, self.settings.ipopt_options(self.hp))
         elif all(nlp.has_solver(w) for w in warm):
             return nlp, 0.0
         for w in warm:
