@@ -56,6 +56,11 @@ def main() -> None:
               f"{sum(r['mcap']['lost'].values()) if r['mcap']['lost'] else 0:4d}", flush=True)
     docked = sum(r["docked"] for r in rows)
     lat_all = [v for r in rows for v in r["replan_latency_ms"]["all"]] or [float("nan")]
+    firsts = [r["replan_latency_ms"]["all"][0] for r in rows if r["replan_latency_ms"]["all"]]
+    later = [v for r in rows for v in r["replan_latency_ms"]["all"][1:]]
+    if firsts and later:  # the first plan of a run starts from the default guess, later ones warm
+        print(f"first plans: median {statistics.median(firsts):.1f} ms over {len(firsts)}; "
+              f"warm replans: median {statistics.median(later):.1f} ms over {len(later)}")
     print(f"docked {docked}/{len(rows)}; replan latency median {statistics.median(lat_all):.1f} ms "
           f"(max {max(lat_all):.1f}) over {len(lat_all)} plans; real-time factor median "
           f"{statistics.median(r['real_time_factor'] for r in rows):.1f}")
