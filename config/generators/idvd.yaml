@@ -21,3 +21,8 @@ idvd:
   ipopt_max_wall_time_s: 2.0   # IPOPT max_wall_time: bounds a failing fallback in online replanning
   check_passes: 3              # re-solves after moving the check points to a dense check's findings
   smooth_abs_eps: 1.0e-8       # |a| ~ sqrt(a^2 + eps) inside the NLP (reported costs use |a|)
+  # cold start of a fixed-time problem (measured: the optima of S1, S2, S5 and 8 seeds' online
+  # plans have tau_f / tf = 0.19-0.24 and scaled end jerks tau_f^3 P''' / L of 59-68 along the
+  # start-dock direction); 1.0 and 0.0 give nearly the thesis-style tau_f = tf, small jerks
+  guess_tau_f_fraction: 0.22   # initial tau_f / tf
+  guess_end_jerk: 61.0         # initial scaled jerk at both ends, along the horizontal start-dock line

@@ -74,6 +74,8 @@ class IdvdSettings:
     ipopt_max_wall_time_s: float = field(default=2.0, metadata={"gt": 0.0})
     check_passes: int = field(default=3, metadata={"min": 0, "max": 20})
     smooth_abs_eps: float = field(default=1.0e-8, metadata={"min": 0.0})
+    guess_tau_f_fraction: float = field(default=0.22, metadata={"gt": 0.0, "max": 1.0})
+    guess_end_jerk: float = field(default=61.0)
 
     @classmethod
     def load(cls, config_dir: Path | None = None) -> IdvdSettings:
@@ -683,6 +685,15 @@ class IdvdGenerator:
         z0[0] = 1.0
         if nlp.basis == "quintic-trig":
             z0[1:7] = 0.01  # a small jerk, as the thesis's guesses (Table 5.1)
+        if not problem.free_time:
+            # where the fixed-time optima lie (S1, S2, S5 and S5's online plans): tau_f / tf
+            # 0.19-0.24 and both scaled end jerks 59-68 along the start-dock direction (S1: 3 SQP
+            # iterations from here, 8 from tau_f = tf and small jerks)
+            z0[0] = self.settings.guess_tau_f_fraction
+            along = problem.dock_position[:2] - problem.start[:2]
+            if nlp.basis == "quintic-trig" and np.linalg.norm(along) > 0.0:
+                jerk = self.settings.guess_end_jerk * np.append(along / np.linalg.norm(along), 0.0)
+                z0[1:4] = z0[4:7] = jerk
         if nlp.free_surge:
             z0[-1] = float(np.clip(problem.start[4], self.settings.min_surge_m_s,
                                    self.settings.max_arrival_surge_m_s))
