@@ -802,13 +802,16 @@ class IdvdGenerator:
         return dense, peaks
 
     def _dense_profile(self, problem: DockingProblem, nlp: _IdvdNlp, z: NDArray[np.float64],
-                       p: NDArray[np.float64], tau_bar: NDArray[np.float64] | None = None
-                       ) -> dict[str, Any]:
+                       p: NDArray[np.float64],
+                       tau_bar: NDArray[np.float64] | _NodeSet | None = None) -> dict[str, Any]:
         """The trajectory of decision vector z (numbers) at ``tau_bar`` (default: the dense
         check grid)."""
         coeffs, tau_f, kappa, _ = nlp._trajectory(_Num, z, p, problem)
         cur = (problem.current.north, problem.current.east)
-        nodes = nlp.dense if tau_bar is None else _NodeSet.make(tau_bar, nlp.basis)
+        if tau_bar is None:
+            nodes = nlp.dense
+        else:
+            nodes = tau_bar if isinstance(tau_bar, _NodeSet) else _NodeSet.make(tau_bar, nlp.basis)
         return _profile(_Num, nodes, coeffs, float(tau_f), float(kappa), cur, problem, 0.0)
 
     def _run_solvers(self, nlp: _IdvdNlp, args: dict[str, Any]
@@ -849,7 +852,7 @@ class IdvdGenerator:
         tau_f, kappa = float(tau_f), float(kappa)
         psi0 = float(problem.start[3])
 
-        def evaluate(tau_bar: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
+        def evaluate(tau_bar: NDArray[np.float64] | _NodeSet) -> tuple[NDArray, NDArray, NDArray]:
             prof = self._dense_profile(problem, nlp, z, p, tau_bar)
             psi = np.unwrap(np.atleast_1d(prof["psi"]))
             psi += 2.0 * np.pi * np.round((psi0 - psi[0]) / (2.0 * np.pi))
@@ -862,7 +865,7 @@ class IdvdGenerator:
             _, x, u = evaluate(tb)  # includes t = 0 so the heading unwraps from psi0
             return x[1:], u[1:]
 
-        t, x, u = evaluate(nlp.nodes.tau_bar)
+        t, x, u = evaluate(nlp.nodes)
         decision = dict(zip(nlp.names, z.tolist()))
         decision["tau_f"] = tau_f
         decision["kappa"] = kappa
