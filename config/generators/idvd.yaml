@@ -6,8 +6,10 @@ idvd:
   quadrature_nodes: 24         # Gauss-Legendre nodes of the cost integral (4-9); 40 gave the same
                                # optimum (S1 J by Simpson equal to 7 digits), 10 % dearer Hessian
   bound_check_points: 8        # extra points between nodes where the bounds hold, moved to the peaks
-  nfz_points_per_zone: 40      # no-fly-zone check points per sphere, spread where the path passes it
-  nfz_window_margin_m: 5.0     # the zone checks cover the path within this distance of each sphere
+  nfz_points_per_zone: 24      # no-fly-zone check points per sphere, spread where the path passes it
+  nfz_window_margin_m: 3.0     # the zone checks cover the path within this distance of each sphere
+                               # (24 over 3 m: S2 J 0.209736, S5 as with 40 over 5 m; 10 % cheaper
+                               # Hessian, 15 % cheaper Jacobian)
   min_surge_m_s: 0.05          # keeps the heading (5-20) defined: u >= this at every node
   max_arrival_surge_m_s: 2.0   # upper bound of a free arrival surge
   constraint_handling: constraints   # constraints (hard, in the NLP) | penalty ((5-24))

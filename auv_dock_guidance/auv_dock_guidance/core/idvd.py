@@ -59,8 +59,8 @@ class IdvdSettings:
     nodes_free_time: int = field(default=70, metadata={"min": 5, "max": 5000})
     quadrature_nodes: int = field(default=24, metadata={"min": 4, "max": 500})
     bound_check_points: int = field(default=8, metadata={"min": 0, "max": 200})
-    nfz_points_per_zone: int = field(default=40, metadata={"min": 4, "max": 2000})
-    nfz_window_margin_m: float = field(default=5.0, metadata={"gt": 0.0})
+    nfz_points_per_zone: int = field(default=24, metadata={"min": 4, "max": 2000})
+    nfz_window_margin_m: float = field(default=3.0, metadata={"gt": 0.0})
     min_surge_m_s: float = field(default=0.05, metadata={"gt": 0.0})
     max_arrival_surge_m_s: float = field(default=2.0, metadata={"gt": 0.0})
     constraint_handling: Literal["constraints", "penalty"] = "constraints"
