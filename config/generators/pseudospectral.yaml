@@ -41,6 +41,11 @@ pseudospectral:
   hp_keep_points_on_split: true  # a split interval gets at least the N_k+ of (4-50) in total
                                # (ceil(N_k+ / hp_min_degree) subintervals, Patterson, Hager & Rao
                                # 2015): a degree-12 interval is never cut into 2 x degree 4
+  hp_min_time_energy_weight: 1.0e-3  # hp, minimum-time problems only: + this x energy index
+                               # (4-9) in the NLP cost, so the controls tf does not fix (S3 heave)
+                               # stop ringing at the grid scale. S3 after 10 meshes: 6264 points,
+                               # error 5.9e-5 -> 625 points, 4.2e-6, tf unchanged (0 = off;
+                               # 1e-4: 755 points, 1.1e-5; 1e-5: 916, 2.9e-5)
   dense_check_points: 2001      # plan samples for the dense no-fly and bound checks
   dense_bound_tolerance: 1.0e-4  # excess over a bound (fraction of it) that the message reports
   # post-optimality checks (relative deviations, see core/optimality.py)

@@ -18,8 +18,9 @@ from auv_dock_guidance.core.generators import make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.pseudospectral import PseudospectralGenerator, PseudospectralSettings
 from auv_dock_guidance.core.pseudospectral import nodes
+from auv_dock_guidance.core.pseudospectral.grid import Grid
 from auv_dock_guidance.core.pseudospectral.mesh import interval_errors
-from auv_dock_guidance.core.pseudospectral.transcription import dynamics
+from auv_dock_guidance.core.pseudospectral.transcription import PsNlp, dynamics
 from auv_dock_guidance.core.result import TrajectoryResult
 
 METHODS = ("lgl", "cgl", "lgr-hp")
@@ -277,3 +278,38 @@ def test_s2_clear_of_the_spheres_and_below_idvd(settings: PseudospectralSettings
     assert ev.objective < idvd.objective
     # the zones cost energy: J(S2) > J(S1) optimum
     assert ev.objective > S1_OPTIMUM_J
+
+
+def test_min_time_regularisation_only_on_hp_min_time(settings: PseudospectralSettings) -> None:
+    """hp_min_time_energy_weight enters the parameters IPOPT solves with only for hp-LGR on a
+    minimum-time problem (S3); energy problems (S1) and the global methods keep theirs."""
+    s1, s3 = _problem("s1"), _problem("s3")
+    assert settings.hp_min_time_energy_weight > 0.0
+    for name, problem in (("s1", s1), ("s3", s3)):
+        for method in METHODS:
+            gen = PseudospectralGenerator(method, settings)
+            # a one-interval NLP (its parameter layout; no IPOPT built)
+            nlp = PsNlp(Grid.radau(np.array([0.0, 1.0]), (3,)), gen._structure(problem), {})
+            p = nlp.parameters(problem, problem.arrival_heading_rad, 0.0)
+            q = gen._solve_parameters(problem, p)
+            changed = np.flatnonzero(q != p)
+            if name == "s3" and method == "lgr-hp":
+                assert changed.size == 1
+                assert q[changed[0]] == settings.hp_min_time_energy_weight
+            else:
+                assert changed.size == 0
+
+
+def test_s3_hp_min_time_mesh_stays_small_and_cost_is_tf(settings: PseudospectralSettings
+                                                         ) -> None:
+    """S3 (minimum time, free tf, bang-bang surge thrust): without the regularisation the heave
+    controls tf leaves free ring at the grid scale and the mesh grew to 6264 points with an error
+    of 5.9e-5 after 10 meshes; with it the mesh error falls well below that on a few hundred
+    points, and the reported cost is tf itself (not the regularised NLP cost)."""
+    plan = PseudospectralGenerator("lgr-hp", settings).solve(_problem("s3"))
+    assert plan.success
+    mesh = plan.diagnostics["mesh"]
+    assert mesh["history"][-1]["max_error"] < 2e-5
+    assert plan.diagnostics["n_collocation"] < 1500
+    assert plan.cost == pytest.approx(plan.tf, rel=1e-12)
+    assert mesh["history"][-1]["J"] == pytest.approx(plan.tf, rel=1e-12)

@@ -30,7 +30,7 @@ from ..problem import DockingProblem
 from ..result import TrajectoryResult
 from .grid import Grid
 from .mesh import MeshSettings, interval_errors, refine
-from .transcription import PsNlp, Structure
+from .transcription import _P_W, PsNlp, Structure
 
 FloatArray = NDArray[np.float64]
 #: s -> (states (nx, K), controls (3, K)) of the formulation, s = t / tf in [0, 1]
@@ -75,6 +75,7 @@ class PseudospectralSettings:
     hp_max_curvature_ratio: float = field(default=2.0, metadata={"gt": 1.0})
     hp_max_subintervals: int = field(default=4, metadata={"min": 2, "max": 20})
     hp_keep_points_on_split: bool = True
+    hp_min_time_energy_weight: float = field(default=1.0e-3, metadata={"min": 0.0, "max": 1.0})
     dense_check_points: int = field(default=2001, metadata={"min": 2, "max": 1000000})
     dense_bound_tolerance: float = field(default=1.0e-4, metadata={"min": 0.0})
     check_tolerance_global: float = field(default=5.0e-2, metadata={"gt": 0.0})
@@ -318,6 +319,29 @@ class PseudospectralGenerator:
         return self._result(problem, structure, nlp, sol, label, guess_seconds, build_seconds,
                             solve_seconds, iterations, history, converged_mesh, margin)
 
+    def _solve_parameters(self, problem: DockingProblem, p: FloatArray) -> FloatArray:
+        """The NLP parameters IPOPT solves with: for hp, a minimum-time problem (energy weight 0,
+        (3-48)) gets the energy index (4-9) with weight ``hp_min_time_energy_weight``.
+
+        Why: in minimum time the controls that do not limit tf are not determined by the cost
+        (S3: the heave thrust has many profiles that reach the dock depth in time, the surge
+        thrust is at its bound throughout). IPOPT returns one of them, and the collocated heave
+        thrust and heave velocity ring from point to point at the grid scale; the state error
+        (4-46) is then dominated by that ringing (S3, third mesh: 294 of 316 intervals above
+        eps_d, the heave velocity the worst component of nearly all, its curvature ratio (4-49)
+        near 4 because of the ringing), which neither a degree (4-50) nor a split (4-51)
+        removes, since each new mesh rings again (10 meshes, 6264 points, error 5.9e-5). A
+        small energy term picks the smoothest of the optimal controls (the usual
+        regularisation of non-unique / singular controls, cf. Betts, Practical Methods for
+        Optimal Control Using Nonlinear Programming, 2010); with weight 1e-3 on (4-9) the S3 tf is
+        unchanged to 1e-6 s (85.411198 s). The reported cost (J = tf) and the mesh history use
+        the problem's own weights; the costates come from the regularised NLP."""
+        if not self.hp or problem.objective.energy_weight != 0.0:
+            return p
+        q = p.copy()
+        q[_P_W] = self.settings.hp_min_time_energy_weight
+        return q
+
     def _solve_nlp(self, problem: DockingProblem, nlp: PsNlp, traj: Trajectory, tf_guess: float,
                    final_heading: float, margin: float, previous: _Solution | None
                    ) -> tuple[_Solution, float, float]:
@@ -332,7 +356,8 @@ class PseudospectralGenerator:
         lbx, ubx = nlp.bounds(problem, tf_range, (s.min_arrival_surge_m_s,
                                                   s.max_arrival_surge_m_s))
         p = nlp.parameters(problem, final_heading, margin)
-        args: dict[str, Any] = {"x0": np.clip(z0, lbx, ubx), "p": p, "lbx": lbx, "ubx": ubx,
+        args: dict[str, Any] = {"x0": np.clip(z0, lbx, ubx), "p": self._solve_parameters(problem, p),
+                                "lbx": lbx, "ubx": ubx,
                                 "lbg": nlp.lbg, "ubg": nlp.ubg}
         warm = False
         if previous is not None and previous.nlp is nlp:
