@@ -676,24 +676,24 @@ class IdvdGenerator:
 
     # -- solving -----------------------------------------------------------------------------
     def _initial_guess(self, problem: DockingProblem, nlp: _IdvdNlp) -> tuple[NDArray, float]:
+        z0 = np.zeros(nlp.nz)
+        along = problem.dock_position[:2] - problem.start[:2]
         if problem.free_time:
             v0 = np.hypot(problem.start[4], problem.start[5])
             tau_scale = problem.straight_distance_m / max(v0, 0.5)
+            z0[0] = 1.0
         else:
-            tau_scale = float(problem.arrival_time_s)
-        z0 = np.zeros(nlp.nz)
-        z0[0] = 1.0
-        if nlp.basis == "quintic-trig":
-            z0[1:7] = 0.01  # a small jerk, as the thesis's guesses (Table 5.1)
-        if not problem.free_time:
             # where the fixed-time optima lie (S1, S2, S5 and S5's online plans): tau_f / tf
             # 0.19-0.24 and both scaled end jerks 59-68 along the start-dock direction (S1: 3 SQP
             # iterations from here, 8 from tau_f = tf and small jerks)
+            tau_scale = float(problem.arrival_time_s)
             z0[0] = self.settings.guess_tau_f_fraction
-            along = problem.dock_position[:2] - problem.start[:2]
-            if nlp.basis == "quintic-trig" and np.linalg.norm(along) > 0.0:
-                jerk = self.settings.guess_end_jerk * np.append(along / np.linalg.norm(along), 0.0)
-                z0[1:4] = z0[4:7] = jerk
+        if nlp.basis == "quintic-trig":
+            if problem.free_time or not np.linalg.norm(along) > 0.0:
+                z0[1:7] = 0.01  # a small jerk, as the thesis's guesses (Table 5.1)
+            else:
+                z0[1:4] = z0[4:7] = self.settings.guess_end_jerk * np.append(
+                    along / np.linalg.norm(along), 0.0)
         if nlp.free_surge:
             z0[-1] = float(np.clip(problem.start[4], self.settings.min_surge_m_s,
                                    self.settings.max_arrival_surge_m_s))
