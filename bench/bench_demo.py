@@ -18,7 +18,6 @@ import numpy as np
 from auv_dock_guidance.core.config import load_scenario
 from auv_dock_guidance.core.replanner import ReplannerSettings
 from auv_dock_sim.demo import demo_report, run_demo
-from auv_dock_sim.recording import load_run
 
 
 def main() -> None:
@@ -45,7 +44,7 @@ def main() -> None:
         lat = {k: (v if v is not None else float("nan"))
                for k, v in r["replan_latency_ms"].items() if k != "all"}
         rows.append(r)
-        plans = load_run(run.mcap_path).plans  # the accepted ones
+        plans = run.recording.plans  # the accepted ones
         est = (float(np.linalg.norm(plans[-1].states[-1, :3] + standoff - dock.position))
                if plans else float("nan"))
         print(f"{seed:4d} {str(r['docked']):>6s} {e.get('position_m', float('nan')):6.3f} {est:6.3f} "

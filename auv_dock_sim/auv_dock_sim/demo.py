@@ -32,13 +32,15 @@ from auv_dock_guidance.nodes.idvd_planner import IdvdPlannerNode
 
 from .nodes.mcap_recorder import McapRecorderNode
 from .nodes.vehicle_sim import VehicleSimNode
-from .recording import load_run, summarise
+from .recording import RecordedRun, load_run, summarise
 
 
 @dataclass(frozen=True)
 class DemoRun:
-    """Outcome of :func:`run_demo`: the summary of the recording plus the live figures."""
+    """Outcome of :func:`run_demo`: the recording as read back, its summary, and the live
+    figures."""
 
+    recording: RecordedRun
     summary: dict[str, Any]
     mcap_path: Path
     latencies_s: list[float]
@@ -120,8 +122,9 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
         for node in reversed(nodes):
             node.destroy_node()
         rclpy.try_shutdown(context=context)
-    summary = summarise(load_run(mcap_path))
-    return DemoRun(summary, mcap_path, latencies, sim_t, wall, published, recorded)
+    recording = load_run(mcap_path)
+    return DemoRun(recording, summarise(recording), mcap_path, latencies, sim_t, wall, published,
+                   recorded)
 
 
 def _await_graph(executor: EventsExecutor, recorder: McapRecorderNode,

@@ -33,7 +33,7 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..demo import demo_report, print_progress, run_demo
     from ..plots_recording import plot_run
-    from ..recording import load_run, report_table
+    from ..recording import report_table
 
     try:
         result = run_demo(args.scenario, args.out, real_time_factor=args.real_time_factor,
@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     print(file=sys.stderr)
     report = demo_report(result)
-    report["plots"] = [str(p) for p in plot_run(load_run(result.mcap_path), args.out)]
+    report["plots"] = [str(p) for p in plot_run(result.recording, args.out)]
     (Path(args.out) / "report.json").write_text(json.dumps(report, indent=2) + "\n")
     if args.json:
         print(json.dumps(report, indent=2))
