@@ -18,3 +18,11 @@ dock_estimator:
     min_range_m: 0.5                # fixes with a slant range outside [min_range_m, max_range_m] are rejected (m)
     max_range_m: 2000.0
     prior_sigma_m: 0.0              # 1-sigma per axis of the prior (m), used only with use_scenario_prior
+    # plausibility, applied to every fix (the first included); bearings outside [-pi, pi] / [-pi/2, pi/2] are rejected, never wrapped
+    min_station_depth_m: 0.0        # a fix placing the station shallower than this is rejected (m; a negative depth is above the surface)
+    max_station_depth_m: 100.0      # a fix placing the station deeper than this is rejected (m)
+    max_range_noise_std_m: 100.0    # a fix reporting a larger 1-sigma range noise is rejected (m; S5's first fix, 133 m out: 12.7 m)
+    max_bearing_noise_std_deg: 30.0 # a fix reporting a larger 1-sigma bearing noise is rejected (deg; S5's first fix: 1.6 deg)
+    # lock and re-lock (beyond the thesis; core/estimation.py docstring)
+    lock_fixes: 1                   # the filter initialises on this many mutually consistent plausible fixes (1: the first one, no delay)
+    relock_after: 3                 # this many consecutive gate-rejected but mutually consistent fixes re-initialise the filter (0 = never)

@@ -9,10 +9,13 @@ import math
 import numpy as np
 import pytest
 
-from auv_dock_guidance.core.estimation import (DockEstimator, EstimatorSettings, NavigationPose,
-                                               UsblMeasurement, fix_covariance, fix_to_position,
-                                               line_of_sight_body, position_to_fix,
-                                               relative_sigma, rotation_body_to_ned)
+from auv_dock_guidance.core.estimation import (ACCEPTED, GATE, HELD, NO_NAVIGATION, OUT_OF_ORDER,
+                                               PLAUSIBILITY, STALE, DockEstimator,
+                                               EstimateUpdate, EstimatorSettings, EstimatorStats,
+                                               NavigationPose, UsblMeasurement, fix_covariance,
+                                               fix_to_position, line_of_sight_body,
+                                               position_to_fix, relative_sigma,
+                                               rotation_body_to_ned)
 from auv_dock_sim.core.usbl import UsblModel
 
 STATION = np.array([180.0, 70.0, 11.0])
@@ -172,14 +175,23 @@ def test_rejections_each_with_a_reason_and_no_change() -> None:
                                   _nav(20.0, position=(math.nan, 0, 0)), 20.0),
         "outlier": (_fix_of(20.0, STATION + [0.0, 30.0, 0.0], nav20), nav20, 20.0),
     }
+    category = {"non-finite": PLAUSIBILITY, "inf": PLAUSIBILITY, "outside": PLAUSIBILITY,
+                "stale": STALE, "out-of-order": OUT_OF_ORDER, "repeated": OUT_OF_ORDER,
+                "no navigation state yet": NO_NAVIGATION,
+                "navigation state at the fix time": NO_NAVIGATION,
+                "non-finite navigation": NO_NAVIGATION, "outlier": GATE}
     for word, (fix, navigation, now) in cases.items():
         upd = est.update(fix, navigation, now)
         assert not upd.accepted, word
         expected = "not after" if word == "repeated" else word
         assert expected in upd.reason, (word, upd.reason)
+        assert upd.category == category[word], (word, upd.category)
         np.testing.assert_array_equal(est.position, before[0])
         np.testing.assert_array_equal(est.covariance, before[1])
     assert est.rejected == len(cases)
+    stats = est.stats
+    assert (stats.rejected_plausibility, stats.rejected_stale, stats.rejected_out_of_order,
+            stats.rejected_no_navigation, stats.rejected_gate) == (3, 1, 2, 3, 1)
     # and a good fix afterwards is still taken
     assert est.update(_fix_of(20.0, STATION, nav20), nav20, 20.0).accepted
 
@@ -198,3 +210,204 @@ def test_prior_gates_the_first_fix() -> None:
     without_prior = DockEstimator(EstimatorSettings())
     assert without_prior.position is None
     assert without_prior.update(_fix_of(0.0, STATION + [100.0, 0.0, 0.0], nav), nav, 0.0).accepted
+
+
+# -- plausibility, lock and relock, counters -------------------------------------------------------
+
+
+def _shift_mahalanobis2(before: np.ndarray, after: np.ndarray, covariance: np.ndarray) -> float:
+    """How far an update moved the estimate, in the metric of the covariance it had before."""
+    d = after - before
+    return float(d @ np.linalg.solve(covariance, d))
+
+
+def _noisy_fix(model: UsblModel, nav: NavigationPose,
+               target: np.ndarray = STATION) -> UsblMeasurement:
+    f = model.fix(nav.stamp_s, nav.position, nav.attitude, target)
+    return UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad, f.elevation_rad,
+                           f.range_noise_std_m, f.bearing_noise_std_rad)
+
+
+def _wild_fixes(t: float, nav: NavigationPose) -> dict[str, UsblMeasurement]:
+    good = _fix_of(t, STATION, nav)
+    above = _fix_of(t, STATION - [0.0, 0.0, 20.0], nav)   # station 9 m above the surface
+    return {
+        "azimuth 100 rad": UsblMeasurement(t, good.slant_range_m, 100.0, good.elevation_rad),
+        "azimuth 45 (degrees sent as radians)": UsblMeasurement(t, good.slant_range_m, 45.0, 0.0),
+        "NaN range": UsblMeasurement(t, math.nan, good.azimuth_rad, good.elevation_rad),
+        "range 1e9": UsblMeasurement(t, 1e9, good.azimuth_rad, good.elevation_rad),
+        "elevation 3 rad": UsblMeasurement(t, good.slant_range_m, good.azimuth_rad, 3.0),
+        "negative range noise": UsblMeasurement(t, good.slant_range_m, good.azimuth_rad,
+                                                good.elevation_rad, -1.0, 0.01),
+        "NaN bearing noise": UsblMeasurement(t, good.slant_range_m, good.azimuth_rad,
+                                             good.elevation_rad, 1.0, math.nan),
+        "bearing noise 1 rad": UsblMeasurement(t, good.slant_range_m, good.azimuth_rad,
+                                               good.elevation_rad, 1.0, 1.0),
+        "station above the surface": above,
+    }
+
+
+def test_a_wild_first_fix_is_rejected_and_leaves_no_estimate() -> None:
+    est = DockEstimator(EstimatorSettings())
+    nav = _nav(10.0)
+    wild = _wild_fixes(10.0, nav)
+    for name, fix in wild.items():
+        upd = est.update(fix, nav, 10.0)
+        assert not upd.accepted and upd.category == PLAUSIBILITY, (name, upd.reason)
+        assert est.position is None and est.covariance is None, name
+    assert est.stats.rejected_plausibility == len(wild) and est.stats.processed == len(wild)
+    # the first plausible fix then initialises the estimate, at once (lock_fixes 1)
+    upd = est.update(_fix_of(10.0, STATION, nav), nav, 10.0)
+    assert upd.accepted and upd.reason == "accepted (first fix)"
+    np.testing.assert_allclose(est.position, STATION, atol=1e-9)
+    # and the same wild fixes later leave the running estimate exactly as it is
+    before = (est.position, est.covariance)
+    nav20 = _nav(20.0)
+    for name, fix in _wild_fixes(20.0, nav20).items():
+        upd = est.update(fix, nav20, 20.0)
+        assert not upd.accepted and upd.category == PLAUSIBILITY, (name, upd.reason)
+        np.testing.assert_array_equal(est.position, before[0])
+        np.testing.assert_array_equal(est.covariance, before[1])
+
+
+def test_bearings_are_rejected_not_wrapped_but_float32_pi_passes() -> None:
+    est = DockEstimator(EstimatorSettings())
+    nav = _nav(0.0, position=(220.0, 70.0, 11.0))  # station dead astern: azimuth pi
+    upd = est.update(UsblMeasurement(0.0, 40.0, 100.0, 0.0), nav, 0.0)
+    assert "azimuth 100 rad outside [-pi, pi]" in upd.reason and "not wrapped" in upd.reason
+    pi32 = float(np.float32(np.pi))
+    assert pi32 > math.pi
+    upd = est.update(UsblMeasurement(0.0, 40.0, pi32, 0.0), nav, 0.0)
+    assert upd.accepted, upd.reason
+    np.testing.assert_allclose(est.position, STATION, atol=1e-4)
+
+
+def test_reported_noise_is_optional_and_s5_fixes_pass_with_the_defaults() -> None:
+    """S5's fixes (from its start 133 m out, then every 40 s), with the noise the simulator
+    reports, are plausible with the default bounds; the first one is the first estimate."""
+    for seed in range(20):
+        model = UsblModel(np.random.default_rng(seed))
+        est = DockEstimator(EstimatorSettings())
+        for k, position in enumerate([(50.0, 50.0, 5.0), (100.0, 60.0, 8.0), (140.0, 65.0, 10.0)]):
+            nav = _nav(40.0 * k, position=position, attitude=(0.0, 0.0, 0.3))
+            upd = est.update(_noisy_fix(model, nav), nav, 40.0 * k)
+            assert upd.category != PLAUSIBILITY, (seed, k, upd.reason)  # (the gate may say no)
+            if k == 0:
+                assert upd.accepted and upd.reason == "accepted (first fix)"
+    no_noise = UsblMeasurement(0.0, 40.0, 0.0, 0.0)
+    assert no_noise.range_noise_std_m is None and no_noise.bearing_noise_std_rad is None
+    exact = UsblMeasurement(0.0, 40.0, 0.0, 0.0, 0.0, 0.0)    # a noise-free simulator says 0
+    for fix in (no_noise, exact):
+        est = DockEstimator(EstimatorSettings())
+        assert est.update(fix, _nav(0.0), 0.0).accepted
+
+
+def test_a_wrong_but_plausible_first_fix_is_relocked_onto_the_truth() -> None:
+    settings = EstimatorSettings()
+    assert (settings.lock_fixes, settings.relock_after) == (1, 3)
+    est = DockEstimator(settings)
+    model = UsblModel(np.random.default_rng(21))
+    wrong = STATION + np.array([25.0, -10.0, 1.0])
+    nav = _nav(0.0)
+    assert est.update(_fix_of(0.0, wrong, nav), nav, 0.0).accepted   # plausible: taken
+    np.testing.assert_allclose(est.position, wrong, atol=1e-9)
+    relocked_at = None
+    for k in range(1, 8):
+        nav = _nav(10.0 * k, position=(140.0 + 3.0 * k, 68.0, 10.5), attitude=(0.02, 0.0, 0.2))
+        before, cov_before = est.position, est.covariance_at(nav.stamp_s)
+        upd = est.update(_noisy_fix(model, nav), nav, nav.stamp_s)
+        if relocked_at is None and upd.accepted:
+            relocked_at = k
+            assert "relock 1 on the last 3 fixes" in upd.reason, upd.reason
+        elif relocked_at is None:
+            assert upd.category == GATE and f"{k} of 3 mutually consistent" in upd.reason
+            # before the relock the estimate moved no more than the gate allows (here: not at all)
+            assert _shift_mahalanobis2(before, est.position, cov_before) <= est.gate
+            np.testing.assert_array_equal(est.position, wrong)
+        else:
+            assert upd.accepted and upd.category == ACCEPTED, upd.reason  # normal updates again
+    assert relocked_at == 3
+    assert est.stats.relocks == 1 and est.stats.rejected_gate == 2
+    sd = np.sqrt(np.diag(est.covariance))
+    assert np.all(np.abs(est.position - STATION) < 4.0 * sd), (est.position, sd)
+
+
+def test_without_relock_a_wrong_first_fix_locks_the_filter_out() -> None:
+    """The behaviour relock_after guards against: every good fix is then an 'outlier'."""
+    est = DockEstimator(EstimatorSettings(relock_after=0))
+    nav = _nav(0.0)
+    wrong = STATION + np.array([25.0, -10.0, 1.0])
+    assert est.update(_fix_of(0.0, wrong, nav), nav, 0.0).accepted
+    for k in range(1, 10):
+        nav = _nav(float(k))
+        assert est.update(_fix_of(float(k), STATION, nav), nav, float(k)).category == GATE
+    np.testing.assert_array_equal(est.position, wrong)
+    assert est.stats.relocks == 0 and est.stats.rejected_gate == 9
+
+
+def test_lock_on_n_mutually_consistent_fixes() -> None:
+    est = DockEstimator(EstimatorSettings(lock_fixes=3))
+    model = UsblModel(np.random.default_rng(22))
+    nav = _nav(0.0)
+    upd = est.update(_fix_of(0.0, STATION + np.array([25.0, -10.0, 1.0]), nav), nav, 0.0)
+    assert upd.category == HELD and "1 of 3" in upd.reason and est.position is None
+    reasons = []
+    for k in range(1, 4):
+        nav = _nav(float(k))
+        upd = est.update(_noisy_fix(model, nav), nav, float(k))
+        reasons.append(upd.reason)
+    # the wrong fix is dropped from the run by the first good one, which then starts it
+    assert reasons[0].endswith("1 of 3 mutually consistent fixes")
+    assert reasons[1].endswith("2 of 3 mutually consistent fixes")
+    assert reasons[2].startswith("accepted (locked on 3 mutually consistent fixes: chi-square")
+    assert est.stats.held == 3 and est.stats.accepted == 1 and est.stats.relocks == 0
+    assert np.all(np.abs(est.position - STATION) < 4.0 * np.sqrt(np.diag(est.covariance)))
+
+
+def test_an_outlier_burst_never_moves_the_estimate_beyond_the_gate() -> None:
+    rng = np.random.default_rng(23)
+    model = UsblModel(rng)
+    est = DockEstimator(EstimatorSettings())
+    for k in range(3):
+        nav = _nav(float(k))
+        assert est.update(_noisy_fix(model, nav), nav, float(k)).accepted
+    counts: dict[str, int] = {}
+    n_burst = 1000
+    for k in range(3, 3 + n_burst):
+        nav = _nav(float(k), position=(140.0 + rng.uniform(-3, 3), 65.0 + rng.uniform(-3, 3),
+                                       10.0), attitude=(0.0, 0.0, rng.uniform(-3, 3)))
+        offset = rng.normal(size=3)
+        offset *= rng.uniform(0.0, 30.0) / np.linalg.norm(offset)   # within 30 m, any direction
+        before, cov_before = est.position, est.covariance_at(nav.stamp_s)
+        upd = est.update(_fix_of(nav.stamp_s, STATION + offset, nav), nav, nav.stamp_s)
+        counts[upd.category] = counts.get(upd.category, 0) + 1
+        assert not upd.reason.startswith("accepted: relock")
+        assert _shift_mahalanobis2(before, est.position, cov_before) <= est.gate * (1 + 1e-9)
+        if not upd.accepted:
+            np.testing.assert_array_equal(est.position, before)
+    stats = est.stats
+    assert stats.processed == 3 + n_burst and stats.relocks == 0
+    assert (stats.accepted - 3, stats.rejected_gate, stats.rejected_plausibility) == (
+        counts.get(ACCEPTED, 0), counts.get(GATE, 0), counts.get(PLAUSIBILITY, 0))
+    assert sum(counts.values()) == n_burst
+    # the burst exercised every path: gated out, above the surface, and inside the gate
+    assert min(counts.get(c, 0) for c in (ACCEPTED, GATE, PLAUSIBILITY)) > 0, counts
+
+
+def test_stats_snapshot_and_settings_checks() -> None:
+    est = DockEstimator(EstimatorSettings())
+    snapshot = est.stats
+    nav = _nav(0.0)
+    est.update(_fix_of(0.0, STATION, nav), nav, 0.0)
+    assert snapshot == EstimatorStats() and est.stats.accepted == 1   # a copy, not a view
+    with pytest.raises(AttributeError):
+        snapshot.accepted = 5  # type: ignore[misc]
+    assert est.stats.as_dict() == {"accepted": 1, "held": 0, "relocks": 0,
+                                   "rejected_plausibility": 0, "rejected_stale": 0,
+                                   "rejected_out_of_order": 0, "rejected_no_navigation": 0,
+                                   "rejected_gate": 0, "rejected": 0, "processed": 1}
+    assert isinstance(est.update(_fix_of(0.5, STATION, nav), nav, 0.5), EstimateUpdate)
+    with pytest.raises(ValueError, match="relock_after"):
+        DockEstimator(EstimatorSettings(relock_after=1))
+    with pytest.raises(ValueError, match="max_station_depth_m"):
+        DockEstimator(EstimatorSettings(min_station_depth_m=50.0, max_station_depth_m=40.0))

@@ -26,15 +26,47 @@ axis, 0 = static station), a linear Kalman filter with the fix position as a dir
 (equivalently an information filter of successive fixes), Joseph-form covariance update. Gating:
 the innovation's squared Mahalanobis distance against the chi-square quantile of 3 degrees of
 freedom (``gate_probability``). Rejected inputs leave the estimate untouched and come back with a
-reason: non-finite values, a range outside the configured window, a stale fix (older than
-``max_fix_age_s`` at processing time), an out-of-order or repeated stamp (not after the last
-accepted fix), no navigation state close enough in time to the fix, and outliers.
+reason and a category (:data:`REJECTION_CATEGORIES`, counted in :class:`EstimatorStats`):
+
+* ``plausibility``, applied to every fix, the first included: non-finite values; a slant range
+  outside [``min_range_m``, ``max_range_m``]; an azimuth outside [-pi, pi] or an elevation outside
+  [-pi/2, pi/2] as transmitted; reported noise standard deviations (when the fix carries them)
+  that are negative, non-finite or above ``max_range_noise_std_m`` / ``max_bearing_noise_std_deg``;
+  a resulting station depth outside [``min_station_depth_m``, ``max_station_depth_m``].
+  Out-of-range bearings are rejected, not wrapped: a transceiver reports its principal values
+  (the forward model :func:`position_to_fix` gives azimuth in (-pi, pi] and elevation in
+  [-pi/2, pi/2]), so 100 rad is not another name of a valid bearing but a corrupt message (or
+  degrees sent as radians: 45 deg read as 45 rad wraps to a plausible-looking 1.02 rad pointing
+  the wrong way, which the later gates could not tell from a real bearing). A slack of
+  :data:`ANGLE_SLACK_RAD` admits float32 renderings of pi and pi/2.
+* ``stale``: older than ``max_fix_age_s`` at processing time.
+* ``out-of-order``: a stamp not after the last accepted fix.
+* ``no-navigation``: no finite navigation state within ``max_navigation_lag_s`` of the fix.
+* ``gate``: the chi-square outlier gate.
+
+Lock and re-lock (beyond the thesis, which initialises on its first fix and never rejects one). A
+set of fixes is *mutually consistent* when a fresh filter run over them (in stamp order, random
+walk between their stamps) has a sum of squared normalised innovations within the chi-square
+quantile of 3 (n - 1) degrees of freedom at ``gate_probability`` (for a static station this sum
+is the weighted least-squares residual of the n fixes about their fused position). The run of
+candidate fixes is kept mutually consistent by dropping its oldest members when a new one does
+not fit. Without an estimate (no prior), the filter initialises on ``lock_fixes`` mutually
+consistent plausible fixes (the fixes before are *held*); the default 1 initialises on the
+first plausible fix, as the thesis does, because S5 has a fix only every 40 s (three per
+mission) and a delayed first estimate would delay the first plan. Once the filter runs, a
+plausible but wrong first fix (or prior) would make the gate reject every good fix after it, so
+``relock_after`` (default 3; 0 = never) consecutive gate-rejected fixes that are mutually
+consistent re-initialise the filter on them (counted as a relock and said in the update's
+reason). A fix the gate accepts ends the run; fixes rejected for other reasons neither extend nor
+end it. Random outliers are not consistent with each other and never re-lock the filter; a
+persistent, self-consistent offset does (the station moved, or the first lock was wrong).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,10 +75,20 @@ from scipy.stats import chi2
 from .frames import rotation_body_to_ned
 
 __all__ = [
+    "ACCEPTED",
+    "ANGLE_SLACK_RAD",
     "DockEstimator",
     "EstimateUpdate",
     "EstimatorSettings",
+    "EstimatorStats",
+    "GATE",
+    "HELD",
+    "NO_NAVIGATION",
     "NavigationPose",
+    "OUT_OF_ORDER",
+    "PLAUSIBILITY",
+    "REJECTION_CATEGORIES",
+    "STALE",
     "THESIS_NOISE_COEFFICIENT",
     "UsblMeasurement",
     "fix_covariance",
@@ -61,6 +103,21 @@ Array = NDArray[np.float64]
 
 #: sigma(D_r) = THESIS_NOISE_COEFFICIENT * D_r^2 (1/m^2), thesis (5-35).
 THESIS_NOISE_COEFFICIENT = 4.1e-6
+
+#: Slack on the bearing windows [-pi, pi] and [-pi/2, pi/2] (rad): float32 pi exceeds the
+#: float64 one by 8.7e-8 rad.
+ANGLE_SLACK_RAD = 1.0e-6
+
+#: Categories of :attr:`EstimateUpdate.category`: the fix changed the estimate, was held for the
+#: lock, or was rejected for one of :data:`REJECTION_CATEGORIES` (module docstring).
+ACCEPTED = "accepted"
+HELD = "held"
+PLAUSIBILITY = "plausibility"
+STALE = "stale"
+OUT_OF_ORDER = "out-of-order"
+NO_NAVIGATION = "no-navigation"
+GATE = "gate"
+REJECTION_CATEGORIES = (PLAUSIBILITY, STALE, OUT_OF_ORDER, NO_NAVIGATION, GATE)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -127,12 +184,16 @@ def fix_covariance(position: Array, range_m: float, coefficient: float = THESIS_
 
 @dataclass(frozen=True)
 class UsblMeasurement:
-    """One USBL fix: reception time (s), slant range (m), azimuth and elevation in {b} (rad)."""
+    """One USBL fix: reception time (s), slant range (m), azimuth and elevation in {b} (rad), and
+    the 1-sigma range (m) and bearing (rad) noise the transceiver reports with it (None: not
+    reported; only checked for plausibility, the filter uses (5-35))."""
 
     stamp_s: float
     slant_range_m: float
     azimuth_rad: float
     elevation_rad: float
+    range_noise_std_m: float | None = None
+    bearing_noise_std_rad: float | None = None
 
 
 @dataclass(frozen=True)
@@ -158,6 +219,44 @@ class EstimatorSettings:
     min_range_m: float = field(default=0.5, metadata={"min": 0.0})
     max_range_m: float = field(default=2000.0, metadata={"gt": 0.0})
     prior_sigma_m: float = field(default=0.0, metadata={"min": 0.0})
+    # plausibility of every fix (module docstring)
+    min_station_depth_m: float = 0.0
+    max_station_depth_m: float = field(default=100.0, metadata={"gt": 0.0})
+    max_range_noise_std_m: float = field(default=100.0, metadata={"gt": 0.0})
+    max_bearing_noise_std_deg: float = field(default=30.0, metadata={"gt": 0.0})
+    # lock and re-lock (module docstring); relock_after 0 = never, 1 is refused (no test)
+    lock_fixes: int = field(default=1, metadata={"min": 1, "max": 100})
+    relock_after: int = field(default=3, metadata={"min": 0, "max": 100})
+
+
+@dataclass(frozen=True)
+class EstimatorStats:
+    """Counters of a :class:`DockEstimator` (a snapshot, e.g. for diagnostics). Every processed
+    fix is in exactly one of ``accepted``, ``held`` and the ``rejected_*`` counters."""
+
+    accepted: int = 0                # changed the estimate (first fix, lock and relock included)
+    held: int = 0                    # held for the lock before the first estimate
+    relocks: int = 0                 # re-initialisations on consistent gate-rejected fixes
+    rejected_plausibility: int = 0
+    rejected_stale: int = 0
+    rejected_out_of_order: int = 0
+    rejected_no_navigation: int = 0
+    rejected_gate: int = 0
+
+    @property
+    def rejected(self) -> int:
+        """All rejected fixes."""
+        return (self.rejected_plausibility + self.rejected_stale + self.rejected_out_of_order
+                + self.rejected_no_navigation + self.rejected_gate)
+
+    @property
+    def processed(self) -> int:
+        """All fixes given to :meth:`DockEstimator.update`."""
+        return self.accepted + self.held + self.rejected
+
+    def as_dict(self) -> dict[str, int]:
+        """The counters and the ``rejected`` and ``processed`` totals by name."""
+        return {**asdict(self), "rejected": self.rejected, "processed": self.processed}
 
 
 @dataclass(frozen=True)
@@ -171,6 +270,8 @@ class EstimateUpdate:
     measured_position : (3,) the fix's DS position in {n} (NaN when it could not be formed).
     measurement_covariance : (3, 3) its (5-35) covariance (NaN when not formed).
     mahalanobis2 : squared Mahalanobis distance of the innovation (NaN when not gated).
+    category : :data:`ACCEPTED`, :data:`HELD` (kept for the lock, no estimate yet) or one of
+        :data:`REJECTION_CATEGORIES`.
     """
 
     accepted: bool
@@ -178,6 +279,40 @@ class EstimateUpdate:
     measured_position: Array
     measurement_covariance: Array
     mahalanobis2: float
+    category: str
+
+
+class _Candidate(NamedTuple):
+    """A plausible fix held for the lock or a relock: stamp (s), position (3,), covariance."""
+
+    stamp_s: float
+    position: Array
+    covariance: Array
+
+
+def _kalman_step(x: Array, p: Array, z: Array, r: Array) -> tuple[Array, Array, float]:
+    """One update with a direct position measurement z of covariance r: (x+, P+ in Joseph form,
+    squared Mahalanobis distance of the innovation)."""
+    innovation = z - x
+    s_mat = p + r
+    d2 = float(innovation @ np.linalg.solve(s_mat, innovation))
+    gain = np.linalg.solve(s_mat, p).T          # P S^-1 (P, S symmetric)
+    ikh = np.eye(3) - gain
+    return x + gain @ innovation, ikh @ p @ ikh.T + gain @ r @ gain.T, d2
+
+
+def _fuse(run: list[_Candidate], process_noise_m2_s: float) -> tuple[Array, Array, float, float]:
+    """A fresh filter over ``run`` in stamp order: (position, covariance, last stamp, sum of the
+    squared normalised innovations, chi-square with 3 (n - 1) DoF if they are consistent)."""
+    ordered = sorted(run, key=lambda c: c.stamp_s)
+    x, p, t = ordered[0].position, ordered[0].covariance, ordered[0].stamp_s
+    nis = 0.0
+    for c in ordered[1:]:
+        x, p, d2 = _kalman_step(x, p + np.eye(3) * process_noise_m2_s * (c.stamp_s - t),
+                                c.position, c.covariance)
+        nis += d2
+        t = c.stamp_s
+    return x, p, t, nis
 
 
 class DockEstimator:
@@ -185,22 +320,36 @@ class DockEstimator:
 
     Parameters
     ----------
-    settings : noise model, process noise, gate and rejection windows.
+    settings : noise model, process noise, gate, rejection windows, lock and relock.
     prior_position : (3,) a prior DS position in {n} (m), e.g. the mission plan's; used with
         ``settings.prior_sigma_m`` (> 0) per axis. Without a prior (or with prior_sigma_m = 0) the
-        first valid fix initialises the estimate.
+        lock on ``lock_fixes`` plausible fixes initialises the estimate.
+
+    Raises
+    ------
+    ValueError
+        An empty range or depth window, ``relock_after`` 1, or a non-finite prior.
     """
 
     def __init__(self, settings: EstimatorSettings, prior_position: Array | None = None) -> None:
         if settings.max_range_m <= settings.min_range_m:
             raise ValueError("max_range_m must exceed min_range_m")
+        if settings.max_station_depth_m <= settings.min_station_depth_m:
+            raise ValueError("max_station_depth_m must exceed min_station_depth_m")
+        if settings.relock_after == 1:
+            raise ValueError("relock_after must be 0 (never) or >= 2: one fix tests no consensus")
         self.settings = settings
         self._gate = float(chi2.ppf(settings.gate_probability, df=3))
+        # threshold of a run of n candidates at index n - 1 (3 (n - 1) DoF; one fix always fits)
+        self._consistency = [math.inf] + [
+            float(chi2.ppf(settings.gate_probability, df=3 * k))
+            for k in range(1, max(settings.lock_fixes, settings.relock_after))]
         self._x: Array | None = None
         self._p: Array | None = None
         self._t: float | None = None          # time of the estimate (last accepted fix)
-        self.accepted = 0
-        self.rejected = 0
+        self._run: list[_Candidate] = []      # mutually consistent lock / relock candidates
+        self._counts = dict.fromkeys((ACCEPTED, HELD, *REJECTION_CATEGORIES), 0)
+        self._relocks = 0
         if prior_position is not None and settings.prior_sigma_m > 0.0:
             prior = np.asarray(prior_position, dtype=float).reshape(3)
             if not np.all(np.isfinite(prior)):
@@ -212,6 +361,30 @@ class DockEstimator:
     def gate(self) -> float:
         """Chi-square threshold on the squared Mahalanobis distance (3 DoF)."""
         return self._gate
+
+    @property
+    def stats(self) -> EstimatorStats:
+        """Snapshot of the counters."""
+        c = self._counts
+        return EstimatorStats(accepted=c[ACCEPTED], held=c[HELD], relocks=self._relocks,
+                              rejected_plausibility=c[PLAUSIBILITY], rejected_stale=c[STALE],
+                              rejected_out_of_order=c[OUT_OF_ORDER],
+                              rejected_no_navigation=c[NO_NAVIGATION], rejected_gate=c[GATE])
+
+    @property
+    def accepted(self) -> int:
+        """Fixes that changed the estimate."""
+        return self._counts[ACCEPTED]
+
+    @property
+    def rejected(self) -> int:
+        """Fixes rejected for any reason (held lock candidates are not rejected)."""
+        return sum(self._counts[k] for k in REJECTION_CATEGORIES)
+
+    @property
+    def candidates(self) -> int:
+        """Length of the current run of mutually consistent lock / relock candidates."""
+        return len(self._run)
 
     @property
     def position(self) -> Array | None:
@@ -242,57 +415,126 @@ class DockEstimator:
         Returns
         -------
         EstimateUpdate
-            ``accepted`` and the reason; a rejected fix leaves the estimate unchanged.
+            ``accepted``, the reason and the category; a rejected or held fix leaves the
+            estimate unchanged (module docstring: plausibility, lock and relock).
         """
         nan3, nan33 = np.full(3, math.nan), np.full((3, 3), math.nan)
         s = self.settings
         values = (fix.stamp_s, fix.slant_range_m, fix.azimuth_rad, fix.elevation_rad)
         if not all(math.isfinite(v) for v in values):
-            return self._reject(f"non-finite fix (stamp, range, azimuth, elevation) = {values}",
-                                nan3, nan33)
+            return self._reject(PLAUSIBILITY, "non-finite fix (stamp, range, azimuth, elevation) "
+                                f"= {values}", nan3, nan33)
         if not s.min_range_m <= fix.slant_range_m <= s.max_range_m:
-            return self._reject(f"range {fix.slant_range_m:.3f} m outside "
+            return self._reject(PLAUSIBILITY, f"range {fix.slant_range_m:.3f} m outside "
                                 f"[{s.min_range_m:g}, {s.max_range_m:g}] m", nan3, nan33)
+        for name, angle, limit, window in (("azimuth", fix.azimuth_rad, math.pi, "[-pi, pi]"),
+                                           ("elevation", fix.elevation_rad, 0.5 * math.pi,
+                                            "[-pi/2, pi/2]")):
+            if abs(angle) > limit + ANGLE_SLACK_RAD:
+                return self._reject(PLAUSIBILITY, f"{name} {angle:.6g} rad outside {window}: a "
+                                    "corrupt fix (bearings are not wrapped)", nan3, nan33)
+        for name, std, limit, unit in (
+                ("range", fix.range_noise_std_m, s.max_range_noise_std_m, "m"),
+                ("bearing", fix.bearing_noise_std_rad, math.radians(s.max_bearing_noise_std_deg),
+                 "rad")):
+            if std is not None and not 0.0 <= std <= limit:  # NaN fails too
+                return self._reject(PLAUSIBILITY, f"reported {name} noise std {std:.6g} {unit} "
+                                    f"outside [0, {limit:.6g}] {unit}", nan3, nan33)
         age = now_s - fix.stamp_s
         if age > s.max_fix_age_s:
-            return self._reject(f"stale fix: {age:.3f} s old > {s.max_fix_age_s:g} s", nan3, nan33)
+            return self._reject(STALE, f"stale fix: {age:.3f} s old > {s.max_fix_age_s:g} s",
+                                nan3, nan33)
         if self._t is not None and fix.stamp_s <= self._t:
-            return self._reject(f"out-of-order stamp: {fix.stamp_s:.3f} s is not after the last "
-                                f"accepted fix at {self._t:.3f} s", nan3, nan33)
+            return self._reject(OUT_OF_ORDER, f"out-of-order stamp: {fix.stamp_s:.3f} s is not "
+                                f"after the last accepted fix at {self._t:.3f} s", nan3, nan33)
         if navigation is None:
-            return self._reject("no navigation state yet", nan3, nan33)
+            return self._reject(NO_NAVIGATION, "no navigation state yet", nan3, nan33)
         nav_values = (navigation.stamp_s, *np.ravel(navigation.position),
                       *np.ravel(navigation.attitude))
         if not all(math.isfinite(float(v)) for v in nav_values):
-            return self._reject("non-finite navigation state", nan3, nan33)
+            return self._reject(NO_NAVIGATION, "non-finite navigation state", nan3, nan33)
         lag = abs(fix.stamp_s - navigation.stamp_s)
         if lag > s.max_navigation_lag_s:
-            return self._reject(f"no navigation state at the fix time (nearest {lag:.3f} s away "
-                                f"> {s.max_navigation_lag_s:g} s)", nan3, nan33)
+            return self._reject(NO_NAVIGATION, "no navigation state at the fix time (nearest "
+                                f"{lag:.3f} s away > {s.max_navigation_lag_s:g} s)", nan3, nan33)
 
         z = fix_to_position(navigation.position, navigation.attitude, fix.slant_range_m,
                             fix.azimuth_rad, fix.elevation_rad)
         r = fix_covariance(z, fix.slant_range_m, s.noise_coefficient, s.min_sigma_m)
+        if not s.min_station_depth_m <= z[2] <= s.max_station_depth_m:
+            return self._reject(PLAUSIBILITY, f"station depth {z[2]:.2f} m outside "
+                                f"[{s.min_station_depth_m:g}, {s.max_station_depth_m:g}] m", z, r)
+        candidate = _Candidate(fix.stamp_s, z, r)
         if self._x is None or self._p is None:
-            self._x, self._p, self._t = z, r, fix.stamp_s
-            self.accepted += 1
-            return EstimateUpdate(True, "accepted (first fix)", z, r, math.nan)
+            return self._lock(candidate)
         p = self.covariance_at(fix.stamp_s)
         assert p is not None
-        innovation = z - self._x
-        s_mat = p + r
-        d2 = float(innovation @ np.linalg.solve(s_mat, innovation))
+        x_new, p_new, d2 = _kalman_step(self._x, p, z, r)
         if d2 > self._gate:
-            return self._reject(f"outlier: Mahalanobis d^2 = {d2:.2f} > {self._gate:.2f} "
-                                f"(chi-square 3 DoF, p = {s.gate_probability:g})", z, r, d2)
-        gain = np.linalg.solve(s_mat, p).T          # P S^-1 (P, S symmetric)
-        ikh = np.eye(3) - gain
-        self._x = self._x + gain @ innovation
-        self._p = ikh @ p @ ikh.T + gain @ r @ gain.T
-        self._t = fix.stamp_s
-        self.accepted += 1
-        return EstimateUpdate(True, f"accepted (d^2 = {d2:.2f})", z, r, d2)
+            return self._gate_reject(candidate, d2)
+        self._run.clear()  # the gate took a fix: a relock run is no longer consecutive
+        self._x, self._p, self._t = x_new, p_new, fix.stamp_s
+        self._counts[ACCEPTED] += 1
+        return EstimateUpdate(True, f"accepted (d^2 = {d2:.2f})", z, r, d2, ACCEPTED)
 
-    def _reject(self, reason: str, z: Array, r: Array, d2: float = math.nan) -> EstimateUpdate:
-        self.rejected += 1
-        return EstimateUpdate(False, reason, z, r, d2)
+    def _extend_run(self, candidate: _Candidate) -> tuple[Array, Array, float, float]:
+        """Append ``candidate`` to the run, dropping the oldest members until the run is mutually
+        consistent; returns the run's fused (position, covariance, stamp, chi-square)."""
+        self._run.append(candidate)
+        while True:
+            fused = _fuse(self._run, self.settings.process_noise_m2_s)
+            if fused[3] <= self._consistency[len(self._run) - 1]:
+                return fused
+            del self._run[0]
+
+    def _take_run(self, fused: tuple[Array, Array, float, float]) -> None:
+        """Initialise the filter on the fused run and empty it."""
+        self._x, self._p, self._t = fused[0], fused[1], fused[2]
+        self._run.clear()
+        self._counts[ACCEPTED] += 1
+
+    def _consensus(self, n: int, chi_square: float) -> str:
+        return (f"chi-square {chi_square:.2f} <= {self._consistency[n - 1]:.2f}, "
+                f"{3 * (n - 1)} DoF")
+
+    def _lock(self, candidate: _Candidate) -> EstimateUpdate:
+        """No estimate yet: hold the fix, or initialise on ``lock_fixes`` consistent ones."""
+        need = self.settings.lock_fixes
+        fused = self._extend_run(candidate)
+        n = len(self._run)
+        z, r = candidate.position, candidate.covariance
+        if n < need:
+            self._counts[HELD] += 1
+            return EstimateUpdate(False, f"held for the lock: {n} of {need} mutually consistent "
+                                  "fixes", z, r, math.nan, HELD)
+        self._take_run(fused)
+        reason = ("accepted (first fix)" if need == 1 else
+                  f"accepted (locked on {n} mutually consistent fixes: "
+                  f"{self._consensus(n, fused[3])})")
+        return EstimateUpdate(True, reason, z, r, math.nan, ACCEPTED)
+
+    def _gate_reject(self, candidate: _Candidate, d2: float) -> EstimateUpdate:
+        """A fix beyond the gate: rejected, unless it completes a run of ``relock_after``
+        mutually consistent ones, on which the filter re-initialises."""
+        s = self.settings
+        z, r = candidate.position, candidate.covariance
+        why = (f"outlier: Mahalanobis d^2 = {d2:.2f} > {self._gate:.2f} "
+               f"(chi-square 3 DoF, p = {s.gate_probability:g})")
+        if s.relock_after == 0:
+            return self._reject(GATE, why, z, r, d2)
+        fused = self._extend_run(candidate)
+        n = len(self._run)
+        if n < s.relock_after:
+            return self._reject(GATE, f"{why}; {n} of {s.relock_after} mutually consistent for "
+                                "a relock", z, r, d2)
+        self._take_run(fused)
+        self._relocks += 1
+        return EstimateUpdate(True, f"accepted: relock {self._relocks} on the last {n} fixes, "
+                              f"rejected by the gate (this one: d^2 = {d2:.2f} > "
+                              f"{self._gate:.2f}) but mutually consistent "
+                              f"({self._consensus(n, fused[3])})", z, r, d2, ACCEPTED)
+
+    def _reject(self, category: str, reason: str, z: Array, r: Array,
+                d2: float = math.nan) -> EstimateUpdate:
+        self._counts[category] += 1
+        return EstimateUpdate(False, reason, z, r, d2, category)
