@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -186,3 +187,95 @@ def test_no_later_arrival_when_the_delay_is_off(s5: DockingProblem, generator: I
     outcome = replanner.replan(60.0, x, u, "new station estimate")
     assert not outcome.accepted and "later" not in outcome.reason
     assert replanner.arrival_time_s == pytest.approx(120.0)
+
+
+# -- restart: resume from the plan the controller flies --------------------------------------------
+
+
+def _as_received(replanner: Replanner) -> tuple[float, object]:
+    """The active plan as a restarted planner gets it back from the graph: sampled at the node's
+    reference step into a ReferenceTrajectory message and decoded (no sampler, no warm start)."""
+    from auv_dock_guidance.nodes import conversions as conv
+
+    plan = replanner.active
+    step = replanner.settings.reference_step_s
+    t = np.append(np.arange(0.0, plan.result.tf, step), plan.result.tf)
+    x, u = plan.result.sample(t)
+    msg = conv.trajectory_to_msg(t, x, u, plan.t0, plan_id=plan.plan_id, method="idvd",
+                                 cost=plan.result.cost)
+    t0, result = conv.msg_to_trajectory_result(msg)
+    assert result.sample is None and result.warm_start is None
+    return t0, result
+
+
+def test_resume_rebuilds_the_flown_plan_and_continues_ids_and_clock(
+        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    before = replanner_for(s5, generator, settings)
+    _first_plan(before, s5, s5.dock_position)
+    x, u = before.active.sample(60.0)
+    before.update_dock(s5.dock_position + np.array([10.0, 4.0, 0.0]))  # arrives late: clock moves
+    assert before.replan(60.0, x, u, "new station estimate").accepted
+    flown = before.active
+    assert flown.plan_id == 2 and before.arrival_time_s > 120.0
+    t0, result = _as_received(before)
+
+    after = replanner_for(s5, generator, settings)                       # the restarted node
+    after.resume(flown.plan_id, t0 + result.tf, t0=t0, result=result)
+    assert after.arrival_time_s == pytest.approx(before.arrival_time_s, abs=1e-6)
+    assert after.active.plan_id == 2 and after.active.t0 == pytest.approx(60.0)
+    # the rebuilt plan samples like the flown one between the 0.5 s nodes
+    times = np.linspace(60.0, before.arrival_time_s, 397)
+    got = np.array([after.active.sample(t)[0] for t in times])
+    want = np.array([flown.sample(t)[0] for t in times])
+    assert np.max(np.linalg.norm(got[:, :3] - want[:, :3], axis=1)) < 1e-3
+    # its deviation trigger is live, and nothing replans before a station estimate comes
+    x70, u70 = flown.sample(70.0)
+    assert after.due(70.0, x70) is None
+    off = x70.copy()
+    off[1] += 5.0
+    after.update_dock(s5.dock_position + np.array([10.0, 4.0, 0.0]))
+    assert after.due(70.0, off) == "new station estimate"
+    outcome = after.replan(70.0, x70, u70, "new station estimate")
+    assert outcome.accepted, outcome.reason
+    assert outcome.plan_id == 3                                   # not 1: the controller flies 2
+    assert outcome.result.tf == pytest.approx(before.arrival_time_s - 70.0)   # restored arrival
+    start, start_u = after.active.sample(70.0)
+    np.testing.assert_allclose(start, x70, atol=1e-6)
+    np.testing.assert_allclose(start_u[:2], u70[:2], atol=1e-6)  # from the last command
+
+
+def test_resume_of_the_clock_and_ids_only(replanner: Replanner, s5: DockingProblem) -> None:
+    replanner.resume(7, 125.0)
+    assert replanner.active is None and replanner.arrival_time_s == 125.0
+    replanner.update_dock(s5.dock_position)
+    outcome = replanner.replan(5.0, s5.start, None, replanner.due(5.0, s5.start))
+    assert outcome.accepted, outcome.reason
+    assert outcome.plan_id == 8 and outcome.result.tf == pytest.approx(120.0)
+    assert replanner.replan(45.0, *replanner.active.sample(45.0)).plan_id == 9
+
+
+def test_resume_refuses_what_it_cannot_continue(
+        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    planned = replanner_for(s5, generator, settings)
+    _first_plan(planned, s5, s5.dock_position)
+    t0, result = _as_received(planned)
+    with pytest.raises(RuntimeError, match="before the first replan"):
+        planned.resume(5, 120.0)
+    fresh = replanner_for(s5, generator, settings)
+    for args, kwargs, match in [
+            ((0, 120.0), {}, "plan_id"),
+            ((True, 120.0), {}, "plan_id"),
+            ((3, None), {}, "free"),
+            ((3, math.nan), {}, "finite"),
+            ((3, 120.0), {"t0": t0}, "together"),
+            ((3, 125.0), {"t0": t0, "result": result}, "not at the arrival time"),
+            ((3, 120.0), {"t0": t0, "result": dataclasses.replace(result, x=result.x[:1])},
+             "K >= 2")]:
+        with pytest.raises(ValueError, match=match):
+            fresh.resume(*args, **kwargs)
+    assert fresh.active is None and fresh.arrival_time_s == 120.0   # nothing half-applied
+    free = Replanner(s5, generator, settings, arrival_time_s=None)
+    with pytest.raises(ValueError, match="free"):
+        free.resume(3, 120.0)
+    free.resume(3, None, t0=t0, result=result)
+    assert free.arrival_time_s is None and free.active.plan_id == 3

@@ -11,10 +11,20 @@ states against X0 and Xf); otherwise it is tried again with a later arrival (a c
 thesis, ``max_arrival_delay_s``), and if that fails too the vehicle keeps flying the previous plan.
 
 Times are mission times in seconds (the ROS node passes ROS time); a plan starts at its ``t0``.
+
+Restart. Plan ids number the attempts (accepted or not) from 1, and the controller ignores a
+trajectory whose id equals the one it flies, so a planner process that restarts mid-mission must
+not count from 1 again, nor restart the mission clock (the arrival time). :meth:`Replanner.resume`
+takes both from the plan the controller is flying (the only planning state that survives on the
+graph) and, given its sampled states and controls, rebuilds it as the active plan: the deviation
+trigger watches it, the next start thrust is the last command, and the next plan continues from
+it. The generator's warm start (IDVD's decision vector and multipliers) is not in a sampled
+trajectory, so the first re-plan after a restart is a cold solve.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -22,15 +32,20 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from .config import default_config_dir, load_settings
 from .evaluation import quick_check
 from .generators import Generator
 from .model import equilibrium_thrust
 from .problem import DockingProblem
-from .result import TrajectoryResult
+from .result import Sampler, TrajectoryResult
 
 Array = NDArray[np.float64]
+
+#: Largest difference (s) between a resumed plan's own arrival, t0 + tf, and the arrival time
+#: given with it (messages carry nanoseconds).
+RESUME_ARRIVAL_TOLERANCE_S = 1.0e-3
 
 
 @dataclass(frozen=True)
@@ -218,6 +233,64 @@ class Replanner:
         self.outcomes.append(outcome)
         return outcome
 
+    # -- restart ------------------------------------------------------------------------------
+    def resume(self, plan_id: int, arrival_time_s: float | None, *, t0: float | None = None,
+               result: TrajectoryResult | None = None) -> None:
+        """Continue a mission from the plan a previous planner left the controller flying
+        (module docstring): the next plan id is ``plan_id + 1`` and the arrival time is
+        ``arrival_time_s`` (that plan's t0 + tf; None for a free arrival time, as this
+        replanner's must be). With ``t0`` and ``result`` (its nodes, e.g. from the
+        ReferenceTrajectory message; a result without a sampler is interpolated as
+        :func:`node_sampler` does) the plan becomes the active one again; without them only the
+        id counter and the clock are resumed, and the next plan starts from the equilibrium
+        thrust as a first plan does. The station estimate is not part of a plan: the next
+        :meth:`update_dock` raises the flag as usual.
+
+        Raises
+        ------
+        RuntimeError
+            This replanner has already made an attempt (its ids and clock are its own).
+        ValueError
+            A plan id < 1, a free/fixed or inconsistent arrival time, ``t0`` without ``result``
+            (or the reverse), or a result with fewer than 2 nodes, bad shapes or non-finite
+            values.
+        """
+        if self.outcomes:
+            raise RuntimeError(f"resume before the first replan ({len(self.outcomes)} made)")
+        if isinstance(plan_id, bool) or not isinstance(plan_id, (int, np.integer)) or plan_id < 1:
+            raise ValueError(f"plan_id must be an integer >= 1, got {plan_id!r}")
+        if (arrival_time_s is None) != (self.arrival_time_s is None):
+            raise ValueError("the resumed arrival time must be free (None) exactly when this "
+                             f"mission's is; got {arrival_time_s!r}, mission "
+                             f"{self.arrival_time_s!r}")
+        if arrival_time_s is not None and not math.isfinite(arrival_time_s):
+            raise ValueError(f"arrival time must be finite, got {arrival_time_s!r}")
+        if (t0 is None) != (result is None):
+            raise ValueError("give the resumed plan's t0 and result together, or neither")
+        active = None
+        if result is not None and t0 is not None:
+            t, x, u = (np.asarray(a, dtype=float) for a in (result.t, result.x, result.u))
+            if t.size < 2 or x.shape != (t.size, 7) or u.shape != (t.size, 3):
+                raise ValueError(f"resumed plan needs t (K,), x (K, 7), u (K, 3), K >= 2; got "
+                                 f"{t.shape}, {x.shape}, {u.shape}")
+            if not (math.isfinite(t0) and np.all(np.isfinite(t)) and np.all(np.isfinite(x))
+                    and np.all(np.isfinite(u))) or np.any(np.diff(t) <= 0.0):
+                raise ValueError("resumed plan has non-finite values or non-increasing times")
+            if arrival_time_s is not None and \
+                    abs(t0 + result.tf - arrival_time_s) > RESUME_ARRIVAL_TOLERANCE_S:
+                raise ValueError(f"resumed plan arrives at t0 + tf = {t0 + result.tf:.3f} s, "
+                                 f"not at the arrival time {arrival_time_s:.3f} s")
+            if result.sample is None:
+                result = dataclasses.replace(result, sample=node_sampler(t, x, u))
+            # the problem the plan solved: from its first node to its last, in its own time
+            problem = self.base.with_start(
+                x[0], u[0], arrival_time_s=None if arrival_time_s is None else result.tf
+            ).with_dock(x[-1, 0:3], float(x[-1, 3]))
+            active = Plan(int(plan_id), float(t0), problem, result)
+        self.active = active
+        self.arrival_time_s = None if arrival_time_s is None else float(arrival_time_s)
+        self._next_id = int(plan_id) + 1
+
     def _delays(self) -> list[float]:
         """Arrival delays to try in turn: 0, then steps up to the maximum (fixed arrival only)."""
         s = self.settings
@@ -250,6 +323,25 @@ class Replanner:
     def fallback_in_use(self) -> bool:
         """The last attempt was rejected and an older plan is flown."""
         return bool(self.outcomes) and not self.outcomes[-1].accepted and self.active is not None
+
+
+def node_sampler(t: Array, x: Array, u: Array) -> Sampler:
+    """``sample(tau) -> (x, u)`` of a plan known only at its nodes ``t`` (K,) (s from the plan
+    start), ``x`` (K, 7), ``u`` (K, 3): a not-a-knot cubic spline of the states (heading
+    unwrapped) and a shape-preserving PCHIP of the thrusts, which stays within the node thrusts
+    and so cannot invent a bound violation (the interpolation of
+    :class:`~auv_dock_guidance.core.guidance.ReferencePath`); held at the ends."""
+    t = np.asarray(t, dtype=float)
+    x = np.array(x, dtype=float)
+    x[:, 3] = np.unwrap(x[:, 3])
+    states = CubicSpline(t, x, axis=0)
+    thrusts = PchipInterpolator(t, np.asarray(u, dtype=float), axis=0)
+
+    def sample(tau: Array) -> tuple[Array, Array]:
+        tau = np.clip(np.atleast_1d(np.asarray(tau, dtype=float)), t[0], t[-1])
+        return states(tau), thrusts(tau)
+
+    return sample
 
 
 def replanner_for(base: DockingProblem, generator: Generator,
