@@ -270,7 +270,9 @@ def test_resume_refuses_what_it_cannot_continue(
             ((3, 120.0), {"t0": t0}, "together"),
             ((3, 125.0), {"t0": t0, "result": result}, "not at the arrival time"),
             ((3, 120.0), {"t0": t0, "result": dataclasses.replace(result, x=result.x[:1])},
-             "K >= 2")]:
+             "K >= 2"),
+            ((3, 120.0), {"t0": t0 - 1.0, "result": dataclasses.replace(result, t=result.t + 1.0)},
+             "increase from 0")]:
         with pytest.raises(ValueError, match=match):
             fresh.resume(*args, **kwargs)
     assert fresh.active is None and fresh.arrival_time_s == 120.0   # nothing half-applied

@@ -274,8 +274,9 @@ class Replanner:
                 raise ValueError(f"resumed plan needs t (K,), x (K, 7), u (K, 3), K >= 2; got "
                                  f"{t.shape}, {x.shape}, {u.shape}")
             if not (math.isfinite(t0) and np.all(np.isfinite(t)) and np.all(np.isfinite(x))
-                    and np.all(np.isfinite(u))) or np.any(np.diff(t) <= 0.0):
-                raise ValueError("resumed plan has non-finite values or non-increasing times")
+                    and np.all(np.isfinite(u))) or np.any(np.diff(t) <= 0.0) or t[0] != 0.0:
+                raise ValueError("resumed plan has non-finite values, or times that do not "
+                                 "increase from 0")
             if arrival_time_s is not None and \
                     abs(t0 + result.tf - arrival_time_s) > RESUME_ARRIVAL_TOLERANCE_S:
                 raise ValueError(f"resumed plan arrives at t0 + tf = {t0 + result.tf:.3f} s, "
