@@ -121,6 +121,8 @@ def test_recorder_counts_equal_published(ros_context, ros_executor, spin_until,
         timer.cancel()
         recorder.close()
         recorded_counts = dict(recorder.counts)
+        hashes = {t: str(source.get_publishers_info_by_topic(t)[0].topic_type_hash)
+                  for t in sent}  # what the graph reports for the publishers' types
     finally:
         recorder.destroy_node()
         source.destroy_node()
@@ -130,9 +132,17 @@ def test_recorder_counts_equal_published(ros_context, ros_executor, spin_until,
     assert recording.message_counts(output) == expected
     doctor_ok(output)
     channels = recording.read_channels(output)
-    assert channels["/test/no_fly_zones"].metadata["durability"] == "transient_local"
-    assert channels["/test/status"].metadata["reliability"] == "best_effort"
+    # rosbag2's channel metadata: each publisher's offered QoS and the type hash
+    zones_qos = recording.parse_qos_profiles(channels["/test/no_fly_zones"].metadata[
+        "offered_qos_profiles"])
+    assert [(p["reliability"], p["durability"]) for p in zones_qos] == [
+        ("reliable", "transient_local")]
+    assert channels["/test/no_fly_zones"].latched and not channels["/test/odometry"].latched
+    assert channels["/test/status"].best_effort and not channels["/test/thrust"].best_effort
     assert channels["/test/odometry"].type_name == "nav_msgs/msg/Odometry"
+    assert "reliability" not in channels["/test/odometry"].metadata  # one source of truth
+    assert {t: info.type_hash for t, info in channels.items()} == hashes
+    assert all(h.startswith("RIHS01_") and len(h) == 7 + 64 for h in hashes.values()), hashes
     types = {"/test/odometry": Odometry, "/test/thrust": WrenchStamped,
              "/test/status": PlannerStatus, "/test/no_fly_zones": NoFlyZoneArray}
     for topic, data in sent.items():  # the same messages, in publication order (CDR padding
@@ -143,10 +153,10 @@ def test_recorder_counts_equal_published(ros_context, ros_executor, spin_until,
     decoded = [(raw, msg) for raw, msg in recording.iter_decoded_messages(output,
                                                                             ["/test/odometry"])]
     assert [msg.pose.pose.position.x for _, msg in decoded] == [1.5 * k for k in range(n)]
-    # publish time is the header stamp; log time the receive time
-    assert [raw.publish_time_ns for raw, _ in decoded] == [
-        (100 + k) * 1_000_000_000 + 250_000_000 for k in range(n)]
+    # log time the receive time on the node's (wall) clock; in process (no message info) the
+    # publish time is the same, never the header stamp (100 s and on, far before it)
     assert all(raw.log_time_ns > 1_000_000_000_000_000_000 for raw, _ in decoded)  # wall time
+    assert all(raw.publish_time_ns == raw.log_time_ns for raw, _ in decoded)
     zones_back = next(recording.iter_decoded_messages(output, ["/test/no_fly_zones"]))[1]
     assert zones_back.zones[0].radius_m == 1.5
 
@@ -157,8 +167,7 @@ def test_recorder_counts_equal_published(ros_context, ros_executor, spin_until,
     replayed: list[tuple[str, bytes]] = []
     sink = Node("mcap_test_replay_sink", context=ros_context)
     for topic, msg_type in types.items():
-        qos = BEST_EFFORT if channels[topic].metadata["reliability"] == "best_effort" \
-            else RELIABLE
+        qos = BEST_EFFORT if channels[topic].best_effort else RELIABLE
         sink.create_subscription(msg_type, topic, lambda data, t=topic: replayed.append(
             (t, data)), qos, raw=True)
     replay = McapReplayNode(context=ros_context, parameter_overrides=[
@@ -349,4 +358,4 @@ def test_recorder_on_sim_time_logs_sim_time(ros_context, ros_executor, spin_unti
         source.destroy_node()
     (raw, msg), = list(recording.iter_decoded_messages(output))
     assert raw.log_time_ns == sim_ns  # receive time on the node's (sim) clock
-    assert raw.publish_time_ns == 103 * 1_000_000_000 + 250_000_000  # header stamp
+    assert raw.publish_time_ns == sim_ns  # not the header stamp, nor the wall-clock source time

@@ -31,6 +31,17 @@ from rosgraph_msgs.msg import Clock
 PYMCAP_CLI = Path(sys.executable).parent / "pymcap-cli"
 
 
+class _Resolved:
+    """The graph's topic names as a recorder in the root namespace records them
+    (``topics.ODOMETRY`` is relative: ``auv/odometry`` -> ``/auv/odometry``)."""
+
+    def __getattr__(self, name: str) -> str:
+        return "/" + getattr(topics, name).lstrip("/")
+
+
+names = _Resolved()
+
+
 def doctor(path: Path) -> dict[str, Any]:
     """Run ``pymcap-cli doctor`` on ``path``; returns its JSON summary line (asserts exit 0)."""
     done = subprocess.run([str(PYMCAP_CLI), "doctor", str(path), "--format", "jsonl"],
@@ -101,15 +112,6 @@ def test_schema_of_a_missing_type_raises() -> None:
         recording.split_type_name("not a type")
 
 
-def test_header_stamp_from_cdr() -> None:
-    msg = Odometry()
-    msg.header.stamp.sec, msg.header.stamp.nanosec = 1234, 567_890_123
-    assert recording.has_leading_header("nav_msgs/msg/Odometry")
-    assert not recording.has_leading_header("rosgraph_msgs/msg/Clock")
-    assert recording.cdr_header_stamp_ns(serialize_message(msg)) == 1234_567_890_123
-    assert recording.cdr_header_stamp_ns(b"\x00\x01") is None
-
-
 # --------------------------------------------------------------------------------------------
 # A synthetic recording of the demo graph (what the nodes would publish), written by the writer
 
@@ -131,30 +133,30 @@ def write_demo_recording(path: Path, *, docked: bool = True,
         sent.setdefault(topic, []).append((int(round(t * 1e9)), serialize_message(msg)))
 
     for k in range(61):
-        add(topics.CLOCK, Clock(clock=conv.seconds_to_time(float(k))), float(k))
+        add(names.CLOCK, Clock(clock=conv.seconds_to_time(float(k))), float(k))
     states, thrusts = [], []
     for k in range(41):
         t = float(k)
         eta = [50.0 + 2.0 * t, 50.0 + t, 5.0 + 0.1 * t, 0.0, 0.0, 0.3 + 0.01 * k]
         nu = [0.4, 0.0, 0.02, 0.0, 0.0, 0.01]
         states.append([*eta[:3], eta[5], nu[0], nu[2], nu[5]])
-        add(topics.ODOMETRY_TRUTH, conv.state_to_odometry(eta, nu, t), t)
-        add(topics.ODOMETRY, conv.state_to_odometry(eta, nu, t), t)
+        add(names.ODOMETRY_TRUTH, conv.state_to_odometry(eta, nu, t), t)
+        add(names.ODOMETRY, conv.state_to_odometry(eta, nu, t), t)
         thrust = [10.0 + 0.1 * k, -1.0, 0.5]
         thrusts.append(thrust)
-        add(topics.THRUST_COMMAND, conv.thrust_to_wrench(thrust, t), t + 0.001)
+        add(names.THRUST_COMMAND, conv.thrust_to_wrench(thrust, t), t + 0.001)
     for plan_id, t0 in ((1, 0.0), (2, 20.0)):
         t, x, u = _plan_arrays(t0, 30, plan_id)
-        add(topics.TRAJECTORY, conv.trajectory_to_msg(t, x, u, t0, plan_id=plan_id,
+        add(names.TRAJECTORY, conv.trajectory_to_msg(t, x, u, t0, plan_id=plan_id,
                                                       method="idvd", cost=0.3), t0 + 0.01)
     for plan_id, accepted in ((1, True), (2, True), (3, False)):
-        add(topics.PLANNER_STATUS, PlannerStatus(plan_id=plan_id, method="idvd",
+        add(names.PLANNER_STATUS, PlannerStatus(plan_id=plan_id, method="idvd",
                                                  accepted=accepted, reason="test"),
             10.0 * plan_id)
     zones = NoFlyZoneArray(zones=[NoFlyZone(north_m=65.0, east_m=55.0, depth_m=6.0,
                                             radius_m=1.5)])
-    add(topics.NO_FLY_ZONES, zones, 0.0)
-    add(topics.DOCK_ESTIMATE, conv.dock_estimate_to_msg([180.0, 70.0, 11.0], np.eye(3), 3.9,
+    add(names.NO_FLY_ZONES, zones, 0.0)
+    add(names.DOCK_ESTIMATE, conv.dock_estimate_to_msg([180.0, 70.0, 11.0], np.eye(3), 3.9,
                                                         5.0), 5.0)
     report = DockingReport(position_error_m=0.24, heading_error_rad=math.radians(0.74),
                            surge_error_m_s=0.01, heave_error_m_s=0.005,
@@ -163,15 +165,15 @@ def write_demo_recording(path: Path, *, docked: bool = True,
                            heave_tolerance_m_s=0.02, yaw_rate_tolerance_rad_s=math.radians(6.0),
                            position_ok=True, heading_ok=docked, surge_ok=True, heave_ok=True,
                            yaw_rate_ok=True, success=docked)
-    add(topics.DOCKING_REPORT, report, 60.0)
-    types = {topics.CLOCK: "rosgraph_msgs/msg/Clock", topics.ODOMETRY: "nav_msgs/msg/Odometry",
-             topics.ODOMETRY_TRUTH: "nav_msgs/msg/Odometry",
-             topics.THRUST_COMMAND: "geometry_msgs/msg/WrenchStamped",
-             topics.TRAJECTORY: "auv_dock_msgs/msg/ReferenceTrajectory",
-             topics.PLANNER_STATUS: "auv_dock_msgs/msg/PlannerStatus",
-             topics.NO_FLY_ZONES: "auv_dock_msgs/msg/NoFlyZoneArray",
-             topics.DOCK_ESTIMATE: "geometry_msgs/msg/PoseWithCovarianceStamped",
-             topics.DOCKING_REPORT: "auv_dock_msgs/msg/DockingReport"}
+    add(names.DOCKING_REPORT, report, 60.0)
+    types = {names.CLOCK: "rosgraph_msgs/msg/Clock", names.ODOMETRY: "nav_msgs/msg/Odometry",
+             names.ODOMETRY_TRUTH: "nav_msgs/msg/Odometry",
+             names.THRUST_COMMAND: "geometry_msgs/msg/WrenchStamped",
+             names.TRAJECTORY: "auv_dock_msgs/msg/ReferenceTrajectory",
+             names.PLANNER_STATUS: "auv_dock_msgs/msg/PlannerStatus",
+             names.NO_FLY_ZONES: "auv_dock_msgs/msg/NoFlyZoneArray",
+             names.DOCK_ESTIMATE: "geometry_msgs/msg/PoseWithCovarianceStamped",
+             names.DOCKING_REPORT: "auv_dock_msgs/msg/DockingReport"}
     order = sorted((t, topic, data) for topic, items in sent.items() for t, data in items)
     with recording.McapWriter(path, chunk_size=4096, compression=compression) as writer:
         for topic, type_name in types.items():
@@ -232,7 +234,7 @@ def test_round_trip_without_ros(demo_mcap: tuple[Path, dict[str, Any]]) -> None:
     script = (
         "import sys\n"
         "from auv_dock_sim import recording\n"
-        f"pairs = list(recording.iter_decoded_messages({str(path)!r}, [{topics.ODOMETRY!r}]))\n"
+        f"pairs = list(recording.iter_decoded_messages({str(path)!r}, [{names.ODOMETRY!r}]))\n"
         "print(len(pairs), pairs[3][1].pose.pose.position.y)\n"
         "bad = sorted(m for m in sys.modules if m == 'rclpy' or m.endswith('_msgs')\n"
         "             or m.startswith('rclpy.'))\n"
@@ -247,7 +249,7 @@ def test_round_trip_without_ros(demo_mcap: tuple[Path, dict[str, Any]]) -> None:
 
 def test_decoded_fields_match(demo_mcap: tuple[Path, dict[str, Any]]) -> None:
     path, expected = demo_mcap
-    reports = [m for _, m in recording.iter_decoded_messages(path, [topics.DOCKING_REPORT])]
+    reports = [m for _, m in recording.iter_decoded_messages(path, [names.DOCKING_REPORT])]
     assert len(reports) == 1
     assert reports[0].position_error_m == expected["report"].position_error_m
     assert reports[0].success is True
@@ -256,7 +258,7 @@ def test_decoded_fields_match(demo_mcap: tuple[Path, dict[str, Any]]) -> None:
 def test_load_run_in_core_frames(demo_mcap: tuple[Path, dict[str, Any]]) -> None:
     path, expected = demo_mcap
     run = recording.load_run(path)
-    assert run.flown_topic == topics.ODOMETRY_TRUTH
+    assert run.flown_topic == names.ODOMETRY_TRUTH
     np.testing.assert_allclose(run.flown_states, expected["states"], atol=1e-9)
     np.testing.assert_allclose(run.thrust, expected["thrusts"], atol=1e-12)
     assert [p.plan_id for p in run.plans] == [1, 2]
@@ -282,7 +284,7 @@ def test_report_json_contract(demo_mcap: tuple[Path, dict[str, Any]], tmp_path: 
     assert out["sim_time_s"] == pytest.approx(60.0)
     counts = {t: len(v) for t, v in expected["sent"].items()}
     assert out["mcap"] == {"path": str(path), "messages": sum(counts.values()),
-                           "topics": counts}
+                           "topics": counts, "complete": True, "recovery": None}
     assert [Path(p).name for p in out["plots"]] == list(FIGURES)
     assert all(Path(p).stat().st_size > 10_000 for p in out["plots"])
 
@@ -299,21 +301,21 @@ def test_report_table_and_not_docked(tmp_path: Path, capsys: pytest.CaptureFixtu
 def test_report_without_docking_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = tmp_path / "partial.mcap"
     with recording.McapWriter(path) as writer:
-        writer.add_topic(topics.PLANNER_STATUS, "auv_dock_msgs/msg/PlannerStatus")
-        writer.write(topics.PLANNER_STATUS, serialize_message(PlannerStatus(accepted=True)), 5)
+        writer.add_topic(names.PLANNER_STATUS, "auv_dock_msgs/msg/PlannerStatus")
+        writer.write(names.PLANNER_STATUS, serialize_message(PlannerStatus(accepted=True)), 5)
     assert recording.report_main(path, tmp_path, True) == 1
     out = json.loads(capsys.readouterr().out)
     assert out["docked"] is False and out["errors"] is None
     assert out["plans"]["accepted"] == 1
 
 
-@pytest.mark.parametrize("content", [b"", b"not an mcap file at all\n", "truncated"])
+@pytest.mark.parametrize("content", [b"", b"not an mcap file at all\n", "header only"])
 def test_report_bad_file_exit_2(demo_mcap: tuple[Path, dict[str, Any]], tmp_path: Path,
                                 capsys: pytest.CaptureFixture[str], content: Any) -> None:
     path = tmp_path / "bad.mcap"
-    if content == "truncated":
+    if content == "header only":  # MCAP, but cut before its first chunk: nothing readable
         data = demo_mcap[0].read_bytes()
-        content = data[: len(data) // 2]
+        content = data[:200]
     path.write_bytes(content)
     assert recording.report_main(path, tmp_path, True) == 2
     captured = capsys.readouterr()
@@ -369,7 +371,7 @@ def test_a_second_decoder_reads_every_message(demo_mcap: tuple[Path, dict[str, A
     assert done.returncode == 0, done.stderr
     lines = [json.loads(line) for line in done.stdout.splitlines() if line.startswith("{")]
     assert len(lines) == sum(len(v) for v in expected["sent"].values())
-    report = [x["message"] for x in lines if x["topic"] == topics.DOCKING_REPORT]
+    report = [x["message"] for x in lines if x["topic"] == names.DOCKING_REPORT]
     assert report[0]["position_error_m"] == pytest.approx(0.24) and report[0]["success"] is True
-    plans = [x["message"] for x in lines if x["topic"] == topics.TRAJECTORY]
+    plans = [x["message"] for x in lines if x["topic"] == names.TRAJECTORY]
     assert [len(p["points"]) for p in plans] == [30, 30]

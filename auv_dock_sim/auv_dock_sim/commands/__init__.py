@@ -4,4 +4,4 @@ Each ``register`` adds its parser and sets ``handler`` (``args -> exit status``)
 """
 
 #: Modules of this package that ``auv-dock`` registers, in help order.
-COMMAND_MODULES = ("demo", "plan", "sitl", "compare", "campaign", "report", "replay")
+COMMAND_MODULES = ("demo", "plan", "sitl", "compare", "campaign", "report", "replay", "recover")

@@ -2,8 +2,9 @@
 
 PATH a campaign directory (or a directory holding several, e.g. the output of
 ``auv-dock campaign --test all``): the summary (success rate, mean +- std of J, ES, solve time and
-arrival errors) and the figures, from ``trials.jsonl`` alone. PATH a ``*.mcap`` recording: handed
-to :func:`auv_dock_sim.recording.report_main`.
+arrival errors) and the figures, from ``trials.jsonl`` alone. PATH a ``*.mcap`` recording or a
+rosbag2 bag directory (``metadata.yaml`` or ``*.mcap`` files, no ``trials.jsonl``): handed to
+:func:`auv_dock_sim.recording.report_main`, which also reads unfinalised and damaged files.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ def register(sub: Any) -> None:
                        description="Summary and figures of a persisted campaign directory, or "
                                    "the report of a *.mcap recording.")
     p.add_argument("path", type=Path, metavar="PATH",
-                   help="a campaign directory (trials.jsonl) or a *.mcap file")
+                   help="a campaign directory (trials.jsonl), a *.mcap file or a bag directory")
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="where the figures go (default: the campaign directory)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -40,8 +41,14 @@ def _mcap(args: argparse.Namespace) -> int:
     return int(report_main(args.path, args.out, args.json))
 
 
+def _is_bag_directory(path: Path) -> bool:
+    if not path.is_dir() or (path / "trials.jsonl").exists():
+        return False
+    return (path / "metadata.yaml").is_file() or any(path.glob("*.mcap"))
+
+
 def run(args: argparse.Namespace) -> int:
-    if args.path.suffix == ".mcap":
+    if args.path.suffix == ".mcap" or _is_bag_directory(args.path):
         return _mcap(args)
     if not args.path.is_dir():
         print(f"auv-dock: error: {args.path}: not a campaign directory or *.mcap file",

@@ -1,16 +1,31 @@
 """``mcap_recorder``: record topics of the auv-dock graph to MCAP (profile ros2, ros2msg schemas,
-cdr messages, chunked and indexed; see :mod:`auv_dock_sim.recording`).
+cdr messages, chunked and indexed), as one file or as a rosbag2 bag directory (``format: bag``:
+``<output>/<name>_0.mcap`` + ``metadata.yaml``); see :mod:`auv_dock_sim.recording`.
 
 Topics are subscribed as their publishers appear on the graph (checked at start and every
 ``discovery_period_s``), with raw (serialized) subscriptions whose QoS matches the publishers:
 reliable unless a publisher is best effort, transient local when every publisher is (so latched
-data such as the no-fly zones is recorded even when the recorder starts late). Each message is
-written as it arrives: log time = receive time on the node's clock (sim time with
-``use_sim_time``), publish time = the message's ``header.stamp`` when its first field is a
-``std_msgs/Header``, else the receive time.
+data such as the no-fly zones is recorded even when the recorder starts late). Each channel
+carries rosbag2's metadata: ``offered_qos_profiles`` (every publisher's QoS as the graph reports
+it) and ``topic_type_hash`` (the publishers' common RIHS01 type hash, empty if they differ).
 
-The file is finalised by :meth:`McapRecorderNode.close`, by ``destroy_node()``, at interpreter
-exit, and in :func:`main` on SIGINT and SIGTERM.
+Time stamps (one rule, documented in :mod:`auv_dock_sim.recording`): log time is when the message
+arrived, on the node's clock; publish time is never after it. On sim time (``use_sim_time``) both
+are the node's clock at the callback: the DDS source timestamp is wall-clock time, not on the log
+clock. On wall-clock time the console script (``source_timestamps=True``: rmw message info, which
+rclpy's SingleThreadedExecutor passes) records what rosbag2 Jazzy does, the rmw
+``received_timestamp`` as log time and ``source_timestamp`` as publish time; a node built without
+it (the default: rclpy 7.1's EventsExecutor fails on callbacks that take message info) uses the
+node's clock at the callback for both.
+
+Bounded loss: the chunk in progress is flushed to the OS every ``flush_period_s`` of wall time
+(steady clock), at once after every message of a latched (transient local) topic, and when it
+reaches ``chunk_size``; with ``fsync`` a background thread then fsyncs the file (about 4 ms per
+call on this machine, off the executor thread), so a SIGKILL or a power cut loses at most about
+``flush_period_s`` of data and never a latched message that was written. Such a file lacks its
+footer; ``auv-dock report``/``replay`` read it by scanning and ``auv-dock recover`` finalises a
+copy. The file is finalised by :meth:`McapRecorderNode.close`, by ``destroy_node()``, at
+interpreter exit, and in :func:`main` on SIGINT and SIGTERM.
 """
 
 from __future__ import annotations
@@ -28,6 +43,7 @@ from rcl_interfaces.msg import (
     IntegerRange,
     ParameterDescriptor,
 )
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.exceptions import InvalidParameterValueException, ParameterUninitializedException
 from rclpy.node import Node
@@ -45,11 +61,13 @@ from rclpy.topic_endpoint_info import TopicEndpointInfo
 from ..recording import (
     COMPRESSIONS,
     DEFAULT_CHUNK_SIZE,
+    QOS_KEY,
+    TYPE_HASH_KEY,
     McapWriter,
     RecordingError,
-    cdr_header_stamp_ns,
-    has_leading_header,
+    dump_qos_profiles,
     import_message_type,
+    qos_profile,
 )
 
 NODE_NAME = "mcap_recorder"
@@ -76,13 +94,39 @@ def matched_qos(publishers: Sequence[TopicEndpointInfo], depth: int) -> QoSProfi
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
+def offered_qos(publishers: Sequence[TopicEndpointInfo]) -> str:
+    """The ``offered_qos_profiles`` channel metadata of a topic: each publisher's QoS as the
+    graph reports it (rosbag2 Jazzy's ``offered_qos_profiles_for_topic``), in its YAML form."""
+    def policy(value: Any) -> str:
+        return value.name.lower()  # rclpy's enum names are rmw's policy names, upper case
+
+    return dump_qos_profiles([qos_profile(
+        history=policy(p.history), depth=p.depth, reliability=policy(p.reliability),
+        durability=policy(p.durability), deadline_ns=p.deadline.nanoseconds,
+        lifespan_ns=p.lifespan.nanoseconds, liveliness=policy(p.liveliness),
+        liveliness_lease_duration_ns=p.liveliness_lease_duration.nanoseconds,
+        avoid_ros_namespace_conventions=p.avoid_ros_namespace_conventions)
+        for p in (info.qos_profile for info in publishers)])
+
+
+def type_description_hash(publishers: Sequence[TopicEndpointInfo]) -> str:
+    """The publishers' common type hash (``RIHS01_<hex>``), ``""`` when none has one or two
+    differ (rosbag2 Jazzy's ``type_description_hash_for_topic``)."""
+    hashes = {str(info.topic_type_hash) for info in publishers
+              if info.topic_type_hash.version > 0}
+    return hashes.pop() if len(hashes) == 1 else ""
+
+
 class McapRecorderNode(Node):
     """Records topics to one MCAP file.
 
     Parameters (ROS)
     ----------------
     output : str
-        MCAP file to write (replaced; its directory is created).
+        MCAP file to write (replaced; its directory is created), or with ``format: bag`` the bag
+        directory (created; must not exist or be empty).
+    format : str
+        ``mcap`` (one file) or ``bag`` (a rosbag2 bag directory with metadata.yaml).
     topics : str[]
         Topics to record; unset or empty: every topic published on the graph (the topics of
         ``auv_dock_guidance.nodes.topics`` and any other), except ``/rosout``,
@@ -95,14 +139,24 @@ class McapRecorderNode(Node):
         Period of the graph check for new topics (s).
     queue_depth : int
         History depth of each subscription (messages buffered while the executor is busy).
+    flush_period_s : float
+        Wall time between two flushes of the chunk in progress to disk (s); 0: only full chunks
+        and latched messages are flushed.
+    fsync : bool
+        fsync the file after each flush (background thread): survives a power cut, not only a
+        SIGKILL.
 
+    ``source_timestamps`` (keyword, not a ROS parameter): take the rmw message info (receive and
+    source timestamps) on wall-clock time; needs an executor that passes it (see the module doc).
     ``**kwargs`` go to :class:`rclpy.node.Node` (``context=``, ``parameter_overrides=``, ...).
     """
 
-    def __init__(self, **kwargs: Any) -> None:
+    def __init__(self, *, source_timestamps: bool = False, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        output = self.declare_parameter(
-            "output", "run.mcap", ParameterDescriptor(description="MCAP file to write")).value
+        output = self.declare_parameter("output", "run.mcap", ParameterDescriptor(
+            description="MCAP file (format mcap) or bag directory (format bag) to write")).value
+        file_format = self.declare_parameter("format", "mcap", ParameterDescriptor(
+            description="mcap: one MCAP file; bag: a rosbag2 bag directory")).value
         self.declare_parameter("topics", Parameter.Type.STRING_ARRAY, ParameterDescriptor(
             description="topics to record; unset/empty: every published topic"))
         chunk_size = self.declare_parameter("chunk_size", DEFAULT_CHUNK_SIZE, ParameterDescriptor(
@@ -116,6 +170,11 @@ class McapRecorderNode(Node):
         self._depth = self.declare_parameter("queue_depth", 1000, ParameterDescriptor(
             description="history depth of each subscription (messages)",
             integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)])).value
+        flush_period = self.declare_parameter("flush_period_s", 1.0, ParameterDescriptor(
+            description="wall time between flushes of the chunk in progress (s); 0: none",
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)])).value
+        fsync = self.declare_parameter("fsync", True, ParameterDescriptor(
+            description="fsync the file after each flush (background thread)")).value
         try:
             wanted = [t if t.startswith("/") else f"/{t}"
                       for t in self.get_parameter("topics").value if t]
@@ -125,25 +184,37 @@ class McapRecorderNode(Node):
         if compression not in COMPRESSIONS:
             raise ValueError(f"compression must be one of {COMPRESSIONS}, "
                              f"got {compression!r}")
+        if file_format not in ("mcap", "bag"):
+            raise ValueError(f"format must be mcap or bag, got {file_format!r}")
+        self._sim_time = bool(self.get_parameter("use_sim_time").value)
+        self._source_timestamps = source_timestamps and not self._sim_time
 
-        self._writer = McapWriter(output, chunk_size=chunk_size, compression=compression)
+        self._writer = McapWriter(output, chunk_size=chunk_size, compression=compression,
+                                  bag=file_format == "bag", fsync=bool(fsync))
         # Safety net: an in-process user who forgets close() still gets a finalised file.
         self._finalizer = weakref.finalize(self, self._writer.close)
         self._subscriptions_by_topic: dict[str, Subscription] = {}
         self._skipped: set[str] = set()  # topics whose type cannot be recorded (logged once)
         self._dropped_after_close = 0
         self._timer = self.create_timer(period, self.refresh)
+        self._flush_timer = (self.create_timer(flush_period, self._writer.flush,
+                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
+                             if flush_period > 0.0 else None)
         self.refresh()
         self.get_logger().info(
             f"recording {'every published topic' if self._wanted is None else sorted(wanted)} "
-            f"to {self._writer.path}")
+            f"to {self._writer.bag_dir or self._writer.path}")
 
     # -- public API -------------------------------------------------------------------------
 
     @property
     def output(self) -> str:
-        """Path of the MCAP file."""
+        """Path of the MCAP file (inside the bag directory with ``format: bag``)."""
         return str(self._writer.path)
+
+    def flush(self) -> None:
+        """Put what was recorded so far on disk now (the flush timer does it periodically)."""
+        self._writer.flush()
 
     @property
     def counts(self) -> dict[str, int]:
@@ -189,10 +260,15 @@ class McapRecorderNode(Node):
         if self._writer.closed:
             return
         self._timer.cancel()
+        if self._flush_timer is not None:
+            self._flush_timer.cancel()
         self._writer.close()
         total = sum(self._writer.counts.values())
+        syncs, total_s, max_s = self._writer.fsync_stats
+        fsyncs = (f"; {syncs} background fsyncs, mean {1e3 * total_s / syncs:.1f} ms, max "
+                  f"{1e3 * max_s:.1f} ms" if syncs else "")
         self.get_logger().info(f"wrote {total} messages on {len(self._writer.counts)} topics "
-                               f"to {self._writer.path}")
+                               f"to {self._writer.bag_dir or self._writer.path}{fsyncs}")
 
     def destroy_node(self) -> None:
         """Finalise the file, then destroy the node."""
@@ -209,32 +285,35 @@ class McapRecorderNode(Node):
     def _subscribe(self, topic: str, type_name: str,
                    publishers: Sequence[TopicEndpointInfo]) -> None:
         qos = matched_qos(publishers, self._depth)
+        latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
         try:
             msg_type = import_message_type(type_name)
             self._writer.add_topic(topic, type_name, {
-                "reliability": "reliable" if qos.reliability == ReliabilityPolicy.RELIABLE
-                else "best_effort",
-                "durability": "transient_local"
-                if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else "volatile"})
-            stamped = has_leading_header(type_name)
+                QOS_KEY: offered_qos(publishers),
+                TYPE_HASH_KEY: type_description_hash(publishers)}, flush_on_write=latched)
         except (RecordingError, ValueError) as err:
             self.get_logger().error(f"not recording {topic}: {err}")
             self._skipped.add(topic)
             return
 
-        def on_message(data: bytes) -> None:
-            self._write(topic, stamped, data)
+        callback: Any
+        if self._source_timestamps:
+            def callback(data: bytes, info: dict[str, Any]) -> None:
+                received = info.get("received_timestamp") or self.get_clock().now().nanoseconds
+                self._write(topic, data, received, info.get("source_timestamp") or received)
+        else:
+            def callback(data: bytes) -> None:
+                now = self.get_clock().now().nanoseconds
+                self._write(topic, data, now, now)
 
         self._subscriptions_by_topic[topic] = self.create_subscription(
-            msg_type, topic, on_message, qos, raw=True)
+            msg_type, topic, callback, qos, raw=True)
         self.get_logger().info(f"recording {topic} [{type_name}] ({qos.reliability.name.lower()}, "
                                f"{qos.durability.name.lower()})")
 
-    def _write(self, topic: str, stamped: bool, data: bytes) -> None:
-        received = self.get_clock().now().nanoseconds
-        published = cdr_header_stamp_ns(data) if stamped else None
+    def _write(self, topic: str, data: bytes, log_ns: int, publish_ns: int) -> None:
         try:
-            self._writer.write(topic, data, received, received if published is None else published)
+            self._writer.write(topic, data, log_ns, publish_ns)  # publish clamped to <= log
         except RecordingError:  # arrived after close()
             self._dropped_after_close += 1
 
@@ -253,7 +332,9 @@ def _drain(executor: SingleThreadedExecutor, node: McapRecorderNode, idle_s: flo
 def main(argv: Sequence[str] | None = None) -> int:
     """Console script: ``mcap_recorder --ros-args -p output:=run.mcap`` (or ``--params-file
     config/nodes/mcap_recorder.yaml``). Records until SIGINT or SIGTERM; then writes the
-    messages that had already arrived, finalises the file and exits 0 (2 on bad parameters)."""
+    messages that had already arrived, finalises the file and exits 0 (2 on bad parameters or
+    an output that cannot be written). After SIGKILL the file holds what was flushed (see the
+    module doc)."""
     args = list(sys.argv if argv is None else argv)
     # Own handlers instead of rclpy's: rclpy's would shut the context down at once, losing the
     # messages still queued in the subscriptions. Ours only ask the loop below to stop.
@@ -264,7 +345,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     executor = SingleThreadedExecutor()
     node = None
     try:
-        node = McapRecorderNode()
+        node = McapRecorderNode(source_timestamps=True)  # SingleThreadedExecutor: message info
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=_SIGNAL_POLL_S)

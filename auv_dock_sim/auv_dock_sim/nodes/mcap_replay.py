@@ -2,13 +2,21 @@
 planner and controller can be re-run against recorded data.
 
 Messages go out serialized, exactly the recorded CDR bytes, on publishers of the recorded types
-(imported from the installed message packages) with the recorded QoS (channel metadata written by
-``mcap_recorder``; reliable/volatile otherwise). Message k is published ``(log_time_k -
-log_time_0) / rate`` after :meth:`McapReplayNode.start`, on the steady clock. With
-``publish_clock``, ``/clock`` (``rosgraph_msgs/Clock``) carries the recording's log time: before
-each message whose log time is ahead of the last one published, and every ``clock_period_s`` of
-recording time in between, so nodes on sim time follow the recording; a recorded ``/clock``
-topic is then not replayed (the generated one replaces it).
+(imported from the installed message packages) with the recorded QoS: transient local (latched:
+a late subscriber still gets the last message) for topics every recorded publisher offered so,
+best effort where one did, from the channels' ``offered_qos_profiles`` (the old
+``reliability``/``durability`` keys for older files). The input may be unfinalised, truncated
+or damaged (a recorder killed mid-run): what is readable of it is replayed, with one warning.
+
+Start. Playback starts when the recording's subscribers are there: after ``start_delay_s``
+(discovery), once each topic of ``wait_for_topics`` has a matched subscription and, with
+``wait_for_graph``, every replayed topic (``/clock`` included) has matched every subscription the
+graph lists for it; after ``wait_timeout_s`` it starts anyway, with a one-line warning naming the
+topics still unmatched. Message k is then published ``(log_time_k - log_time_0) / rate`` after
+the start, on the steady clock. With ``publish_clock``, ``/clock`` (``rosgraph_msgs/Clock``)
+carries the recording's log time: before each message whose log time is ahead of the last one
+published, and every ``clock_period_s`` of recording time in between, so nodes on sim time follow
+the recording; a recorded ``/clock`` topic is then not replayed (the generated one replaces it).
 """
 
 from __future__ import annotations
@@ -19,9 +27,9 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterUninitializedException
+from rclpy.exceptions import InvalidParameterValueException, ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -36,24 +44,33 @@ from auv_dock_guidance.nodes import topics
 from ..recording import (
     ChannelInfo,
     RawMessage,
+    Recording,
     RecordingError,
     import_message_type,
-    iter_raw_messages,
-    read_channels,
 )
 
 NODE_NAME = "mcap_replay"
 _MIN_WAIT_NS = 100_000  # shortest timer period between two publications (0.1 ms)
+_WAIT_POLL_S = 0.05     # period of the check for matched subscribers before the start (s)
 
 
 def recorded_qos(info: ChannelInfo, depth: int = 100) -> QoSProfile:
-    """Publisher QoS of a recorded channel (its ``reliability``/``durability`` metadata)."""
+    """Publisher QoS of a recorded channel: reliability and durability as its recorded
+    publishers offered them (:attr:`ChannelInfo.latched`, :attr:`ChannelInfo.best_effort`);
+    history keep-last of the recorded depth when the graph reported one, else ``depth`` for
+    streams and 1 for latched topics (a late subscriber gets the last message, as from the
+    original latched publishers; the graph reports no depth, and rosbag2's 10 would hand it ten
+    old plans or station estimates)."""
+    depths = [int(p.get("depth", 0)) for p in info.offered_qos_profiles
+              if p.get("history") == "keep_last"]
+    recorded_depth = max(depths, default=0)
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
-        reliability=ReliabilityPolicy.BEST_EFFORT
-        if info.metadata.get("reliability") == "best_effort" else ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL
-        if info.metadata.get("durability") == "transient_local" else DurabilityPolicy.VOLATILE)
+        history=HistoryPolicy.KEEP_LAST,
+        depth=recorded_depth or (1 if info.latched else depth),
+        reliability=ReliabilityPolicy.BEST_EFFORT if info.best_effort
+        else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if info.latched
+        else DurabilityPolicy.VOLATILE)
 
 
 class McapReplayNode(Node):
@@ -62,7 +79,8 @@ class McapReplayNode(Node):
     Parameters (ROS)
     ----------------
     input : str
-        MCAP file to replay (finalised; RecordingError at construction otherwise).
+        MCAP file or bag directory to replay (unfinalised or damaged: what is readable of it;
+        RecordingError at construction when nothing is).
     rate : float
         Playback speed factor (2.0 = twice as fast as recorded).
     topics : str[]
@@ -72,20 +90,29 @@ class McapReplayNode(Node):
     clock_period_s : float
         Longest gap of recording time between two ``/clock`` messages (s).
     start_paused : bool
-        Wait for :meth:`start` instead of starting after ``start_delay_s``.
+        Wait for :meth:`start` instead of starting by itself (see the module doc).
     start_delay_s : float
-        Wall time from construction to the first message (lets subscribers discover the
-        publishers), unless ``start_paused``.
+        Shortest wall time from construction to the start (discovery of the graph).
+    wait_for_topics : str[]
+        Topics whose publisher must have a matched subscription before the start.
+    wait_for_graph : bool
+        Also wait until every replayed topic has matched each subscription the graph lists.
+    wait_timeout_s : float
+        Longest wall time from construction to the start (then a warning names what is
+        unmatched).
+    queue_depth : int
+        History depth of the publishers of recorded streams (see :func:`recorded_qos`).
 
-    In-process use: construct, add to an executor, (optionally wait for subscribers, then)
-    :meth:`start`, spin until :attr:`done` completes (or :attr:`finished`); :meth:`step` publishes
-    whatever is due and is what the timer calls. ``**kwargs`` go to :class:`rclpy.node.Node`.
+    In-process use: construct, add to an executor and spin until :attr:`done` completes (or
+    :attr:`finished`); with ``start_paused``, call :meth:`start` yourself (e.g. once
+    :meth:`unmatched` is empty). :meth:`step` publishes whatever is due and is what the timer
+    calls. ``**kwargs`` go to :class:`rclpy.node.Node`.
     """
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
         path = self.declare_parameter("input", "", ParameterDescriptor(
-            description="MCAP file to replay")).value
+            description="MCAP file or bag directory to replay")).value
         self._rate = self.declare_parameter("rate", 1.0, ParameterDescriptor(
             description="playback speed factor",
             floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=1e4)])).value
@@ -97,16 +124,29 @@ class McapReplayNode(Node):
             description="longest recording-time gap between two /clock messages (s)",
             floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=60.0)])).value
         start_paused = self.declare_parameter("start_paused", False, ParameterDescriptor(
-            description="wait for start() instead of starting after start_delay_s")).value
-        delay = self.declare_parameter("start_delay_s", 1.0, ParameterDescriptor(
-            description="wall time before the first message unless start_paused (s)",
+            description="wait for start() instead of starting by itself")).value
+        self._start_delay_s = self.declare_parameter("start_delay_s", 1.0, ParameterDescriptor(
+            description="shortest wall time before the start, for discovery (s)",
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=600.0)])).value
-        try:
-            wanted = [t for t in self.get_parameter("topics").value if t]
-        except ParameterUninitializedException:
-            wanted = []
+        self.declare_parameter("wait_for_topics", Parameter.Type.STRING_ARRAY,
+                               ParameterDescriptor(description="topics whose subscribers must "
+                                                   "be matched before the start"))
+        self._wait_for_graph = self.declare_parameter("wait_for_graph", True, ParameterDescriptor(
+            description="wait until every replayed topic matched the graph's subscriptions"
+        )).value
+        self._wait_timeout_s = self.declare_parameter("wait_timeout_s", 10.0, ParameterDescriptor(
+            description="longest wall time before the start (s)",
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)])).value
+        depth = self.declare_parameter("queue_depth", 100, ParameterDescriptor(
+            description="history depth of the publishers of recorded streams",
+            integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)])).value
+        wanted = [_absolute(t) for t in self._string_array("topics")]
 
-        channels = read_channels(path)  # RecordingError on a bad file
+        recording = Recording(path)  # RecordingError when nothing is readable
+        if not recording.scan.complete:
+            self.get_logger().warning(f"replaying what is readable: "
+                                      f"{recording.scan.describe()}")
+        channels = recording.channels
         selected = [c for c in channels.values() if not wanted or c.topic in wanted]
         missing = sorted(set(wanted) - set(channels))
         if missing:
@@ -119,14 +159,18 @@ class McapReplayNode(Node):
                                      "not cdr")
         self._publishers_by_topic: dict[str, Publisher] = {
             c.topic: self.create_publisher(import_message_type(c.type_name), c.topic,
-                                           recorded_qos(c))
+                                           recorded_qos(c, depth))
             for c in selected}
         self._clock_publisher = (self.create_publisher(ClockMsg, topics.CLOCK, 10)
                                  if self._publish_clock else None)
         self._clock_period_ns = int(clock_period * 1e9)
+        self._wait_for = [_absolute(t) for t in self._string_array("wait_for_topics")]
+        unknown = sorted(set(self._wait_for) - set(self._all_publishers()))
+        if unknown:
+            self.get_logger().warning(f"wait_for_topics not replayed (ignored): "
+                                      f"{', '.join(unknown)}")
         self._total = sum(c.count for c in selected)
-        self._messages: Iterator[RawMessage] = iter_raw_messages(
-            path, list(self._publishers_by_topic))
+        self._messages: Iterator[RawMessage] = recording.iter_raw(list(self._publishers_by_topic))
         self._next: RawMessage | None = None
         self._published: dict[str, int] = dict.fromkeys(self._publishers_by_topic, 0)
         self._first_log_ns: int | None = None
@@ -134,8 +178,10 @@ class McapReplayNode(Node):
         self._last_clock_ns: int | None = None
         self.done = Future()
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._timer = self.create_timer(delay, self._on_timer, clock=self._steady,
-                                        autostart=not start_paused)
+        self._created_ns = time.monotonic_ns()
+        self._timer = self.create_timer(1.0, self._on_timer, clock=self._steady, autostart=False)
+        self._wait_timer = self.create_timer(_WAIT_POLL_S, self._poll_start, clock=self._steady,
+                                             autostart=not start_paused)
         self.get_logger().info(f"replaying {self._total} messages on {len(selected)} topics of "
                                f"{path} at x{self._rate:g}")
 
@@ -161,8 +207,22 @@ class McapReplayNode(Node):
         """Every selected message has been published."""
         return self.done.done()
 
+    def unmatched(self) -> dict[str, tuple[int, int]]:
+        """Replayed topics still waiting for subscribers (see the module doc), each with
+        ``(matched, wanted)`` subscription counts."""
+        waiting = {}
+        for topic, publisher in self._all_publishers().items():
+            wanted = 1 if topic in self._wait_for else 0
+            if self._wait_for_graph:
+                wanted = max(wanted, len(self.get_subscriptions_info_by_topic(topic)))
+            matched = publisher.get_subscription_count()
+            if matched < wanted:
+                waiting[topic] = (matched, wanted)
+        return waiting
+
     def start(self) -> None:
         """Start playback now (no-op when already started)."""
+        self._wait_timer.cancel()
         if self._start_ns is None:
             self.step()
 
@@ -202,6 +262,7 @@ class McapReplayNode(Node):
     def destroy_node(self) -> None:
         """Close the recording, then destroy the node."""
         self._timer.cancel()
+        self._wait_timer.cancel()
         close = getattr(self._messages, "close", None)
         if close is not None:
             close()
@@ -211,6 +272,31 @@ class McapReplayNode(Node):
 
     def _on_timer(self) -> None:
         self.step()
+
+    def _poll_start(self) -> None:
+        elapsed_s = 1e-9 * (time.monotonic_ns() - self._created_ns)
+        if elapsed_s < self._start_delay_s:
+            return
+        waiting = self.unmatched()
+        if waiting and elapsed_s < self._wait_timeout_s:
+            return
+        if waiting:
+            self.get_logger().warning(
+                f"starting after {elapsed_s:.1f} s without every subscriber matched: " + ", ".join(
+                    f"{t} ({m} of {w})" for t, (m, w) in sorted(waiting.items())))
+        self.start()
+
+    def _all_publishers(self) -> dict[str, Publisher]:
+        publishers = dict(self._publishers_by_topic)
+        if self._clock_publisher is not None:
+            publishers[topics.CLOCK] = self._clock_publisher
+        return publishers
+
+    def _string_array(self, name: str) -> list[str]:
+        try:
+            return [t for t in self.get_parameter(name).value if t]
+        except ParameterUninitializedException:
+            return []
 
     def _peek(self) -> RawMessage | None:
         if self._next is None:
@@ -238,19 +324,23 @@ class McapReplayNode(Node):
         self._last_clock_ns = log_time_ns
 
 
+def _absolute(topic: str) -> str:
+    return topic if topic.startswith("/") else f"/{topic}"
+
+
 def run_replay(args: Sequence[str] | None = None,
-               parameter_overrides: Sequence[Parameter] = ()) -> int:
+               parameter_overrides: Sequence[Parameter] = (), prog: str = NODE_NAME) -> int:
     """Run one replay in this process until it is done: ``rclpy.init(args=args)`` (with the
     SIGINT/SIGTERM handlers), a :class:`McapReplayNode` with ``parameter_overrides``, spin until
-    :attr:`McapReplayNode.done`. Returns 0 when done or interrupted, 2 on a bad recording (one-line
-    message on stderr)."""
+    :attr:`McapReplayNode.done`. Returns 0 when done or interrupted, 2 on a recording of which
+    nothing is readable or bad parameters (one-line message on stderr, prefixed ``prog``)."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
     node = None
     try:
         node = McapReplayNode(parameter_overrides=list(parameter_overrides))
         rclpy.spin_until_future_complete(node, node.done)
-    except RecordingError as err:
-        print(f"{NODE_NAME}: error: {err}", file=sys.stderr)
+    except (RecordingError, InvalidParameterValueException) as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
