@@ -124,9 +124,22 @@ def _plan_arrays(t0: float, n: int, offset: float) -> tuple[np.ndarray, ...]:
     return t, x, u
 
 
-def write_demo_recording(path: Path, *, docked: bool = True,
-                         compression: str = "zstd") -> dict[str, Any]:
-    """Write a demo-like run; returns what went in (counts, errors, arrays)."""
+#: Topics the graph publishes latched (README, "The ROS 2 graph").
+LATCHED_TOPICS = frozenset({names.DOCK_ESTIMATE, names.TRAJECTORY, names.NO_FLY_ZONES,
+                            names.DOCKING_REPORT})
+
+
+def channel_metadata(topic: str) -> dict[str, str]:
+    """What mcap_recorder writes for a topic with one publisher of the graph's QoS."""
+    durability = "transient_local" if topic in LATCHED_TOPICS else "volatile"
+    return {"offered_qos_profiles": recording.dump_qos_profiles([recording.qos_profile(
+        reliability="reliable", durability=durability)]), "topic_type_hash": ""}
+
+
+def write_demo_recording(path: Path, *, docked: bool = True, compression: str = "zstd",
+                         bag: bool = False) -> dict[str, Any]:
+    """Write a demo-like run (``bag``: as a bag directory); returns what went in (counts,
+    errors, arrays)."""
     sent: dict[str, list[tuple[int, bytes]]] = {}
 
     def add(topic: str, msg: Any, t: float) -> None:
@@ -175,9 +188,10 @@ def write_demo_recording(path: Path, *, docked: bool = True,
              names.DOCK_ESTIMATE: "geometry_msgs/msg/PoseWithCovarianceStamped",
              names.DOCKING_REPORT: "auv_dock_msgs/msg/DockingReport"}
     order = sorted((t, topic, data) for topic, items in sent.items() for t, data in items)
-    with recording.McapWriter(path, chunk_size=4096, compression=compression) as writer:
+    with recording.McapWriter(path, chunk_size=4096, compression=compression,
+                              bag=bag) as writer:
         for topic, type_name in types.items():
-            writer.add_topic(topic, type_name)
+            writer.add_topic(topic, type_name, channel_metadata(topic))
         for t, topic, data in order:
             writer.write(topic, data, t)
         assert writer.counts == {topic: len(items) for topic, items in sent.items()}
