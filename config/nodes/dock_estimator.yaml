@@ -9,6 +9,9 @@ dock_estimator:
     station_heading_deg: 225.0      # direction the funnel mouth faces (NED, from north towards east)
     use_scenario_prior: false       # true: the scenario's dock is a prior (prior_sigma_m per axis); S5's dock is the TRUE station
     navigation_buffer_s: 2.0        # odometry kept to find the navigation pose nearest each fix's stamp (s)
+    sensor_qos: best_effort         # odometry and USBL subscriptions: best_effort (matches reliable and best-effort
+                                    #   drivers, e.g. SensorDataQoS) | reliable (reliable publishers only)
+    fix_queue_depth: 1000           # USBL fixes queued while the node is busy; a burst beyond it is counted as lost
     noise_coefficient: 4.1e-6       # sigma(D_r) = c D_r^2, relative per-axis DS position error (5-35) (1/m^2)
     min_sigma_m: 0.02               # floor of each axis's fix standard deviation (m)
     process_noise_m2_s: 0.0         # random-walk process noise of the station position (m^2/s per axis; 0 = static station)

@@ -22,5 +22,7 @@ vehicle_sim:
     real_time_factor: 0.0           # 0: as fast as possible (lockstep with the controller); X > 0: X times real time
     odometry_rate_hz: 20.0          # odometry publishing rate (<= step_rate_hz; every n-th step)
     lockstep_timeout_s: 2.0         # as fast as possible: wall time to wait for the controller's command per step
-    await_controller_s: 0.0         # as fast as possible: wall time to wait for a thrust-command publisher before
-                                    #   the first step (set > 0 when the controller runs in another process)
+    await_graph_s: 30.0             # wall time to wait before the first step for the estimator (USBL subscriber),
+                                    #   odometry subscribers and a controller (thrust publisher); also how long a
+                                    #   lockstep run pauses for a controller that went away (0: never wait)
+    await_odometry_subscribers: 3   # odometry subscribers to wait for: estimator, planner, controller

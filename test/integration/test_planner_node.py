@@ -37,7 +37,7 @@ class _Harness:
         self.clock = self.node.create_publisher(Clock, topics.CLOCK, 10)
         self.odom = self.node.create_publisher(Odometry, topics.ODOMETRY, 10)
         self.estimate = self.node.create_publisher(PoseWithCovarianceStamped,
-                                                   topics.DOCK_ESTIMATE, 10)
+                                                   topics.DOCK_ESTIMATE, topics.LATCHED)
         self.trajectories: list[ReferenceTrajectory] = []
         self.statuses: list[PlannerStatus] = []
         self.paths: list[PathMsg] = []

@@ -32,6 +32,7 @@ LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
 def test_open_loop_clock_odometry_fixes_and_timeout(ros_context, ros_executor,
                                                     spin_until) -> None:
     sim = VehicleSimNode(context=ros_context, parameter_overrides=[
+        Parameter("await_graph_s", value=0.0),   # this test's graph is not the whole loop
         Parameter("scenario", value="s5"), Parameter("mission_timeout_s", value=25.0),
         Parameter("usbl_period_s", value=10.0), Parameter("usbl_first_fix_s", value=0.0)])
     io = Node("sim_test_io", context=ros_context)
@@ -91,6 +92,7 @@ def test_closed_loop_s1_docks(ros_context, ros_executor, spin_until) -> None:
     plan = make_generator("idvd").solve(DockingProblem.from_scenario(scenario))
     assert plan.success
     sim = VehicleSimNode(context=ros_context, parameter_overrides=[
+        Parameter("await_graph_s", value=0.0),   # this test's graph is not the whole loop
         Parameter("scenario", value="s1")])
     ctl = DockControllerNode(context=ros_context, parameter_overrides=[
         Parameter("scenario", value="s1"), Parameter("use_sim_time", value=True)])
@@ -125,6 +127,7 @@ def test_real_time_factor_paces_the_steps_on_a_wall_timer(ros_context, ros_execu
     import time
 
     sim = VehicleSimNode(context=ros_context, parameter_overrides=[
+        Parameter("await_graph_s", value=0.0),   # this test's graph is not the whole loop
         Parameter("scenario", value="s1"), Parameter("mission_timeout_s", value=1.0),
         Parameter("real_time_factor", value=10.0)])
     try:

@@ -53,7 +53,9 @@ def test_recording_lost_nothing_and_decodes_without_ros(demo: DemoRun) -> None:
         "print(json.dumps(counts))\n")
     out = subprocess.run([sys.executable, "-c", code, str(demo.mcap_path)], check=True,
                          capture_output=True, text=True, timeout=120)
-    assert json.loads(out.stdout) == demo.recorded
+    # channels without messages (the lifecycle transition events before the recording began)
+    # have nothing to decode
+    assert json.loads(out.stdout) == {t: n for t, n in demo.recorded.items() if n}
 
 
 def test_recording_passes_mcap_doctor(demo: DemoRun) -> None:

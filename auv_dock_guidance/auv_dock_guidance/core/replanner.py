@@ -292,6 +292,11 @@ class Replanner:
         self.arrival_time_s = None if arrival_time_s is None else float(arrival_time_s)
         self._next_id = int(plan_id) + 1
 
+    @property
+    def next_plan_id(self) -> int:
+        """The id the next attempt will get."""
+        return self._next_id
+
     def _delays(self) -> list[float]:
         """Arrival delays to try in turn: 0, then steps up to the maximum (fixed arrival only)."""
         s = self.settings

@@ -71,6 +71,24 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
+#: Magnitudes beyond which an incoming message is corrupt rather than a vehicle's state: the
+#: decoders below raise ``ValueError`` for them (the nodes count and log it as a rejection).
+MAX_POSITION_M = 1.0e6        # 1000 km from the map origin
+MAX_SPEED_M_S = 50.0          # an AUV does < 5 m/s
+MAX_ANGULAR_RATE_RAD_S = 20.0
+MAX_THRUST = 1.0e5            # N or N m: far above any AUV thruster
+
+
+def _checked(name: str, values: Sequence[float], bound: float) -> Array:
+    """``values`` as an array, or ``ValueError`` naming ``name`` if one is not finite or
+    exceeds ``bound`` in magnitude."""
+    a = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"non-finite {name} {a.tolist()}")
+    if np.any(np.abs(a) > bound):
+        raise ValueError(f"{name} {a.tolist()} beyond the plausible magnitude {bound:g}")
+    return a
+
 
 # --------------------------------------------------------------------------------------------------
 # Time
@@ -183,10 +201,12 @@ def state_to_odometry(eta: Sequence[float], nu: Sequence[float], t: float,
 def odometry_to_eta_nu(msg: Odometry) -> tuple[Array, Array]:
     """Inverse of :func:`state_to_odometry`: (eta (6,) NED, nu (6,) body FRD over ground)."""
     p, tw = msg.pose.pose.position, msg.twist.twist
-    pos = enu_to_ned((p.x, p.y, p.z))
+    pos = enu_to_ned(_checked("odometry position", (p.x, p.y, p.z), MAX_POSITION_M))
     roll, pitch, yaw = quaternion_enu_to_euler(msg.pose.pose.orientation)
-    lin = flu_to_frd((tw.linear.x, tw.linear.y, tw.linear.z))
-    ang = flu_to_frd((tw.angular.x, tw.angular.y, tw.angular.z))
+    lin = flu_to_frd(_checked("odometry linear velocity",
+                              (tw.linear.x, tw.linear.y, tw.linear.z), MAX_SPEED_M_S))
+    ang = flu_to_frd(_checked("odometry angular velocity",
+                              (tw.angular.x, tw.angular.y, tw.angular.z), MAX_ANGULAR_RATE_RAD_S))
     return np.array([*pos, roll, pitch, yaw]), np.concatenate([lin, ang])
 
 
@@ -221,7 +241,8 @@ def thrust_to_wrench(thrust: Sequence[float], t: float,
 def wrench_to_thrust(msg: WrenchStamped) -> Array:
     """Inverse of :func:`thrust_to_wrench`: [Tu, Tw, Tr] (FRD). Sway force, roll and pitch
     moments are not actuated by the reduced command and are ignored."""
-    return np.array([msg.wrench.force.x, -msg.wrench.force.z, -msg.wrench.torque.z])
+    w = msg.wrench
+    return _checked("thrust command", (w.force.x, -w.force.z, -w.torque.z), MAX_THRUST)
 
 
 def point_stamped_ned(position_ned: Sequence[float], t: float,
@@ -252,8 +273,11 @@ def msg_to_dock_estimate(msg: PoseWithCovarianceStamped) -> tuple[float, Array, 
     NED, heading psi_d (rad))."""
     p = msg.pose.pose.position
     cov = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)[:3, :3]
+    if not np.all(np.isfinite(cov)) or np.any(np.diag(cov) < 0.0):
+        raise ValueError(f"invalid station covariance diagonal {np.diag(cov).tolist()}")
     _, _, heading = quaternion_enu_to_euler(msg.pose.pose.orientation)
-    return (time_to_seconds(msg.header.stamp), enu_to_ned((p.x, p.y, p.z)),
+    position = _checked("station position", (p.x, p.y, p.z), MAX_POSITION_M)
+    return (time_to_seconds(msg.header.stamp), enu_to_ned(position),
             ned_covariance_to_enu(cov), heading)
 
 
@@ -292,6 +316,8 @@ def msg_to_trajectory(msg: ReferenceTrajectory) -> tuple[float, Array, Array, Ar
     """Inverse of :func:`trajectory_to_msg`: (t0 (s), t (K,), x (K, 7), u (K, 3))."""
     data = np.array([[p.time_from_start_s, *(getattr(p, f) for f in _POINT_FIELDS)]
                      for p in msg.points], dtype=float).reshape(-1, 11)
+    if not np.all(np.isfinite(data)):
+        raise ValueError(f"trajectory {msg.plan_id} has non-finite points")
     return time_to_seconds(msg.header.stamp), data[:, 0], data[:, 1:8], data[:, 8:11]
 
 

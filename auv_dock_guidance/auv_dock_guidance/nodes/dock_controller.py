@@ -1,15 +1,20 @@
 """``dock_controller``: traveling waypoint + sliding-mode control at a fixed rate on ROS time
-(thesis 3.4, Fig. 3.3; DESIGN.md §5), a thin adapter over
+(thesis 3.4, Fig. 3.3), a thin managed-node adapter over
 :class:`auv_dock_guidance.core.control.DockingController`.
 
-Subscribes ``auv_dock_msgs/ReferenceTrajectory`` (:data:`topics.TRAJECTORY`, NED) and
-``nav_msgs/Odometry`` (:data:`topics.ODOMETRY`); a timer at ``rate_hz`` on the node's clock (sim time
-with ``use_sim_time``) publishes ``geometry_msgs/WrenchStamped`` (:data:`topics.THRUST_COMMAND`, body
-FLU: force.x = Tu, force.z = -Tw, torque.z = -Tr) and the traveling waypoint
-(:data:`topics.WAYPOINT`, PointStamped in ``map`` ENU). Without a valid plan, without odometry or
-with odometry older than ``odometry_timeout_s`` it holds the configured safe command (``zero`` or
-``station_keeping``). A trajectory with a new ``plan_id`` and status OK replaces the reference; the
-core carries its integrators over (bumpless replanning).
+Subscribes ``auv_dock_msgs/ReferenceTrajectory`` (:data:`topics.TRAJECTORY`, NED, latched) and
+``nav_msgs/Odometry`` (:data:`topics.ODOMETRY`, sensor QoS); a timer at ``rate_hz`` on the node's
+clock (sim time with ``use_sim_time``) publishes ``geometry_msgs/WrenchStamped``
+(:data:`topics.THRUST_COMMAND`, body FLU: force.x = Tu, force.z = -Tw, torque.z = -Tr) and the
+traveling waypoint (:data:`topics.WAYPOINT`, PointStamped in ``map`` ENU). It echoes the plan it
+flies on :data:`topics.ACTIVE_PLAN` (latched), from which a restarted planner resumes the
+mission. Without a valid plan, without odometry, with odometry older than
+``odometry_timeout_s``, or while the node is inactive (lifecycle) it holds the configured safe
+command (``zero`` or ``station_keeping``). A wall-clock watchdog publishes the safe command
+when no odometry or no clock tick has come for ``watchdog_timeout_s`` of wall time (a dead
+simulator or navigation stops the sim clock too, and with it the control timer). A trajectory
+with a new ``plan_id`` and status OK replaces the reference; the core carries its integrators
+over (bumpless replanning).
 
 Parameters: the gains of ``config/nodes/dock_controller.yaml`` (``ControllerSettings``) plus the
 node-level :class:`DockControllerNodeSettings` (not in that file, whose section the core loader
@@ -20,13 +25,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 
 from auv_dock_msgs.msg import ReferenceTrajectory
 
@@ -35,6 +40,7 @@ from ..core.control import ControlCommand, ControllerSettings, DockingController
 from ..core.model import Current
 from . import conversions as conv
 from . import topics
+from .base import OK, WARN, ManagedNode, StampOrder
 from .entry import spin_node
 from .parameters import declare_settings
 
@@ -54,6 +60,13 @@ class DockControllerNodeSettings:
     lead_from_vehicle: bool = field(default=True, metadata={
         "description": "actuator_lag_s := the scenario vehicle's nominal thruster time constant "
                        "(as the SITL's controller_knows_thruster_lag)"})
+    sensor_qos: topics.SensorQos = field(default="best_effort", metadata={
+        "description": "odometry subscription: best_effort (matches reliable and best-effort "
+                       "drivers) or reliable"})
+    watchdog_timeout_s: float = field(default=1.0, metadata={
+        "gt": 0.0, "max": 60.0,
+        "description": "wall time without odometry or without a clock tick after which the safe "
+                       "command is published (s)"})
 
 
 def config_file(config_dir: Path | None = None) -> Path:
@@ -62,7 +75,7 @@ def config_file(config_dir: Path | None = None) -> Path:
         f"{NODE_NAME}.yaml"
 
 
-class DockControllerNode(Node):
+class DockControllerNode(ManagedNode):
     """The controller node; ``kwargs`` go to :class:`rclpy.node.Node` (``context``,
     ``parameter_overrides``, ``namespace``, ...).
 
@@ -71,7 +84,8 @@ class DockControllerNode(Node):
     controller : the core controller.
     plan_id : id of the plan flown (None before the first valid one).
     safe_reason : why the last command was the safe command ("" when it tracked a plan).
-    commands_published : count of thrust commands.
+    commands_published : count of thrust commands (watchdog ones included).
+    watchdog_commands : count of safe commands the wall-clock watchdog published.
     """
 
     def __init__(self, *, config_dir: Path | None = None, **kwargs) -> None:
@@ -82,59 +96,131 @@ class DockControllerNode(Node):
         settings: ControllerSettings = declare_settings(
             self, ControllerSettings.load(config_dir), source, SECTION)
         scenario = load_scenario(self.node_settings.scenario, config_dir)
-        sim = load_sim_vehicle(scenario.vehicle.source or scenario.vehicle.name, config_dir)
+        self._sim_vehicle = load_sim_vehicle(scenario.vehicle.source or scenario.vehicle.name,
+                                             config_dir)
         if self.node_settings.lead_from_vehicle:
-            settings = dataclasses.replace(settings, actuator_lag_s=sim.thruster_time_constant_s)
+            settings = dataclasses.replace(
+                settings, actuator_lag_s=self._sim_vehicle.thruster_time_constant_s)
         self.settings = settings
+        self._scenario = scenario
         self._current = np.array([scenario.current_north_m_s, scenario.current_east_m_s, 0.0])
-        self.controller = DockingController(
-            settings, scenario.vehicle, sim.generalised_thrust_limits,
-            Current(scenario.current_north_m_s, scenario.current_east_m_s))
         self.plan_id: int | None = None
         self.safe_reason = "no plan"
         self.commands_published = 0
+        self.watchdog_commands = 0
         self._state: np.ndarray | None = None
         self._state_t = -math.inf
+        self._odometry_wall = -math.inf
+        self._tick_wall = time.monotonic()
+        self._last_t = 0.0
+        self._odometry_order = StampOrder("odometry")
+        self._endpoints: list = []
+        # the thrust command is published in every lifecycle state: inactive, it is the safe one
         self._thrust_pub = self.create_publisher(WrenchStamped, topics.THRUST_COMMAND,
                                                  topics.RELIABLE)
-        self._waypoint_pub = self.create_publisher(PointStamped, topics.WAYPOINT,
-                                                   topics.RELIABLE)
-        self.create_subscription(ReferenceTrajectory, topics.TRAJECTORY, self._on_trajectory,
-                                 topics.LATCHED)
-        self.create_subscription(Odometry, topics.ODOMETRY, self._on_odometry,
-                                 topics.RELIABLE)
-        self.create_timer(1.0 / settings.rate_hz, self._on_timer)
+        self.start()
+
+    # -- lifecycle --------------------------------------------------------------------------------
+    def configure(self) -> None:
+        scenario = self._scenario
+        self.controller = DockingController(
+            self.settings, scenario.vehicle, self._sim_vehicle.generalised_thrust_limits,
+            Current(scenario.current_north_m_s, scenario.current_east_m_s))
+        self.plan_id = None
+        self._waypoint_pub = self.create_lifecycle_publisher(PointStamped, topics.WAYPOINT,
+                                                             topics.RELIABLE)
+        self._active_plan_pub = self.create_lifecycle_publisher(
+            ReferenceTrajectory, topics.ACTIVE_PLAN, topics.LATCHED)
+        self._endpoints = [
+            self._waypoint_pub, self._active_plan_pub,
+            self.create_subscription(ReferenceTrajectory, topics.TRAJECTORY,
+                                     self.guarded("trajectory", self._on_trajectory),
+                                     topics.LATCHED),
+            self.create_subscription(Odometry, topics.ODOMETRY,
+                                     self.guarded("odometry", self._on_odometry, always=True),
+                                     topics.sensor_qos(self.node_settings.sensor_qos)),
+            self.create_timer(1.0 / self.settings.rate_hz,
+                              self.guarded("control", self._on_timer, always=True)),
+            self.create_timer(0.2, self.guarded("watchdog", self._on_watchdog, always=True),
+                              clock=self._steady)]
+
+    def activate(self) -> None:
+        # latch "no plan flown" (plan_id 0, no points): a planner that starts now knows at once
+        # that there is no mission to resume, instead of waiting for its resume timeout
+        idle = ReferenceTrajectory(plan_id=0, status=ReferenceTrajectory.STATUS_FALLBACK)
+        idle.header.stamp = conv.seconds_to_time(max(0.0, self._now()))
+        idle.header.frame_id = self.frames.map_ned
+        self._active_plan_pub.publish(idle if self.plan_id is None else self._flying)
+
+    def deactivate(self) -> None:
+        self._publish_command(self._now(), *self.compute(self._now()))
+
+    def cleanup(self) -> None:
+        for endpoint in self._endpoints:
+            endpoint.destroy()
+        self._endpoints = []
+        self.plan_id = None
 
     # -- inputs -----------------------------------------------------------------------------------
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
     def _on_trajectory(self, msg: ReferenceTrajectory) -> None:
         if msg.status != ReferenceTrajectory.STATUS_OK or msg.plan_id == self.plan_id:
             self.get_logger().info(f"trajectory {msg.plan_id} ignored (status {msg.status}, "
                                    f"flying {self.plan_id})")
             return
         t0, t, x, u = conv.msg_to_trajectory(msg)
-        try:
-            self.controller.set_reference(t, x, u, t0=t0)
-        except ValueError as err:
-            self.get_logger().error(f"trajectory {msg.plan_id} rejected: {err}")
-            return
+        self.controller.set_reference(t, x, u, t0=t0)   # ValueError: rejected, plan kept
         self.plan_id = int(msg.plan_id)
+        self._flying = msg
+        self._active_plan_pub.publish(msg)
         self.get_logger().info(f"flying plan {msg.plan_id} ({msg.method}, {len(t)} points, "
                                f"start {t0:.2f} s, arrival {t0 + t[-1]:.2f} s)")
 
     def _on_odometry(self, msg: Odometry) -> None:
-        self._state = conv.odometry_to_state7(msg, self._current)
-        self._state_t = conv.time_to_seconds(msg.header.stamp)
+        state = conv.odometry_to_state7(msg, self._current)
+        stamp = conv.time_to_seconds(msg.header.stamp)
+        self._odometry_order.check(stamp, self._now())
+        self._state, self._state_t = state, stamp
+        self._odometry_wall = time.monotonic()
 
     # -- control ----------------------------------------------------------------------------------
     def _on_timer(self) -> None:
-        t = self.get_clock().now().nanoseconds * 1e-9
-        command, self.safe_reason = self.compute(t)
-        self._thrust_pub.publish(conv.thrust_to_wrench(command.thrust, t))
-        self._waypoint_pub.publish(conv.point_stamped_ned(command.waypoint, t))
+        t = self._now()
+        self._tick_wall = time.monotonic()
+        self._last_t = t
+        command, reason = self.compute(t)
+        self._publish_command(t, command, reason)
+
+    def _on_watchdog(self) -> None:
+        """The wall-clock watchdog: the sim clock or the odometry stopped."""
+        if not self._endpoints or self._state is None:
+            return                        # the mission has not started: nothing has stopped
+        now = time.monotonic()
+        timeout = self.node_settings.watchdog_timeout_s
+        silent = [what for what, last in (("odometry", self._odometry_wall),
+                                          ("clock", self._tick_wall)) if now - last > timeout]
+        if not silent:
+            return
+        reason = f"no {' and no '.join(silent)} for > {timeout:g} s of wall time"
+        state = self._state
+        command = (self.controller.safe_command(self._last_t, state)
+                   if state is not None and np.all(np.isfinite(state)) else _zero_command())
+        self.watchdog_commands += 1
+        self._publish_command(self._last_t, command, reason)
+
+    def _publish_command(self, t: float, command: ControlCommand, reason: str) -> None:
+        self.safe_reason = reason
+        self._thrust_pub.publish(conv.thrust_to_wrench(command.thrust, t,
+                                                       frame_id=self.frames.body))
+        if self.active:
+            self._waypoint_pub.publish(conv.point_stamped_ned(command.waypoint, t,
+                                                              frame_id=self.frames.map))
         self.commands_published += 1
-        if self.safe_reason:
-            self.get_logger().warning(f"safe command ({self.settings.safe_command}): "
-                                      f"{self.safe_reason}", throttle_duration_sec=5.0)
+        if reason:
+            self._log("warning", "control", "safe",
+                      f"safe command ({self.settings.safe_command}): {reason}")
 
     def compute(self, t: float) -> tuple[ControlCommand, str]:
         """The command at ROS time ``t`` (s) and why it is the safe command ("" if it is not)."""
@@ -144,12 +230,25 @@ class DockControllerNode(Node):
         age = t - self._state_t
         if not np.all(np.isfinite(state)):
             return _zero_command(state), "non-finite odometry"
+        if not self.active:
+            return self.controller.safe_command(t, state), f"node {self.lifecycle_state}"
         if age > self.settings.odometry_timeout_s:
             return (self.controller.safe_command(t, state),
                     f"odometry {age:.2f} s old > {self.settings.odometry_timeout_s:g} s")
         if not self.controller.has_reference:
             return self.controller.safe_command(t, state), "no plan"
         return self.controller.command(t, state), ""
+
+    # -- diagnostics ------------------------------------------------------------------------------
+    def diagnostic_values(self) -> tuple[int, str, dict[str, object]]:
+        mode = "tracking" if not self.safe_reason else "safe"
+        values = {"mode": mode, "safe_reason": self.safe_reason,
+                  "plan_id": self.plan_id if self.plan_id is not None else 0,
+                  "commands_published": self.commands_published,
+                  "watchdog_commands": self.watchdog_commands}
+        if mode == "safe":
+            return WARN, f"safe command: {self.safe_reason}", values
+        return OK, "tracking plan", values
 
 
 def _zero_command(state: np.ndarray | None = None) -> ControlCommand:

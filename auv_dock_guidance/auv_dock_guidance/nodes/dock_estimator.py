@@ -1,11 +1,14 @@
 """``dock_estimator``: docking-station position from USBL fixes and the vehicle's odometry
-(thesis 5.4, (5-35); DESIGN.md §5), a thin adapter over :mod:`auv_dock_guidance.core.estimation`.
+(thesis 5.4, (5-35)), a thin managed-node adapter over :mod:`auv_dock_guidance.core.estimation`.
 
 Subscribes ``auv_dock_msgs/UsblFix`` (:data:`topics.USBL_FIX`) and ``nav_msgs/Odometry``
-(:data:`topics.ODOMETRY`); publishes ``geometry_msgs/PoseWithCovarianceStamped`` on
-:data:`topics.DOCK_ESTIMATE` (``map``, ENU; reliable, transient local) after each accepted fix: the
-filtered position with its covariance and, as orientation, the station heading (the scenario's, or
-``station_heading_deg``; the USBL gives position only). Each rejected fix is logged (warning) with the estimator's reason.
+(:data:`topics.ODOMETRY`), both with the sensor QoS ``sensor_qos`` (best effort by default: it
+matches reliable and best-effort drivers); publishes ``geometry_msgs/PoseWithCovarianceStamped``
+on :data:`topics.DOCK_ESTIMATE` (``map``, ENU; reliable, transient local) after each accepted
+fix: the filtered position with its covariance and, as orientation, the station heading (the
+scenario's, or ``station_heading_deg``; the USBL gives position only). Each rejected fix is
+counted and logged (rate-limited) with the estimator's reason; fixes lost in the middleware
+(a burst beyond ``fix_queue_depth``) are counted too (diagnostics ``fixes_lost``).
 """
 
 from __future__ import annotations
@@ -18,8 +21,7 @@ from pathlib import Path
 import numpy as np
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
-from rclpy.qos import QoSProfile, QoSReliabilityPolicy
+from rclpy.event_handler import QoSMessageLostInfo, SubscriptionEventCallbacks
 
 from auv_dock_msgs.msg import UsblFix
 
@@ -28,6 +30,7 @@ from ..core.estimation import (DockEstimator, EstimateUpdate, EstimatorSettings,
                                NavigationPose, UsblMeasurement)
 from . import conversions as conv
 from . import topics
+from .base import OK, WARN, ManagedNode, StampOrder
 from .entry import spin_node
 from .parameters import declare_settings, load_node_settings
 
@@ -35,8 +38,6 @@ __all__ = ["DockEstimatorNode", "DockEstimatorNodeSettings", "main"]
 
 NODE_NAME = "dock_estimator"
 SECTION = f"{NODE_NAME}.ros__parameters"
-#: Reliable and latched: a planner that starts late still gets the last estimate.
-RELIABLE = QoSProfile(depth=20, reliability=QoSReliabilityPolicy.RELIABLE)
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,8 @@ class DockEstimatorNodeSettings:
     station_heading_deg: float = 225.0
     use_scenario_prior: bool = False
     navigation_buffer_s: float = field(default=2.0, metadata={"gt": 0.0})
+    sensor_qos: topics.SensorQos = "best_effort"
+    fix_queue_depth: int = field(default=1000, metadata={"min": 1, "max": 100000})
 
 
 def config_file(config_dir: Path | None = None) -> Path:
@@ -57,7 +60,7 @@ def config_file(config_dir: Path | None = None) -> Path:
         f"{NODE_NAME}.yaml"
 
 
-class DockEstimatorNode(Node):
+class DockEstimatorNode(ManagedNode):
     """The estimator node; ``kwargs`` go to :class:`rclpy.node.Node` (``context``,
     ``parameter_overrides``, ``namespace``, ...).
 
@@ -79,26 +82,61 @@ class DockEstimatorNode(Node):
         self.station_heading_rad = (float(scenario.dock.heading_rad)
                                     if self.node_settings.station_heading_from_scenario
                                     else math.radians(self.node_settings.station_heading_deg))
-        prior = scenario.dock.position if self.node_settings.use_scenario_prior else None
-        self.estimator = DockEstimator(self.filter_settings, prior_position=prior)
+        self._prior = scenario.dock.position if self.node_settings.use_scenario_prior else None
+        self.estimator = DockEstimator(self.filter_settings, prior_position=self._prior)
         self._navigation: deque[NavigationPose] = deque()
         #: fixes that came before any odometry, held for the first one
         self._waiting: list[UsblMeasurement] = []
         #: every processed fix's outcome, in order (for tests and diagnostics)
         self.updates: list[EstimateUpdate] = []
-        self._pub = self.create_publisher(PoseWithCovarianceStamped, topics.DOCK_ESTIMATE,
-                                          topics.LATCHED)
-        self.create_subscription(Odometry, topics.ODOMETRY, self._on_odometry, RELIABLE)
-        self.create_subscription(UsblFix, topics.USBL_FIX, self._on_fix, RELIABLE)
+        self.fixes_lost = 0
+        self._odometry_order = StampOrder("odometry")
+        self._endpoints: list = []
+        self.start()
+
+    # -- lifecycle --------------------------------------------------------------------------------
+    def configure(self) -> None:
+        s = self.node_settings
+        self._pub = self.create_lifecycle_publisher(PoseWithCovarianceStamped,
+                                                    topics.DOCK_ESTIMATE, topics.LATCHED)
+        lost = SubscriptionEventCallbacks(message_lost=self._on_fixes_lost)
+        self._endpoints = [
+            self._pub,
+            self.create_subscription(Odometry, topics.ODOMETRY,
+                                     self.guarded("odometry", self._on_odometry),
+                                     topics.sensor_qos(s.sensor_qos)),
+            self.create_subscription(UsblFix, topics.USBL_FIX, self.guarded("usbl_fix", self._on_fix),
+                                     topics.sensor_qos(s.sensor_qos, s.fix_queue_depth),
+                                     event_callbacks=lost)]
+
+    def cleanup(self) -> None:
+        for endpoint in self._endpoints:
+            endpoint.destroy()
+        self._endpoints = []
+        self.estimator = DockEstimator(self.filter_settings, prior_position=self._prior)
+        self._navigation.clear()
+        self._waiting = []
+
+    # -- inputs -----------------------------------------------------------------------------------
+    def _on_fixes_lost(self, info: QoSMessageLostInfo) -> None:
+        self.fixes_lost = int(info.total_count)
+        self.reject("usbl_fix", f"{info.total_count_change} fixes lost in the middleware "
+                                f"({info.total_count} in all): the queue is too short for the burst")
 
     def _on_odometry(self, msg: Odometry) -> None:
         eta, _ = conv.odometry_to_eta_nu(msg)
-        pose = NavigationPose(conv.time_to_seconds(msg.header.stamp), eta[0:3], eta[3:6])
+        stamp = conv.time_to_seconds(msg.header.stamp)
+        if self._odometry_order.check(stamp, self._now()):
+            self._navigation.clear()      # the clock went back: a new run
+        pose = NavigationPose(stamp, eta[0:3], eta[3:6])
         buf = self._navigation
         buf.append(pose)
         while buf and buf[0].stamp_s < pose.stamp_s - self.node_settings.navigation_buffer_s:
             buf.popleft()
         self._release_waiting(pose.stamp_s)
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
 
     def _nearest_navigation(self, t: float) -> NavigationPose | None:
         return min(self._navigation, key=lambda p: abs(p.stamp_s - t), default=None)
@@ -121,21 +159,37 @@ class DockEstimatorNode(Node):
             self._process(fix)
 
     def _process(self, fix: UsblMeasurement) -> None:
-        now = self.get_clock().now().nanoseconds * 1e-9
-        update = self.estimator.update(fix, self._nearest_navigation(fix.stamp_s), now)
+        update = self.estimator.update(fix, self._nearest_navigation(fix.stamp_s), self._now())
         self.updates.append(update)
         if not update.accepted:
-            self.get_logger().warning(f"rejected USBL fix stamped {fix.stamp_s:.3f} s: "
-                                      f"{update.reason}")
+            self.reject("usbl_fix", f"{update.reason} (fix stamped {fix.stamp_s:.3f} s)")
             return
         position, covariance = self.estimator.position, self.estimator.covariance
         assert position is not None and covariance is not None
         self._pub.publish(conv.dock_estimate_to_msg(position, covariance,
-                                                    self.station_heading_rad, fix.stamp_s))
+                                                    self.station_heading_rad, fix.stamp_s,
+                                                    frame_id=self.frames.map))
         sd = np.sqrt(np.diag(covariance))
         self.get_logger().info(
             f"DS estimate (NED) {np.round(position, 2).tolist()} m, 1-sigma "
             f"{np.round(sd, 2).tolist()} m from a fix at {fix.slant_range_m:.1f} m; {update.reason}")
+
+    # -- diagnostics ------------------------------------------------------------------------------
+    def diagnostic_values(self) -> tuple[int, str, dict[str, object]]:
+        e = self.estimator
+        position, covariance = e.position, e.covariance
+        locked = position is not None and covariance is not None
+        values: dict[str, object] = {"locked": locked, "fixes_accepted": e.accepted,
+                                     "fixes_rejected": e.rejected, "fixes_lost": self.fixes_lost,
+                                     "fixes_waiting_for_odometry": len(self._waiting)}
+        if locked:
+            sd = np.sqrt(np.diag(covariance))
+            values.update({"north_m": position[0], "east_m": position[1],
+                           "depth_m": position[2], "sigma_north_m": sd[0],
+                           "sigma_east_m": sd[1], "sigma_depth_m": sd[2],
+                           "last_fix_s": e.stamp_s})
+            return OK, "station locked", values
+        return WARN, "no station estimate yet", values
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,18 +1,26 @@
-"""``idvd_planner`` node: the receding-horizon planner of Fig. 5.29 on the ROS graph.
+"""``idvd_planner`` node: the receding-horizon planner of Fig. 5.29 on the ROS graph, a managed
+node (configure builds the NLP and IPOPT's fallback solvers).
 
-Subscribes the docking-station estimate (PoseWithCovarianceStamped), the navigation odometry and
-the controller's thrust command; publishes ReferenceTrajectory (NED, header stamp = plan start),
-nav_msgs/Path (ENU, for viewers), PlannerStatus for every attempt, and the no-fly zones once.
+Subscribes the docking-station estimate (PoseWithCovarianceStamped, latched: a planner that
+starts or restarts late gets the last one), the navigation odometry (sensor QoS), the
+controller's thrust command and the plan the controller flies (:data:`topics.ACTIVE_PLAN`,
+latched); publishes ReferenceTrajectory (NED, header stamp = plan start), nav_msgs/Path (ENU, for
+viewers), PlannerStatus for every attempt, and the no-fly zones once (latched).
 The policy is :class:`auv_dock_guidance.core.replanner.Replanner`; this node converts messages and
-times. Estimates trigger a solve at once, in the planning callback group (with a multi-threaded
-executor odometry keeps flowing meanwhile); a timer checks the period and deviation triggers.
-Replan latency (estimate received -> trajectory published, wall clock) is kept per plan.
+times. The mission clock starts at the first odometry; a restarted planner instead resumes the
+mission from the controller's active plan (its arrival time, and plan ids after its id), waiting
+for that latched message (at most ``resume_timeout_s`` of wall time) before it plans when a
+controller is on the graph. Estimates trigger a solve at once, in the planning callback group
+(with a multi-threaded executor odometry keeps flowing meanwhile); a timer checks the period and
+deviation triggers. Replan latency (estimate received -> trajectory published, wall clock) is
+kept per plan.
 """
 
 from __future__ import annotations
 
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +29,6 @@ from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
-from rclpy.node import Node
 
 from auv_dock_msgs.msg import NoFlyZoneArray, PlannerStatus, ReferenceTrajectory
 
@@ -32,56 +39,109 @@ from ..core.problem import DockingProblem
 from ..core.replanner import PlanOutcome, Replanner, ReplannerSettings, replanner_for
 from . import conversions as conv
 from . import topics
+from .base import OK, WARN, ManagedNode
 from .entry import spin_node
 from .parameters import declare_settings
 
+NODE_NAME = "idvd_planner"
+SECTION = f"{NODE_NAME}.ros__parameters"
 
 
-class IdvdPlannerNode(Node):
+@dataclass(frozen=True)
+class IdvdPlannerNodeSettings:
+    """Node-level parameters of ``idvd_planner`` (not in its file, whose section
+    :class:`ReplannerSettings` reads strictly)."""
+
+    sensor_qos: topics.SensorQos = field(default="best_effort", metadata={
+        "description": "odometry subscription: best_effort (matches reliable and best-effort "
+                       "drivers) or reliable"})
+    resume_timeout_s: float = field(default=2.0, metadata={
+        "min": 0.0, "max": 60.0,
+        "description": "wall time to wait for the controller's latched active plan before the "
+                       "first plan, when a controller is on the graph (s; 0: do not wait)"})
+
+
+class IdvdPlannerNode(ManagedNode):
     """The planner node; ``config_dir`` overrides the configuration directory (tests, demo)."""
 
-    def __init__(self, *, config_dir: Path | None = None, node_name: str = "idvd_planner",
+    def __init__(self, *, config_dir: Path | None = None, node_name: str = NODE_NAME,
                  **node_kwargs: object) -> None:
         super().__init__(node_name, **node_kwargs)
         directory = Path(config_dir) if config_dir is not None else default_config_dir()
+        self._directory = directory
         source = directory / "nodes" / "idvd_planner.yaml"
-        self.settings = declare_settings(self, ReplannerSettings.load(directory), source,
-                                         "idvd_planner.ros__parameters")
-        scenario = load_scenario(self.settings.scenario, directory)
-        base = DockingProblem.from_scenario(scenario)
+        self.node_settings: IdvdPlannerNodeSettings = declare_settings(
+            self, IdvdPlannerNodeSettings(), source, SECTION)
+        self.settings = declare_settings(self, ReplannerSettings.load(directory), source, SECTION)
+        self._scenario = load_scenario(self.settings.scenario, directory)
+        base = DockingProblem.from_scenario(self._scenario)
+        self._base = base
         self._current = np.array([base.current.north, base.current.east, 0.0])
-        generator = make_generator(self.settings.method, directory)
+        self.replanner: Replanner | None = None  # made at the first odometry (mission start)
+        self.latencies_s: list[float] = []
+        self.resumed_from: int | None = None     # the controller's plan id a restart resumed
+        self._state: np.ndarray | None = None
+        self._thrust: np.ndarray | None = None
+        self._t_state = 0.0
+        self._estimate_wall: float | None = None
+        self._pending: np.ndarray | None = None  # an estimate that came before any odometry
+        self._active_plan: ReferenceTrajectory | None = None  # the controller's, before resuming
+        self._configured_wall = 0.0
+        self._endpoints: list = []
+        self._planning = MutuallyExclusiveCallbackGroup()
+        self.start()
+
+    # -- lifecycle --------------------------------------------------------------------------------
+    def configure(self) -> None:
+        base = self._base
+        generator = make_generator(self.settings.method, self._directory)
         # build the NLP now, not on the first estimate (and IDVD's fallback solver: a replan whose
         # SQP fails would otherwise wait for its build)
         if isinstance(generator, IdvdGenerator):
             generator.nlp_for(base, fallback=True)
         else:
             generator.nlp_for(base)
-        self._base, self._generator = base, generator
-        self.replanner: Replanner | None = None  # made at the first odometry (mission start)
-        self.latencies_s: list[float] = []
-        self._state: np.ndarray | None = None
-        self._thrust: np.ndarray | None = None
-        self._t_state = 0.0
-        self._estimate_wall: float | None = None
-        self._pending: np.ndarray | None = None  # an estimate that came before any odometry
-
-        self._planning = MutuallyExclusiveCallbackGroup()
-        self.create_subscription(Odometry, topics.ODOMETRY, self._on_odometry, 10)
-        self.create_subscription(WrenchStamped, topics.THRUST_COMMAND, self._on_thrust, 10)
-        self.create_subscription(PoseWithCovarianceStamped, topics.DOCK_ESTIMATE,
-                                 self._on_estimate, 10, callback_group=self._planning)
-        self._traj_pub = self.create_publisher(ReferenceTrajectory, topics.TRAJECTORY,
-                                               topics.LATCHED)
-        self._path_pub = self.create_publisher(PathMsg, topics.PLANNED_PATH, topics.LATCHED)
-        self._status_pub = self.create_publisher(PlannerStatus, topics.PLANNER_STATUS, 10)
-        zones_pub = self.create_publisher(NoFlyZoneArray, topics.NO_FLY_ZONES, topics.LATCHED)
-        zones_pub.publish(conv.no_fly_zones_to_msg(base.no_fly_zones, self._now()))
-        self.create_timer(0.5, self._check_triggers, callback_group=self._planning)
+        self._generator = generator
+        self.replanner = None
+        self._traj_pub = self.create_lifecycle_publisher(ReferenceTrajectory, topics.TRAJECTORY,
+                                                         topics.LATCHED)
+        self._path_pub = self.create_lifecycle_publisher(PathMsg, topics.PLANNED_PATH,
+                                                         topics.LATCHED)
+        self._status_pub = self.create_lifecycle_publisher(PlannerStatus, topics.PLANNER_STATUS,
+                                                           10)
+        self._zones_pub = self.create_lifecycle_publisher(NoFlyZoneArray, topics.NO_FLY_ZONES,
+                                                          topics.LATCHED)
+        self._endpoints = [
+            self._traj_pub, self._path_pub, self._status_pub, self._zones_pub,
+            self.create_subscription(Odometry, topics.ODOMETRY,
+                                     self.guarded("odometry", self._on_odometry),
+                                     topics.sensor_qos(self.node_settings.sensor_qos)),
+            self.create_subscription(WrenchStamped, topics.THRUST_COMMAND,
+                                     self.guarded("thrust_command", self._on_thrust), 10),
+            self.create_subscription(ReferenceTrajectory, topics.ACTIVE_PLAN,
+                                     self.guarded("active_plan", self._on_active_plan),
+                                     topics.LATCHED, callback_group=self._planning),
+            self.create_subscription(PoseWithCovarianceStamped, topics.DOCK_ESTIMATE,
+                                     self.guarded("dock_estimate", self._on_estimate),
+                                     topics.LATCHED, callback_group=self._planning),
+            self.create_timer(0.5, self.guarded("triggers", self._check_triggers),
+                              callback_group=self._planning)]
+        self._configured_wall = time.monotonic()
         self.get_logger().info(
-            f"planning {scenario.name} with {self.settings.method}, arrival "
+            f"planning {self._scenario.name} with {self.settings.method}, arrival "
             f"{base.arrival_time_s if base.arrival_time_s is not None else 'free'} s after the "
             f"first odometry")
+
+    def activate(self) -> None:
+        self._zones_pub.publish(conv.no_fly_zones_to_msg(self._base.no_fly_zones, self._now(),
+                                                         frame_id=self.frames.map_ned))
+
+    def cleanup(self) -> None:
+        for endpoint in self._endpoints:
+            endpoint.destroy()
+        self._endpoints = []
+        self.replanner = None
+        self._state = self._thrust = self._pending = self._active_plan = None
 
     # -- inputs ----------------------------------------------------------------------------------
     def _now(self) -> float:
@@ -90,30 +150,58 @@ class IdvdPlannerNode(Node):
     def _on_odometry(self, msg: Odometry) -> None:
         t = conv.time_to_seconds(msg.header.stamp)
         state = conv.odometry_to_state7(msg, self._current)
-        if not np.all(np.isfinite(state)):
-            self.get_logger().warning(f"ignoring non-finite odometry at t = {t:.2f} s")
-            return
         if self.replanner is None:
             self.replanner = replanner_for(self._base, self._generator, self.settings,
                                            mission_start_s=t)
+            if self._active_plan is not None:
+                self._resume(self._active_plan)
         self._state, self._t_state = state, t
 
     def _on_thrust(self, msg: WrenchStamped) -> None:
         self._thrust = conv.wrench_to_thrust(msg)
 
+    def _on_active_plan(self, msg: ReferenceTrajectory) -> None:
+        """The plan the controller flies. One this planner did not make (a restart) resumes the
+        mission: its arrival time, and plan ids after its id."""
+        if self._active_plan is None:
+            self._active_plan = msg
+            if self.replanner is not None:
+                self._resume(msg)
+        elif self.replanner is not None and msg.plan_id >= self.replanner.next_plan_id:
+            self._resume(msg)
+
+    def _resume(self, msg: ReferenceTrajectory) -> None:
+        rp = self.replanner
+        if msg.plan_id == 0 or not msg.points or rp is None or rp.outcomes:
+            return                        # the controller flies nothing, or we planned already
+        t0, result = conv.msg_to_trajectory_result(msg)
+        arrival = t0 + result.tf if rp.arrival_time_s is not None else None
+        rp.resume(int(msg.plan_id), arrival, t0=t0, result=result)
+        self.resumed_from = int(msg.plan_id)
+        self.get_logger().info(f"resuming the mission of plan {msg.plan_id}: arrival "
+                               f"{'free' if arrival is None else f't = {arrival:.2f} s'}, next "
+                               f"plan id {rp.next_plan_id}")
+
     def _on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
         _, position, _, _ = conv.msg_to_dock_estimate(msg)
         if self.replanner is None:
-            self.get_logger().warning("station estimate before any odometry: waiting")
+            self.get_logger().info("station estimate before any odometry: waiting")
             self._pending = position
             return
-        try:
-            self.replanner.update_dock(position)
-        except ValueError as err:
-            self.get_logger().warning(f"ignoring station estimate: {err}")
-            return
+        self.replanner.update_dock(position)      # ValueError: rejected and counted
         self._estimate_wall = time.perf_counter()
         self._check_triggers()
+
+    @property
+    def awaiting_resume(self) -> bool:
+        """A controller is on the graph but its latched active plan (or its "no plan" message)
+        has not come yet: the first plan waits for it, at most ``resume_timeout_s``."""
+        return self._awaiting_resume()
+
+    def _awaiting_resume(self) -> bool:
+        return (self._active_plan is None and self.count_publishers(topics.ACTIVE_PLAN) > 0
+                and time.monotonic() - self._configured_wall
+                < self.node_settings.resume_timeout_s)
 
     # -- planning --------------------------------------------------------------------------------
     def _check_triggers(self) -> None:
@@ -123,6 +211,8 @@ class IdvdPlannerNode(Node):
             self.replanner.update_dock(self._pending)
             self._pending = None
             self._estimate_wall = time.perf_counter()
+        if self._awaiting_resume():
+            return
         trigger = self.replanner.due(self._t_state, self._state)
         if trigger is None:
             return
@@ -131,7 +221,7 @@ class IdvdPlannerNode(Node):
         try:
             outcome = self.replanner.replan(self._t_state, self._state, self._thrust, trigger)
         except ValueError as err:  # e.g. the arrival time has passed
-            self.get_logger().warning(f"not replanning ({trigger}): {err}")
+            self._log("warning", "triggers", "not replanning", f"not replanning ({trigger}): {err}")
             return
         self._publish(outcome, started)
 
@@ -145,11 +235,12 @@ class IdvdPlannerNode(Node):
             x, u = result.sample(t)
             self._traj_pub.publish(conv.trajectory_to_msg(
                 t, x, u, outcome.t0, plan_id=outcome.plan_id, method=result.method,
-                formulation=rp.base.formulation, cost=result.cost))
+                formulation=rp.base.formulation, cost=result.cost, frame_id=self.frames.map_ned))
             # latency = estimate in -> trajectory out; the viewers' Path (4 ms of message
             # construction for 241 poses) and the status follow it
             self.latencies_s.append(time.perf_counter() - started_wall)
-            self._path_pub.publish(conv.trajectory_to_path(x, outcome.t0, t))
+            self._path_pub.publish(conv.trajectory_to_path(x, outcome.t0, t,
+                                                           frame_id=self.frames.map))
         status = PlannerStatus(
             plan_id=outcome.plan_id, method=outcome.result.method, accepted=outcome.accepted,
             reason=f"{outcome.trigger}: {outcome.reason}", solve_time_s=outcome.solve_time_s,
@@ -157,7 +248,7 @@ class IdvdPlannerNode(Node):
             fallback_in_use=rp.fallback_in_use,
             active_plan_id=active.plan_id if active is not None else 0)
         status.header.stamp = conv.seconds_to_time(self._now())
-        status.header.frame_id = topics.MAP_NED_FRAME
+        status.header.frame_id = self.frames.map_ned
         self._status_pub.publish(status)
         text = (f"plan {outcome.plan_id} at t = {outcome.t0:.1f} s ({outcome.trigger}): "
                 f"{'accepted' if outcome.accepted else 'rejected'}, {outcome.reason}, "
@@ -166,6 +257,31 @@ class IdvdPlannerNode(Node):
             self.get_logger().info(text)
         else:
             self.get_logger().warning(text)
+
+
+    # -- diagnostics ------------------------------------------------------------------------------
+    def diagnostic_values(self) -> tuple[int, str, dict[str, object]]:
+        rp = self.replanner
+        if rp is None:
+            return WARN, "mission not started (no odometry yet)", {"plans": 0}
+        last = rp.outcomes[-1] if rp.outcomes else None
+        values: dict[str, object] = {
+            "plans": len(rp.outcomes), "accepted": sum(o.accepted for o in rp.outcomes),
+            "active_plan_id": rp.active.plan_id if rp.active is not None else 0,
+            "fallback_in_use": rp.fallback_in_use,
+            "arrival_time_s": rp.arrival_time_s if rp.arrival_time_s is not None else "free",
+            "resumed_from_plan": self.resumed_from or 0}
+        if last is not None:
+            values.update({"last_plan_id": last.plan_id, "last_accepted": last.accepted,
+                           "last_reason": last.reason,
+                           "last_solve_time_ms": 1e3 * last.solve_time_s})
+        if self.latencies_s:
+            values["last_latency_ms"] = 1e3 * self.latencies_s[-1]
+        if rp.fallback_in_use:
+            return WARN, "last replan rejected: flying the previous plan", values
+        if rp.active is None:
+            return WARN, "no plan yet", values
+        return OK, f"flying plan {rp.active.plan_id}", values
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -13,11 +13,18 @@ reads the planned arrival surge from :data:`topics.TRAJECTORY` when the scenario
 
 Pacing: ``real_time_factor`` X > 0 steps on a wall timer of period dt / X. With 0 (as fast as
 possible) :meth:`VehicleSimNode.run_until_done` drives the executor: publish, then spin until a
-thrust command stamped at the new time has arrived (lockstep; only while some node publishes
-commands, at most ``lockstep_timeout_s`` of wall time per step; the controller's rate should equal
-``step_rate_hz``), run every other callback that is ready (:func:`drain`), then step again. With
-``await_controller_s`` > 0 it first waits that long (wall time) for a thrust-command publisher to be
-discovered (a controller in another process).
+thrust command stamped at the new time has arrived (lockstep; the controller's rate should equal
+``step_rate_hz``, at most ``lockstep_timeout_s`` of wall time per step), run every other callback
+that is ready (:func:`drain`), then step again. A controller that disappears mid-run (killed,
+restarting) pauses the lockstep for up to ``await_graph_s`` until a thrust-command publisher is
+back.
+
+Start order: before the first step the simulator waits (at most ``await_graph_s`` of wall time;
+0: not at all) for its graph: a subscriber matched to its USBL fixes (the estimator), at least
+``await_odometry_subscribers`` matched to its odometry (estimator, planner, controller) and a
+thrust-command publisher. So a graph started as separate processes in any order loses neither the
+t = 0 fix nor the first plan. Topic names are relative (``__ns`` puts a vehicle in its own
+namespace); ``/clock`` is absolute (remap it for a second simulated vehicle).
 """
 
 from __future__ import annotations
@@ -33,19 +40,20 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.executors import (Executor, ExternalShutdownException, SingleThreadedExecutor,
                              TimeoutException)
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from auv_dock_guidance.core.config import default_config_dir, load_scenario
 from auv_dock_guidance.nodes import conversions as conv
 from auv_dock_guidance.nodes import topics
+from auv_dock_guidance.nodes.base import WARN, ManagedNode, StampOrder
 from auv_dock_guidance.nodes.parameters import declare_settings, load_node_settings
 from auv_dock_msgs.msg import DockingReport, ReferenceTrajectory, UsblFix
 
 from ..core.simulator import ArrivalReport, Simulator, SimulatorSettings
 from ..core.sitl import SitlSettings
 
-__all__ = ["VehicleSimNode", "VehicleSimNodeSettings", "drain", "main", "report_to_msg"]
+__all__ = ["VehicleSimNode", "VehicleSimNodeSettings", "drain", "main", "report_to_msg",
+           "run_lockstep"]
 
 NODE_NAME = "vehicle_sim"
 SECTION = f"{NODE_NAME}.ros__parameters"
@@ -58,7 +66,8 @@ class VehicleSimNodeSettings:
     real_time_factor: float = field(default=0.0, metadata={"min": 0.0})
     odometry_rate_hz: float = field(default=20.0, metadata={"gt": 0.0})
     lockstep_timeout_s: float = field(default=2.0, metadata={"gt": 0.0})
-    await_controller_s: float = field(default=0.0, metadata={"min": 0.0})
+    await_graph_s: float = field(default=30.0, metadata={"min": 0.0, "max": 3600.0})
+    await_odometry_subscribers: int = field(default=3, metadata={"min": 0, "max": 100})
 
 
 def config_file(config_dir: Path | None = None) -> Path:
@@ -67,7 +76,8 @@ def config_file(config_dir: Path | None = None) -> Path:
         f"{NODE_NAME}.yaml"
 
 
-def report_to_msg(report: ArrivalReport, station, t: float) -> DockingReport:
+def report_to_msg(report: ArrivalReport, station, t: float,
+                  frame_id: str = topics.MAP_NED_FRAME) -> DockingReport:
     """auv_dock_msgs/DockingReport of a core :class:`ArrivalReport` (``map_ned``)."""
     e, w = report.errors, report.within
     msg = DockingReport(
@@ -82,13 +92,14 @@ def report_to_msg(report: ArrivalReport, station, t: float) -> DockingReport:
         position_ok=w["position_m"], heading_ok=w["heading_deg"], surge_ok=w["surge_m_s"],
         heave_ok=w["heave_m_s"], yaw_rate_ok=w["yaw_rate_deg_s"], success=report.success)
     msg.header.stamp = conv.seconds_to_time(t)
-    msg.header.frame_id = topics.MAP_NED_FRAME
+    msg.header.frame_id = frame_id
     return msg
 
 
-class VehicleSimNode(Node):
+class VehicleSimNode(ManagedNode):
     """The simulator node; ``kwargs`` go to :class:`rclpy.node.Node` (``context``,
-    ``parameter_overrides``, ``namespace``, ...).
+    ``parameter_overrides``, ``namespace``, ...). A managed node like the others (guarded
+    callbacks, diagnostics); it steps only while active.
 
     Attributes
     ----------
@@ -115,33 +126,37 @@ class VehicleSimNode(Node):
         self.fixes_published = 0
         self.steps = 0
         self._command_t = -math.inf
+        self._command_order = StampOrder("thrust command")
+        self._had_controller = False
         self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.RELIABLE)
         self._odom_pub = self.create_publisher(Odometry, topics.ODOMETRY, topics.RELIABLE)
         self._truth_pub = self.create_publisher(Odometry, topics.ODOMETRY_TRUTH, topics.RELIABLE)
         self._fix_pub = self.create_publisher(UsblFix, topics.USBL_FIX, topics.RELIABLE)
         self._report_pub = self.create_publisher(DockingReport, topics.DOCKING_REPORT,
                                                  topics.LATCHED)
-        self.create_subscription(WrenchStamped, topics.THRUST_COMMAND, self._on_command,
-                                 topics.RELIABLE)
-        self.create_subscription(ReferenceTrajectory, topics.TRAJECTORY, self._on_trajectory,
-                                 topics.LATCHED)
+        self.create_subscription(WrenchStamped, topics.THRUST_COMMAND,
+                                 self.guarded("thrust_command", self._on_command), topics.RELIABLE)
+        self.create_subscription(ReferenceTrajectory, topics.TRAJECTORY,
+                                 self.guarded("trajectory", self._on_trajectory), topics.LATCHED)
         self._timer = None
+        self._graph_deadline: float | None = None
         if self.node_settings.real_time_factor > 0.0:
             self._timer = self.create_timer(self.sim.dt / self.node_settings.real_time_factor,
-                                            self._on_timer)
+                                            self.guarded("step", self._on_timer))
         self.get_logger().info(
             f"{scenario.name}: true station {self.sim.true_dock.tolist()} m, USBL every "
             f"{settings.usbl_period_s:g} s, timeout {self.sim.timeout_s:g} s, real-time factor "
             f"{self.node_settings.real_time_factor:g} (0 = as fast as possible)")
+        self.start()
 
     # -- inputs -----------------------------------------------------------------------------------
     def _on_command(self, msg: WrenchStamped) -> None:
-        try:
-            self.sim.set_command(conv.wrench_to_thrust(msg))
-        except ValueError as err:
-            self.get_logger().error(f"thrust command refused, holding the last: {err}")
-            return
-        self._command_t = conv.time_to_seconds(msg.header.stamp)
+        stamp = conv.time_to_seconds(msg.header.stamp)
+        thrust = conv.wrench_to_thrust(msg)      # ValueError: refused, the last one is held
+        self._command_order.check(stamp, self.sim.t)
+        self.sim.set_command(thrust)
+        self._command_t = stamp
+        self._had_controller = True
 
     def _on_trajectory(self, msg: ReferenceTrajectory) -> None:
         if msg.status == ReferenceTrajectory.STATUS_OK and msg.points:
@@ -152,9 +167,11 @@ class VehicleSimNode(Node):
         """Odometry (estimate and truth) at the current time, then the clock."""
         t = self.sim.t
         if self.sim.k % self._odom_every == 0:
-            self._odom_pub.publish(conv.state_to_odometry(*self.sim.estimate(), t))
+            f = self.frames
+            self._odom_pub.publish(conv.state_to_odometry(*self.sim.estimate(), t, f.map, f.body))
             if self._truth_pub.get_subscription_count() > 0:     # serialising costs ~0.1 ms
-                self._truth_pub.publish(conv.state_to_odometry(*self.sim.truth(), t))
+                self._truth_pub.publish(conv.state_to_odometry(*self.sim.truth(), t, f.map,
+                                                               f.body))
         self._clock_pub.publish(Clock(clock=conv.seconds_to_time(t)))
 
     def step(self) -> bool:
@@ -170,12 +187,12 @@ class VehicleSimNode(Node):
                           range_noise_std_m=fix.range_noise_std_m,
                           bearing_noise_std_rad=fix.bearing_noise_std_rad)
             msg.header.stamp = conv.seconds_to_time(fix.stamp_s)
-            msg.header.frame_id = topics.BODY_FRAME
+            msg.header.frame_id = self.frames.body
             self._fix_pub.publish(msg)
             self.fixes_published += 1
         if self.sim.report is not None and self.report is None:
             r = self.sim.report
-            self.report = report_to_msg(r, self.sim.scenario.station, r.t)
+            self.report = report_to_msg(r, self.sim.scenario.station, r.t, self.frames.map_ned)
             self._report_pub.publish(self.report)
             e = r.errors
             self.get_logger().info(
@@ -184,7 +201,35 @@ class VehicleSimNode(Node):
                 f"{e.heave_m_s:.3f} m/s, yaw rate {math.degrees(e.yaw_rate_rad_s):.2f} deg/s")
         return not self.sim.done
 
+    def graph_ready(self) -> bool:
+        """The graph the first step needs is matched (module docstring)."""
+        s = self.node_settings
+        return (self._fix_pub.get_subscription_count() >= 1
+                and self._odom_pub.get_subscription_count() >= s.await_odometry_subscribers
+                and self.count_publishers(topics.THRUST_COMMAND) >= 1)
+
+    def _waiting_for_graph(self) -> bool:
+        """True while the first step should still wait for the graph (logs once)."""
+        if self.steps > 0 or self.node_settings.await_graph_s <= 0.0 or self.graph_ready():
+            return False
+        now = time.monotonic()
+        if self._graph_deadline is None:
+            self._graph_deadline = now + self.node_settings.await_graph_s
+            self.get_logger().info(f"waiting up to {self.node_settings.await_graph_s:g} s for "
+                                   f"the estimator, planner and controller")
+        if now < self._graph_deadline:
+            return True
+        self.get_logger().warning(
+            f"graph incomplete after {self.node_settings.await_graph_s:g} s (USBL subscribers "
+            f"{self._fix_pub.get_subscription_count()}, odometry subscribers "
+            f"{self._odom_pub.get_subscription_count()}, thrust publishers "
+            f"{self.count_publishers(topics.THRUST_COMMAND)}): starting anyway")
+        self._graph_deadline = math.inf
+        return False
+
     def _on_timer(self) -> None:
+        if not self.active or self._waiting_for_graph():
+            return
         if not self.step() and self._timer is not None:
             self._timer.cancel()
 
@@ -199,23 +244,17 @@ class VehicleSimNode(Node):
         -------
         The DockingReport, or None if the wall timeout came first.
         """
-        deadline = time.monotonic() + wall_timeout_s
-        wait = time.monotonic() + self.node_settings.await_controller_s
-        while self.count_publishers(topics.THRUST_COMMAND) == 0 and time.monotonic() < wait:
-            executor.spin_once(timeout_sec=0.05)
-        self.publish_state()
-        executor.spin_once(timeout_sec=0.0)
-        self.step()          # the controller's first tick is one period after its start
-        while not self.sim.done and time.monotonic() < deadline:
-            self._await_command(executor, deadline)
-            self.step()
-            if progress is not None:
-                progress(self)
-        executor.spin_once(timeout_sec=0.0)
-        return self.report
+        return run_lockstep(executor, [self], wall_timeout_s, progress)[0]
 
     def _await_command(self, executor: Executor, deadline: float) -> None:
         t = self.sim.t
+        if self.count_publishers(topics.THRUST_COMMAND) == 0 and self._had_controller:
+            # the controller went away mid-run: pause the mission until one is back
+            self.get_logger().warning(f"no controller at t = {t:.2f} s: pausing up to "
+                                      f"{self.node_settings.await_graph_s:g} s for one")
+            back = min(deadline, time.monotonic() + self.node_settings.await_graph_s)
+            while self.count_publishers(topics.THRUST_COMMAND) == 0 and time.monotonic() < back:
+                executor.spin_once(timeout_sec=0.05)
         if self.count_publishers(topics.THRUST_COMMAND) == 0:
             drain(executor)
             return
@@ -231,6 +270,33 @@ class VehicleSimNode(Node):
             # calls instead of waiting anew (the limit may be overshot by < 50 ms)
             executor.spin_once(timeout_sec=0.05)
         drain(executor)
+
+
+def run_lockstep(executor: Executor, sims: list[VehicleSimNode],
+                 wall_timeout_s: float = math.inf, progress=None) -> list[DockingReport | None]:
+    """Run several simulators (vehicles with their own namespaces and clocks, all on
+    ``executor``) as fast as possible, each in lockstep with its controller (see
+    :meth:`VehicleSimNode.run_until_done`), step by step side by side until every mission has
+    ended or ``wall_timeout_s`` passes. Returns their DockingReports (None: timed out)."""
+    deadline = time.monotonic() + wall_timeout_s
+    while any(sim._waiting_for_graph() for sim in sims) and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    for sim in sims:
+        sim.publish_state()
+    executor.spin_once(timeout_sec=0.0)
+    for sim in sims:
+        sim.step()       # the controller's first tick is one period after its start
+    while time.monotonic() < deadline:
+        running = [sim for sim in sims if not sim.sim.done]
+        if not running:
+            break
+        for sim in running:
+            sim._await_command(executor, deadline)
+            sim.step()
+            if progress is not None:
+                progress(sim)
+    executor.spin_once(timeout_sec=0.0)
+    return [sim.report for sim in sims]
 
 
 def drain(executor: Executor, limit: int = 1000) -> int:
