@@ -61,6 +61,7 @@ import json
 import math
 import os
 import re
+import struct
 import sys
 import threading
 import time
@@ -719,6 +720,7 @@ class ScanReport:
     size_bytes: int
     finalised: bool          # footer and closing magic read
     complete: bool           # finalised, nothing skipped, summary consistent: read via its index
+    damaged: bool            # a chunk skipped, a record that did not parse, a bad summary
     messages: int            # readable messages
     topics: int              # topics with readable messages
     log_start_ns: int | None
@@ -729,7 +731,7 @@ class ScanReport:
     def describe(self) -> str:
         """One line: state, messages / topics / log-time span recovered, bytes ignored, and the
         first problem."""
-        state = ("complete" if self.complete else "damaged" if self.finalised
+        state = ("complete" if self.complete else "damaged" if self.damaged
                  else "unfinalised (no footer)")
         span = ("no messages" if self.log_start_ns is None or self.log_end_ns is None else
                 f"log time {1e-9 * self.log_start_ns:.3f}-{1e-9 * self.log_end_ns:.3f} s "
@@ -786,6 +788,7 @@ class _Scan:
     bytes_ignored: int = 0
     problems: list[str] = field(default_factory=list)
     readable: bool = True   # the file starts as MCAP
+    damaged: bool = False   # more than a missing tail: see ScanReport.damaged
 
 
 def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
@@ -823,10 +826,16 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
             except StopIteration:
                 scan.finalised = footer
                 break
-            except EndOfFile:
+            except (EndOfFile, struct.error) as err:
+                # the file ends inside a record (or inside its 9-byte opcode + length)
+                cut = isinstance(err, EndOfFile) or scan.size - good_end < 9
                 if good_end == 0:
                     scan.readable = False
-                    scan.problems.append("empty file" if scan.size == 0 else "truncated header")
+                    scan.problems.append("empty file" if scan.size == 0 else
+                                         "truncated header" if cut else _describe(err))
+                elif not cut:
+                    scan.damaged = True
+                    scan.problems.append(f"stopped at byte {good_end}: {_describe(err)}")
                 elif good_end < scan.size:
                     scan.problems.append(f"truncated record at byte {good_end}")
                 scan.bytes_ignored += scan.size - good_end  # 0: ends between records
@@ -837,6 +846,7 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
                     scan.problems.append(_describe(err))
                 else:
                     scan.problems.append(f"stopped at byte {good_end}: {_describe(err)}")
+                scan.damaged = True
                 scan.bytes_ignored += scan.size - good_end
                 break
             end = stream.tell()
@@ -844,6 +854,7 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
                 try:
                     inner = breakup_chunk(record, validate_crc=True)
                 except Exception as err:  # noqa: BLE001 - zstd/lz4/CRC/parse errors alike
+                    scan.damaged = True
                     scan.bytes_ignored += end - good_end
                     scan.problems.append(f"chunk at byte {good_end} ({end - good_end} bytes) "
                                          f"skipped: {_describe(err)}")
@@ -858,6 +869,7 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
             good_end = end
     orphans = sum(n for cid, n in scan.counts.items() if cid not in scan.channels)
     if orphans:
+        scan.damaged = True
         scan.problems.append(f"{orphans} messages of channels whose definition was lost "
                              "ignored")
     if not scan.finalised and scan.readable and not scan.problems:
@@ -892,6 +904,7 @@ class Recording:
                   if cid in channels and n}
         self.scan = ScanReport(
             path=self.path, size_bytes=scan.size, finalised=scan.finalised, complete=complete,
+            damaged=scan.damaged,
             messages=messages, topics=len(topics),
             log_start_ns=min((s[0] for s in spans), default=None),
             log_end_ns=max((s[1] for s in spans), default=None),
@@ -918,10 +931,12 @@ class Recording:
             with open(self.path, "rb") as stream:
                 summary = make_reader(stream).get_summary()
         except Exception as err:  # noqa: BLE001 - a damaged summary raises anything
+            scan.damaged = True
             scan.problems.append(f"summary unreadable: {_describe(err)}")
             return False
         if summary is None or summary.statistics is None or \
                 dict(summary.statistics.channel_message_counts) != scan.counts:
+            scan.damaged = True
             scan.problems.append("summary missing or inconsistent with the data")
             return False
         return True
@@ -1181,8 +1196,11 @@ def load_run(path: str | os.PathLike[str]) -> RecordedRun:
     run.flown_topic = _pick_odometry_topic(types)
     flown_t, flown, thrust_t, thrust, docks, clock = [], [], [], [], [], []
     log_first = log_last = None
-    read = [t for t, ty in types.items()  # decode only what the report uses (pure Python CDR)
-            if ty in _REPORTED_TYPES and (ty != ODOMETRY_TYPE or t == run.flown_topic)]
+    # decode only what the report uses (pure Python CDR); the controller's echo of the plan it
+    # flies (controller/active_plan) repeats the planner's trajectories
+    read = [t for t, ty in types.items()
+            if ty in _REPORTED_TYPES and (ty != ODOMETRY_TYPE or t == run.flown_topic)
+            and not t.endswith("/controller/active_plan")]
     for raw, msg in recording.iter_decoded(read):
         log_first = raw.log_time_ns if log_first is None else log_first
         log_last = raw.log_time_ns
