@@ -232,7 +232,9 @@ def demo_report(run: DemoRun) -> dict[str, Any]:
     s = run.summary
     lat_ms = [1e3 * v for v in run.latencies_s]
     return {
-        "docked": s["docked"],
+        # the recording's verdict (what a replay shows) and every vehicle's live one
+        "docked": bool(s["docked"]) and all(r is not None and r.success
+                                            for r in run.reports.values()),
         "errors": s["errors"],
         "tolerances": s.get("tolerances"),
         "plans": s["plans"],

@@ -38,7 +38,7 @@ def _plan(vehicle, t0: float):
 
 
 class Rig:
-    def __init__(self, context, executor, spin_until, overrides=()) -> None:
+    def __init__(self, context, executor, spin_until, overrides=(), wait: bool = True) -> None:
         self.node = DockControllerNode(context=context, parameter_overrides=[
             Parameter("use_sim_time", value=True), *overrides])
         self.io = Node("controller_test_io", context=context)
@@ -53,11 +53,16 @@ class Rig:
         self.executor, self.spin_until = executor, spin_until
         executor.add_node(self.node)
         executor.add_node(self.io)
-        assert spin_until(executor, lambda: self.odom.get_subscription_count() >= 1
-                          and self.traj.get_subscription_count() >= 1
-                          and self.io.count_publishers(topics.THRUST_COMMAND) >= 1
-                          and len(self.io.get_subscriptions_info_by_topic(topics.CLOCK)) >= 1,
-                          20.0)
+        if wait:
+            self.wait_for_graph()
+
+    def wait_for_graph(self) -> None:
+        """Until discovery has matched the test's endpoints with the (configured) node's."""
+        assert self.spin_until(
+            self.executor, lambda: self.odom.get_subscription_count() >= 1
+            and self.traj.get_subscription_count() >= 1
+            and self.io.count_publishers(topics.THRUST_COMMAND) >= 1
+            and len(self.io.get_subscriptions_info_by_topic(topics.CLOCK)) >= 1, 20.0)
 
     def tick(self, t: float) -> WrenchStamped:
         """Advance the clock to t and return the command computed at t."""

@@ -33,7 +33,11 @@ from typing import Any, TypeVar
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.lifecycle import (LifecycleNode, LifecyclePublisher, LifecycleState,
+                             TransitionCallbackReturn)
+from rclpy.publisher import Publisher
+from rclpy.subscription import Subscription
+from rclpy.timer import Timer
 
 from . import topics
 from .observability import diagnostic_array, diagnostic_status
@@ -171,6 +175,22 @@ class ManagedNode(LifecycleNode):
 
     def cleanup(self) -> None:
         """Release what :meth:`configure` created."""
+
+    def release(self, endpoints: list[Any]) -> None:
+        """Destroy publishers, subscriptions and timers made in :meth:`configure` (through the
+        node, which also drops their event handlers from its wait set)."""
+        for endpoint in endpoints:
+            if isinstance(endpoint, LifecyclePublisher):
+                self.destroy_lifecycle_publisher(endpoint)
+            elif isinstance(endpoint, Publisher):
+                self.destroy_publisher(endpoint)
+            elif isinstance(endpoint, Subscription):
+                self.destroy_subscription(endpoint)
+            elif isinstance(endpoint, Timer):
+                self.destroy_timer(endpoint)
+            else:
+                raise TypeError(f"cannot release {endpoint!r}")
+        endpoints.clear()
 
     def _transition(self, name: str, body: Callable[[], None],
                     parent: Callable[[LifecycleState], TransitionCallbackReturn],

@@ -282,9 +282,12 @@ def msg_to_dock_estimate(msg: PoseWithCovarianceStamped) -> tuple[float, Array, 
 
 
 def usbl_fix_to_measurement(msg: UsblFix) -> UsblMeasurement:
-    """auv_dock_msgs/UsblFix -> the estimator's :class:`UsblMeasurement` (same frames)."""
+    """auv_dock_msgs/UsblFix -> the estimator's :class:`UsblMeasurement` (same frames; the
+    reported noise stds go along, for the estimator's plausibility check)."""
     return UsblMeasurement(time_to_seconds(msg.header.stamp), float(msg.slant_range_m),
-                           float(msg.azimuth_rad), float(msg.elevation_rad))
+                           float(msg.azimuth_rad), float(msg.elevation_rad),
+                           range_noise_std_m=float(msg.range_noise_std_m),
+                           bearing_noise_std_rad=float(msg.bearing_noise_std_rad))
 
 
 # --------------------------------------------------------------------------------------------------

@@ -156,9 +156,7 @@ class DockControllerNode(ManagedNode):
         self._publish_command(self._now(), *self.compute(self._now()))
 
     def cleanup(self) -> None:
-        for endpoint in self._endpoints:
-            endpoint.destroy()
-        self._endpoints = []
+        self.release(self._endpoints)
         self.plan_id = None
 
     # -- inputs -----------------------------------------------------------------------------------

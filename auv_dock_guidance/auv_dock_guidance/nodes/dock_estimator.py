@@ -26,7 +26,7 @@ from rclpy.event_handler import QoSMessageLostInfo, SubscriptionEventCallbacks
 from auv_dock_msgs.msg import UsblFix
 
 from ..core.config import default_config_dir, load_scenario
-from ..core.estimation import (DockEstimator, EstimateUpdate, EstimatorSettings,
+from ..core.estimation import (HELD, DockEstimator, EstimateUpdate, EstimatorSettings,
                                NavigationPose, UsblMeasurement)
 from . import conversions as conv
 from . import topics
@@ -110,9 +110,7 @@ class DockEstimatorNode(ManagedNode):
                                      event_callbacks=lost)]
 
     def cleanup(self) -> None:
-        for endpoint in self._endpoints:
-            endpoint.destroy()
-        self._endpoints = []
+        self.release(self._endpoints)
         self.estimator = DockEstimator(self.filter_settings, prior_position=self._prior)
         self._navigation.clear()
         self._waiting = []
@@ -161,6 +159,9 @@ class DockEstimatorNode(ManagedNode):
     def _process(self, fix: UsblMeasurement) -> None:
         update = self.estimator.update(fix, self._nearest_navigation(fix.stamp_s), self._now())
         self.updates.append(update)
+        if update.category == HELD:     # kept for the consensus of the first fixes
+            self.get_logger().info(f"USBL fix stamped {fix.stamp_s:.3f} s held: {update.reason}")
+            return
         if not update.accepted:
             self.reject("usbl_fix", f"{update.reason} (fix stamped {fix.stamp_s:.3f} s)")
             return
@@ -179,9 +180,9 @@ class DockEstimatorNode(ManagedNode):
         e = self.estimator
         position, covariance = e.position, e.covariance
         locked = position is not None and covariance is not None
-        values: dict[str, object] = {"locked": locked, "fixes_accepted": e.accepted,
-                                     "fixes_rejected": e.rejected, "fixes_lost": self.fixes_lost,
-                                     "fixes_waiting_for_odometry": len(self._waiting)}
+        values: dict[str, object] = {"locked": locked, "fixes_lost": self.fixes_lost,
+                                     "fixes_waiting_for_odometry": len(self._waiting),
+                                     **{f"fixes_{k}": v for k, v in e.stats.as_dict().items()}}
         if locked:
             sd = np.sqrt(np.diag(covariance))
             values.update({"north_m": position[0], "east_m": position[1],

@@ -31,6 +31,7 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 
 from auv_dock_msgs.msg import NoFlyZoneArray, PlannerStatus, ReferenceTrajectory
+from visualization_msgs.msg import MarkerArray
 
 from ..core.config import default_config_dir, load_scenario
 from ..core.generators import make_generator
@@ -41,6 +42,7 @@ from . import conversions as conv
 from . import topics
 from .base import OK, WARN, ManagedNode
 from .entry import spin_node
+from .observability import scene_markers
 from .parameters import declare_settings
 
 NODE_NAME = "idvd_planner"
@@ -86,6 +88,7 @@ class IdvdPlannerNode(ManagedNode):
         self._estimate_wall: float | None = None
         self._pending: np.ndarray | None = None  # an estimate that came before any odometry
         self._active_plan: ReferenceTrajectory | None = None  # the controller's, before resuming
+        self._station: tuple[np.ndarray, float] | None = None   # last estimate: position, psi_d
         self._configured_wall = 0.0
         self._endpoints: list = []
         self._planning = MutuallyExclusiveCallbackGroup()
@@ -111,8 +114,11 @@ class IdvdPlannerNode(ManagedNode):
                                                            10)
         self._zones_pub = self.create_lifecycle_publisher(NoFlyZoneArray, topics.NO_FLY_ZONES,
                                                           topics.LATCHED)
+        self._markers_pub = self.create_lifecycle_publisher(MarkerArray, topics.SCENE_MARKERS,
+                                                            topics.LATCHED)
+        self._markers: MarkerArray | None = None
         self._endpoints = [
-            self._traj_pub, self._path_pub, self._status_pub, self._zones_pub,
+            self._traj_pub, self._path_pub, self._status_pub, self._zones_pub, self._markers_pub,
             self.create_subscription(Odometry, topics.ODOMETRY,
                                      self.guarded("odometry", self._on_odometry),
                                      topics.sensor_qos(self.node_settings.sensor_qos)),
@@ -135,11 +141,27 @@ class IdvdPlannerNode(ManagedNode):
     def activate(self) -> None:
         self._zones_pub.publish(conv.no_fly_zones_to_msg(self._base.no_fly_zones, self._now(),
                                                          frame_id=self.frames.map_ned))
+        self._publish_markers()
+
+    def _publish_markers(self) -> None:
+        """The scene for RViz / Foxglove: the estimated station and its axis, the zones, the
+        active plan (latched: a viewer that connects late gets all of it)."""
+        rp = self.replanner
+        estimate = self._station
+        plan = None
+        if rp is not None and rp.active is not None:
+            result = rp.active.result
+            plan, _ = result.sample(np.linspace(0.0, result.tf, 121))
+        self._markers = scene_markers(
+            max(0.0, self._now()), self.frames.map, station=self._scenario.station,
+            station_position_ned=None if estimate is None else estimate[0],
+            station_heading_rad=None if estimate is None else estimate[1],
+            no_fly_zones=self._base.no_fly_zones, plan_positions_ned=plan,
+            previous=self._markers)
+        self._markers_pub.publish(self._markers)
 
     def cleanup(self) -> None:
-        for endpoint in self._endpoints:
-            endpoint.destroy()
-        self._endpoints = []
+        self.release(self._endpoints)
         self.replanner = None
         self._state = self._thrust = self._pending = self._active_plan = None
 
@@ -183,7 +205,8 @@ class IdvdPlannerNode(ManagedNode):
                                f"plan id {rp.next_plan_id}")
 
     def _on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
-        _, position, _, _ = conv.msg_to_dock_estimate(msg)
+        _, position, _, heading = conv.msg_to_dock_estimate(msg)
+        self._station = (position, heading)
         if self.replanner is None:
             self.get_logger().info("station estimate before any odometry: waiting")
             self._pending = position
@@ -241,6 +264,7 @@ class IdvdPlannerNode(ManagedNode):
             self.latencies_s.append(time.perf_counter() - started_wall)
             self._path_pub.publish(conv.trajectory_to_path(x, outcome.t0, t,
                                                            frame_id=self.frames.map))
+            self._publish_markers()
         status = PlannerStatus(
             plan_id=outcome.plan_id, method=outcome.result.method, accepted=outcome.accepted,
             reason=f"{outcome.trigger}: {outcome.reason}", solve_time_s=outcome.solve_time_s,

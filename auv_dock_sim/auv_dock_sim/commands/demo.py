@@ -10,7 +10,19 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .common import EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED, non_negative_float, seed
+from .common import (EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED, non_negative_float,
+                     positive_int, seed)
+
+
+def domain_id(text: str) -> int:
+    """A ROS domain id (0-232, the range Fast DDS maps to ports)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if not 0 <= value <= 232:
+        raise argparse.ArgumentTypeError(f"domain id must be in 0..232, got {value}")
+    return value
 
 
 def register(sub: Any) -> None:
@@ -24,6 +36,12 @@ def register(sub: Any) -> None:
                       help="simulate X times faster than real time; "
                            "0 (default) as fast as possible")
     demo.add_argument("--seed", type=seed, default=0, help="seed of noise and USBL errors")
+    demo.add_argument("--vehicles", type=positive_int, default=1, metavar="N",
+                      help="N vehicles in namespaces v1..vN, each with its own station and clock "
+                           "(default 1, in the root namespace)")
+    demo.add_argument("--domain-id", type=domain_id, default=None, metavar="ID",
+                      help="ROS domain of the demo graph (default: $ROS_DOMAIN_ID); the demo "
+                           "refuses a domain where another auv-dock graph runs")
     demo.add_argument("--json", action="store_true", help="print exactly one JSON object")
     demo.add_argument("--config-dir", type=Path, metavar="DIR",
                       help="configuration directory (default: the repository's config/)")
@@ -37,7 +55,8 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         result = run_demo(args.scenario, args.out, real_time_factor=args.real_time_factor,
-                          seed=args.seed, config_dir=args.config_dir, progress=print_progress)
+                          seed=args.seed, config_dir=args.config_dir, progress=print_progress,
+                          vehicles=args.vehicles, domain_id=args.domain_id)
     except (ValueError, RuntimeError) as err:
         print(f"\nauv-dock demo: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -58,5 +77,13 @@ def run(args: argparse.Namespace) -> int:
               f"{report['mcap']['messages']} messages in {report['mcap']['path']}")
         if report["mcap"]["lost"]:
             print(f"LOST in recording: {report['mcap']['lost']}")
+        if report["mcap"]["foreign"]:
+            print(f"FOREIGN messages in recording (another graph on the domain?): "
+                  f"{report['mcap']['foreign']}")
+        if len(report["vehicles"]) > 1:
+            for ns, v in report["vehicles"].items():
+                print(f"{ns}: " + ("no report" if v is None else
+                                   f"{'docked' if v['docked'] else 'NOT docked'}, "
+                                   f"{v['position_error_m']:.3f} m"))
         print(f"report: {Path(args.out) / 'report.json'}; plots: {', '.join(report['plots'])}")
     return EXIT_OK if report["docked"] else EXIT_SOLVER_FAILED
