@@ -11,7 +11,8 @@ import pytest
 from rcl_interfaces.msg import Log
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+from rclpy.qos import (QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy,
+                       qos_profile_sensor_data)
 
 from auv_dock_guidance.core.estimation import position_to_fix
 from auv_dock_guidance.nodes import conversions as cv
@@ -29,7 +30,7 @@ LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
 
 
 class Rig:
-    def __init__(self, context, executor, spin_until) -> None:
+    def __init__(self, context, executor, spin_until, sensor_qos: QoSProfile = RELIABLE) -> None:
         self.node = DockEstimatorNode(context=context, parameter_overrides=[
             Parameter("use_sim_time", value=True), Parameter("max_fix_age_s", value=5.0),
             Parameter("max_navigation_lag_s", value=0.5)])
@@ -37,8 +38,8 @@ class Rig:
         self.estimates: list[PoseWithCovarianceStamped] = []
         self.logs: list[str] = []
         self.clock = self.io.create_publisher(Clock, topics.CLOCK, 10)
-        self.odom = self.io.create_publisher(Odometry, topics.ODOMETRY, RELIABLE)
-        self.fix = self.io.create_publisher(UsblFix, topics.USBL_FIX, RELIABLE)
+        self.odom = self.io.create_publisher(Odometry, topics.ODOMETRY, sensor_qos)
+        self.fix = self.io.create_publisher(UsblFix, topics.USBL_FIX, sensor_qos)
         self.io.create_subscription(PoseWithCovarianceStamped, topics.DOCK_ESTIMATE,
                                     self.estimates.append, LATCHED)
         self.io.create_subscription(Log, "/rosout", lambda m: self.logs.append(m.msg),
@@ -152,3 +153,17 @@ def test_a_fix_before_any_odometry_waits_for_the_first(rig: Rig) -> None:
     assert rig.spin_until(rig.executor, lambda: len(rig.node.updates) == 1, 10.0)
     assert rig.node.updates[0].accepted, rig.node.updates[0].reason
     assert rig.spin_until(rig.executor, lambda: len(rig.estimates) == 1, 10.0)
+
+
+def test_best_effort_sensor_drivers_are_heard(ros_context, ros_executor, spin_until) -> None:
+    """The default sensor QoS (best effort) matches a driver publishing with SensorDataQoS."""
+    rig = Rig(ros_context, ros_executor, spin_until, sensor_qos=qos_profile_sensor_data)
+    try:
+        rig.set_time(10.0)
+        rig.send_odometry(10.0)
+        assert rig.node.updates == []
+        rig.send_fix(10.0, STATION)
+        assert rig.node.updates[-1].accepted
+        assert rig.spin_until(rig.executor, lambda: len(rig.estimates) == 1, 10.0)
+    finally:
+        rig.destroy()
