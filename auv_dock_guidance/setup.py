@@ -1,8 +1,28 @@
-from glob import glob
+import os
 
 from setuptools import find_packages, setup
 
 package_name = 'auv_dock_guidance'
+
+
+def config_data_files(root: str = os.path.join('..', 'config')) -> list[tuple[str, list[str]]]:
+    """data_files entries installing every file under the repository's config/ (all subdirectories,
+    recursively) to share/auv_dock_guidance/config/, where core.config.default_config_dir() looks in
+    an installed package (colcon). Paths stay relative: colcon requires relative data_files."""
+    if not os.path.isdir(os.path.join(root, 'vehicles')):
+        raise SystemExit(f"{package_name}: the configuration directory {root}/ is missing "
+                         "(it sits beside the package in the auv-dock repository)")
+    entries = []
+    for directory, subdirs, files in os.walk(root):
+        subdirs[:] = sorted(d for d in subdirs if not d.startswith(('.', '__')))
+        sources = sorted(os.path.join(directory, f) for f in files
+                         if not f.startswith('.') and not f.endswith('~'))
+        if sources:
+            rel = os.path.relpath(directory, root)
+            entries.append((os.path.normpath(os.path.join('share', package_name, 'config', rel)),
+                            sources))
+    return entries
+
 
 setup(
     name=package_name,
@@ -11,10 +31,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        # the repository's config/ (vehicles, stations, scenarios, generators), found by
-        # core.config.default_config_dir() in an installed package
-        *[('share/' + package_name + '/config/' + sub, sorted(glob('../config/' + sub + '/*.yaml')))
-          for sub in ('vehicles', 'stations', 'scenarios', 'generators')],
+        *config_data_files(),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -22,9 +39,9 @@ setup(
     maintainer_email='auv-dock@example.org',
     description='AUV docking guidance: trajectory generation, replanning, control, estimation.',
     license='Apache-2.0',
-    # ROS 2 ament_python template field; setuptools >= 72 ignores it with a warning. The test
-    # dependencies are installed from requirements.txt.
-    tests_require=['pytest'],
+    # colcon test picks its pytest step from this (tests_require is no longer a setuptools option);
+    # which tests run is setup.cfg's [tool:pytest] testpaths.
+    extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
             'dock_estimator = auv_dock_guidance.nodes.dock_estimator:main',

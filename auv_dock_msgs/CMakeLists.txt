@@ -3,8 +3,6 @@ project(auv_dock_msgs)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
-find_package(builtin_interfaces REQUIRED)
-find_package(geometry_msgs REQUIRED)
 find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
@@ -15,7 +13,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/NoFlyZone.msg"
   "msg/NoFlyZoneArray.msg"
   "msg/DockingReport.msg"
-  DEPENDENCIES builtin_interfaces geometry_msgs std_msgs
+  DEPENDENCIES std_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -11,8 +11,8 @@
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
 
-  <depend>builtin_interfaces</depend>
-  <depend>geometry_msgs</depend>
+  <!-- the packages the .msg fields name (std_msgs/Header), also the rosidl DEPENDENCIES in
+       CMakeLists.txt; test/unit/test_package_deps.py keeps the three in step -->
   <depend>std_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>

@@ -7,22 +7,36 @@
   <maintainer email="auv-dock@example.org">auv-dock maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- Every dependency is what the package's Python sources import (test/unit/test_package_deps.py
+       checks both ways). Keys are ROS package names or rosdep keys of ros/rosdistro
+       rosdep/python.yaml (mcap-ros2-support and python3-rosbags-pip are rosdep's pip keys). -->
+  <exec_depend>auv_dock_guidance</exec_depend>
+  <exec_depend>auv_dock_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>          <!-- rclpy.lifecycle -->
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>auv_dock_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- casadi (>= 3.8, with IPOPT) is also required at run time but has no rosdep key:
-       it is installed from PyPI (requirements.txt / constraints.txt at the repository root). -->
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
+    <!-- Imported PyPI distributions that have no rosdep key (rosdep ignores <export>; pip installs
+         them, e.g. from the repository's requirements.txt): mcap (the MCAP reader/writer; pulled in
+         by mcap-ros2-support too) and distributed (dask.distributed, the campaign scheduler;
+         requires dask). -->
+    <pip_depend>mcap</pip_depend>
+    <pip_depend>distributed</pip_depend>
   </export>
 </package>

@@ -16,9 +16,10 @@ setup(
     maintainer_email='auv-dock@example.org',
     description='AUV docking simulation: 6-DoF model, sensors, scenarios, MCAP, campaigns, CLI.',
     license='Apache-2.0',
-    # ROS 2 ament_python template field; setuptools >= 72 ignores it with a warning. The test
-    # dependencies are installed from requirements.txt.
-    tests_require=['pytest'],
+    # colcon test picks its pytest step from this (tests_require is no longer a setuptools option);
+    # which tests run is setup.cfg's [tool:pytest] testpaths. The configuration the console scripts
+    # read is installed by auv_dock_guidance (share/auv_dock_guidance/config).
+    extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
             'auv-dock = auv_dock_sim.cli:main',

@@ -4,6 +4,7 @@
 #   2. the pinned dependencies: pip install -r requirements.txt -c constraints.txt,
 #   3. the auv_dock_msgs interface package, built with plain cmake (no colcon) into the venv prefix,
 #   4. editable installs of auv_dock_guidance and auv_dock_sim.
+# build/COLCON_IGNORE keeps colcon out of build/ (README "Building with colcon").
 # Each step is skipped when the hash of its inputs matches the one recorded in .venv/.bootstrap-stamp,
 # so an up-to-date run takes well under a second. Progress goes to stderr.
 #
@@ -33,6 +34,11 @@ esac
 unset _ROS_WHEELS_BOOTSTRAP_COMPLETE
 
 cd "$ROOT"
+
+# build/ holds this script's cmake tree of auv_dock_msgs, with a generated setup.py: a colcon
+# workspace that contains this repository (src/auv-dock) must not take it for a package.
+mkdir -p "$ROOT/build"
+[[ -e "$ROOT/build/COLCON_IGNORE" ]] || : >"$ROOT/build/COLCON_IGNORE"
 
 is_py312() { [[ -x "$1" ]] && "$1" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 12))' >/dev/null 2>&1; }
 
