@@ -40,6 +40,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as err:  # the loader's message already names the file and key
         print(f"auv-dock: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as err:  # an output or input path the system refuses (--out, --plot, ...)
+        where = f"{err.filename}: " if err.filename else ""
+        print(f"auv-dock: error: {where}{err.strerror or err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
+import typing
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,8 +32,7 @@ STATION_FILE = CONFIG_DIR / "stations" / "funnel_default.yaml"
 
 
 def _raw(path: Path) -> dict[str, Any]:
-    with path.open(encoding="utf-8") as f:
-        data = yaml.safe_load(f)
+    data = cfg.read_yaml(path)
     assert isinstance(data, dict)
     return data
 
@@ -558,3 +559,210 @@ def test_load_settings(tmp_path: Path) -> None:
     _assert_error(err, path, "other.x", "unknown key 'x'")
     with pytest.raises(ConfigError, match="file not found"):
         load_settings(_Settings, tmp_path / "nope.yaml", "planner")
+
+
+# --------------------------------------------------------------------------------------------------
+# Magnitude bounds of physical quantities
+# --------------------------------------------------------------------------------------------------
+
+HUGE_VALUES: list[tuple[str, Any, str]] = [
+    ("limits.surge_thrust_n", 1.0e308, "(0, 10000] N"),
+    ("dock.north_m", 1.0e308, "[-100000, 100000] m"),
+    ("start.east_m", -2.0e5, "[-100000, 100000] m"),
+    ("start.depth_m", 12_000, "[0, 11000] m"),
+    ("current_m_s.north", 30.0, "[-10, 10] m/s"),
+    ("start.heading_deg", 720.0, "[-360, 360] deg"),
+    ("arrival.time_s", 1.0e7, "(0, 1e+06] s"),
+    ("limits.yaw_moment_nm", 1.0e6, "(0, 100000] N m"),
+    ("limits.yaw_rate_deg_s", 400.0, "(0, 360] deg/s"),
+]
+
+
+@pytest.mark.parametrize(("dotted", "value", "allowed"), HUGE_VALUES,
+                         ids=[d for d, _, _ in HUGE_VALUES])
+def test_scenario_magnitude_bounds(tmp_path: Path, dotted: str, value: Any, allowed: str) -> None:
+    path = _write(tmp_path, _s1_with(lambda d: _set(d, dotted, value)), "huge.yaml")
+    with pytest.raises(ConfigError) as err:
+        load_scenario(path)
+    _assert_error(err, path, dotted, f"(allowed: {allowed})")
+    assert err.value.out_of_range and err.value.allowed == allowed
+    assert err.value.value == value
+
+
+def test_bounds_accept_their_edges(tmp_path: Path) -> None:
+    def mutate(d: dict[str, Any]) -> None:
+        d["dock"].update(north_m=1.0e5, east_m=-1.0e5, depth_m=11_000.0, heading_deg=-360.0)
+        d["limits"].update(surge_thrust_n=1.0e4, yaw_moment_nm=1.0e5, yaw_rate_deg_s=360.0)
+        d["arrival"]["time_s"] = 1.0e6
+        d["current_m_s"]["east"] = -10.0
+
+    s = load_scenario(_write(tmp_path, _s1_with(mutate), "edges.yaml"))
+    assert s.dock.position.tolist() == [1.0e5, -1.0e5, 11_000.0]
+    assert (s.limits.surge_thrust_n, s.limits.yaw_moment_nm) == (1.0e4, 1.0e5)
+    assert s.arrival_time_s == 1.0e6 and s.current_east_m_s == -10.0
+
+
+def test_vehicle_and_station_bounds(tmp_path: Path) -> None:
+    data = _raw(VEHICLE_FILE)
+    data["sim"]["thrusters"]["main_max_thrust_n"] = 1.0e308
+    path = _write(tmp_path, data, "vehicle.yaml")
+    with pytest.raises(ConfigError) as err:
+        cfg.load_sim_vehicle(path)
+    _assert_error(err, path, "sim.thrusters.main_max_thrust_n", "(allowed: (0, 10000] N)")
+    data = _raw(VEHICLE_FILE)
+    data["sim"]["rigid_body"]["gravity_m_s2"] = 1.62  # the Moon
+    path = _write(tmp_path, data, "vehicle.yaml")
+    with pytest.raises(ConfigError) as err:
+        cfg.load_sim_vehicle(path)
+    _assert_error(err, path, "sim.rigid_body.gravity_m_s2", "[9.7, 9.9] m/s^2")
+    data = _raw(STATION_FILE)
+    data["geometry"]["mouth_radius_m"] = 500.0
+    path = _write(tmp_path, data, "station.yaml")
+    with pytest.raises(ConfigError) as err:
+        load_station(path)
+    _assert_error(err, path, "geometry.mouth_radius_m", "(0, 100] m")
+
+
+def _settings_classes() -> list[type]:
+    """Every settings dataclass the validator reads from config/ (schemas and node settings)."""
+    from auv_dock_guidance.core.control import ControllerSettings
+    from auv_dock_guidance.core.estimation import EstimatorSettings
+    from auv_dock_guidance.core.idvd import IdvdSettings
+    from auv_dock_guidance.core.pseudospectral.generator import PseudospectralSettings
+    from auv_dock_guidance.core.replanner import ReplannerSettings
+    from auv_dock_sim.campaigns.sampling import Interval, PoseSpread
+    from auv_dock_sim.core.environment import NavigationNoise
+    from auv_dock_sim.core.simulator import SimulatorSettings
+    from auv_dock_sim.core.sitl import SitlSettings
+
+    schemas = [v for k, v in vars(cfg).items() if k.startswith("_") and k.endswith("Yaml")
+               and isinstance(v, type)]
+    return [*schemas, cfg.NoFlyZone, ControllerSettings, EstimatorSettings, IdvdSettings,
+            PseudospectralSettings, ReplannerSettings, Interval, PoseSpread, NavigationNoise,
+            SimulatorSettings, SitlSettings]
+
+
+#: Float fields that are not physical quantities: dimensionless tuning numbers of the solvers.
+_DIMENSIONLESS = {"guess_end_jerk", "free_time_max_fraction", "hp_max_curvature_ratio",
+                  "check_tolerance_global", "check_tolerance_hp", "dense_bound_tolerance",
+                  "smooth_abs_eps"}
+
+
+def test_every_physical_quantity_has_a_documented_range() -> None:
+    """No float of the configuration may be unbounded: each has a lower and an upper bound,
+    and a field whose key names a unit (``_m``, ``_s``, ``_hz``, ``_n`` ...) carries it."""
+    unbounded, unitless = [], []
+    for cls in _settings_classes():
+        hints = typing.get_type_hints(cls)
+        for f in dataclasses.fields(cls):
+            if hints[f.name] not in (float, float | None) or f.name in _DIMENSIONLESS:
+                continue
+            meta = f.metadata
+            if not ({"min", "gt"} & meta.keys() and {"max", "lt"} & meta.keys()):
+                unbounded.append(f"{cls.__name__}.{f.name}")
+            elif f.name.rsplit("_", 1)[-1] in {"m", "s", "hz", "n", "nm", "kg", "deg"} \
+                    and not meta.get("unit"):
+                unitless.append(f"{cls.__name__}.{f.name}")
+    assert not unbounded, f"floats without a range: {unbounded}"
+    assert not unitless, f"ranges without a unit: {unitless}"
+
+
+def test_quantity_metadata_and_range_text() -> None:
+    assert cfg.THRUST_N("positive") == {"gt": 0.0, "max": 1.0e4, "unit": "N"}
+    assert cfg.POSITION_M() == {"min": -1.0e5, "max": 1.0e5, "unit": "m"}
+    assert cfg.BODY_M("negative") == {"min": -100.0, "lt": 0.0, "unit": "m"}
+    assert cfg.DURATION_S("positive", max=10.0) == {"gt": 0.0, "max": 10.0, "unit": "s"}
+    meta = cfg.ANGLE_DEG("positive", max=90.0, description="x")
+    assert meta["description"] == "x" and cfg.describe_range(meta) == "(0, 90] deg"
+    assert cfg.describe_range(cfg.FREQUENCY_HZ()) == "(0, 1000] Hz"
+    assert cfg.describe_range(cfg.DEPTH_M()) == "[0, 11000] m"
+    assert cfg.describe_range(cfg.HYDRODYNAMIC("nonpos")) == "[-1e+07, 0]"
+    assert cfg.describe_range({"gt": 0.0}) == "(0, inf)"
+    assert cfg.describe_range({}) == ""
+    assert all(q.why and q.limit > 0 for q in cfg.QUANTITIES.values())
+
+
+def test_check_value_names_the_given_key() -> None:
+    from auv_dock_guidance.core.control import ControllerSettings
+
+    assert cfg.check_value(ControllerSettings, "rate_hz", 20) == 20.0
+    assert isinstance(cfg.check_value(ControllerSettings, "rate_hz", 20), float)
+    with pytest.raises(ConfigError) as err:
+        cfg.check_value(ControllerSettings, "rate_hz", 5000.0, key="--rate")
+    assert str(err.value) == "--rate: must be <= 1000, got 5000.0 (allowed: (0, 1000] Hz)"
+    with pytest.raises(ConfigError) as err:
+        cfg.check_value(ControllerSettings, "rate_hz", "fast")
+    assert err.value.expected == "a finite number" and not err.value.out_of_range
+    assert err.value.allowed == "(0, 1000] Hz"
+    with pytest.raises(TypeError):
+        cfg.check_value(ControllerSettings, "no_such_field", 1.0)
+
+
+def test_unknown_name_error_is_structured() -> None:
+    with pytest.raises(cfg.UnknownNameError) as err:
+        load_scenario("s99")
+    assert (err.value.kind, err.value.name) == ("scenario", "s99")
+    assert {"s1", "s5"} <= set(err.value.available)
+    assert isinstance(err.value, ConfigError) and "no scenario named 's99'" in str(err.value)
+
+
+# --------------------------------------------------------------------------------------------------
+# YAML 1.2 numbers
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("text", "value"), [
+    ("1e5", 1.0e5), ("1.0e5", 1.0e5), ("1E-3", 1.0e-3), ("-2.5e+2", -250.0), (".5", 0.5),
+    ("-.5", -0.5), ("+.5e1", 5.0), ("1.", 1.0), ("1_000.5", 1000.5), (".inf", math.inf),
+])
+def test_yaml12_floats(text: str, value: float) -> None:
+    parsed = cfg.yaml_load(f"x: {text}")["x"]
+    assert isinstance(parsed, float) and parsed == value
+
+
+@pytest.mark.parametrize(("text", "value"), [
+    ("1", 1), ("-3", -3), ("0x10", 16), ("1e", "1e"), ("e5", "e5"), ("1.2.3", "1.2.3"),
+    ("free", "free"), ("true", True), ("null", None),
+])
+def test_yaml12_non_floats_unchanged(text: str, value: Any) -> None:
+    parsed = cfg.yaml_load(f"x: {text}")["x"]
+    assert parsed == value and type(parsed) is type(value)
+
+
+def test_yaml12_floats_in_a_scenario_and_a_node_file(tmp_path: Path) -> None:
+    text = (S1_FILE.read_text(encoding="utf-8")
+            .replace("north_m: 150,", "north_m: 1.5e2,").replace("surge_m_s: 0.4", "surge_m_s: .4")
+            .replace("time_s: 120", "time_s: 1.2E2"))
+    assert "1.5e2" in text and "surge_m_s: .4" in text and "1.2E2" in text
+    path = tmp_path / "yaml12.yaml"
+    path.write_text(text, encoding="utf-8")
+    s = load_scenario(path)
+    assert (s.dock.north_m, s.arrival_surge_m_s, s.arrival_time_s) == (150.0, 0.4, 120.0)
+
+    from auv_dock_guidance.core.control import ControllerSettings
+    from auv_dock_guidance.nodes.parameters import load_node_settings
+
+    node_file = tmp_path / "ctl.yaml"
+    node_file.write_text("ctl:\n  ros__parameters:\n    rate_hz: 2e1\n    lookahead_m: 1.5e0\n",
+                         encoding="utf-8")
+    (settings,) = load_node_settings(node_file, "ctl.ros__parameters", (ControllerSettings,))
+    assert (settings.rate_hz, settings.lookahead_m) == (20.0, 1.5)
+
+
+#: Modules that read YAML which is not configuration: rosbag2's metadata and QoS profiles.
+_NOT_CONFIG_YAML = {"recording.py"}
+
+
+def test_no_config_reader_bypasses_the_loader() -> None:
+    """Every read of configuration YAML in the packages goes through core.config's loader."""
+    root = CONFIG_DIR.parent
+    offenders = [str(p.relative_to(root)) for pkg in ("auv_dock_guidance", "auv_dock_sim")
+                 for p in (root / pkg).rglob("*.py")
+                 if p.name not in _NOT_CONFIG_YAML | {"config.py"}
+                 and ("yaml.safe_load(" in (text := p.read_text(encoding="utf-8"))
+                      or "yaml.load(" in text)]
+    assert not offenders, offenders
+
+
+def test_error_without_a_file_starts_with_the_key() -> None:
+    assert str(ConfigError(None, "--nodes", "must be <= 5000")) == "--nodes: must be <= 5000"

@@ -9,6 +9,11 @@ YAML schemas as private dataclasses and convert the validated values to the publ
 Every problem raises :class:`ConfigError`, whose message is one line naming the file and the dotted key,
 e.g. ``config/scenarios/s1.yaml: start.heading_deg: expected a finite number, got nan``.
 
+Every physical quantity has a documented sane range (:class:`Quantity`: ``POSITION_M``, ``THRUST_N``,
+...; field metadata ``min``/``max``/``gt``/``lt`` plus ``unit``), so a typo such as ``1.0e+308`` N is
+a ConfigError naming the allowed range, not an overflow deep inside a solver. YAML is read with
+YAML 1.2 number rules (:class:`ConfigLoader`): ``1e5``, ``1.0e5`` and ``.5`` are numbers, not strings.
+
 The parameter sets implement DESIGN.md sections 2, 3, 6 and 9: the reduced 4-DoF model (3-18)-(3-21),
 the funnel docking station and its docking-enabling conditions (3-52), and the docking problem's
 boundary data (3-22)-(3-25), constraints (3-42)/(3-43) and costs (3-35)/(3-36).
@@ -19,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 import sys
 import types
 import typing
@@ -33,23 +39,31 @@ from numpy.typing import NDArray
 
 __all__ = [
     "ConfigError",
+    "ConfigLoader",
     "DockPose",
     "Limits",
     "NoFlyZone",
     "Objective",
+    "Quantity",
     "Scenario",
     "SimVehicleParams",
     "StartState",
     "StationParams",
+    "UnknownNameError",
     "VehicleParams",
+    "check_value",
     "default_config_dir",
+    "describe_range",
+    "display_path",
     "from_mapping",
     "load_scenario",
     "load_settings",
     "load_sim_vehicle",
     "load_station",
     "load_vehicle",
+    "read_yaml",
     "scenario_names",
+    "yaml_load",
 ]
 
 T = TypeVar("T")
@@ -89,20 +103,66 @@ class ConfigError(ValueError):
     source: Path | None
     key: str
     detail: str
+    #: The offending value (``_NO_VALUE`` when the problem is not one value, e.g. a missing key).
+    value: object
+    #: What was expected instead (``"a finite number"``, ``"one of zero, station_keeping"``; "" if
+    #: the problem is not the value's type).
+    expected: str
+    #: The allowed range of the key (``"(0, 1000] Hz"``; "" if it has none).
+    allowed: str
+    #: True when the value has the right type but lies outside ``allowed``.
+    out_of_range: bool
 
-    def __init__(self, source: Path | None, key: str, detail: str) -> None:
+    def __init__(self, source: Path | None, key: str, detail: str, *, value: object = None,
+                 expected: str = "", allowed: str = "", out_of_range: bool = False,
+                 has_value: bool = False) -> None:
         self.source = Path(source) if source is not None else None
         self.key = key
         self.detail = " ".join(str(detail).split())
-        parts = [_display_path(self.source)]
+        self.value = value if has_value else _NO_VALUE
+        self.expected, self.allowed, self.out_of_range = expected, allowed, out_of_range
+        parts = [display_path(self.source)] if self.source is not None else []
         if key:
             parts.append(key)
         parts.append(self.detail)
         super().__init__(": ".join(parts))
 
 
-def _display_path(path: Path | None) -> str:
-    """Path as shown in messages: relative to the working directory when below it."""
+class UnknownNameError(ConfigError):
+    """A name (``scenario: s9``) that matches no file of ``<config_dir>/<kind>/``.
+
+    Attributes
+    ----------
+    kind : str
+        Singular kind, e.g. ``"scenario"``.
+    name : str
+        The name asked for.
+    directory : Path
+        Where it was looked for.
+    available : tuple of str
+        The names that exist there.
+    """
+
+    def __init__(self, kind: str, name: str, directory: Path, available: list[str]) -> None:
+        self.kind, self.name, self.directory = kind, name, directory
+        self.available = tuple(available)
+        super().__init__(
+            directory / f"{name}.yaml", "", f"file not found: no {kind} named {name!r} in "
+            f"{directory} (available: {', '.join(available) or 'none'})", value=name,
+            has_value=True, expected=f"the name of a {kind}",
+            allowed=", ".join(available) or "none")
+
+
+class _NoValue:
+    def __repr__(self) -> str:
+        return "<no value>"
+
+
+_NO_VALUE = _NoValue()
+
+
+def display_path(path: Path | None) -> str:
+    """A path as messages show it: relative to the working directory when below it."""
     if path is None:
         return "<no file>"
     try:
@@ -146,6 +206,133 @@ def _num(value: float) -> str:
     return repr(round(float(value), 3))
 
 
+def _bound(value: float) -> str:
+    """A range bound for messages: ``0``, ``1000``, ``0.5``, ``1e+06``."""
+    if float(value).is_integer() and abs(value) < 1e6:
+        return str(int(value))
+    return f"{value:g}"
+
+
+# --------------------------------------------------------------------------------------------------
+# Sane ranges of physical quantities
+# --------------------------------------------------------------------------------------------------
+
+Sign = Literal["any", "positive", "nonneg", "negative", "nonpos"]
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A kind of physical quantity with the largest magnitude a configuration may give it.
+
+    Calling it makes the field metadata of one number (``field(metadata=THRUST_N("positive"))``):
+    the range ``[-limit, limit]`` narrowed by ``sign``, with ``unit`` for the messages; explicit
+    ``min``/``max``/``gt``/``lt`` tighten it further, other keywords (``description``) are
+    carried over. The limits are far beyond any vehicle the project can model and far below
+    where the numerics overflow, so a slip of the exponent is caught where it is written.
+
+    Attributes
+    ----------
+    unit : str
+        SI unit as written in messages (``"m"``, ``"N m"``, ``"deg/s"``).
+    limit : float
+        Largest magnitude accepted.
+    why : str
+        The physical reason for ``limit`` (README, configuration section).
+    sign : str
+        Default sign restriction: ``any`` [-limit, limit], ``positive`` (0, limit], ``nonneg``
+        [0, limit], ``negative`` [-limit, 0), ``nonpos`` [-limit, 0].
+    floor : float or None
+        Lower bound of ``any`` instead of -limit (gravity).
+    """
+
+    unit: str
+    limit: float
+    why: str
+    sign: Sign = "any"
+    floor: float | None = None
+
+    def __call__(self, sign: Sign | None = None, *, unit: str | None = None,
+                 **extra: Any) -> dict[str, Any]:
+        sign = sign or self.sign
+        lowest = -self.limit if self.floor is None else self.floor
+        lo: dict[str, float] = {"positive": {"gt": 0.0}, "nonneg": {"min": 0.0}}.get(
+            sign, {"min": lowest})
+        hi: dict[str, float] = {"negative": {"lt": 0.0}, "nonpos": {"max": 0.0}}.get(
+            sign, {"max": self.limit})
+        meta: dict[str, Any] = {**lo, **hi, "unit": self.unit if unit is None else unit}
+        for low_key, high_key in (("min", "gt"), ("max", "lt")):
+            if low_key in extra or high_key in extra:   # an explicit bound replaces that side
+                meta.pop(low_key, None)
+                meta.pop(high_key, None)
+        meta.update(extra)
+        return meta
+
+
+#: North and east positions: 100 km is ten times the longest acoustic (USBL/LBL) homing range,
+#: and the flat local NED frame of (3-1) is still good to ~0.1 % there.
+POSITION_M = Quantity("m", 1.0e5, "10x the longest acoustic homing range; flat NED frame")
+#: Depths (z down, >= 0): the deepest ocean (Challenger Deep, 10,935 m).
+DEPTH_M = Quantity("m", 11_000.0, "the deepest ocean (Challenger Deep 10,935 m)", "nonneg")
+#: Distances, radii, margins and ranges: as positions.
+DISTANCE_M = Quantity("m", 1.0e5, "as positions", "nonneg")
+#: Places on the vehicle (thruster positions, nose, metacentric height): the largest uncrewed
+#: vehicles are about 25 m long.
+BODY_M = Quantity("m", 100.0, "4x the largest uncrewed vehicles (XLUUV ~25 m)")
+#: Speeds and currents: ~20 kn, above any AUV (0.5-2.5 m/s) and the strongest tidal races (~5 m/s).
+SPEED_M_S = Quantity("m/s", 10.0, "above any AUV (0.5-2.5 m/s) and tidal race (~5 m/s)")
+#: Headings and angles: one turn either way.
+ANGLE_DEG = Quantity("deg", 360.0, "one turn")
+#: Turn rates: one turn per second (AUVs turn at 5-30 deg/s).
+RATE_DEG_S = Quantity("deg/s", 360.0, "one turn per second (AUVs: 5-30 deg/s)")
+#: Times and durations: 11.6 days, 100 km at 0.1 m/s.
+DURATION_S = Quantity("s", 1.0e6, "11.6 days: 100 km at 0.1 m/s", "nonneg")
+#: Rates of loops and publishers: above any thruster or sensor bandwidth.
+FREQUENCY_HZ = Quantity("Hz", 1000.0, "above any thruster or sensor bandwidth", "positive")
+#: Thrusts and forces: several times the propulsion of the largest AUVs (1-3 kN).
+THRUST_N = Quantity("N", 1.0e4, "several times the largest AUVs' thrust (1-3 kN)")
+#: Moments: 10 kN on a 10 m lever.
+MOMENT_NM = Quantity("N m", 1.0e5, "10 kN on a 10 m lever")
+#: Thrust rates: full thrust within a second.
+THRUST_RATE_N_S = Quantity("N/s", 1.0e4, "full thrust within 1 s", "positive")
+#: Moment rates: full moment within a second.
+MOMENT_RATE_NM_S = Quantity("N m/s", 1.0e5, "full moment within 1 s", "positive")
+#: Masses: 100 t, the largest uncrewed underwater vehicles (~50 t) with their added mass.
+MASS_KG = Quantity("kg", 1.0e5, "the largest UUVs (~50 t) with added mass")
+#: Moments of inertia: m L^2 / 12 of 100 t over 25 m is 5e6 kg m^2.
+INERTIA_KG_M2 = Quantity("kg m^2", 1.0e7, "m L^2/12 of 100 t over 25 m is 5e6")
+#: Hydrodynamic coefficients (added mass, damping, lift; unit per key): those of a 100 t,
+#: 25 m vehicle stay below this.
+HYDRODYNAMIC = Quantity("SI", 1.0e7, "a 100 t, 25 m vehicle's coefficients stay below this")
+#: Gravity: Earth's surface gravity is 9.780 (equator) to 9.832 m/s^2 (poles).
+GRAVITY_M_S2 = Quantity("m/s^2", 9.9, "Earth's surface gravity 9.780-9.832 m/s^2", floor=9.7)
+#: Control gains (``*_1_s``, ``*_1_s2``, ``*_m_s2``, ``*_deg_s2``) and the like: within what a
+#: 1 kHz loop can realise.
+GAIN = Quantity("SI", 1.0e4, "what a 1 kHz loop can realise", "nonneg")
+#: Noise coefficients c of sigma = c D^2 (5-35): c = 1 gives 1 m at 1 m range (the thesis: 4.1e-6).
+NOISE_COEFFICIENT_1_M2 = Quantity("1/m^2", 1.0, "1 m sigma at 1 m range (thesis 4.1e-6)", "nonneg")
+#: Random-walk intensities (process noise): 100 m per square-root second.
+DIFFUSION_M2_S = Quantity("m^2/s", 1.0e4, "a random walk of 100 m per sqrt(s)", "nonneg")
+#: Dimensionless weights (objective weights, penalty factors).
+WEIGHT = Quantity("", 1.0e12, "dimensionless weights", "nonneg")
+
+#: Every kind, for the documentation (README, configuration section).
+QUANTITIES: dict[str, Quantity] = {
+    name: value for name, value in globals().items() if isinstance(value, Quantity)}
+
+
+def describe_range(meta: Mapping[str, Any]) -> str:
+    """The range of a field's metadata as text: ``(0, 1000] Hz``, ``[-100000, 100000] m``,
+    ``[0, inf)``; "" if it has no bounds."""
+    if not any(k in meta for k in ("min", "max", "gt", "lt")):
+        return ""
+    low = (f"[{_bound(meta['min'])}" if "min" in meta
+           else f"({_bound(meta['gt'])}" if "gt" in meta else "(-inf")
+    high = (f"{_bound(meta['max'])}]" if "max" in meta
+            else f"{_bound(meta['lt'])})" if "lt" in meta else "inf)")
+    unit = meta.get("unit", "")
+    return f"{low}, {high}" + (f" {unit}" if unit and unit != "SI" else "")
+
+
 # --------------------------------------------------------------------------------------------------
 # Generic validator
 # --------------------------------------------------------------------------------------------------
@@ -164,7 +351,16 @@ def _check_range(value: float, meta: Mapping[str, Any], source: Path | None, key
     )
     for name, ok, symbol in bounds:
         if name in meta and not ok(value, meta[name]):
-            raise ConfigError(source, key, f"must be {symbol} {meta[name]}, got {_describe(value)}")
+            allowed = describe_range(meta)
+            raise ConfigError(source, key, f"must be {symbol} {_bound(meta[name])}, got "
+                              f"{_describe(value)} (allowed: {allowed})", value=value,
+                              has_value=True, allowed=allowed, out_of_range=True)
+
+
+def _bad_type(value: object, expected: str, meta: Mapping[str, Any], source: Path | None,
+              key: str) -> ConfigError:
+    return ConfigError(source, key, f"expected {expected}, got {_describe(value)}", value=value,
+                       has_value=True, expected=expected, allowed=describe_range(meta))
 
 
 def _convert(
@@ -183,33 +379,36 @@ def _convert(
             return _convert(value, args[0], meta, source, key)
         except ConfigError as err:
             alternative = f"the word {none_word}" if none_word is not None else "null"
-            raise ConfigError(source, key, f"{err.detail} (or {alternative})") from None
+            raise ConfigError(source, key, f"{err.detail} (or {alternative})", value=value,
+                              has_value=True, expected=err.expected, allowed=err.allowed,
+                              out_of_range=err.out_of_range) from None
     if origin is Literal:
         choices = typing.get_args(hint)
         if not any(type(value) is type(c) and value == c for c in choices):
             allowed = ", ".join(str(c) for c in choices)
-            raise ConfigError(source, key, f"expected one of {allowed}; got {_describe(value)}")
+            raise ConfigError(source, key, f"expected one of {allowed}; got {_describe(value)}",
+                              value=value, has_value=True, expected=f"one of {allowed}")
         return value
     if hint is Any:
         return value
     if hint is bool:
         if not isinstance(value, bool):
-            raise ConfigError(source, key, f"expected true or false, got {_describe(value)}")
+            raise _bad_type(value, "true or false", meta, source, key)
         return value
     if hint is int:
         if not isinstance(value, int) or isinstance(value, bool):
-            raise ConfigError(source, key, f"expected an integer, got {_describe(value)}")
+            raise _bad_type(value, "an integer", meta, source, key)
         _check_range(value, meta, source, key)
         return value
     if hint is float:
         if not _is_number(value) or not math.isfinite(value):  # type: ignore[arg-type]
-            raise ConfigError(source, key, f"expected a finite number, got {_describe(value)}")
+            raise _bad_type(value, "a finite number", meta, source, key)
         result = float(value)  # type: ignore[arg-type]
         _check_range(result, meta, source, key)
         return result
     if hint is str:
         if not isinstance(value, str):
-            raise ConfigError(source, key, f"expected a string, got {_describe(value)}")
+            raise _bad_type(value, "a string", meta, source, key)
         return value
     if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         return from_mapping(hint, value, source, key)  # type: ignore[arg-type]
@@ -281,13 +480,50 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], source: Path | None, pre
     return cls(**values)
 
 
+def check_value(cls: type, name: str, value: object, source: Path | None = None,
+                key: str | None = None) -> object:
+    """Validate one value for the field ``name`` of the dataclass ``cls`` (its type hint and
+    metadata, as :func:`from_mapping` would) and return it converted (an int for a float field
+    becomes a float). ``key`` (default ``name``) is the key the error names: a dotted YAML key, a
+    ROS parameter or a command-line option such as ``--nodes``.
+
+    Raises
+    ------
+    ConfigError
+        The value does not fit the field.
+    """
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    if name not in fields:
+        raise TypeError(f"{cls.__name__} has no field {name!r}")
+    hint = typing.get_type_hints(cls)[name]
+    return _convert(value, hint, fields[name].metadata, source, key if key is not None else name)
+
+
 # --------------------------------------------------------------------------------------------------
 # Files
 # --------------------------------------------------------------------------------------------------
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """Safe loader that rejects duplicate keys in a mapping (PyYAML silently keeps the last one)."""
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+#: Floats of the YAML 1.2 core schema: a dot or an exponent (with or without its sign), digits on
+#: at least one side of the dot; PyYAML's YAML 1.1 rule wants a dot and a signed exponent, so it
+#: reads 1e5 and 1.0e5 as strings. Underscores between digits are kept, as PyYAML allows them.
+_YAML12_FLOAT = re.compile(r"""^(?:
+     [-+]?[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
+    |[-+]?\.[0-9][0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""", re.X)
+
+
+class ConfigLoader(yaml.SafeLoader):
+    """The project's YAML loader: PyYAML's safe loader with YAML 1.2 floats (``1e5``, ``1.0e5``,
+    ``.5``, ``-2.5E-3`` are numbers) that rejects duplicate keys in a mapping (PyYAML silently
+    keeps the last one). Every configuration file is read through it (:func:`read_yaml`)."""
+
+    yaml_implicit_resolvers = {
+        first: [(tag, regexp) for tag, regexp in resolvers if tag != _FLOAT_TAG]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
         seen: set[Any] = set()
@@ -307,8 +543,24 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-def _read_yaml(path: Path) -> dict[str, Any]:
-    """Read a YAML file whose top level is a mapping; every failure is a ConfigError."""
+ConfigLoader.add_implicit_resolver(_FLOAT_TAG, _YAML12_FLOAT, list("-+0123456789."))
+
+
+def yaml_load(text: str) -> Any:
+    """Parse YAML text with :class:`ConfigLoader` (raises ``yaml.YAMLError``)."""
+    return yaml.load(text, Loader=ConfigLoader)  # noqa: S506 (a SafeLoader subclass)
+
+
+def read_yaml(path: Path) -> dict[str, Any]:
+    """Read a YAML file whose top level is a mapping with :class:`ConfigLoader`.
+
+    Raises
+    ------
+    ConfigError
+        Missing or unreadable file, YAML syntax error, duplicate key, or a top level that is not
+        a mapping (the message names the file, and the line of a syntax error).
+    """
+    path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -316,7 +568,7 @@ def _read_yaml(path: Path) -> dict[str, Any]:
     except (OSError, UnicodeDecodeError) as err:
         raise ConfigError(path, "", f"cannot read file ({err})") from None
     try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+        data = yaml_load(text)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         problem = getattr(err, "problem", None) or str(err)
@@ -415,10 +667,7 @@ def _resolve(
             if candidate.stem.lower() == name.lower():
                 return candidate
     available = sorted(p.stem for p in directory.glob("*.yaml")) if directory.is_dir() else []
-    raise ConfigError(
-        exact, "", f"file not found: no {kind[:-1]} named {name!r} in {directory} "
-        f"(available: {', '.join(available) or 'none'})"
-    )
+    raise UnknownNameError(kind[:-1], name, directory, available)
 
 
 def load_settings(cls: type[T], path: Path, section: str) -> T:
@@ -445,7 +694,7 @@ def load_settings(cls: type[T], path: Path, section: str) -> T:
         Missing or unreadable file, YAML syntax error, missing section or invalid values.
     """
     path = Path(path)
-    node: Any = _read_yaml(path)
+    node: Any = read_yaml(path)
     walked: list[str] = []
     for part in section.split("."):
         parent = ".".join(walked)
@@ -558,10 +807,10 @@ class StationParams:
 class NoFlyZone:
     """Spherical no-fly zone (3-43): centre in {n} (NED, m) and radius (m)."""
 
-    north_m: float
-    east_m: float
-    depth_m: float = field(metadata={"min": 0.0})
-    radius_m: float = field(metadata={"gt": 0.0})
+    north_m: float = field(metadata=POSITION_M())
+    east_m: float = field(metadata=POSITION_M())
+    depth_m: float = field(metadata=DEPTH_M())
+    radius_m: float = field(metadata=DISTANCE_M("positive"))
 
     @property
     def center(self) -> NDArray[np.float64]:
@@ -699,22 +948,21 @@ class Scenario:
 # YAML schemas (validated by from_mapping, then converted to the public types)
 # --------------------------------------------------------------------------------------------------
 
-_POS = {"gt": 0.0}
-_NONPOS = {"max": 0.0}
-_NONNEG = {"min": 0.0}
+_DRAG = HYDRODYNAMIC("nonpos")     # drag and added-mass coefficients are <= 0
+_COUPLING = HYDRODYNAMIC()         # lift and coupling terms of either sign
 
 
 @dataclass(frozen=True)
 class _ReducedModelYaml:
-    mass_surge_kg: float = field(metadata=_POS)
-    mass_heave_kg: float = field(metadata=_POS)
-    inertia_yaw_kg_m2: float = field(metadata=_POS)
-    drag_surge_linear_kg_s: float = field(metadata=_NONPOS)
-    drag_surge_quadratic_kg_m: float = field(metadata=_NONPOS)
-    drag_heave_linear_kg_s: float = field(metadata=_NONPOS)
-    drag_heave_quadratic_kg_m: float = field(metadata=_NONPOS)
-    drag_yaw_linear_kg_m2_s: float = field(metadata=_NONPOS)
-    drag_yaw_quadratic_kg_m2: float = field(metadata=_NONPOS)
+    mass_surge_kg: float = field(metadata=MASS_KG("positive"))
+    mass_heave_kg: float = field(metadata=MASS_KG("positive"))
+    inertia_yaw_kg_m2: float = field(metadata=INERTIA_KG_M2("positive"))
+    drag_surge_linear_kg_s: float = field(metadata=_DRAG)
+    drag_surge_quadratic_kg_m: float = field(metadata=_DRAG)
+    drag_heave_linear_kg_s: float = field(metadata=_DRAG)
+    drag_heave_quadratic_kg_m: float = field(metadata=_DRAG)
+    drag_yaw_linear_kg_m2_s: float = field(metadata=_DRAG)
+    drag_yaw_quadratic_kg_m2: float = field(metadata=_DRAG)
 
 
 @dataclass(frozen=True)
@@ -727,18 +975,18 @@ class _VehicleYaml:
 
 @dataclass(frozen=True)
 class _GeometryYaml:
-    mouth_radius_m: float = field(metadata=_POS)
-    throat_radius_m: float = field(metadata=_POS)
-    sector_length_m: float = field(metadata=_POS)
-    entrance_angle_deg: float = field(metadata={"gt": 0.0, "max": 360.0})
+    mouth_radius_m: float = field(metadata=BODY_M("positive"))
+    throat_radius_m: float = field(metadata=BODY_M("positive"))
+    sector_length_m: float = field(metadata=BODY_M("positive"))
+    entrance_angle_deg: float = field(metadata=ANGLE_DEG("positive"))
 
 
 @dataclass(frozen=True)
 class _EnablingYaml:
     heading_fraction_of_entrance_angle: float = field(metadata={"gt": 0.0, "max": 1.0})
-    surge_m_s: float = field(metadata=_POS)
-    heave_m_s: float = field(metadata=_POS)
-    yaw_rate_deg_s: float = field(metadata=_POS)
+    surge_m_s: float = field(metadata=SPEED_M_S("positive"))
+    heave_m_s: float = field(metadata=SPEED_M_S("positive"))
+    yaw_rate_deg_s: float = field(metadata=RATE_DEG_S("positive"))
 
 
 @dataclass(frozen=True)
@@ -751,52 +999,49 @@ class _StationYaml:
 
 @dataclass(frozen=True)
 class _CurrentYaml:
-    north: float
-    east: float
+    north: float = field(metadata=SPEED_M_S())
+    east: float = field(metadata=SPEED_M_S())
 
 
 @dataclass(frozen=True)
 class _StartYaml:
-    north_m: float
-    east_m: float
-    depth_m: float = field(metadata=_NONNEG)
-    heading_deg: float
-    surge_m_s: float
-    heave_m_s: float
-    yaw_rate_deg_s: float
+    north_m: float = field(metadata=POSITION_M())
+    east_m: float = field(metadata=POSITION_M())
+    depth_m: float = field(metadata=DEPTH_M())
+    heading_deg: float = field(metadata=ANGLE_DEG())
+    surge_m_s: float = field(metadata=SPEED_M_S())
+    heave_m_s: float = field(metadata=SPEED_M_S())
+    yaw_rate_deg_s: float = field(metadata=RATE_DEG_S())
 
 
 @dataclass(frozen=True)
 class _DockYaml:
-    north_m: float
-    east_m: float
-    depth_m: float = field(metadata=_NONNEG)
-    heading_deg: float
-
-
-_FREE = {"gt": 0.0, "none_word": "free"}
+    north_m: float = field(metadata=POSITION_M())
+    east_m: float = field(metadata=POSITION_M())
+    depth_m: float = field(metadata=DEPTH_M())
+    heading_deg: float = field(metadata=ANGLE_DEG())
 
 
 @dataclass(frozen=True)
 class _ArrivalYaml:
-    surge_m_s: float | None = field(metadata=_FREE)
-    time_s: float | None = field(metadata=_FREE)
+    surge_m_s: float | None = field(metadata=SPEED_M_S("positive", none_word="free"))
+    time_s: float | None = field(metadata=DURATION_S("positive", none_word="free"))
 
 
 @dataclass(frozen=True)
 class _ObjectiveYaml:
-    energy: float = field(default=0.0, metadata=_NONNEG)
-    time: float = field(default=0.0, metadata=_NONNEG)
+    energy: float = field(default=0.0, metadata=WEIGHT())
+    time: float = field(default=0.0, metadata=WEIGHT())
 
 
 @dataclass(frozen=True)
 class _LimitsYaml:
-    surge_thrust_n: float = field(metadata=_POS)
-    heave_thrust_n: float = field(metadata=_POS)
-    yaw_moment_nm: float = field(metadata=_POS)
-    yaw_rate_deg_s: float = field(metadata=_POS)
-    thrust_rate_n_s: float = field(metadata=_POS)
-    yaw_moment_rate_nm_s: float = field(metadata=_POS)
+    surge_thrust_n: float = field(metadata=THRUST_N("positive"))
+    heave_thrust_n: float = field(metadata=THRUST_N("positive"))
+    yaw_moment_nm: float = field(metadata=MOMENT_NM("positive"))
+    yaw_rate_deg_s: float = field(metadata=RATE_DEG_S("positive"))
+    thrust_rate_n_s: float = field(metadata=THRUST_RATE_N_S())
+    yaw_moment_rate_nm_s: float = field(metadata=MOMENT_RATE_NM_S())
 
 
 @dataclass(frozen=True)
@@ -845,7 +1090,7 @@ def load_vehicle(name_or_path: str | Path, config_dir: Path | None = None) -> Ve
         Missing file, YAML syntax error or invalid values.
     """
     path = _resolve(name_or_path, "vehicles", config_dir)
-    raw = from_mapping(_VehicleYaml, _read_yaml(path), path, "")
+    raw = from_mapping(_VehicleYaml, read_yaml(path), path, "")
     m = raw.reduced_model
     return VehicleParams(
         name=raw.name,
@@ -887,7 +1132,7 @@ def load_station(name_or_path: str | Path, config_dir: Path | None = None) -> St
         Missing file, YAML syntax error or invalid values.
     """
     path = _resolve(name_or_path, "stations", config_dir)
-    raw = from_mapping(_StationYaml, _read_yaml(path), path, "")
+    raw = from_mapping(_StationYaml, read_yaml(path), path, "")
     g, e = raw.geometry, raw.docking_enabling
     if g.throat_radius_m >= g.mouth_radius_m:
         raise ConfigError(
@@ -992,7 +1237,7 @@ def load_scenario(name_or_path: str | Path, config_dir: Path | None = None) -> S
         (a missing one is reported against the scenario's ``vehicle``/``station`` key).
     """
     path = _resolve(name_or_path, "scenarios", config_dir)
-    raw = from_mapping(_ScenarioYaml, _read_yaml(path), path, "")
+    raw = from_mapping(_ScenarioYaml, read_yaml(path), path, "")
     objective = _objective(raw.objective, path)
     zones = _no_fly_zones(raw.no_fly_zones, path)
 
@@ -1071,73 +1316,73 @@ def _load_referenced(
 
 @dataclass(frozen=True)
 class _SimRigidBodyYaml:
-    mass_kg: float = field(metadata=_POS)
-    inertia_xx_kg_m2: float = field(metadata=_POS)
-    inertia_yy_kg_m2: float = field(metadata=_POS)
-    inertia_zz_kg_m2: float = field(metadata=_POS)
-    gravity_m_s2: float = field(metadata=_POS)
-    net_buoyancy_n: float
-    metacentric_height_m: float = field(metadata=_POS)
-    nose_x_m: float = field(metadata=_POS)
+    mass_kg: float = field(metadata=MASS_KG("positive"))
+    inertia_xx_kg_m2: float = field(metadata=INERTIA_KG_M2("positive"))
+    inertia_yy_kg_m2: float = field(metadata=INERTIA_KG_M2("positive"))
+    inertia_zz_kg_m2: float = field(metadata=INERTIA_KG_M2("positive"))
+    gravity_m_s2: float = field(metadata=GRAVITY_M_S2())
+    net_buoyancy_n: float = field(metadata=THRUST_N())
+    metacentric_height_m: float = field(metadata=BODY_M("positive"))
+    nose_x_m: float = field(metadata=BODY_M("positive"))
 
 
 @dataclass(frozen=True)
 class _SimAddedMassYaml:
-    x_udot_kg: float = field(metadata=_NONPOS)
-    y_vdot_kg: float = field(metadata=_NONPOS)
-    z_wdot_kg: float = field(metadata=_NONPOS)
-    k_pdot_kg_m2: float = field(metadata=_NONPOS)
-    m_qdot_kg_m2: float = field(metadata=_NONPOS)
-    n_rdot_kg_m2: float = field(metadata=_NONPOS)
-    y_rdot_kg_m: float
-    z_qdot_kg_m: float
-    m_wdot_kg_m: float
-    n_vdot_kg_m: float
+    x_udot_kg: float = field(metadata=_DRAG)
+    y_vdot_kg: float = field(metadata=_DRAG)
+    z_wdot_kg: float = field(metadata=_DRAG)
+    k_pdot_kg_m2: float = field(metadata=_DRAG)
+    m_qdot_kg_m2: float = field(metadata=_DRAG)
+    n_rdot_kg_m2: float = field(metadata=_DRAG)
+    y_rdot_kg_m: float = field(metadata=_COUPLING)
+    z_qdot_kg_m: float = field(metadata=_COUPLING)
+    m_wdot_kg_m: float = field(metadata=_COUPLING)
+    n_vdot_kg_m: float = field(metadata=_COUPLING)
 
 
 @dataclass(frozen=True)
 class _SimDampingYaml:
-    sway_linear_kg_s: float = field(metadata=_NONPOS)
-    sway_quadratic_kg_m: float = field(metadata=_NONPOS)
-    roll_linear_kg_m2_s: float = field(metadata=_NONPOS)
-    roll_quadratic_kg_m2: float = field(metadata=_NONPOS)
-    pitch_linear_kg_m2_s: float = field(metadata=_NONPOS)
-    pitch_quadratic_kg_m2: float = field(metadata=_NONPOS)
+    sway_linear_kg_s: float = field(metadata=_DRAG)
+    sway_quadratic_kg_m: float = field(metadata=_DRAG)
+    roll_linear_kg_m2_s: float = field(metadata=_DRAG)
+    roll_quadratic_kg_m2: float = field(metadata=_DRAG)
+    pitch_linear_kg_m2_s: float = field(metadata=_DRAG)
+    pitch_quadratic_kg_m2: float = field(metadata=_DRAG)
 
 
 @dataclass(frozen=True)
 class _SimLiftYaml:
-    y_uv_kg_m: float
-    z_uw_kg_m: float
-    m_uw_kg: float
-    n_uv_kg: float
-    y_ur_kg: float
-    z_uq_kg: float
-    m_uq_kg_m: float
-    n_ur_kg_m: float
-    y_rr_kg_m: float
-    z_qq_kg_m: float
-    m_ww_kg: float
-    n_vv_kg: float
+    y_uv_kg_m: float = field(metadata=_COUPLING)
+    z_uw_kg_m: float = field(metadata=_COUPLING)
+    m_uw_kg: float = field(metadata=_COUPLING)
+    n_uv_kg: float = field(metadata=_COUPLING)
+    y_ur_kg: float = field(metadata=_COUPLING)
+    z_uq_kg: float = field(metadata=_COUPLING)
+    m_uq_kg_m: float = field(metadata=_COUPLING)
+    n_ur_kg_m: float = field(metadata=_COUPLING)
+    y_rr_kg_m: float = field(metadata=_COUPLING)
+    z_qq_kg_m: float = field(metadata=_COUPLING)
+    m_ww_kg: float = field(metadata=_COUPLING)
+    n_vv_kg: float = field(metadata=_COUPLING)
 
 
 @dataclass(frozen=True)
 class _SimPairYaml:
-    fore_x_m: float = field(metadata=_POS)
-    aft_x_m: float = field(metadata={"lt": 0.0})
-    max_thrust_n: float = field(metadata=_POS)
+    fore_x_m: float = field(metadata=BODY_M("positive"))
+    aft_x_m: float = field(metadata=BODY_M("negative"))
+    max_thrust_n: float = field(metadata=THRUST_N("positive"))
 
 
 @dataclass(frozen=True)
 class _SimPitchHoldYaml:
-    stiffness_nm_rad: float = field(metadata=_NONNEG)
-    damping_nm_s_rad: float = field(metadata=_NONNEG)
+    stiffness_nm_rad: float = field(metadata=HYDRODYNAMIC("nonneg", unit="N m/rad"))
+    damping_nm_s_rad: float = field(metadata=HYDRODYNAMIC("nonneg", unit="N m s/rad"))
 
 
 @dataclass(frozen=True)
 class _SimThrustersYaml:
-    time_constant_s: float = field(metadata=_POS)
-    main_max_thrust_n: float = field(metadata=_POS)
+    time_constant_s: float = field(metadata=DURATION_S("positive", max=10.0))
+    main_max_thrust_n: float = field(metadata=THRUST_N("positive"))
     lateral: _SimPairYaml
     vertical: _SimPairYaml
     pitch_hold: _SimPitchHoldYaml
@@ -1311,7 +1556,7 @@ def load_sim_vehicle(name_or_path: str | Path, config_dir: Path | None = None) -
     """
     path = _resolve(name_or_path, "vehicles", config_dir)
     reduced = load_vehicle(path, config_dir)
-    raw = from_mapping(_SimVehicleYaml, _read_yaml(path), path, "")
+    raw = from_mapping(_SimVehicleYaml, read_yaml(path), path, "")
     s = raw.sim
     rb, am, d, lift, th = s.rigid_body, s.added_mass, s.damping, s.lift, s.thrusters
     _check_reduction(path, "sim.added_mass.x_udot_kg", rb.mass_kg - am.x_udot_kg,

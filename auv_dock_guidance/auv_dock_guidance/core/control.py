@@ -56,15 +56,14 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .config import VehicleParams, default_config_dir, load_settings
+from .config import (ANGLE_DEG, DISTANCE_M, DURATION_S, FREQUENCY_HZ, GAIN, RATE_DEG_S, SPEED_M_S,
+                     VehicleParams, default_config_dir, load_settings)
 from .guidance import ReferencePath, TravelingWaypoint
 from .model import Current, hydrodynamic_forces
 from .result import TrajectoryResult
 
 __all__ = ["ControlCommand", "ControllerSettings", "DockingController"]
 
-_POS = {"gt": 0.0}
-_NONNEG = {"min": 0.0}
 _TWO_PI = 2.0 * math.pi
 #: Wanted water speed below which station keeping keeps its heading (m/s).
 _STATION_MIN_SPEED_M_S = 0.05
@@ -75,42 +74,42 @@ class ControllerSettings:
     """Traveling-waypoint + SMC settings (``config/nodes/dock_controller.yaml``, section
     ``dock_controller.ros__parameters``). SI units; angles in degrees only in ``*_deg*`` keys."""
 
-    rate_hz: float = field(default=20.0, metadata=_POS)
-    lookahead_m: float = field(default=1.0, metadata=_POS)
-    search_window_m: float = field(default=5.0, metadata=_POS)
-    reference_step_s: float = field(default=0.05, metadata=_POS)
-    final_leg_extension_m: float = field(default=10.0, metadata=_NONNEG)
+    rate_hz: float = field(default=20.0, metadata=FREQUENCY_HZ())
+    lookahead_m: float = field(default=1.0, metadata=DISTANCE_M("positive"))
+    search_window_m: float = field(default=5.0, metadata=DISTANCE_M("positive"))
+    reference_step_s: float = field(default=0.05, metadata=DURATION_S("positive", max=10.0))
+    final_leg_extension_m: float = field(default=10.0, metadata=DISTANCE_M())
     los_weight: float = field(default=1.0, metadata={"min": 0.0, "max": 1.0})
-    los_max_intercept_deg: float = field(default=60.0, metadata={"gt": 0.0, "max": 90.0})
+    los_max_intercept_deg: float = field(default=60.0, metadata=ANGLE_DEG("positive", max=90.0))
     terminal_los_weight: float = field(default=0.0, metadata={"min": 0.0, "max": 1.0})
     terminal_schedule_weight: float = field(default=0.0, metadata={"min": 0.0, "max": 1.0})
-    terminal_blend_m: float = field(default=4.0, metadata=_NONNEG)
-    actuator_lag_s: float = field(default=0.2, metadata=_NONNEG)
+    terminal_blend_m: float = field(default=4.0, metadata=DISTANCE_M())
+    actuator_lag_s: float = field(default=0.2, metadata=DURATION_S(max=10.0))
     # surge: e = schedule error (m), v = u
-    surge_lambda_1_s: float = field(default=0.3, metadata=_NONNEG)
-    surge_integral_1_s2: float = field(default=0.05, metadata=_NONNEG)
-    surge_gain_m_s2: float = field(default=0.3, metadata=_NONNEG)
-    surge_boundary_layer_m_s: float = field(default=0.05, metadata=_POS)
-    surge_max_correction_m_s: float = field(default=0.3, metadata=_POS)
+    surge_lambda_1_s: float = field(default=0.3, metadata=GAIN(unit="1/s"))
+    surge_integral_1_s2: float = field(default=0.05, metadata=GAIN(unit="1/s^2"))
+    surge_gain_m_s2: float = field(default=0.3, metadata=GAIN(unit="m/s^2"))
+    surge_boundary_layer_m_s: float = field(default=0.05, metadata=SPEED_M_S("positive"))
+    surge_max_correction_m_s: float = field(default=0.3, metadata=SPEED_M_S("positive"))
     surge_damping_compensation: float = field(default=1.0, metadata={"min": 0.0, "max": 1.0})
     # heave: e = depth error (m), v = w
-    heave_lambda_1_s: float = field(default=0.5, metadata=_NONNEG)
-    heave_integral_1_s2: float = field(default=0.05, metadata=_NONNEG)
-    heave_gain_m_s2: float = field(default=0.3, metadata=_NONNEG)
-    heave_boundary_layer_m_s: float = field(default=0.05, metadata=_POS)
-    heave_max_correction_m_s: float = field(default=0.3, metadata=_POS)
+    heave_lambda_1_s: float = field(default=0.5, metadata=GAIN(unit="1/s"))
+    heave_integral_1_s2: float = field(default=0.05, metadata=GAIN(unit="1/s^2"))
+    heave_gain_m_s2: float = field(default=0.3, metadata=GAIN(unit="m/s^2"))
+    heave_boundary_layer_m_s: float = field(default=0.05, metadata=SPEED_M_S("positive"))
+    heave_max_correction_m_s: float = field(default=0.3, metadata=SPEED_M_S("positive"))
     heave_damping_compensation: float = field(default=1.0, metadata={"min": 0.0, "max": 1.0})
     # yaw: e = heading error (rad), v = r
-    yaw_lambda_1_s: float = field(default=1.0, metadata=_NONNEG)
-    yaw_integral_1_s2: float = field(default=0.05, metadata=_NONNEG)
-    yaw_gain_deg_s2: float = field(default=40.0, metadata=_NONNEG)
-    yaw_boundary_layer_deg_s: float = field(default=3.0, metadata=_POS)
-    yaw_max_correction_deg_s: float = field(default=10.0, metadata=_POS)
+    yaw_lambda_1_s: float = field(default=1.0, metadata=GAIN(unit="1/s"))
+    yaw_integral_1_s2: float = field(default=0.05, metadata=GAIN(unit="1/s^2"))
+    yaw_gain_deg_s2: float = field(default=40.0, metadata=GAIN(unit="deg/s^2"))
+    yaw_boundary_layer_deg_s: float = field(default=3.0, metadata=RATE_DEG_S("positive"))
+    yaw_max_correction_deg_s: float = field(default=10.0, metadata=RATE_DEG_S("positive"))
     yaw_damping_compensation: float = field(default=0.0, metadata={"min": 0.0, "max": 1.0})
     thrust_limit_fraction: float = field(default=1.0, metadata={"gt": 0.0, "max": 1.0})
     integral_limit_fraction: float = field(default=0.25, metadata={"min": 0.0, "max": 1.0})
     safe_command: Literal["zero", "station_keeping"] = "zero"
-    odometry_timeout_s: float = field(default=0.5, metadata=_POS)
+    odometry_timeout_s: float = field(default=0.5, metadata=DURATION_S("positive"))
 
     @classmethod
     def load(cls, config_dir: Path | None = None) -> ControllerSettings:

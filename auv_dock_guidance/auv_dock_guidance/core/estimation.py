@@ -72,6 +72,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.stats import chi2
 
+from .config import (ANGLE_DEG, DEPTH_M, DIFFUSION_M2_S, DISTANCE_M, DURATION_S,
+                     NOISE_COEFFICIENT_1_M2)
 from .frames import rotation_body_to_ned
 
 __all__ = [
@@ -210,20 +212,21 @@ class NavigationPose:
 class EstimatorSettings:
     """Settings of :class:`DockEstimator` (``config/nodes/dock_estimator.yaml``). SI units."""
 
-    noise_coefficient: float = field(default=THESIS_NOISE_COEFFICIENT, metadata={"gt": 0.0})
-    min_sigma_m: float = field(default=0.02, metadata={"gt": 0.0})
-    process_noise_m2_s: float = field(default=0.0, metadata={"min": 0.0})
+    noise_coefficient: float = field(default=THESIS_NOISE_COEFFICIENT,
+                                     metadata=NOISE_COEFFICIENT_1_M2("positive"))
+    min_sigma_m: float = field(default=0.02, metadata=DISTANCE_M("positive"))
+    process_noise_m2_s: float = field(default=0.0, metadata=DIFFUSION_M2_S())
     gate_probability: float = field(default=0.999, metadata={"gt": 0.0, "lt": 1.0})
-    max_fix_age_s: float = field(default=5.0, metadata={"gt": 0.0})
-    max_navigation_lag_s: float = field(default=1.0, metadata={"gt": 0.0})
-    min_range_m: float = field(default=0.5, metadata={"min": 0.0})
-    max_range_m: float = field(default=2000.0, metadata={"gt": 0.0})
-    prior_sigma_m: float = field(default=0.0, metadata={"min": 0.0})
+    max_fix_age_s: float = field(default=5.0, metadata=DURATION_S("positive"))
+    max_navigation_lag_s: float = field(default=1.0, metadata=DURATION_S("positive"))
+    min_range_m: float = field(default=0.5, metadata=DISTANCE_M())
+    max_range_m: float = field(default=2000.0, metadata=DISTANCE_M("positive"))
+    prior_sigma_m: float = field(default=0.0, metadata=DISTANCE_M())
     # plausibility of every fix (module docstring)
-    min_station_depth_m: float = 0.0
-    max_station_depth_m: float = field(default=100.0, metadata={"gt": 0.0})
-    max_range_noise_std_m: float = field(default=100.0, metadata={"gt": 0.0})
-    max_bearing_noise_std_deg: float = field(default=30.0, metadata={"gt": 0.0})
+    min_station_depth_m: float = field(default=0.0, metadata=DEPTH_M())
+    max_station_depth_m: float = field(default=100.0, metadata=DEPTH_M("positive"))
+    max_range_noise_std_m: float = field(default=100.0, metadata=DISTANCE_M("positive"))
+    max_bearing_noise_std_deg: float = field(default=30.0, metadata=ANGLE_DEG("positive"))
     # lock and re-lock (module docstring); relock_after 0 = never, 1 is refused (no test)
     lock_fixes: int = field(default=1, metadata={"min": 1, "max": 100})
     relock_after: int = field(default=3, metadata={"min": 0, "max": 100})

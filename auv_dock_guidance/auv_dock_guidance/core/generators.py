@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Protocol
 
+from .config import check_value
 from .problem import DockingProblem
 from .result import TrajectoryResult
 
@@ -31,13 +32,17 @@ def make_generator(method: str, config_dir: Path | None = None, *, nodes: int | 
 
     ``nodes`` overrides the configured node count; ``options`` are method-specific overrides
     (pseudospectral methods: ``tolerance``, ``mesh_iterations``, ``guess``; None = configured).
-    Raises ValueError for an unknown method or an option the method does not take.
+    Raises ValueError for an unknown method or an option the method does not take, and
+    ConfigError (naming ``--nodes``, ``--tolerance``, ...) for a value outside the range of the
+    setting it overrides.
     """
     if method == "idvd":
         from .idvd import IdvdGenerator, IdvdSettings
 
         if options:
             raise ValueError(f"idvd takes no options {sorted(options)}")
+        if nodes is not None:
+            check_value(IdvdSettings, "nodes_fixed_time", nodes, key="--nodes")
         return IdvdGenerator(IdvdSettings.load(config_dir), nodes=nodes)
     if method in ("lgl", "cgl", "lgr-hp"):
         from .pseudospectral import PseudospectralGenerator, PseudospectralSettings
@@ -45,6 +50,13 @@ def make_generator(method: str, config_dir: Path | None = None, *, nodes: int | 
         unknown = set(options) - {"tolerance", "mesh_iterations", "guess"}
         if unknown:
             raise ValueError(f"{method} takes no options {sorted(unknown)}")
+        overridden = {"tolerance": "hp_tolerance", "mesh_iterations": "hp_max_mesh_iterations"}
+        if method != "lgr-hp":  # its mesh adapts: the generator ignores nodes
+            overridden["nodes"] = f"{method}_nodes"
+        for option, value in {**options, "nodes": nodes}.items():
+            if value is not None and option in overridden:
+                check_value(PseudospectralSettings, overridden[option], value,
+                            key="--" + option.replace("_", "-"))
         return PseudospectralGenerator(method, PseudospectralSettings.load(config_dir),
                                        nodes=nodes, config_dir=config_dir, **options)
     raise ValueError(f"unknown method {method!r}; known: {', '.join(METHODS)}")

@@ -39,7 +39,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from .config import default_config_dir, load_settings
+from .config import DISTANCE_M, DURATION_S, SPEED_M_S, WEIGHT, default_config_dir, load_settings
 from .model import hydrodynamic_forces
 from .problem import DockingProblem
 from .result import TrajectoryResult
@@ -60,18 +60,18 @@ class IdvdSettings:
     quadrature_nodes: int = field(default=24, metadata={"min": 4, "max": 500})
     bound_check_points: int = field(default=8, metadata={"min": 0, "max": 200})
     nfz_points_per_zone: int = field(default=24, metadata={"min": 4, "max": 2000})
-    nfz_window_margin_m: float = field(default=3.0, metadata={"gt": 0.0})
-    min_surge_m_s: float = field(default=0.05, metadata={"gt": 0.0})
-    max_arrival_surge_m_s: float = field(default=2.0, metadata={"gt": 0.0})
+    nfz_window_margin_m: float = field(default=3.0, metadata=DISTANCE_M("positive"))
+    min_surge_m_s: float = field(default=0.05, metadata=SPEED_M_S("positive"))
+    max_arrival_surge_m_s: float = field(default=2.0, metadata=SPEED_M_S("positive"))
     constraint_handling: Literal["constraints", "penalty"] = "constraints"
-    penalty_weight: float = field(default=1.0e4, metadata={"gt": 0.0})
+    penalty_weight: float = field(default=1.0e4, metadata=WEIGHT("positive"))
     solver: SolverName = "sqp"
     fallback_solver: SolverName | None = field(default="ipopt", metadata={"none_word": "none"})
     sqp_tolerance: float = field(default=1.0e-6, metadata={"gt": 0.0, "lt": 1.0})
     sqp_max_iterations: int = field(default=60, metadata={"min": 1})
     ipopt_tolerance: float = field(default=1.0e-8, metadata={"gt": 0.0, "lt": 1.0})
     ipopt_max_iterations: int = field(default=500, metadata={"min": 1})
-    ipopt_max_wall_time_s: float = field(default=2.0, metadata={"gt": 0.0})
+    ipopt_max_wall_time_s: float = field(default=2.0, metadata=DURATION_S("positive"))
     check_passes: int = field(default=3, metadata={"min": 0, "max": 20})
     smooth_abs_eps: float = field(default=1.0e-8, metadata={"min": 0.0})
     guess_tau_f_fraction: float = field(default=0.22, metadata={"gt": 0.0, "max": 1.0})

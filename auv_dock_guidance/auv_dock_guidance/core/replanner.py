@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
-from .config import default_config_dir, load_settings
+from .config import ANGLE_DEG, DISTANCE_M, DURATION_S, default_config_dir, load_settings
 from .evaluation import quick_check
 from .generators import Generator
 from .model import equilibrium_thrust
@@ -65,20 +65,20 @@ class ReplannerSettings:
 
     scenario: str = "s5"
     method: str = "idvd"
-    arrival_standoff_m: float = field(default=2.0, metadata={"min": 0.0})
+    arrival_standoff_m: float = field(default=2.0, metadata=DISTANCE_M())
     replan_on_estimate: bool = True
-    dock_change_threshold_m: float = field(default=0.0, metadata={"min": 0.0})
-    replan_period_s: float = field(default=0.0, metadata={"min": 0.0})
-    deviation_threshold_m: float = field(default=3.0, metadata={"min": 0.0})
-    min_replan_interval_s: float = field(default=2.0, metadata={"min": 0.0})
-    min_time_to_go_s: float = field(default=15.0, metadata={"min": 0.0})
-    reference_step_s: float = field(default=0.5, metadata={"gt": 0.0, "max": 10.0})
-    position_tolerance_m: float = field(default=0.05, metadata={"gt": 0.0})
-    heading_tolerance_deg: float = field(default=0.5, metadata={"gt": 0.0})
-    bound_tolerance: float = field(default=1.0e-3, metadata={"min": 0.0})
-    check_points: int = field(default=1001, metadata={"min": 101})
-    arrival_delay_step_s: float = field(default=5.0, metadata={"min": 0.0})
-    max_arrival_delay_s: float = field(default=20.0, metadata={"min": 0.0})
+    dock_change_threshold_m: float = field(default=0.0, metadata=DISTANCE_M())
+    replan_period_s: float = field(default=0.0, metadata=DURATION_S())
+    deviation_threshold_m: float = field(default=3.0, metadata=DISTANCE_M())
+    min_replan_interval_s: float = field(default=2.0, metadata=DURATION_S())
+    min_time_to_go_s: float = field(default=15.0, metadata=DURATION_S())
+    reference_step_s: float = field(default=0.5, metadata=DURATION_S("positive", max=10.0))
+    position_tolerance_m: float = field(default=0.05, metadata=DISTANCE_M("positive"))
+    heading_tolerance_deg: float = field(default=0.5, metadata=ANGLE_DEG("positive"))
+    bound_tolerance: float = field(default=1.0e-3, metadata={"min": 0.0, "max": 1.0})
+    check_points: int = field(default=1001, metadata={"min": 101, "max": 100_000})
+    arrival_delay_step_s: float = field(default=5.0, metadata=DURATION_S())
+    max_arrival_delay_s: float = field(default=20.0, metadata=DURATION_S())
 
     @classmethod
     def load(cls, config_dir: Path | None = None) -> ReplannerSettings:

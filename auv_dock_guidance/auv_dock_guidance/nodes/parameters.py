@@ -3,11 +3,17 @@
 A node's parameters are the fields of one or more settings dataclasses. Their defaults are the
 values loaded from ``config/nodes/<node>.yaml`` (section ``<node>: ros__parameters:``) through the
 project's validator; each is declared with a ``ParameterDescriptor`` whose description is the
-YAML line's comment and whose range comes from the field's ``min``/``max``/``gt``/``lt`` metadata
-(ROS ranges are inclusive: exclusive bounds are checked by the validator when the values are read
-back; a field's ``description`` metadata serves keys the file does not hold). Overrides from ``--params-file`` or ``parameter_overrides`` then replace the defaults, and
-the values read back go through :func:`auv_dock_guidance.core.config.from_mapping` again, so a bad
-override raises the same ``ConfigError`` a bad file would.
+YAML line's comment plus the allowed range, and whose range comes from the field's
+``min``/``max``/``gt``/``lt`` metadata (ROS ranges are inclusive: exclusive bounds are checked by
+the validator; a field's ``description`` metadata serves keys the file does not hold).
+
+Overrides (``-p``, ``--params-file``, ``parameter_overrides``) are validated *before* they are
+declared, field by field, with :func:`auv_dock_guidance.core.config.check_value`, so a bad one
+raises :class:`ParameterError` (a ``ConfigError``): one line naming the parameter, its value and
+the allowed range, e.g. ``parameter rate_hz = -5.0 is out of range (0, 1000] Hz
+(config/nodes/dock_controller.yaml)``, instead of rclpy's exception. An integer override of a
+float parameter (``-p rate_hz:=20``, which rclpy refuses for a DOUBLE parameter) is replaced by
+the equal float before the declaration, so the parameter is declared, and reads back, as a DOUBLE.
 """
 
 from __future__ import annotations
@@ -20,13 +26,15 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal, TypeVar
 
-import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
-from ..core.config import ConfigError, from_mapping
+from ..core.config import (ConfigError, check_value, describe_range, display_path, from_mapping,
+                           read_yaml)
 
-__all__ = ["declare_settings", "load_node_settings", "yaml_comments"]
+__all__ = ["ParameterError", "declare_settings", "load_node_settings", "yaml_comments"]
 
 T = TypeVar("T")
 _KEY = re.compile(r"^(\s*)([A-Za-z_][\w]*):\s*([^#]*?)\s*(?:#\s?(.*))?$")
@@ -62,14 +70,41 @@ def yaml_comments(path: Path, section: str) -> dict[str, str]:
     return result
 
 
+class ParameterError(ConfigError):
+    """A ROS parameter whose value does not fit its settings field.
+
+    ``str()`` is one line: ``parameter <name> = <value> is out of range <range> (<file>)``, or
+    ``... is not <expected> [in <range>] (<file>)`` for a value of the wrong type; ``<file>`` is
+    the node's parameter file (which documents the parameter). ``source`` and ``key`` are those of
+    the validator's error (the file and the dotted key in it); ``parameter`` is the ROS name.
+    """
+
+    def __init__(self, parameter: str, error: ConfigError, source: Path) -> None:
+        super().__init__(source, error.key, error.detail, value=error.value, has_value=True,
+                         expected=error.expected, allowed=error.allowed,
+                         out_of_range=error.out_of_range)
+        self.parameter = parameter
+        value = _show(error.value)
+        if error.out_of_range:
+            text = f"is out of range {error.allowed}"
+        elif error.expected:
+            text = f"is not {error.expected}" + (f" in {error.allowed}" if error.allowed else "")
+        else:
+            text = f"is invalid: {error.detail}"
+        self.args = (f"parameter {parameter} = {value} {text} ({display_path(Path(source))})",)
+
+
+def _show(value: object) -> str:
+    """A parameter value as typed on the command line would show it: strings quoted."""
+    return repr(value) if isinstance(value, str) else str(value)
+
+
 def load_node_settings(path: Path, section: str, classes: tuple[type, ...]) -> tuple[Any, ...]:
     """Load one section of a node's parameter file into several settings dataclasses (each key
-    belongs to the class that has that field; a key no class has is a ``ConfigError``)."""
+    belongs to the class that has that field; a key no class has is a ``ConfigError``). The file
+    is read with the project's YAML loader (YAML 1.2 floats, duplicate keys rejected)."""
     path = Path(path)
-    try:
-        data: Any = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(path, "", "file not found") from None
+    data: Any = read_yaml(path)
     for part in section.split("."):
         if not isinstance(data, Mapping) or part not in data:
             raise ConfigError(path, section, "required section is missing")
@@ -90,7 +125,9 @@ def _descriptor(f: dataclasses.Field, hint: Any, description: str) -> ParameterD
     meta = f.metadata
     lo = meta.get("min", meta.get("gt"))
     hi = meta.get("max", meta.get("lt"))
-    desc = ParameterDescriptor(description=description, read_only=True)
+    allowed = describe_range(meta)
+    desc = ParameterDescriptor(description=description + (f" (range {allowed})" if allowed else ""),
+                               read_only=True)
     if typing.get_origin(hint) is Literal:
         desc.description += " (one of: " + ", ".join(map(str, typing.get_args(hint))) + ")"
         desc.additional_constraints = "one of " + ", ".join(map(str, typing.get_args(hint)))
@@ -105,10 +142,31 @@ def _descriptor(f: dataclasses.Field, hint: Any, description: str) -> ParameterD
     return desc
 
 
+def _overrides(node: Node) -> dict[str, Parameter]:
+    """The node's parameter overrides (command line, parameter files, ``parameter_overrides``),
+    merged by rclpy into ``Node._parameter_overrides`` in the constructor; rclpy has no public
+    accessor, and this is the map ``declare_parameter`` takes an override from."""
+    overrides = getattr(node, "_parameter_overrides", None)
+    return overrides if isinstance(overrides, dict) else {}
+
+
+def _is_float(hint: Any) -> bool:
+    """``float`` or ``float | None``."""
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    return hint is float or (typing.get_origin(hint) is not None and args == [float])
+
+
+_RCLPY_VALUE = re.compile(r"Invalid parameter value \((?P<value>.*)\) for parameter\. "
+                          r"Reason: (?P<reason>.*): (?P<name>[^:]+)$")
+
+
 def declare_settings(node: Node, defaults: T, source: Path, section: str | None = None,
                      prefix: str = "") -> T:
     """Declare every field of the settings ``defaults`` on ``node`` (nested dataclasses as
     ``field.sub``), then read the parameters back and validate them into a new instance.
+
+    Each override is checked against its field before it is declared (see the module doc); an
+    integer override of a float field is declared as the equal float.
 
     Parameters
     ----------
@@ -119,13 +177,14 @@ def declare_settings(node: Node, defaults: T, source: Path, section: str | None 
 
     Raises
     ------
-    ConfigError
-        An override fails the validator (message names the file and the key).
+    ParameterError
+        An override does not fit its field (one line: parameter, value, allowed range, file).
     """
     section = section if section is not None else f"{node.get_name()}.ros__parameters"
     comments = yaml_comments(source, section) if Path(source).is_file() else {}
     cls = type(defaults)
     hints = typing.get_type_hints(cls)
+    overrides = _overrides(node)
     values: dict[str, Any] = {}
     for f in dataclasses.fields(cls):
         if not f.init:
@@ -136,9 +195,33 @@ def declare_settings(node: Node, defaults: T, source: Path, section: str | None 
             values[f.name] = dataclasses.asdict(
                 declare_settings(node, value, source, section, prefix=name + "."))
             continue
+        if name in overrides:
+            given = overrides[name].value
+            try:
+                checked = check_value(cls, f.name, given, Path(source), f"{section}.{name}")
+            except ConfigError as err:
+                raise ParameterError(name, err, Path(source)) from None
+            if _is_float(hints[f.name]) and isinstance(given, int):
+                overrides[name] = Parameter(name, Parameter.Type.DOUBLE, checked)
         text = (comments.get(name, "") or f.metadata.get("description", "")
                 or f"see {Path(source).name}")
-        node.declare_parameter(name, value, _descriptor(f, hints[f.name], text))
+        try:
+            node.declare_parameter(name, value, _descriptor(f, hints[f.name], text))
+        except ParameterException as err:  # a refusal the check above did not foresee
+            given = overrides[name].value if name in overrides else value
+            raise ParameterError(name, _rclpy_error(err, f"{section}.{name}", given),
+                                 Path(source)) from err
         values[f.name] = node.get_parameter(name).value
-    return from_mapping(cls, values, Path(source), section + ("." + prefix.rstrip(".")
-                                                              if prefix else ""))
+    key = section + ("." + prefix.rstrip(".") if prefix else "")
+    try:
+        return from_mapping(cls, values, Path(source), key)
+    except ConfigError as err:
+        parameter = err.key[len(section) + 1:] if err.key.startswith(section + ".") else err.key
+        raise ParameterError(parameter, err, Path(source)) from None
+
+
+def _rclpy_error(err: ParameterException, key: str, value: object) -> ConfigError:
+    """rclpy's refusal as a validator error (its reason as the detail)."""
+    match = _RCLPY_VALUE.match(str(err))
+    detail = match["reason"] if match else str(err)
+    return ConfigError(None, key, detail, value=value, has_value=True)

@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from auv_dock_guidance.core.config import ConfigError, Scenario, default_config_dir, \
-    load_settings
+from auv_dock_guidance.core.config import ANGLE_DEG, DISTANCE_M, SPEED_M_S, ConfigError, Scenario, \
+    default_config_dir, load_settings
 
 __all__ = ["TESTS", "CampaignConfig", "CurrentRange", "Interval", "PerturbationSpec", "PoseSpread",
            "TrialDraw", "apply_draw", "campaign_config_path", "draw_trial", "load_campaign_config",
@@ -29,25 +29,23 @@ __all__ = ["TESTS", "CampaignConfig", "CurrentRange", "Interval", "PerturbationS
 #: The campaign tests of thesis 4.8 / 5.5, in order.
 TESTS: tuple[str, ...] = ("mc1", "mc2", "mc3")
 
-_NONNEG = {"min": 0.0}
-
-
 @dataclass(frozen=True)
 class PoseSpread:
     """Half-widths h of a uniform pose perturbation ``U(-h, +h)`` (m, m, m, deg in the file)."""
 
-    north_m: float = field(default=0.0, metadata=_NONNEG)
-    east_m: float = field(default=0.0, metadata=_NONNEG)
-    depth_m: float = field(default=0.0, metadata=_NONNEG)
-    heading_deg: float = field(default=0.0, metadata={"min": 0.0, "max": 180.0})
+    north_m: float = field(default=0.0, metadata=DISTANCE_M())
+    east_m: float = field(default=0.0, metadata=DISTANCE_M())
+    depth_m: float = field(default=0.0, metadata=DISTANCE_M())
+    heading_deg: float = field(default=0.0, metadata=ANGLE_DEG("nonneg", max=180.0))
 
 
 @dataclass(frozen=True)
 class Interval:
-    """A closed interval ``[low, high]`` sampled uniformly (``low == high`` fixes the value)."""
+    """A closed interval ``[low, high]`` sampled uniformly (``low == high`` fixes the value); a
+    current component (m/s), the only thing sampled from intervals."""
 
-    low: float
-    high: float
+    low: float = field(metadata=SPEED_M_S())
+    high: float = field(metadata=SPEED_M_S())
 
 
 @dataclass(frozen=True)

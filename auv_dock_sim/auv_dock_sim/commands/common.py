@@ -52,6 +52,19 @@ def positive_float(text: str) -> float:
     return value
 
 
+def figure_file(text: str) -> Path:
+    """A figure path whose suffix is a format matplotlib writes (png, pdf, svg, ...): checked
+    when the arguments are parsed, not after the solve."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    suffix = Path(text).suffix.lstrip(".").lower()
+    if suffix not in formats:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: the file name must end in one of .{', .'.join(sorted(formats))}")
+    return Path(text)
+
+
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
     """``--scenario NAME | --scenario-file PATH`` (one required) and ``--config-dir DIR``."""
     where = parser.add_mutually_exclusive_group(required=True)

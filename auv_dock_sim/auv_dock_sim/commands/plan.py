@@ -12,7 +12,6 @@ import json
 import statistics
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
 from auv_dock_guidance.core.evaluation import Evaluation, evaluate
@@ -21,7 +20,8 @@ from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.result import TrajectoryResult
 
 from .common import (EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED, add_scenario_arguments,
-                     finite_or_none, positive_float, positive_int, scenario_from_args)
+                     figure_file, finite_or_none, positive_float, positive_int,
+                     scenario_from_args)
 
 #: methods that report costates, a Hamiltonian and a mesh
 PS_METHODS = ("lgl", "cgl", "lgr-hp")
@@ -38,7 +38,8 @@ def register(sub: Any) -> None:
     plan.add_argument("--repeat", type=positive_int, default=1, metavar="K",
                       help="solve K times and report the median solve time")
     plan.add_argument("--json", action="store_true", help="print exactly one JSON object")
-    plan.add_argument("--plot", type=Path, metavar="FILE.png", help="write a figure of the plan")
+    plan.add_argument("--plot", type=figure_file, metavar="FILE.png",
+                      help="write a figure of the plan")
     plan.set_defaults(handler=run)
 
 

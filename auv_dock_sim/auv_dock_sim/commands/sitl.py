@@ -7,13 +7,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from pathlib import Path
 from typing import Any
 
 from auv_dock_guidance.core.generators import METHODS
 
-from .common import (EXIT_OK, EXIT_SOLVER_FAILED, add_scenario_arguments, scenario_from_args,
-                     seed)
+from .common import (EXIT_OK, EXIT_SOLVER_FAILED, add_scenario_arguments, figure_file,
+                     scenario_from_args, seed)
 
 
 def _uncertainty(text: str) -> float:
@@ -39,7 +38,7 @@ def register(sub: Any) -> None:
                       help="scale every hydrodynamic coefficient by U(1-X, 1+X), e.g. 0.1 "
                            "(default: config/sim/sitl.yaml)")
     sitl.add_argument("--json", action="store_true", help="print exactly one JSON object")
-    sitl.add_argument("--plot", type=Path, metavar="FILE.png",
+    sitl.add_argument("--plot", type=figure_file, metavar="FILE.png",
                       help="write planned vs flown path, states and thrusts")
     sitl.set_defaults(handler=run)
 

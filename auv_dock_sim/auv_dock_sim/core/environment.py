@@ -14,7 +14,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import lfilter
 
-from auv_dock_guidance.core.config import SimVehicleParams
+from auv_dock_guidance.core.config import (ANGLE_DEG, DISTANCE_M, DURATION_S, RATE_DEG_S, SPEED_M_S,
+                                           SimVehicleParams)
 
 __all__ = ["ConstantCurrent", "CurrentField", "NavigationNoise", "navigation_noise",
            "perturb_hydrodynamics"]
@@ -42,9 +43,6 @@ class ConstantCurrent:
         return np.array([self.north, self.east, self.down])
 
 
-_NONNEG = {"min": 0.0}
-
-
 @dataclass(frozen=True)
 class NavigationNoise:
     """Navigation errors: stationary standard deviations (YAML units; 0 = exact) of the horizontal
@@ -56,13 +54,13 @@ class NavigationNoise:
     the Gauss-Markov model e_k = a e_(k-1) + sqrt(1 - a^2) sigma n_k, a = exp(-dt / tau_c).
     """
 
-    position_m: float = field(default=0.0, metadata=_NONNEG)
-    depth_m: float = field(default=0.0, metadata=_NONNEG)
-    heading_deg: float = field(default=0.0, metadata=_NONNEG)
-    surge_m_s: float = field(default=0.0, metadata=_NONNEG)
-    heave_m_s: float = field(default=0.0, metadata=_NONNEG)
-    yaw_rate_deg_s: float = field(default=0.0, metadata=_NONNEG)
-    correlation_time_s: float = field(default=0.0, metadata=_NONNEG)
+    position_m: float = field(default=0.0, metadata=DISTANCE_M())
+    depth_m: float = field(default=0.0, metadata=DISTANCE_M())
+    heading_deg: float = field(default=0.0, metadata=ANGLE_DEG("nonneg"))
+    surge_m_s: float = field(default=0.0, metadata=SPEED_M_S("nonneg"))
+    heave_m_s: float = field(default=0.0, metadata=SPEED_M_S("nonneg"))
+    yaw_rate_deg_s: float = field(default=0.0, metadata=RATE_DEG_S("nonneg"))
+    correlation_time_s: float = field(default=0.0, metadata=DURATION_S())
 
     @property
     def sigmas(self) -> NDArray[np.float64]:

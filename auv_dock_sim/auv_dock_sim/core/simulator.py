@@ -21,7 +21,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_dock_guidance.core.config import Scenario, SimVehicleParams, load_sim_vehicle
+from auv_dock_guidance.core.config import (DEPTH_M, DURATION_S, FREQUENCY_HZ,
+                                           NOISE_COEFFICIENT_1_M2, POSITION_M, SPEED_M_S, Scenario,
+                                           SimVehicleParams, load_sim_vehicle)
 from auv_dock_guidance.core.estimation import THESIS_NOISE_COEFFICIENT
 from auv_dock_guidance.core.frames import rotation_body_to_ned
 from auv_dock_guidance.core.evaluation import StateErrors
@@ -49,17 +51,18 @@ class SimulatorSettings:
     scenario: str = "s5"
     seed: int = field(default=0, metadata={"min": 0})
     uncertainty: float = field(default=0.0, metadata={"min": 0.0, "lt": 1.0})
-    step_rate_hz: float = field(default=20.0, metadata={"gt": 0.0, "max": 1000.0})
-    usbl_period_s: float = field(default=40.0, metadata={"gt": 0.0})
-    usbl_first_fix_s: float = field(default=0.0, metadata={"min": 0.0})
-    usbl_noise_coefficient: float = field(default=THESIS_NOISE_COEFFICIENT, metadata={"min": 0.0})
+    step_rate_hz: float = field(default=20.0, metadata=FREQUENCY_HZ())
+    usbl_period_s: float = field(default=40.0, metadata=DURATION_S("positive"))
+    usbl_first_fix_s: float = field(default=0.0, metadata=DURATION_S())
+    usbl_noise_coefficient: float = field(default=THESIS_NOISE_COEFFICIENT,
+                                          metadata=NOISE_COEFFICIENT_1_M2())
     true_dock_from_scenario: bool = True
-    true_dock_north_m: float = 0.0
-    true_dock_east_m: float = 0.0
-    true_dock_depth_m: float = field(default=0.0, metadata={"min": 0.0})
-    station_velocity_north_m_s: float = 0.0
-    station_velocity_east_m_s: float = 0.0
-    mission_timeout_s: float = field(default=0.0, metadata={"min": 0.0})
+    true_dock_north_m: float = field(default=0.0, metadata=POSITION_M())
+    true_dock_east_m: float = field(default=0.0, metadata=POSITION_M())
+    true_dock_depth_m: float = field(default=0.0, metadata=DEPTH_M())
+    station_velocity_north_m_s: float = field(default=0.0, metadata=SPEED_M_S())
+    station_velocity_east_m_s: float = field(default=0.0, metadata=SPEED_M_S())
+    mission_timeout_s: float = field(default=0.0, metadata=DURATION_S())
     navigation_noise: bool = True
 
 

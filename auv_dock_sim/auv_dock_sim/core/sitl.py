@@ -30,8 +30,9 @@ from numpy.typing import NDArray
 from scipy.integrate import simpson
 from scipy.spatial import cKDTree
 
-from auv_dock_guidance.core.config import (Scenario, SimVehicleParams, StationParams,
-                                           default_config_dir, load_settings, load_sim_vehicle)
+from auv_dock_guidance.core.config import (DISTANCE_M, DURATION_S, FREQUENCY_HZ, Scenario,
+                                           SimVehicleParams, StationParams, default_config_dir,
+                                           load_settings, load_sim_vehicle)
 from auv_dock_guidance.core.control import ControllerSettings, DockingController
 from auv_dock_guidance.core.evaluation import StateErrors, dense_samples
 from auv_dock_guidance.core.generators import Generator, make_generator
@@ -57,12 +58,12 @@ class SitlSettings:
     for its own thrusters would be; False keeps the controller file's value.
     """
 
-    control_rate_hz: float = field(default=20.0, metadata={"gt": 0.0, "max": 1000.0})
+    control_rate_hz: float = field(default=20.0, metadata=FREQUENCY_HZ())
     substeps: int = field(default=1, metadata={"min": 1, "max": 100})
     uncertainty: float = field(default=0.0, metadata={"min": 0.0, "lt": 1.0})
     seed: int = field(default=0, metadata={"min": 0})
-    arrival_margin_s: float = field(default=30.0, metadata={"min": 0.0})
-    arrival_radius_m: float = field(default=5.0, metadata={"gt": 0.0})
+    arrival_margin_s: float = field(default=30.0, metadata=DURATION_S())
+    arrival_radius_m: float = field(default=5.0, metadata=DISTANCE_M("positive"))
     controller_knows_thruster_lag: bool = True
     navigation_noise: NavigationNoise = field(default_factory=NavigationNoise)
 

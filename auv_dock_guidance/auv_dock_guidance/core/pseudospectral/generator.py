@@ -22,7 +22,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ..config import default_config_dir, load_settings
+from ..config import SPEED_M_S, default_config_dir, load_settings
 from ..evaluation import constraint_violations
 from ..model import equilibrium_thrust, wrap_angle
 from ..optimality import post_optimality
@@ -49,8 +49,8 @@ class PseudospectralSettings:
     nfz_points_per_gap: int = field(default=2, metadata={"min": 0, "max": 50})
     nfz_min_checks: int = field(default=300, metadata={"min": 2, "max": 100000})
     nfz_tightening_passes: int = field(default=2, metadata={"min": 0, "max": 10})
-    min_arrival_surge_m_s: float = field(default=0.05, metadata={"gt": 0.0})
-    max_arrival_surge_m_s: float = field(default=2.0, metadata={"gt": 0.0})
+    min_arrival_surge_m_s: float = field(default=0.05, metadata=SPEED_M_S("positive"))
+    max_arrival_surge_m_s: float = field(default=2.0, metadata=SPEED_M_S("positive"))
     free_time_min_fraction: float = field(default=0.3, metadata={"gt": 0.0, "lt": 1.0})
     free_time_max_fraction: float = field(default=3.0, metadata={"gt": 1.0})
     tolerance: float = field(default=1.0e-8, metadata={"gt": 0.0, "lt": 1.0})
