@@ -166,8 +166,10 @@ def dependency_problems(package: str, manifest: Manifest, run_sources: Iterable[
                             f"({where[0]})")
     for key, where in sorted(test.items()):
         if key not in manifest.run and key not in manifest.test:
+            hint = (f"; a test that needs {key} belongs in {key}/setup.cfg testpaths"
+                    if key in PYTHON_PACKAGES else "")
             problems.append(f"{package}: {key} is imported by its colcon tests but not a test_depend "
-                            f"({where[0]})")
+                            f"({where[0]}){hint}")
     allowed = {k for k in (suite_test_keys or {}) if k in set(suite_keys)}
     for key in sorted(manifest.run - run.keys() - TOOL_KEYS.keys()):
         problems.append(f"{package}: exec dependency {key} is declared but not imported")
