@@ -124,7 +124,8 @@ def test_apply_draw_perturbs_the_nominal_scenario(config: CampaignConfig) -> Non
 
 @pytest.mark.parametrize("edit, key, detail", [
     ("east: {low: 0.4, high: 0.2}", "campaign.mc3.current_m_s.east", "low (0.4) must be <="),
-    ("east: {low: 0.2, high: 0.4, width: 1}", "campaign.mc3.current_m_s", "unknown key 'width'"),
+    ("east: {low: 0.2, high: 0.4, width: 1}", "campaign.mc3.current_m_s.east.width",
+     "unknown key 'width'"),
 ])
 def test_campaign_file_errors_name_file_and_key(tmp_path: Path, edit: str, key: str,
                                                 detail: str) -> None:

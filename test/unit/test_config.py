@@ -766,3 +766,22 @@ def test_no_config_reader_bypasses_the_loader() -> None:
 
 def test_error_without_a_file_starts_with_the_key() -> None:
     assert str(ConfigError(None, "--nodes", "must be <= 5000")) == "--nodes: must be <= 5000"
+
+
+@dataclass(frozen=True)
+class _Inner:
+    speed_m_s: float = field(metadata=cfg.SPEED_M_S())
+
+
+@dataclass(frozen=True)
+class _Outer:
+    inner: _Inner | None = None
+
+
+def test_optional_nested_mapping_names_the_inner_key() -> None:
+    with pytest.raises(ConfigError) as err:
+        from_mapping(_Outer, {"inner": {"speed_m_s": 99.0}}, None, "top")
+    assert err.value.key == "top.inner.speed_m_s" and "(or null)" not in str(err.value)
+    with pytest.raises(ConfigError) as err:
+        from_mapping(_Outer, {"inner": 3}, None, "top")
+    assert err.value.key == "top.inner" and "(or null)" in str(err.value)

@@ -378,6 +378,8 @@ def _convert(
         try:
             return _convert(value, args[0], meta, source, key)
         except ConfigError as err:
+            if err.key != key:  # a key inside a nested mapping: its own message is the point
+                raise
             alternative = f"the word {none_word}" if none_word is not None else "null"
             raise ConfigError(source, key, f"{err.detail} (or {alternative})", value=value,
                               has_value=True, expected=err.expected, allowed=err.allowed,
