@@ -9,17 +9,16 @@
 
   <!-- Every dependency is what the package's Python sources import (test/unit/test_package_deps.py
        checks both ways). Keys are ROS package names or rosdep keys of ros/rosdistro
-       rosdep/python.yaml (mcap-ros2-support and python3-rosbags-pip are rosdep's pip keys). -->
+       rosdep/python.yaml (mcap-ros2-support and python3-rosbags-pip are rosdep's pip keys).
+       The lifecycle and diagnostics of vehicle_sim come with auv_dock_guidance's ManagedNode
+       (its lifecycle_msgs, diagnostic_msgs): no direct import here, so no key. -->
   <exec_depend>auv_dock_guidance</exec_depend>
   <exec_depend>auv_dock_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
-  <exec_depend>lifecycle_msgs</exec_depend>          <!-- rclpy.lifecycle -->
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -1,6 +1,7 @@
-"""The packages as a ROS user gets them: ``colcon build`` (non-symlink install, once per session, the
-``colcon_install`` fixture of conftest.py), every console script started from ``install/`` with the
-environment of ``source install/setup.bash``, and ``colcon test`` + ``colcon test-result``."""
+"""The packages as a ROS user gets them: ``colcon build`` (non-symlink install, once per session:
+the ``colcon_install`` fixture of conftest.py), every console script started from ``install/``
+with the environment of ``source install/setup.bash``, and ``colcon test`` + ``colcon
+test-result``."""
 
 from __future__ import annotations
 
@@ -211,11 +212,13 @@ _PER_FILE = re.compile(r"^build/(\w+)/pytest\.xml: (\d+) tests?, (\d+) errors?, 
 
 def test_colcon_test_runs_each_packages_share_of_the_suite(colcon_install: ColconInstall) -> None:
     start = time.monotonic()
-    test = colcon_install.colcon("test", "--packages-select", *PYTHON_PACKAGES,
-                                 "--event-handlers", "console_cohesion+", log_name="colcon_test.log")
+    test = colcon_install.colcon("test", "--packages-select", *PYTHON_PACKAGES, "--event-handlers",
+                                 "console_cohesion+", log_name="colcon_test.log")
     seconds = time.monotonic() - start
     assert test.returncode == 0, test.stdout[-6000:] + test.stderr[-3000:]
-    result = colcon_install.colcon("test-result", "--verbose", log_name="colcon_test_result.log")
+    # --all: a line per result file, also those without failures (--verbose: the failures' text)
+    result = colcon_install.colcon("test-result", "--all", "--verbose",
+                                   log_name="colcon_test_result.log")
     out = result.stdout
     summary = _SUMMARY.search(out)
     assert summary is not None, out

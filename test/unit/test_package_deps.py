@@ -2,17 +2,19 @@
 followed by ``colcon build`` / ``colcon test`` finds every dependency on a normal ROS 2 install.
 
 The Python sources of each ament_python package (the package directory that gets installed) are
-parsed with ``ast``; every absolute import outside the standard library (``sys.stdlib_module_names``)
-and outside the package itself maps, through the one table ``IMPORT_KEYS``, to package.xml keys:
+parsed with ``ast``; every absolute import outside the standard library
+(``sys.stdlib_module_names``) and outside the package itself maps, through the one table
+``IMPORT_KEYS``, to package.xml keys:
 
 * run-time imports must be ``exec_depend`` / ``depend`` keys, or ``<export><pip_depend>`` for PyPI
   distributions that rosdep has no key for;
-* imports of the package's ``colcon test`` share (setup.cfg ``[tool:pytest] testpaths`` plus the
-  ``conftest.py`` files pytest loads for them) that are not run-time keys must be ``test_depend`` keys;
+* imports of the package's ``colcon test`` share (setup.cfg ``[tool:pytest]`` ``python_files`` in
+  ``testpaths``, plus the ``conftest.py`` files pytest loads for them) that are not run-time keys
+  must be ``test_depend`` keys;
 * every declaration must be used, except the tool keys named in ``TOOL_KEYS``.
 
-auv_dock_msgs: the packages its ``.msg`` fields name are exactly its ``<depend>`` keys and the rosidl
-``DEPENDENCIES`` (and ``find_package``) of its CMakeLists.txt.
+auv_dock_msgs: the packages its ``.msg`` fields name are exactly its ``<depend>`` keys and the
+rosidl ``DEPENDENCIES`` (and ``find_package``) of its CMakeLists.txt.
 """
 
 from __future__ import annotations
@@ -75,13 +77,6 @@ TOOL_KEYS: dict[str, str] = {
     "rosidl_default_generators": "generates auv_dock_msgs' interfaces",
     "rosidl_default_runtime": "the run-time side of the generated interfaces",
 }
-
-# test_depend keys that the package's colcon share does not import, but tests of the top-level suite
-# about this package do: allowed only while some file under test/ imports a module mapping to them.
-SUITE_TEST_KEYS: dict[str, dict[str, str]] = {
-    "auv_dock_sim": {"python3-rosbags-pip": "an independent rosbag2/MCAP reader for our recordings"},
-}
-
 
 @dataclass(frozen=True)
 class Manifest:
@@ -148,14 +143,8 @@ def imported_keys(sources: Iterable[tuple[str, str]], own: str,
 
 
 def dependency_problems(package: str, manifest: Manifest, run_sources: Iterable[tuple[str, str]],
-                        test_sources: Iterable[tuple[str, str]],
-                        suite_test_keys: dict[str, str] | None = None,
-                        suite_keys: Iterable[str] = ()) -> list[str]:
-    """Every mismatch between a package's imports and its manifest (empty when they agree).
-
-    ``suite_test_keys`` / ``suite_keys``: test keys the package may declare for the top-level suite,
-    and the keys the whole suite imports (such a key must be among them).
-    """
+                        test_sources: Iterable[tuple[str, str]]) -> list[str]:
+    """Every mismatch between a package's imports and its manifest (empty when they agree)."""
     problems: list[str] = []
     run, run_unknown = imported_keys(run_sources, package)
     test, test_unknown = imported_keys(test_sources, package, TEST_MODULES)
@@ -166,14 +155,13 @@ def dependency_problems(package: str, manifest: Manifest, run_sources: Iterable[
                             f"({where[0]})")
     for key, where in sorted(test.items()):
         if key not in manifest.run and key not in manifest.test:
-            hint = (f"; a test that needs {key} belongs in {key}/setup.cfg testpaths"
+            hint = (f"; a test that needs {key} belongs in {key}/setup.cfg python_files"
                     if key in PYTHON_PACKAGES else "")
             problems.append(f"{package}: {key} is imported by its colcon tests but not a test_depend "
                             f"({where[0]}){hint}")
-    allowed = {k for k in (suite_test_keys or {}) if k in set(suite_keys)}
     for key in sorted(manifest.run - run.keys() - TOOL_KEYS.keys()):
         problems.append(f"{package}: exec dependency {key} is declared but not imported")
-    for key in sorted(manifest.test - manifest.run - test.keys() - TOOL_KEYS.keys() - allowed):
+    for key in sorted(manifest.test - manifest.run - test.keys() - TOOL_KEYS.keys()):
         problems.append(f"{package}: test_depend {key} is declared but its colcon tests do not "
                         "import it")
     for key in sorted(manifest.build - TOOL_KEYS.keys() - manifest.run - manifest.test):
@@ -191,32 +179,29 @@ def run_source_files(package: str) -> list[Path]:
 
 
 def colcon_test_files(package: str) -> list[Path]:
-    """The test files of the package's `colcon test` share (setup.cfg testpaths, which must all
-    exist: pytest silently drops a testpath that matches nothing) and the conftest.py files pytest
-    loads for them (their directories up to the repository's test/)."""
+    """The test files of the package's `colcon test` share (setup.cfg [tool:pytest]: the
+    python_files names in the testpaths directories; each must exist, since pytest silently
+    collects nothing for a name that matches no file) and the conftest.py files pytest loads for
+    them (their directories up to the repository's test/)."""
     parser = configparser.ConfigParser()
     parser.read(REPO / package / "setup.cfg", encoding="utf-8")
-    entries = parser.get("tool:pytest", "testpaths", fallback="").split()
-    files = [(REPO / package / e).resolve() for e in entries]
-    missing = [str(f) for f in files if not f.is_file()]
-    assert entries and not missing, f"{package}/setup.cfg testpaths: missing {missing or entries}"
+    dirs = [(REPO / package / d).resolve()
+            for d in parser.get("tool:pytest", "testpaths", fallback="").split()]
+    names = parser.get("tool:pytest", "python_files", fallback="").split()
+    assert dirs and names, f"{package}/setup.cfg: no [tool:pytest] testpaths / python_files"
+    files = [d / n for d in dirs for n in names if (d / n).is_file()]
+    missing = sorted(set(names) - {f.name for f in files})
+    assert not missing, f"{package}/setup.cfg python_files not in {dirs}: {missing}"
     conftests = {d / "conftest.py" for f in files for d in f.parents
                  if d.is_relative_to(REPO / "test")}
     return files + sorted(c for c in conftests if c.is_file())
 
 
-def suite_imported_keys() -> set[str]:
-    """Keys imported anywhere in the top-level test suite."""
-    needed, _ = imported_keys(_read((REPO / "test").rglob("*.py")), "", TEST_MODULES)
-    return set(needed)
-
-
 @pytest.mark.parametrize("package", PYTHON_PACKAGES)
 def test_package_xml_matches_imports(package: str) -> None:
     manifest = read_manifest(REPO / package / "package.xml")
-    problems = dependency_problems(
-        package, manifest, _read(run_source_files(package)), _read(colcon_test_files(package)),
-        SUITE_TEST_KEYS.get(package), suite_imported_keys())
+    problems = dependency_problems(package, manifest, _read(run_source_files(package)),
+                                   _read(colcon_test_files(package)))
     assert not problems, "\n".join(problems)
 
 
@@ -253,13 +238,10 @@ def test_checker_fails_on_an_unused_declaration() -> None:
     extra = Manifest(run=_MANIFEST.run | {"nav_msgs"}, test=_MANIFEST.test | {"python3-rosbags-pip"},
                      build=frozenset({"ament_cmake_pytest"}))
     problems = dependency_problems("pkg", extra, ok, tests)
-    assert [p.split(" ")[1:3] for p in problems] == [["exec", "dependency"], ["test_depend",
-                                                     "python3-rosbags-pip"], ["build", "dependency"]]
-    # a suite-only test key is accepted only while the suite imports it
-    allow = {"python3-rosbags-pip": "reason"}
-    manifest = Manifest(run=_MANIFEST.run, test=extra.test, build=frozenset())
-    assert dependency_problems("pkg", manifest, ok, tests, allow, {"python3-rosbags-pip"}) == []
-    assert len(dependency_problems("pkg", manifest, ok, tests, allow, {"python3-numpy"})) == 1
+    assert len(problems) == 3, problems
+    assert "exec dependency nav_msgs is declared" in problems[0]
+    assert "test_depend python3-rosbags-pip is declared" in problems[1]
+    assert "build dependency ament_cmake_pytest is declared" in problems[2]
 
 
 def test_every_import_key_maps_to_keys() -> None:
@@ -306,8 +288,8 @@ def test_msgs_dependencies_match_their_fields() -> None:
     cmake = (pkg / "CMakeLists.txt").read_text(encoding="utf-8")
     rosidl = re.search(r"rosidl_generate_interfaces\(([^)]*)\)", cmake)
     assert rosidl is not None
-    deps = rosidl.group(1).split("DEPENDENCIES", 1)[1].split() if "DEPENDENCIES" in rosidl.group(1) \
-        else []
+    args = rosidl.group(1)
+    deps = args.split("DEPENDENCIES", 1)[1].split() if "DEPENDENCIES" in args else []
     assert set(deps) == used, f"rosidl DEPENDENCIES {deps} != {sorted(used)}"
     found = set(re.findall(r"find_package\((\w+) REQUIRED\)", cmake))
     assert found == used | {"ament_cmake", "rosidl_default_generators"}, sorted(found)
