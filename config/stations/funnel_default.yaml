@@ -1,6 +1,7 @@
 # Funnel-shaped docking station (Yazdani 2017, Fig. 3.2) and the docking-enabling conditions (3-52).
 # The thesis names the symbols but gives no values for R_d, r_d, h_d, alpha_d, eps_u, eps_w; the values
-# below are the project's choices fixed in DESIGN.md section 9.
+# below are the project's choices fixed in DESIGN.md section 9. Allowed ranges (README, Configuration):
+# lengths (0, 100] m, entrance angle (0, 360] deg, speed tolerances (0, 10] m/s, yaw rate (0, 360] deg/s.
 name: funnel_default
 description: Default funnel docking station (DESIGN.md section 9); tolerances per (3-52).
 geometry:

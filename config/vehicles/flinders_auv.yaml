@@ -2,6 +2,9 @@
 # diameter; main propeller for surge, lateral tunnel thrusters for yaw, vertical tunnel thrusters for heave).
 # The thesis does not publish the coefficients ("adopted from [135,136]"); this is the project's parameter
 # set fixed in DESIGN.md section 9. Units are SI. Drag coefficients are negative.
+# Allowed ranges (README, Configuration): masses (0, 1e5] kg, inertias (0, 1e7] kg m^2, hydrodynamic
+# coefficients |c| <= 1e7 (drags and added masses <= 0), gravity 9.7-9.9 m/s^2, places on the body
+# |x| <= 100 m, thrusts (0, 1e4] N, thruster time constant (0, 10] s.
 name: flinders_auv
 description: >-
   Flinders AUV (1.2 m x 0.2 m torpedo hull), reduced 4-DoF planning model (3-18)-(3-21) with effective
