@@ -7,7 +7,7 @@ from the solve) and ``solve(problem, warm_start=None) -> TrajectoryResult``.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Literal, Protocol, get_args
 
 from .config import check_value
 from .problem import DockingProblem
@@ -23,7 +23,9 @@ class Generator(Protocol):
               warm_start: TrajectoryResult | None = None) -> TrajectoryResult: ...
 
 
-METHODS: tuple[str, ...] = ("idvd", "lgl", "cgl", "lgr-hp")
+#: A ``--method`` word (settings fields of this type are validated against it).
+MethodName = Literal["idvd", "lgl", "cgl", "lgr-hp"]
+METHODS: tuple[str, ...] = get_args(MethodName)
 
 
 def make_generator(method: str, config_dir: Path | None = None, *, nodes: int | None = None,

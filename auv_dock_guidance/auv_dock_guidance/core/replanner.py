@@ -36,7 +36,7 @@ from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from .config import ANGLE_DEG, DISTANCE_M, DURATION_S, default_config_dir, load_settings
 from .evaluation import quick_check
-from .generators import Generator
+from .generators import Generator, MethodName
 from .model import equilibrium_thrust
 from .problem import DockingProblem
 from .result import Sampler, TrajectoryResult
@@ -64,7 +64,7 @@ class ReplannerSettings:
     """
 
     scenario: str = "s5"
-    method: str = "idvd"
+    method: MethodName = "idvd"
     arrival_standoff_m: float = field(default=2.0, metadata=DISTANCE_M())
     replan_on_estimate: bool = True
     dock_change_threshold_m: float = field(default=0.0, metadata=DISTANCE_M())
