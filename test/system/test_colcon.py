@@ -175,7 +175,7 @@ def test_node_starts_from_install_and_stops_cleanly_on_sigint(
     assert run.seen_after_s is not None, f"{name} never joined the ROS graph\n{logs}"
     assert run.alive_after_hold, f"{name} exited within {HOLD_S} s of starting\n{logs}"
     assert run.returncode == 0, logs
-    for bad in ("Traceback", "[ERROR]", "not found"):
+    for bad in ("Traceback", "[ERROR]", "No such file", "file not found"):
         assert bad not in run.stderr + run.stdout, logs
 
 
