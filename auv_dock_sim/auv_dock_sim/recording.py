@@ -1329,8 +1329,8 @@ def report_main(path: Path, out_dir: Path | None, as_json: bool) -> int:
     """``auv-dock report FILE.mcap``: plots and the docking report of a recorded run.
 
     Writes the figures of :func:`auv_dock_sim.plots_recording.plot_run` to ``out_dir`` (default:
-    the recording's directory) and prints the report table, or with ``as_json`` exactly one JSON
-    object (:func:`summarise` plus ``plots``).
+    the directory the file, or the bag directory, is in) and prints the report table, or with
+    ``as_json`` exactly one JSON object (:func:`summarise` plus ``plots``).
 
     ``path`` may be a rosbag2 bag directory. An unfinalised, truncated or damaged file is
     reported from what is readable of it, with one warning line on stderr saying how much that
@@ -1355,9 +1355,8 @@ def report_main(path: Path, out_dir: Path | None, as_json: bool) -> int:
     summary = summarise(run)
     from .plots_recording import plot_run  # matplotlib only when a report is made
 
-    default_dir = path if path.is_dir() else path.parent
-    summary["plots"] = [str(p) for p in plot_run(run, default_dir if out_dir is None
-                                                  else Path(out_dir))]
+    summary["plots"] = [str(p) for p in plot_run(run, path.parent if out_dir is None
+                                                  else Path(out_dir))]  # a bag: beside it
     if as_json:
         print(json.dumps(summary, indent=2))
     else:

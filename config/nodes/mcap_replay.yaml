@@ -13,5 +13,6 @@ mcap_replay:
     start_delay_s: 1.0            # shortest wall time before the start, for discovery (s)
     # wait_for_topics: ["/auv/usbl_fix"]   # these need a matched subscriber before the start
     wait_for_graph: true          # wait until every replayed topic (and /clock) matched each subscription the graph lists
+    match_settle_s: 0.5           # wait this long after the last match before the start: best-effort subscribers drop what comes before their side matched (s)
     wait_timeout_s: 10.0          # longest wall time before the start; then a warning names what is unmatched (s)
     queue_depth: 100              # history depth of the publishers of recorded streams (latched topics: 1)

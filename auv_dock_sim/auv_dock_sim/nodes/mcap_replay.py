@@ -11,8 +11,11 @@ or damaged (a recorder killed mid-run): what is readable of it is replayed, with
 Start. Playback starts when the recording's subscribers are there: after ``start_delay_s``
 (discovery), once each topic of ``wait_for_topics`` has a matched subscription and, with
 ``wait_for_graph``, every replayed topic (``/clock`` included) has matched every subscription the
-graph lists for it; after ``wait_timeout_s`` it starts anyway, with a one-line warning naming the
-topics still unmatched. Message k is then published ``(log_time_k - log_time_0) / rate`` after
+graph lists for it, and the graph (its nodes, our matches) has not changed for
+``match_settle_s`` (discovery may still be under way, the subscriber's side of a match
+completes separately, and a best-effort subscriber drops what comes before);
+after ``wait_timeout_s`` it starts anyway, with a one-line warning naming the topics still
+unmatched. Message k is then published ``(log_time_k - log_time_0) / rate`` after
 the start, on the steady clock. With ``publish_clock``, ``/clock`` (``rosgraph_msgs/Clock``)
 carries the recording's log time: before each message whose log time is ahead of the last one
 published, and every ``clock_period_s`` of recording time in between, so nodes on sim time follow
@@ -97,6 +100,11 @@ class McapReplayNode(Node):
         Topics whose publisher must have a matched subscription before the start.
     wait_for_graph : bool
         Also wait until every replayed topic has matched each subscription the graph lists.
+    match_settle_s : float
+        Wall time the graph must stay unchanged (its nodes, our matches) before the start:
+        discovery may still be bringing in nodes, a match completes on the subscriber's side
+        apart from ours, and a best-effort subscriber (the estimator's sensor inputs) drops what
+        a publisher sends before it matched that publisher.
     wait_timeout_s : float
         Longest wall time from construction to the start (then a warning names what is
         unmatched).
@@ -137,6 +145,9 @@ class McapReplayNode(Node):
         self._wait_timeout_s = self.declare_parameter("wait_timeout_s", 10.0, ParameterDescriptor(
             description="longest wall time before the start (s)",
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)])).value
+        self._match_settle_s = self.declare_parameter("match_settle_s", 0.5, ParameterDescriptor(
+            description="wait this long after the last match before the start (s)",
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=60.0)])).value
         depth = self.declare_parameter("queue_depth", 100, ParameterDescriptor(
             description="history depth of the publishers of recorded streams",
             integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)])).value
@@ -179,6 +190,8 @@ class McapReplayNode(Node):
         self.done = Future()
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._created_ns = time.monotonic_ns()
+        self._matched_since_ns: int | None = None
+        self._graph_seen: tuple[Any, ...] = ()
         self._timer = self.create_timer(1.0, self._on_timer, clock=self._steady, autostart=False)
         self._wait_timer = self.create_timer(_WAIT_POLL_S, self._poll_start, clock=self._steady,
                                              autostart=not start_paused)
@@ -278,12 +291,27 @@ class McapReplayNode(Node):
         if elapsed_s < self._start_delay_s:
             return
         waiting = self.unmatched()
-        if waiting and elapsed_s < self._wait_timeout_s:
+        now_ns = time.monotonic_ns()
+        # the graph as discovered so far: a new node (or a new match) restarts the settle time
+        graph = (tuple(sorted(self.get_node_names_and_namespaces())),
+                 tuple(p.get_subscription_count() for p in self._all_publishers().values()))
+        if waiting or graph != self._graph_seen:
+            self._matched_since_ns = None if waiting else now_ns
+            self._graph_seen = graph
+        elif self._matched_since_ns is None:
+            self._matched_since_ns = now_ns
+        settled = (self._matched_since_ns is not None and
+                   1e-9 * (now_ns - self._matched_since_ns) >= self._match_settle_s)
+        if not settled and elapsed_s < self._wait_timeout_s:
             return
         if waiting:
             self.get_logger().warning(
                 f"starting after {elapsed_s:.1f} s without every subscriber matched: " + ", ".join(
                     f"{t} ({m} of {w})" for t, (m, w) in sorted(waiting.items())))
+        else:
+            self.get_logger().info(
+                f"starting after {elapsed_s:.1f} s: {sum(graph[1])} subscriptions matched on "
+                f"{len(graph[1])} topics, {len(graph[0])} nodes in the graph")
         self.start()
 
     def _all_publishers(self) -> dict[str, Publisher]:
