@@ -12,7 +12,7 @@ import pytest
 from numpy.polynomial import polynomial as npoly
 from scipy.integrate import solve_ivp
 
-from auv_dock_guidance.core import idvd as idvd_module
+from auv_dock_guidance.core.idvd import generator as idvd_module
 from auv_dock_guidance.core.evaluation import evaluate
 from auv_dock_guidance.core.idvd import (
     IdvdGenerator,

@@ -39,10 +39,10 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from .config import DISTANCE_M, DURATION_S, SPEED_M_S, WEIGHT, default_config_dir, load_settings
-from .model import hydrodynamic_forces
-from .problem import DockingProblem
-from .result import TrajectoryResult
+from ..config import DISTANCE_M, DURATION_S, SPEED_M_S, WEIGHT, default_config_dir, load_settings
+from ..model import hydrodynamic_forces
+from ..problem import DockingProblem
+from ..result import TrajectoryResult
 
 BasisName = Literal["quintic-trig", "cubic-trig"]
 #: sqp: CasADi sqpmethod, exact Hessian convexified by eigenvalue clipping, dense QPs by DAQP;
