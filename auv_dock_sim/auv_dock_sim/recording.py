@@ -61,7 +61,6 @@ import json
 import math
 import os
 import re
-import struct
 import sys
 import threading
 import time
@@ -816,9 +815,9 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
             scan.schemas.setdefault(record.id, record)
 
     with open(path, "rb") as stream:
-        # A record cannot be longer than the file: a garbled length fails at once.
-        records = StreamReader(stream, emit_chunks=True,
-                               record_size_limit=max(scan.size, 64)).records
+        # A record longer than the file is a cut one (the reader meets the end of the file);
+        # only a length past the reader's limit (4 GiB) is taken as garbage.
+        records = StreamReader(stream, emit_chunks=True).records
         good_end, footer = 0, False
         while True:
             try:
@@ -826,9 +825,9 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
             except StopIteration:
                 scan.finalised = footer
                 break
-            except (EndOfFile, struct.error) as err:
-                # the file ends inside a record (or inside its 9-byte opcode + length)
-                cut = isinstance(err, EndOfFile) or scan.size - good_end < 9
+            except Exception as err:  # noqa: BLE001 - damaged bytes make the parser raise anything
+                # a parser that ran into the end of the file: the file ends inside a record
+                cut = isinstance(err, EndOfFile) or stream.tell() >= scan.size
                 if good_end == 0:
                     scan.readable = False
                     scan.problems.append("empty file" if scan.size == 0 else
@@ -839,15 +838,6 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
                 elif good_end < scan.size:
                     scan.problems.append(f"truncated record at byte {good_end}")
                 scan.bytes_ignored += scan.size - good_end  # 0: ends between records
-                break
-            except Exception as err:  # noqa: BLE001 - damaged bytes make the parser raise anything
-                if good_end == 0:
-                    scan.readable = False
-                    scan.problems.append(_describe(err))
-                else:
-                    scan.problems.append(f"stopped at byte {good_end}: {_describe(err)}")
-                scan.damaged = True
-                scan.bytes_ignored += scan.size - good_end
                 break
             end = stream.tell()
             if isinstance(record, Chunk):

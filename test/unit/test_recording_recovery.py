@@ -199,3 +199,24 @@ def test_recover_a_file_and_a_bag(demo: tuple[Path, dict[str, Any]], tmp_path: P
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
     with pytest.raises(recording.RecordingError):
         recording.recover(cut, cut)
+
+
+def test_a_cut_anywhere_is_a_truncation_never_damage(demo: tuple[Path, dict[str, Any]],
+                                                     tmp_path: Path) -> None:
+    source, expected = demo
+    data = source.read_bytes()
+    sent, path, kept = _sent(expected), tmp_path / "cut.mcap", []
+    first_chunk = _chunk_ranges(source)[0]
+    for cut in range(0, len(data), 89):  # inside headers, chunks, indexes, the summary
+        path.write_bytes(data[:cut])
+        try:
+            rec = recording.Recording(path)
+        except recording.RecordingError:
+            assert cut < first_chunk[0] + first_chunk[1], cut  # only before a whole chunk
+            continue
+        assert not rec.scan.damaged and not rec.scan.finalised, (cut, rec.scan.describe())
+        assert "unfinalised" in rec.scan.describe()
+        got = _read(path)
+        assert got <= sent and len(got) == rec.scan.messages
+        kept.append(len(got))
+    assert kept == sorted(kept) and kept[-1] == len(sent)  # more file, more messages
