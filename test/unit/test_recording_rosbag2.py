@@ -11,16 +11,15 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import rosbags.rosbag2 as rosbags_rosbag2
 import yaml
 from rclpy.serialization import deserialize_message
+from rosbags.interfaces import QosDurability, QosReliability
+from rosbags.rosbag2.metadata import parse_qos
+from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
 from auv_dock_sim import recording
 from test_recording import LATCHED_TOPICS, doctor, names, write_demo_recording
-
-rosbags_rosbag2 = pytest.importorskip("rosbags.rosbag2")
-from rosbags.interfaces import QosDurability, QosReliability  # noqa: E402
-from rosbags.rosbag2.metadata import parse_qos  # noqa: E402
-from rosbags.typesys import Stores, get_typestore, get_types_from_msg  # noqa: E402
 
 
 def test_qos_yaml_reads_back_in_rosbags() -> None:
