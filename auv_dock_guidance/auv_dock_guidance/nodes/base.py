@@ -135,6 +135,7 @@ class ManagedNode(LifecycleNode):
         self._active = False
         self._configured = False
         self.transition_error = ""
+        self.transition_exception: Exception | None = None
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(diagnostics_period_s,
@@ -161,8 +162,10 @@ class ManagedNode(LifecycleNode):
         for name, trigger in (("configure", self.trigger_configure),
                               ("activate", self.trigger_activate)):
             if trigger() != TransitionCallbackReturn.SUCCESS:
+                # from the transition's exception: the console entry maps bad input to exit 2
                 raise NodeStartupError(f"{self.get_name()}: {name} failed: "
-                                       f"{self.transition_error or 'see the log'}")
+                                       f"{self.transition_error or 'see the log'}"
+                                       ) from self.transition_exception
 
     def configure(self) -> None:
         """Build solvers and create the topic endpoints (raise to fail the transition)."""
@@ -198,6 +201,7 @@ class ManagedNode(LifecycleNode):
         try:
             body()
         except Exception as err:  # the transition fails; rclpy would swallow it silently
+            self.transition_exception = err
             self.transition_error = f"{type(err).__name__}: {err}"
             self.get_logger().error(f"{name} failed: {self.transition_error}")
             return TransitionCallbackReturn.FAILURE

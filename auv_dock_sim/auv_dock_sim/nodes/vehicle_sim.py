@@ -30,22 +30,20 @@ namespace); ``/clock`` is absolute (remap it for a second simulated vehicle).
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import rclpy
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
-from rclpy.executors import (Executor, ExternalShutdownException, SingleThreadedExecutor,
-                             TimeoutException)
+from rclpy.executors import Executor, TimeoutException
 from rosgraph_msgs.msg import Clock
 
 from auv_dock_guidance.core.config import default_config_dir, load_scenario
 from auv_dock_guidance.nodes import conversions as conv
 from auv_dock_guidance.nodes import topics
-from auv_dock_guidance.nodes.base import WARN, ManagedNode, StampOrder
+from auv_dock_guidance.nodes.base import ManagedNode, StampOrder
+from auv_dock_guidance.nodes.entry import run_node_main
 from auv_dock_guidance.nodes.parameters import declare_settings, load_node_settings
 from auv_dock_msgs.msg import DockingReport, ReferenceTrajectory, UsblFix
 
@@ -57,6 +55,11 @@ __all__ = ["VehicleSimNode", "VehicleSimNodeSettings", "drain", "main", "report_
 
 NODE_NAME = "vehicle_sim"
 SECTION = f"{NODE_NAME}.ros__parameters"
+#: Wall time the graph must have been ready before the first step: endpoints that have just
+#: appeared still exchange their latched data, and a planner waits up to its resume_timeout_s
+#: (2 s) after it configured for the controller's latched active plan before its first plan;
+#: stepping earlier lets sim time run meanwhile (at 8x real time, 16 s with zero thrust).
+GRAPH_SETTLE_S = 2.5
 
 
 @dataclass(frozen=True)
@@ -140,6 +143,7 @@ class VehicleSimNode(ManagedNode):
                                  self.guarded("trajectory", self._on_trajectory), topics.LATCHED)
         self._timer = None
         self._graph_deadline: float | None = None
+        self._graph_ready_since: float | None = None
         if self.node_settings.real_time_factor > 0.0:
             self._timer = self.create_timer(self.sim.dt / self.node_settings.real_time_factor,
                                             self.guarded("step", self._on_timer))
@@ -210,9 +214,15 @@ class VehicleSimNode(ManagedNode):
 
     def _waiting_for_graph(self) -> bool:
         """True while the first step should still wait for the graph (logs once)."""
-        if self.steps > 0 or self.node_settings.await_graph_s <= 0.0 or self.graph_ready():
+        if self.steps > 0 or self.node_settings.await_graph_s <= 0.0:
             return False
         now = time.monotonic()
+        if self.graph_ready():
+            if self._graph_ready_since is None:
+                self._graph_ready_since = now
+                self.get_logger().info(f"graph ready: first step in {GRAPH_SETTLE_S:g} s")
+            return now - self._graph_ready_since < GRAPH_SETTLE_S
+        self._graph_ready_since = None
         if self._graph_deadline is None:
             self._graph_deadline = now + self.node_settings.await_graph_s
             self.get_logger().info(f"waiting up to {self.node_settings.await_graph_s:g} s for "
@@ -319,25 +329,18 @@ def drain(executor: Executor, limit: int = 1000) -> int:
     return limit
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None) -> int:
     """Console entry: ``vehicle_sim --ros-args --params-file config/nodes/vehicle_sim.yaml``.
-    As fast as possible (``real_time_factor`` 0) it exits after the DockingReport."""
-    rclpy.init(args=argv if argv is not None else sys.argv)
-    node = None
-    try:
-        node = VehicleSimNode()
-        if node.node_settings.real_time_factor > 0.0:
-            rclpy.spin(node)
-        else:
-            executor = SingleThreadedExecutor()
-            executor.add_node(node)
-            node.run_until_done(executor)
-            end = time.monotonic() + 1.0      # let late subscribers take the latched report
-            while time.monotonic() < end:
-                executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    As fast as possible (``real_time_factor`` 0) it exits after the DockingReport; a bad
+    parameter is one line on stderr and exit status 2."""
+    return run_node_main(VehicleSimNode, argv, run=_run)
+
+
+def _run(node: VehicleSimNode, executor: Executor) -> None:
+    if node.node_settings.real_time_factor > 0.0:
+        executor.spin()
+        return
+    node.run_until_done(executor)
+    end = time.monotonic() + 1.0      # let late subscribers take the latched report
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.1)
