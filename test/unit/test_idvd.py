@@ -12,7 +12,6 @@ import pytest
 from numpy.polynomial import polynomial as npoly
 from scipy.integrate import solve_ivp
 
-from auv_dock_guidance.core.idvd import generator as idvd_module
 from auv_dock_guidance.core.evaluation import evaluate
 from auv_dock_guidance.core.idvd import (
     IdvdGenerator,
@@ -22,6 +21,7 @@ from auv_dock_guidance.core.idvd import (
     speed_factor_kappa,
     virtual_arc_of_time,
 )
+from auv_dock_guidance.core.idvd.warm_start import carried_over
 from auv_dock_guidance.core.model import reduced_dynamics, wrap_angle
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.result import TrajectoryResult
@@ -305,7 +305,7 @@ def test_warm_start_is_carried_over_in_the_new_problems_scaling(
     old = s1_result.decision
     ws = s1_result.warm_start
     tf_new = float(moved_problem.arrival_time_s)
-    z = idvd_module._carried_over(ws, moved_problem, idvd.nlp_for(moved_problem), tf_new)
+    z = carried_over(ws, moved_problem, idvd.nlp_for(moved_problem), tf_new)
     assert z[0] == pytest.approx(ws.z[0], rel=1e-15)  # same fraction of tf
     tau_f_new = z[0] * tf_new
     scale_new = max(moved_problem.straight_distance_m, 1.0) / tau_f_new ** 3

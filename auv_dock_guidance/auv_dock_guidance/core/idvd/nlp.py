@@ -1,0 +1,255 @@
+"""IDVD's NLP (thesis 5.3): a handful of decision variables, boundary data as parameters.
+
+Decision variables: the virtual arc length tau_f (scaled), the end jerks of (5-25) (Cartesian and
+scaled, as P''' tau_f^3 / L with L the start-dock distance) and u_f when it is free. The cost is
+(5-23), the normalised weighted energy and time (4-9), integrated by Gauss-Legendre quadrature in
+tau_bar; the bounds behind the penalties (5-24) are hard NLP constraints at the N nodes and the
+check points of :mod:`.checks` (default) or the penalty (5-24) itself.
+
+Every datum that changes between re-plans (start, dock, current, limits, weights, scales, zones and
+check points) is an NLP parameter, so one NLP per problem structure serves all re-solves.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Literal
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from ..problem import DockingProblem
+from .basis import Boundary, basis_matrix, boundary_matrix, coefficients, jerk_orientation
+from .checks import DENSE, Checks
+from .inverse_dynamics import NodeSet, profile
+from .ops import Num, Sym
+from .speed import speed_factor_kappa
+
+if TYPE_CHECKING:
+    from .generator import IdvdSettings
+
+#: sqp: CasADi sqpmethod, exact Hessian convexified by eigenvalue clipping, dense QPs by DAQP;
+#: ipopt: interior point (MUMPS). Measured on S1-S3 (README): sqp 4-10x faster at equal optima.
+SolverName = Literal["sqp", "ipopt"]
+
+_P_START = 0          # p0 (3), v0 (3), a0 (3)
+_P_DOCK = 9           # pf (3), psi_f, u_f, tf
+_P_CURRENT = 15       # cx, cy
+_P_LIMITS = 17        # Tu_max, Tw_max, Tr_max, r_max
+_P_WEIGHTS = 21       # w_energy, w_time
+_P_SCALES = 23        # tau scale, jerk scale (start-dock distance)
+_P_NFZ = 25           # (x, y, z, radius + margin) per zone
+
+REPORT_QUADRATURE_NODES = 80  # Gauss-Legendre nodes of a result's reported cost
+
+
+def jerk_scale(problem: DockingProblem) -> float:
+    """L of the scaled jerk variables P''' tau_f^3 / L: the start-dock distance (>= 1 m)."""
+    return max(problem.straight_distance_m, 1.0)
+
+
+class IdvdNlp:
+    """CasADi NLP for one problem structure; boundary data are parameters (warm re-solves)."""
+
+    def __init__(self, problem: DockingProblem, settings: IdvdSettings, n_nodes: int) -> None:
+        self.settings = settings
+        self.basis = settings.basis
+        self.free_time = problem.free_time
+        self.free_surge = problem.free_arrival_surge
+        self.n_zones = len(problem.no_fly_zones)
+        self.ainv = np.linalg.inv(boundary_matrix(self.basis))
+        self.names = ["tau_f"]
+        if self.basis == "quintic-trig":
+            # Cartesian jerk components (scaled): the thesis's magnitude + two orientations is the
+            # same vector in polar form, singular at zero jerk; Cartesian converged in fewer
+            # iterations (S1: 39 vs 60). Both forms are reported.
+            self.names += ["jerk0_x", "jerk0_y", "jerk0_z", "jerkf_x", "jerkf_y", "jerkf_z"]
+        if self.free_surge:
+            self.names.append("arrival_surge")
+        self.nz = len(self.names)
+        self.n_checks = settings.bound_check_points
+        self.n_nfz_points = settings.nfz_points_per_zone
+        self.p_checks = _P_NFZ + 4 * self.n_zones
+        self.p_nfz_points = self.p_checks + self.n_checks
+        self.np = self.p_nfz_points + self.n_zones * self.n_nfz_points
+        self.nodes = NodeSet.make(np.linspace(0.0, 1.0, n_nodes), self.basis)
+        self.dense = NodeSet.make(DENSE, self.basis)
+
+        z = ca.SX.sym("z", self.nz)
+        p = ca.SX.sym("p", self.np)
+        ops = Sym
+        coeffs, tau_f, kappa, tf = self.reference(ops, z, p)
+        cur = (p[_P_CURRENT], p[_P_CURRENT + 1])
+        eps = settings.smooth_abs_eps
+        # node 0 is fixed by the start data (5-3)/(5-5): a constant, left out of the bounds
+        interior = NodeSet.make(self.nodes.tau_bar[1:], self.basis)
+        checks = NodeSet.make(p[self.p_checks:self.p_nfz_points], self.basis)
+        at_nodes = profile(ops, interior, coeffs, tau_f, kappa, cur, problem, eps)
+        at_checks = profile(ops, checks, coeffs, tau_f, kappa, cur, problem, eps)
+
+        def cost(quadrature_nodes: int) -> Any:
+            """(4-9) by Gauss-Legendre quadrature in tau_bar: dt = tau_f dtau_bar / lambda."""
+            gl_x, gl_w = np.polynomial.legendre.leggauss(quadrature_nodes)
+            at = profile(ops, NodeSet.make(0.5 * (gl_x + 1.0), self.basis), coeffs, tau_f,
+                         kappa, cur, problem, eps)
+            thrust_sq = at["Tu"] ** 2 + at["Tw"] ** 2 + at["Tr"] ** 2
+            integral = tau_f * ca.dot(ca.DM(0.5 * gl_w), thrust_sq / at["lam"])
+            energy = integral / (tf * p[_P_LIMITS] ** 2)
+            return p[_P_WEIGHTS] * energy + p[_P_WEIGHTS + 1] * tf
+
+        objective = cost(settings.quadrature_nodes)
+
+        g, lbg, ubg = [], [], []
+        for at, count in ((at_nodes, n_nodes - 1), (at_checks, self.n_checks)):
+            for key, k in (("Tu", 0), ("Tw", 1), ("Tr", 2), ("r", 3)):
+                g.append(at[key] / p[_P_LIMITS + k])
+                lbg.append(-np.ones(count))
+                ubg.append(np.ones(count))
+            g.append(at["u"])
+            lbg.append(np.full(count, settings.min_surge_m_s))
+            ubg.append(np.full(count, np.inf))
+        for m in range(self.n_zones):
+            q = p[_P_NFZ + 4 * m: _P_NFZ + 4 * m + 4]
+            first = self.p_nfz_points + m * self.n_nfz_points
+            window = basis_matrix(p[first:first + self.n_nfz_points], 0, self.basis)
+            pos = [window @ c for c in coeffs]
+            dist_sq = (pos[0] - q[0]) ** 2 + (pos[1] - q[1]) ** 2 + (pos[2] - q[2]) ** 2
+            g.append(dist_sq / q[3] ** 2 - 1.0)
+            lbg.append(np.zeros(self.n_nfz_points))
+            ubg.append(np.full(self.n_nfz_points, np.inf))
+        g_all = ca.vertcat(*g)
+        self.lbg = np.concatenate(lbg)
+        self.ubg = np.concatenate(ubg)
+        violation = ca.fmax(0.0, g_all - self.ubg) + ca.fmax(0.0, self.lbg - g_all)
+        penalty = settings.penalty_weight * ca.sumsqr(violation)
+        self.penalty = ca.Function("penalty_5_24", [z, p], [penalty])
+        # the reported cost: quadrature_nodes suffice for the optimum (24 and 40 give the same S1
+        # plan), not for J's 6th digit
+        self.objective = ca.Function("objective", [z, p], [cost(REPORT_QUADRATURE_NODES)])
+
+        nlp: dict[str, Any] = {"x": z, "p": p}
+        self.has_g = settings.constraint_handling != "penalty"
+        if self.has_g:
+            nlp.update(f=objective, g=g_all)
+        else:
+            nlp["f"] = objective + penalty
+        self._nlp = nlp
+        self._solvers: dict[tuple[str, bool], Any] = {}
+        self.solver(settings.solver, warm=False)
+
+    def solver(self, name: SolverName, warm: bool) -> Any:
+        """The CasADi solver ``name``, built on first use; ``warm`` means it is started from given
+        primal and dual values (SQP always takes them; IPOPT ignores the multipliers unless
+        ``warm_start_init_point`` is set)."""
+        key = (name, warm and name == "ipopt")
+        if key not in self._solvers:
+            settings = self.settings
+            if name == "sqp":
+                opts = {"qpsol": "daqp", "qpsol_options": {"error_on_fail": False,
+                                                          "daqp": {"primal_tol": 1e-10}},
+                        "hessian_approximation": "exact", "convexify_strategy": "eigen-clip",
+                        # sqpmethod's default of 3 backtracks can stop it with no status at all
+                        "max_iter_ls": 10, "tol_pr": settings.sqp_tolerance,
+                        "tol_du": settings.sqp_tolerance, "max_iter": settings.sqp_max_iterations,
+                        "print_header": False, "print_iteration": False, "print_status": False,
+                        "print_time": False, "error_on_fail": False}
+                self._solvers[key] = ca.nlpsol("idvd_sqp", "sqpmethod", self._nlp, opts)
+            else:
+                opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                        "ipopt.tol": settings.ipopt_tolerance,
+                        "ipopt.max_iter": settings.ipopt_max_iterations,
+                        "ipopt.max_wall_time": settings.ipopt_max_wall_time_s}
+                if key[1]:
+                    opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                                 "ipopt.warm_start_bound_push": 1e-9,
+                                 "ipopt.warm_start_mult_bound_push": 1e-9})
+                self._solvers[key] = ca.nlpsol("idvd_ipopt", "ipopt", self._nlp, opts)
+        return self._solvers[key]
+
+    def reference(self, ops: Any, z: Any, p: Any) -> tuple[list[Any], Any, Any, Any]:
+        """Coefficients of the reference functions (5-29), tau_f, kappa and tf for decision
+        vector z and parameters p (numbers with :class:`.ops.Num`, CasADi with :class:`.ops.Sym`)."""
+        tau_f = z[0] * p[_P_SCALES]
+        if self.free_time:
+            kappa, tf = 0.0 * tau_f, tau_f
+        else:
+            tf = p[_P_DOCK + 5]
+            kappa = speed_factor_kappa(tau_f, tf)
+        psi_f = p[_P_DOCK + 3]
+        uf = z[self.names.index("arrival_surge")] if self.free_surge else p[_P_DOCK + 4]
+        vf = [uf * ops.cos(psi_f) + p[_P_CURRENT], uf * ops.sin(psi_f) + p[_P_CURRENT + 1], 0.0]
+        jerk0 = jerkf = [0.0, 0.0, 0.0]
+        if self.basis == "quintic-trig":
+            # scaled jerks: tau_f^3 P'''(end) / L, L the start-dock distance, enter (5-29) linearly
+            js = p[_P_SCALES + 1] / tau_f ** 3
+            jerk0 = [z[1] * js, z[2] * js, z[3] * js]
+            jerkf = [z[4] * js, z[5] * js, z[6] * js]
+        bc = Boundary(p0=[p[i] for i in range(0, 3)], pf=[p[_P_DOCK + i] for i in range(3)],
+                      v0=[p[i] for i in range(3, 6)], vf=vf, a0=[p[i] for i in range(6, 9)],
+                      jerk0=jerk0, jerkf=jerkf)
+        return coefficients(ops, self.ainv, bc, tau_f, self.basis), tau_f, kappa, tf
+
+    def profile(self, problem: DockingProblem, z: NDArray[np.float64], p: NDArray[np.float64],
+                tau_bar: NDArray[np.float64] | NodeSet | None = None) -> dict[str, Any]:
+        """The trajectory of decision vector z (numbers) at ``tau_bar`` (default: the dense
+        check grid)."""
+        coeffs, tau_f, kappa, _ = self.reference(Num, z, p)
+        cur = (problem.current.north, problem.current.east)
+        if tau_bar is None:
+            nodes = self.dense
+        else:
+            nodes = tau_bar if isinstance(tau_bar, NodeSet) else NodeSet.make(tau_bar, self.basis)
+        return profile(Num, nodes, coeffs, float(tau_f), float(kappa), cur, problem, 0.0)
+
+    def placeholder_checks(self) -> Checks:
+        """Evenly spread check points (see :meth:`.checks.Checks.placeholder`)."""
+        return Checks.placeholder(self.n_checks, self.n_nfz_points, self.n_zones)
+
+    def parameters(self, problem: DockingProblem, tau_scale: float, checks: Checks
+                   ) -> NDArray[np.float64]:
+        """The NLP's parameter vector: boundary data, bounds (times the checks' tightening), scales,
+        zones and check points."""
+        x0 = problem.start
+        psi0, u0, w0, r0 = x0[3], x0[4], x0[5], x0[6]
+        cx, cy = problem.current.north, problem.current.east
+        udot0, wdot0, _ = problem.start_accelerations()
+        v0 = [u0 * np.cos(psi0) + cx, u0 * np.sin(psi0) + cy, w0]
+        # (5-5): acceleration of the path at the start from (3-17)
+        a0 = [udot0 * np.cos(psi0) - u0 * r0 * np.sin(psi0),
+              udot0 * np.sin(psi0) + u0 * r0 * np.cos(psi0), wdot0]
+        lim = problem.limits
+        tf = problem.arrival_time_s if problem.arrival_time_s is not None else 0.0
+        uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else 0.0
+        p = [*x0[:3], *v0, *a0, *problem.dock_position, problem.arrival_heading_rad, uf, tf, cx, cy,
+             *(checks.bound_scale * [lim.surge_thrust_n, lim.heave_thrust_n, lim.yaw_moment_nm,
+                                     lim.yaw_rate_rad_s]),
+             problem.objective.energy_weight, problem.objective.time_weight, tau_scale,
+             jerk_scale(problem)]
+        for zone, margin in zip(problem.no_fly_zones, checks.nfz_margin):
+            p += [zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + margin]
+        return np.concatenate([p, checks.bound_tau, checks.nfz_tau.ravel()])
+
+    def with_limits(self, p: NDArray[np.float64], limits: NDArray[np.float64]
+                    ) -> NDArray[np.float64]:
+        """A copy of parameter vector ``p`` with the bounds [Tu_max, Tw_max, Tr_max, r_max]
+        replaced (e.g. the true ones for a cost normalised by the true surge bound)."""
+        out = p.copy()
+        out[_P_LIMITS:_P_LIMITS + 4] = limits
+        return out
+
+    def decision(self, z: NDArray[np.float64], p: NDArray[np.float64]) -> dict[str, float]:
+        """The named decision variables in SI units: tau_f, kappa, u_f when free and the physical
+        end jerks P''' of (5-25), also as magnitude and orientations (Table 5.1)."""
+        _, tau_f, kappa, _ = self.reference(Num, z, p)
+        tau_f, kappa = float(tau_f), float(kappa)
+        decision = dict(zip(self.names, z.tolist()))
+        decision["tau_f"] = tau_f
+        decision["kappa"] = kappa
+        for end in ("jerk0", "jerkf"):
+            if f"{end}_x" in decision:
+                jerk = np.array([decision[f"{end}_{c}"] for c in "xyz"]) * float(
+                    p[_P_SCALES + 1]) / tau_f ** 3
+                decision.update(zip((f"{end}_{c}" for c in "xyz"), jerk.tolist()))
+                decision.update(zip((f"{end}_magnitude", f"{end}_azimuth", f"{end}_elevation"),
+                                    jerk_orientation(jerk)))
+        return decision
