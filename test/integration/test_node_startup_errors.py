@@ -96,13 +96,6 @@ def test_bad_start_is_one_line_and_exit_2(bad_files: dict[str, Path], script: st
     _assert_one_line(run, script, *words)
 
 
-#: vehicle_sim's own main does not use nodes.entry yet (its owner switches it to
-#: ``startup_errors``); until then the console script prints rclpy's traceback.
-_VEHICLE_SIM_MAIN = pytest.mark.xfail(
-    strict=True, reason="vehicle_sim.main does not wrap its start-up in entry.startup_errors yet")
-
-
-@_VEHICLE_SIM_MAIN
 @pytest.mark.parametrize(("args", "words"), [
     (["-p", "usbl_period_s:=abc"],
      ("parameter usbl_period_s = 'abc' is not a finite number in (0, 1e+06] s",)),
