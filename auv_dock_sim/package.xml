@@ -37,5 +37,7 @@
          requires dask). -->
     <pip_depend>mcap</pip_depend>
     <pip_depend>distributed</pip_depend>
+    <!-- run by the recording tests (`pymcap-cli doctor`, found beside the Python interpreter) -->
+    <pip_test_depend>pymcap-cli</pip_test_depend>
   </export>
 </package>

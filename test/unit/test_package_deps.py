@@ -7,7 +7,7 @@ parsed with ``ast``; every absolute import outside the standard library
 ``IMPORT_KEYS``, to package.xml keys:
 
 * run-time imports must be ``exec_depend`` / ``depend`` keys, or ``<export><pip_depend>`` for PyPI
-  distributions that rosdep has no key for;
+  distributions that rosdep has no key for (``<pip_test_depend>`` for the tests);
 * imports of the package's ``colcon test`` share (setup.cfg ``[tool:pytest]`` ``python_files`` in
   ``testpaths``, plus the ``conftest.py`` files pytest loads for them) that are not run-time keys
   must be ``test_depend`` keys;
@@ -76,6 +76,7 @@ TOOL_KEYS: dict[str, str] = {
     "ament_cmake": "auv_dock_msgs' build type",
     "rosidl_default_generators": "generates auv_dock_msgs' interfaces",
     "rosidl_default_runtime": "the run-time side of the generated interfaces",
+    "pip:pymcap-cli": "`pymcap-cli doctor` checks MCAP files in the recording tests (a program)",
 }
 
 @dataclass(frozen=True)
@@ -83,7 +84,7 @@ class Manifest:
     """The dependency keys of one package.xml."""
 
     run: frozenset[str]    # depend, exec_depend, <export><pip_depend> (as "pip:<dist>")
-    test: frozenset[str]   # depend, test_depend
+    test: frozenset[str]   # depend, test_depend, <export><pip_test_depend> (as "pip:<dist>")
     build: frozenset[str]  # depend, build_depend, buildtool_depend, build_export_depend, ...
 
     @property
@@ -98,10 +99,12 @@ def read_manifest(path: Path) -> Manifest:
     def keys(*tags: str) -> set[str]:
         return {(e.text or "").strip() for tag in tags for e in root.findall(tag)}
 
-    pip = {f"pip:{(e.text or '').strip()}" for e in root.findall("export/pip_depend")}
+    def pip(tag: str) -> set[str]:
+        return {f"pip:{(e.text or '').strip()}" for e in root.findall(f"export/{tag}")}
+
     return Manifest(
-        run=frozenset(keys("depend", "exec_depend") | pip),
-        test=frozenset(keys("depend", "test_depend")),
+        run=frozenset(keys("depend", "exec_depend") | pip("pip_depend")),
+        test=frozenset(keys("depend", "test_depend") | pip("pip_test_depend")),
         build=frozenset(keys("depend", "build_depend", "buildtool_depend", "build_export_depend",
                              "buildtool_export_depend")),
     )
