@@ -118,6 +118,43 @@ def test_speed_factor_maps_virtual_arc_onto_the_arrival_time(tau_f: float, tf: f
     np.testing.assert_allclose(back, times, rtol=0, atol=1e-9 * tf)
 
 
+def test_parameter_vector_blocks_hold_the_problems_data(idvd: IdvdGenerator,
+                                                        s2_problem: DockingProblem) -> None:
+    """The NLP reads its data by block name: each named block of the parameter vector holds the
+    problem datum of that name, and the layout refuses values that do not fit it."""
+    nlp = idvd.nlp_for(s2_problem)
+    layout = nlp.layout
+    checks = nlp.placeholder_checks()
+    p = nlp.parameters(s2_problem, 33.0, checks)
+    assert p.shape == (layout.size,) == (nlp.np,)
+    blocks = layout.slices()
+    assert sum(s.stop - s.start for s in blocks.values()) == layout.size
+    start, dock = s2_problem.start, s2_problem.dock_position
+    np.testing.assert_array_equal(p[layout["p0"]], start[:3])
+    # the path leaves with the start's ground velocity (5-4): surge along psi0 plus the current
+    ground = [start[4] * np.cos(start[3]) + s2_problem.current.north,
+              start[4] * np.sin(start[3]) + s2_problem.current.east, start[5]]
+    np.testing.assert_allclose(p[layout["v0"]], ground, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(p[layout["pf"]], dock)
+    assert p[layout.index("psi_f")] == s2_problem.arrival_heading_rad
+    assert p[layout.index("u_f")] == s2_problem.arrival_surge_m_s
+    assert p[layout.index("tf")] == s2_problem.arrival_time_s
+    assert p[layout.index("tau_scale")] == 33.0
+    assert p[layout.index("jerk_scale")] == pytest.approx(s2_problem.straight_distance_m)
+    np.testing.assert_allclose(p[layout["limits"]], checks.bound_scale * np.append(
+        s2_problem.thrust_limits, s2_problem.limits.yaw_rate_rad_s), rtol=1e-15)
+    for m, zone in enumerate(s2_problem.no_fly_zones):
+        np.testing.assert_array_equal(p[layout.row("zones", m)][:3], zone.center)
+        np.testing.assert_array_equal(p[layout.row("nfz_checks", m)], checks.nfz_tau[m])
+    np.testing.assert_array_equal(p[layout["bound_checks"]], checks.bound_tau)
+    values = {name: p[s] for name, s in blocks.items()}
+    np.testing.assert_array_equal(layout.pack(**values), p)
+    with pytest.raises(ValueError, match="'pf'"):
+        layout.pack(**{**values, "pf": dock[:2]})
+    with pytest.raises(ValueError, match="missing"):
+        layout.pack(**{k: v for k, v in values.items() if k != "tf"})
+
+
 # ---------------------------------------------------------------------------------------------
 # Helpers on solved problems
 # ---------------------------------------------------------------------------------------------

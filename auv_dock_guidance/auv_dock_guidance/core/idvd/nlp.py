@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
 from .basis import Boundary, basis_matrix, boundary_matrix, coefficients, jerk_orientation
 from .checks import DENSE, Checks
@@ -32,15 +33,22 @@ if TYPE_CHECKING:
 #: ipopt: interior point (MUMPS). Measured on S1-S3 (README): sqp 4-10x faster at equal optima.
 SolverName = Literal["sqp", "ipopt"]
 
-_P_START = 0          # p0 (3), v0 (3), a0 (3)
-_P_DOCK = 9           # pf (3), psi_f, u_f, tf
-_P_CURRENT = 15       # cx, cy
-_P_LIMITS = 17        # Tu_max, Tw_max, Tr_max, r_max
-_P_WEIGHTS = 21       # w_energy, w_time
-_P_SCALES = 23        # tau scale, jerk scale (start-dock distance)
-_P_NFZ = 25           # (x, y, z, radius + margin) per zone
-
 REPORT_QUADRATURE_NODES = 80  # Gauss-Legendre nodes of a result's reported cost
+
+
+def parameter_layout(n_zones: int, n_checks: int, n_nfz_points: int) -> ParameterLayout:
+    """The blocks of the NLP's parameter vector, in order."""
+    return ParameterLayout.of(
+        p0=3, v0=3, a0=3,            # the path at the start: (5-3), (5-4), (5-5)
+        pf=3, psi_f=1, u_f=1, tf=1,  # the dock (5-3), arrival heading and surge (5-4), tf
+        current=2,                   # c_x, c_y
+        limits=4,                    # Tu_max, Tw_max, Tr_max, r_max (times the checks' scale)
+        energy_weight=1, time_weight=1,
+        tau_scale=1,                 # tau_f = z[0] * tau_scale
+        jerk_scale=1,                # L of the scaled jerks (jerk_scale)
+        zones=(n_zones, 4),          # (x, y, z, radius + margin) per zone
+        bound_checks=n_checks,       # tau_bar of the bound check points
+        nfz_checks=(n_zones, n_nfz_points))  # tau_bar of each zone's check points
 
 
 def jerk_scale(problem: DockingProblem) -> float:
@@ -69,9 +77,8 @@ class IdvdNlp:
         self.nz = len(self.names)
         self.n_checks = settings.bound_check_points
         self.n_nfz_points = settings.nfz_points_per_zone
-        self.p_checks = _P_NFZ + 4 * self.n_zones
-        self.p_nfz_points = self.p_checks + self.n_checks
-        self.np = self.p_nfz_points + self.n_zones * self.n_nfz_points
+        self.layout = parameter_layout(self.n_zones, self.n_checks, self.n_nfz_points)
+        self.np = self.layout.size
         self.nodes = NodeSet.make(np.linspace(0.0, 1.0, n_nodes), self.basis)
         self.dense = NodeSet.make(DENSE, self.basis)
 
@@ -79,11 +86,12 @@ class IdvdNlp:
         p = ca.SX.sym("p", self.np)
         ops = Sym
         coeffs, tau_f, kappa, tf = self.reference(ops, z, p)
-        cur = (p[_P_CURRENT], p[_P_CURRENT + 1])
+        par = self.layout
+        cur = (p[par.index("current", 0)], p[par.index("current", 1)])
         eps = settings.smooth_abs_eps
         # node 0 is fixed by the start data (5-3)/(5-5): a constant, left out of the bounds
         interior = NodeSet.make(self.nodes.tau_bar[1:], self.basis)
-        checks = NodeSet.make(p[self.p_checks:self.p_nfz_points], self.basis)
+        checks = NodeSet.make(p[par["bound_checks"]], self.basis)
         at_nodes = profile(ops, interior, coeffs, tau_f, kappa, cur, problem, eps)
         at_checks = profile(ops, checks, coeffs, tau_f, kappa, cur, problem, eps)
 
@@ -94,24 +102,23 @@ class IdvdNlp:
                          kappa, cur, problem, eps)
             thrust_sq = at["Tu"] ** 2 + at["Tw"] ** 2 + at["Tr"] ** 2
             integral = tau_f * ca.dot(ca.DM(0.5 * gl_w), thrust_sq / at["lam"])
-            energy = integral / (tf * p[_P_LIMITS] ** 2)
-            return p[_P_WEIGHTS] * energy + p[_P_WEIGHTS + 1] * tf
+            energy = integral / (tf * p[par.index("limits", 0)] ** 2)
+            return p[par.index("energy_weight")] * energy + p[par.index("time_weight")] * tf
 
         objective = cost(settings.quadrature_nodes)
 
         g, lbg, ubg = [], [], []
         for at, count in ((at_nodes, n_nodes - 1), (at_checks, self.n_checks)):
             for key, k in (("Tu", 0), ("Tw", 1), ("Tr", 2), ("r", 3)):
-                g.append(at[key] / p[_P_LIMITS + k])
+                g.append(at[key] / p[par.index("limits", k)])
                 lbg.append(-np.ones(count))
                 ubg.append(np.ones(count))
             g.append(at["u"])
             lbg.append(np.full(count, settings.min_surge_m_s))
             ubg.append(np.full(count, np.inf))
         for m in range(self.n_zones):
-            q = p[_P_NFZ + 4 * m: _P_NFZ + 4 * m + 4]
-            first = self.p_nfz_points + m * self.n_nfz_points
-            window = basis_matrix(p[first:first + self.n_nfz_points], 0, self.basis)
+            q = p[par.row("zones", m)]
+            window = basis_matrix(p[par.row("nfz_checks", m)], 0, self.basis)
             pos = [window @ c for c in coeffs]
             dist_sq = (pos[0] - q[0]) ** 2 + (pos[1] - q[1]) ** 2 + (pos[2] - q[2]) ** 2
             g.append(dist_sq / q[3] ** 2 - 1.0)
@@ -169,23 +176,24 @@ class IdvdNlp:
     def reference(self, ops: Any, z: Any, p: Any) -> tuple[list[Any], Any, Any, Any]:
         """Coefficients of the reference functions (5-29), tau_f, kappa and tf for decision
         vector z and parameters p (numbers with :class:`.ops.Num`, CasADi with :class:`.ops.Sym`)."""
-        tau_f = z[0] * p[_P_SCALES]
+        par = self.layout
+        tau_f = z[0] * p[par.index("tau_scale")]
         if self.free_time:
             kappa, tf = 0.0 * tau_f, tau_f
         else:
-            tf = p[_P_DOCK + 5]
+            tf = p[par.index("tf")]
             kappa = speed_factor_kappa(tau_f, tf)
-        psi_f = p[_P_DOCK + 3]
-        uf = z[self.names.index("arrival_surge")] if self.free_surge else p[_P_DOCK + 4]
-        vf = [uf * ops.cos(psi_f) + p[_P_CURRENT], uf * ops.sin(psi_f) + p[_P_CURRENT + 1], 0.0]
+        psi_f = p[par.index("psi_f")]
+        uf = z[self.names.index("arrival_surge")] if self.free_surge else p[par.index("u_f")]
+        cx, cy = p[par.index("current", 0)], p[par.index("current", 1)]
+        vf = [uf * ops.cos(psi_f) + cx, uf * ops.sin(psi_f) + cy, 0.0]
         jerk0 = jerkf = [0.0, 0.0, 0.0]
         if self.basis == "quintic-trig":
             # scaled jerks: tau_f^3 P'''(end) / L, L the start-dock distance, enter (5-29) linearly
-            js = p[_P_SCALES + 1] / tau_f ** 3
+            js = p[par.index("jerk_scale")] / tau_f ** 3
             jerk0 = [z[1] * js, z[2] * js, z[3] * js]
             jerkf = [z[4] * js, z[5] * js, z[6] * js]
-        bc = Boundary(p0=[p[i] for i in range(0, 3)], pf=[p[_P_DOCK + i] for i in range(3)],
-                      v0=[p[i] for i in range(3, 6)], vf=vf, a0=[p[i] for i in range(6, 9)],
+        bc = Boundary(p0=p[par["p0"]], pf=p[par["pf"]], v0=p[par["v0"]], vf=vf, a0=p[par["a0"]],
                       jerk0=jerk0, jerkf=jerkf)
         return coefficients(ops, self.ainv, bc, tau_f, self.basis), tau_f, kappa, tf
 
@@ -220,21 +228,24 @@ class IdvdNlp:
         lim = problem.limits
         tf = problem.arrival_time_s if problem.arrival_time_s is not None else 0.0
         uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else 0.0
-        p = [*x0[:3], *v0, *a0, *problem.dock_position, problem.arrival_heading_rad, uf, tf, cx, cy,
-             *(checks.bound_scale * [lim.surge_thrust_n, lim.heave_thrust_n, lim.yaw_moment_nm,
-                                     lim.yaw_rate_rad_s]),
-             problem.objective.energy_weight, problem.objective.time_weight, tau_scale,
-             jerk_scale(problem)]
-        for zone, margin in zip(problem.no_fly_zones, checks.nfz_margin):
-            p += [zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + margin]
-        return np.concatenate([p, checks.bound_tau, checks.nfz_tau.ravel()])
+        return self.layout.pack(
+            p0=x0[:3], v0=v0, a0=a0, pf=problem.dock_position, psi_f=problem.arrival_heading_rad,
+            u_f=uf, tf=tf, current=[cx, cy],
+            limits=checks.bound_scale * [lim.surge_thrust_n, lim.heave_thrust_n,
+                                         lim.yaw_moment_nm, lim.yaw_rate_rad_s],
+            energy_weight=problem.objective.energy_weight,
+            time_weight=problem.objective.time_weight, tau_scale=tau_scale,
+            jerk_scale=jerk_scale(problem),
+            zones=[[zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + margin]
+                   for zone, margin in zip(problem.no_fly_zones, checks.nfz_margin)],
+            bound_checks=checks.bound_tau, nfz_checks=checks.nfz_tau)
 
     def with_limits(self, p: NDArray[np.float64], limits: NDArray[np.float64]
                     ) -> NDArray[np.float64]:
         """A copy of parameter vector ``p`` with the bounds [Tu_max, Tw_max, Tr_max, r_max]
         replaced (e.g. the true ones for a cost normalised by the true surge bound)."""
         out = p.copy()
-        out[_P_LIMITS:_P_LIMITS + 4] = limits
+        out[self.layout["limits"]] = limits
         return out
 
     def decision(self, z: NDArray[np.float64], p: NDArray[np.float64]) -> dict[str, float]:
@@ -248,7 +259,7 @@ class IdvdNlp:
         for end in ("jerk0", "jerkf"):
             if f"{end}_x" in decision:
                 jerk = np.array([decision[f"{end}_{c}"] for c in "xyz"]) * float(
-                    p[_P_SCALES + 1]) / tau_f ** 3
+                    p[self.layout.index("jerk_scale")]) / tau_f ** 3
                 decision.update(zip((f"{end}_{c}" for c in "xyz"), jerk.tolist()))
                 decision.update(zip((f"{end}_magnitude", f"{end}_azimuth", f"{end}_elevation"),
                                     jerk_orientation(jerk)))

@@ -30,7 +30,7 @@ from ..problem import DockingProblem
 from ..result import TrajectoryResult
 from .grid import Grid
 from .mesh import MeshSettings, interval_errors, refine
-from .transcription import _P_W, PsNlp, Structure
+from .transcription import PsNlp, Structure
 
 FloatArray = NDArray[np.float64]
 #: s -> (states (nx, K), controls (3, K)) of the formulation, s = t / tf in [0, 1]
@@ -339,7 +339,8 @@ class PseudospectralGenerator:
         if not self.hp or problem.objective.energy_weight != 0.0:
             return p
         q = p.copy()
-        q[_P_W] = self.settings.hp_min_time_energy_weight
+        q[self._structure(problem).parameter_layout.index("energy_weight")] = (
+            self.settings.hp_min_time_energy_weight)
         return q
 
     def _solve_nlp(self, problem: DockingProblem, nlp: PsNlp, traj: Trajectory, tf_guess: float,

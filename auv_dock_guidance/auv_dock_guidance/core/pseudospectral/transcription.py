@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 
 from ..config import VehicleParams
 from ..model import Current, hydrodynamic_forces, reduced_dynamics, ten_state_dynamics
+from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
 from .grid import Grid
 
@@ -42,14 +43,16 @@ STATE_SCALE_7 = np.array([100.0, 100.0, 10.0, 1.0, 1.0, 1.0, 0.1])
 THRUST_SCALE = np.array([10.0, 10.0, 10.0])
 RATE_SCALE = np.array([0.5, 0.5, 0.5])
 
-# parameter vector layout
-_P_X0 = 0        # 10 entries: start state (7) and start thrust (3)
-_P_XF = 10       # x_d, y_d, z_d, psi_f (unwrapped), u_f
-_P_TF = 15
-_P_CUR = 16      # c_x, c_y
-_P_TMAX = 18     # T_u_max (the normaliser of (4-9))
-_P_W = 19        # w_E, w_T
-_P_NFZ = 21      # (x, y, z, radius + margin) per zone
+
+def parameter_layout(n_zones: int) -> ParameterLayout:
+    """The blocks of the NLP's parameter vector, in order."""
+    return ParameterLayout.of(
+        x0=7, thrust0=3,             # X0 and U0 (4-7)
+        pf=3, psi_f=1, u_f=1, tf=1,  # x_d, y_d, z_d, psi_f (unwrapped), u_f; tf when fixed
+        current=2,                   # c_x, c_y
+        surge_thrust_max=1,          # T_u_max, the normaliser of (4-9)
+        energy_weight=1, time_weight=1,
+        zones=(n_zones, 4))          # (x, y, z, radius + margin) per zone
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,11 @@ class Structure:
     def control_scale(self) -> FloatArray:
         return RATE_SCALE if self.ten_state else THRUST_SCALE
 
+    @property
+    def parameter_layout(self) -> ParameterLayout:
+        """The layout of the parameter vector of this structure's NLPs (any grid)."""
+        return parameter_layout(self.n_zones)
+
 
 def dynamics(structure: Structure, x: Any, u: Any, current: Current) -> Any:
     """f(X, U) of the formulation (numpy or CasADi), with the NLP's smoothing of |.|."""
@@ -101,7 +109,8 @@ class PsNlp:
         ns, nc = grid.n_state, grid.n_colloc
         self.nx, self.nu, self.ns, self.nc = nx, nu, ns, nc
         self.n_z = nx * ns + nu * nc + (1 if structure.free_time else 0)
-        self.np = _P_NFZ + 4 * structure.n_zones
+        self.layout = par = structure.parameter_layout
+        self.np = par.size
         sx, su = structure.state_scale, structure.control_scale
 
         z = ca.SX.sym("z", self.n_z)
@@ -110,33 +119,34 @@ class PsNlp:
         us = ca.reshape(z[nx * ns: nx * ns + nu * nc], nu, nc)
         x = ca.diag(ca.DM(sx)) @ xs
         u = ca.diag(ca.DM(su)) @ us
-        tf = z[-1] * 100.0 if structure.free_time else p[_P_TF]
+        tf = z[-1] * 100.0 if structure.free_time else p[par.index("tf")]
         self.tf_scale = 100.0
 
         xc = x[:, grid.colloc_index.tolist()]
         xsym, usym, csym = ca.SX.sym("x", nx), ca.SX.sym("u", nu), ca.SX.sym("c", 2)
         f = ca.Function("f", [xsym, usym, csym],
                         [dynamics(structure, xsym, usym, Current(csym[0], csym[1]))])
-        fc = f.map(nc)(xc, u, ca.repmat(p[_P_CUR: _P_CUR + 2], 1, nc))
+        fc = f.map(nc)(xc, u, ca.repmat(p[par["current"]], 1, nc))
         dx = x @ _sparse(grid.differentiation.T)         # (nx, nc): dX/ds at collocation points
         defect = ca.diag(ca.DM(1.0 / sx)) @ (dx - tf * fc)
         self.defect_scale = 1.0 / sx
 
         tc = xc[7:10, :] if structure.ten_state else u
-        energy = ca.sum2(ca.sum1(tc ** 2) * ca.DM(grid.quadrature).T) / p[_P_TMAX] ** 2
-        objective = p[_P_W] * energy + p[_P_W + 1] * tf
+        energy = (ca.sum2(ca.sum1(tc ** 2) * ca.DM(grid.quadrature).T)
+                  / p[par.index("surge_thrust_max")] ** 2)
+        objective = p[par.index("energy_weight")] * energy + p[par.index("time_weight")] * tf
 
         g: list[Any] = [ca.vec(defect)]
         self.g_slices: dict[str, slice] = {}
         n = nx * nc
         self.g_slices["defect"] = slice(0, n)
         x0, xl = x[:, 0], x[:, ns - 1]
-        bc = [(x0[:7] - p[_P_X0: _P_X0 + 7]) / sx[:7]]
+        bc = [(x0[:7] - p[par["x0"]]) / sx[:7]]
         if structure.ten_state:
-            bc.append((x0[7:10] - p[_P_X0 + 7: _P_X0 + 10]) / sx[7:10])
-        bc.append((xl[:4] - p[_P_XF: _P_XF + 4]) / sx[:4])
+            bc.append((x0[7:10] - p[par["thrust0"]]) / sx[7:10])
+        bc.append((xl[:4] - ca.vertcat(p[par["pf"]], p[par["psi_f"]])) / sx[:4])
         if not structure.free_surge:
-            bc.append((xl[4] - p[_P_XF + 4]) / sx[4])
+            bc.append((xl[4] - p[par.index("u_f")]) / sx[4])
         bc.append(xl[5:7] / sx[5:7])
         if structure.ten_state:
             # (4-8): the arrival thrust holds u(tf) against drag, no heave force or yaw moment
@@ -153,7 +163,7 @@ class PsNlp:
         if structure.n_zones:
             pos = x[:3, :] @ _sparse(grid.state_interpolation(self.s_nfz).T)
             for m in range(structure.n_zones):
-                q = p[_P_NFZ + 4 * m: _P_NFZ + 4 * m + 4]
+                q = p[par.row("zones", m)]
                 d2 = ca.sum1((pos - ca.repmat(q[:3], 1, self.s_nfz.size)) ** 2)
                 g.append(ca.vec(d2 / q[3] ** 2 - 1.0))
             self.g_slices["nfz"] = slice(n, n + structure.n_zones * self.s_nfz.size)
@@ -210,7 +220,8 @@ class PsNlp:
         nx, ns, nc = self.nx, self.ns, self.nc
         x = z[: nx * ns].reshape((nx, ns), order="F") * sx[:, None]
         u = z[nx * ns: nx * ns + 3 * nc].reshape((3, nc), order="F") * su[:, None]
-        tf = float(z[-1] * self.tf_scale) if self.structure.free_time else float(p[_P_TF])
+        tf = (float(z[-1] * self.tf_scale) if self.structure.free_time
+              else float(p[self.layout.index("tf")]))
         return x, u, tf
 
     def parameters(self, problem: DockingProblem, final_heading: float,
@@ -219,12 +230,15 @@ class PsNlp:
         trajectory arrives on (unwrapped)."""
         uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else 0.0
         tf = problem.arrival_time_s if problem.arrival_time_s is not None else 0.0
-        p = [*problem.start, *problem.start_thrust, *problem.dock_position, final_heading, uf, tf,
-             problem.current.north, problem.current.east, problem.limits.surge_thrust_n,
-             problem.objective.energy_weight, problem.objective.time_weight]
-        for zone in problem.no_fly_zones:
-            p += [zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + nfz_margin_m]
-        return np.asarray(p, dtype=float)
+        return self.layout.pack(
+            x0=problem.start, thrust0=problem.start_thrust, pf=problem.dock_position,
+            psi_f=final_heading, u_f=uf, tf=tf, current=[problem.current.north,
+                                                        problem.current.east],
+            surge_thrust_max=problem.limits.surge_thrust_n,
+            energy_weight=problem.objective.energy_weight,
+            time_weight=problem.objective.time_weight,
+            zones=[[zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + nfz_margin_m]
+                   for zone in problem.no_fly_zones])
 
     def bounds(self, problem: DockingProblem, tf_range: tuple[float, float],
                surge_range: tuple[float, float]) -> tuple[FloatArray, FloatArray]:
