@@ -14,15 +14,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..problem import DockingProblem
+from .inverse_dynamics import Profile
 
 DENSE = np.linspace(0.0, 1.0, 1001)  # tau_bar grid of the checks between NLP points
-#: the bounded quantities of (3-42), in the order of the ``limits`` NLP parameters
+#: the bounded quantities of (3-42) (fields of :class:`.inverse_dynamics.Profile`), in the order
+#: of the ``limits`` NLP parameters
 BOUNDED = ("Tu", "Tw", "Tr", "r")
 
 
@@ -46,7 +47,7 @@ class Checks:
                    np.zeros(n_zones))
 
 
-def place_checks(problem: DockingProblem, profile: dict[str, Any], peaks: Peaks,
+def place_checks(problem: DockingProblem, profile: Profile, peaks: Peaks,
                  n_checks: int, n_nfz_points: int, window_margin_m: float) -> Checks:
     """``n_checks`` bound and ``n_nfz_points`` per-zone check points for the next solve from the
     dense ``profile`` of the current iterate and its bound ``peaks``.
@@ -62,7 +63,7 @@ def place_checks(problem: DockingProblem, profile: dict[str, Any], peaks: Peaks,
     filler = np.linspace(0.0, 1.0, n_checks + 2)[1:-1]
     bound_tau = np.sort(np.concatenate([chosen, filler[len(chosen):]]))
 
-    pos = np.stack(profile["pos"], axis=1)
+    pos = np.stack(profile.pos, axis=1)
     nfz_tau = np.zeros((n_zones, n_nfz_points))
     margins = np.zeros(n_zones)
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pos, axis=0), axis=1))])
@@ -96,15 +97,15 @@ class Peaks:
     quantity: NDArray[np.int64]  # index into BOUNDED
 
 
-def bound_peaks(problem: DockingProblem, profile: dict[str, Any],
-                at: Callable[[NDArray[np.float64]], dict[str, Any]]) -> Peaks:
+def bound_peaks(problem: DockingProblem, profile: Profile,
+                at: Callable[[NDArray[np.float64]], Profile]) -> Peaks:
     """The dense ``profile``'s local maxima, each moved to the vertex of the parabola through its
     three samples and evaluated there with ``at`` (a peak can sit between dense samples, just
     beside a check point that holds it at the bound)."""
     h = DENSE[1] - DENSE[0]
     taus, quantity = [], []
     for q, name in enumerate(BOUNDED):
-        row = np.abs(profile[name])
+        row = np.abs(getattr(profile, name))
         i = np.flatnonzero((row[1:-1] > row[:-2]) & (row[1:-1] >= row[2:])) + 1
         curvature = np.minimum(row[i - 1] - 2.0 * row[i] + row[i + 1], -1e-300)
         taus += [DENSE[i] + h * 0.5 * (row[i - 1] - row[i + 1]) / curvature]
@@ -117,27 +118,33 @@ def bound_peaks(problem: DockingProblem, profile: dict[str, Any],
     if tau.size == 0:
         return Peaks(tau, np.zeros(0), which)
     exact = at(tau)
-    values = np.abs(np.stack([np.atleast_1d(exact[name]) for name in BOUNDED]))
+    values = np.abs(np.stack([np.atleast_1d(getattr(exact, name)) for name in BOUNDED]))
     ratio = values[which, np.arange(tau.size)] / bound_vector(problem)[which]
     return Peaks(tau, ratio, which)
 
 
-def dense_check(problem: DockingProblem, profile: dict[str, Any], peaks: Peaks
-                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Peaks of |Tu|, |Tw|, |Tr|, |r| over their bounds after the start, and how deep the path
-    enters each no-fly zone (m, <= 0 outside)."""
-    excess = np.array([np.max(np.abs(profile[k][1:])) for k in BOUNDED]) / bound_vector(problem)
+@dataclass(frozen=True)
+class DenseCheck:
+    """What the dense check of a plan found."""
+
+    excess: NDArray[np.float64]  # (4,) peak |Tu|, |Tw|, |Tr|, |r| over its bound (BOUNDED order)
+    depth: NDArray[np.float64]   # (zones,) how deep the path enters each no-fly zone (m, <= 0 out)
+
+    def violations(self, rel_tol: float = 1e-6, nfz_tol_m: float = 1e-6) -> str:
+        """The findings in words ("" if nothing is violated)."""
+        out = [f"{name} exceeds its bound by {100 * (e - 1):.3f} %"
+               for name, e in zip(BOUNDED, self.excess) if e > 1.0 + rel_tol]
+        out += [f"the path enters a no-fly zone by {d:.3f} m" for d in self.depth if d > nfz_tol_m]
+        return "; ".join(out)
+
+
+def dense_check(problem: DockingProblem, profile: Profile, peaks: Peaks) -> DenseCheck:
+    """Peaks of |Tu|, |Tw|, |Tr|, |r| over their bounds after the start (the dense samples and the
+    refined ``peaks``), and how deep the path enters each no-fly zone."""
+    excess = (np.array([np.max(np.abs(getattr(profile, k)[1:])) for k in BOUNDED])
+              / bound_vector(problem))
     np.maximum.at(excess, peaks.quantity, peaks.ratio)
-    pos = np.stack(profile["pos"], axis=1)
+    pos = np.stack(profile.pos, axis=1)
     depth = np.array([zone.radius_m - np.min(np.linalg.norm(pos - zone.center, axis=1))
                       for zone in problem.no_fly_zones])
-    return excess, depth
-
-
-def violations(excess: NDArray[np.float64], depth: NDArray[np.float64],
-               rel_tol: float = 1e-6, nfz_tol_m: float = 1e-6) -> str:
-    """The findings of :func:`dense_check` in words ("" if nothing is violated)."""
-    out = [f"{name} exceeds its bound by {100 * (e - 1):.3f} %"
-           for name, e in zip(BOUNDED, excess) if e > 1.0 + rel_tol]
-    out += [f"the path enters a no-fly zone by {d:.3f} m" for d in depth if d > nfz_tol_m]
-    return "; ".join(out)
+    return DenseCheck(excess, depth)

@@ -22,8 +22,8 @@ from ..config import DISTANCE_M, DURATION_S, SPEED_M_S, WEIGHT, default_config_d
 from ..problem import DockingProblem
 from ..result import TrajectoryResult
 from .basis import BasisName
-from .checks import Checks, Peaks, bound_peaks, bound_vector, dense_check, place_checks, violations
-from .inverse_dynamics import NodeSet
+from .checks import Checks, Peaks, bound_peaks, bound_vector, dense_check, place_checks
+from .inverse_dynamics import NodeSet, Profile
 from .nlp import IdvdNlp, SolverName, jerk_scale
 from .ops import Num
 from .speed import SHAPE_INTEGRAL, virtual_arc_of_time
@@ -201,15 +201,15 @@ class IdvdGenerator:
             lam_x0 = np.asarray(sol["lam_x"], dtype=float).ravel()
             solved = bool(stats.get("success", False)) and bool(np.all(np.isfinite(z0)))
             dense, peaks = self._dense_profile_and_peaks(problem, nlp, z0, p)
-            excess, depth = dense_check(problem, dense, peaks)
-            problems = violations(excess, depth)
+            found = dense_check(problem, dense, peaks)
+            problems = found.violations()
             if not solved or not problems:
                 break
             # a bound still exceeded with the checks at its peaks is active on a whole arc, where
             # every interval between nodes bulges: tighten it there by the excess
             scale = checks.bound_scale
             if moved_checks:
-                scale = scale / np.maximum(excess, 1.0) ** 1.5
+                scale = scale / np.maximum(found.excess, 1.0) ** 1.5
             checks = dataclasses.replace(self._place_checks(problem, nlp, dense, peaks),
                                          bound_scale=scale)
             moved_checks = True
@@ -230,12 +230,12 @@ class IdvdGenerator:
 
     def _dense_profile_and_peaks(self, problem: DockingProblem, nlp: IdvdNlp,
                                  z: NDArray[np.float64], p: NDArray[np.float64]
-                                 ) -> tuple[dict[str, Any], Peaks]:
+                                 ) -> tuple[Profile, Peaks]:
         dense = nlp.profile(problem, z, p)
         peaks = bound_peaks(problem, dense, lambda tau: nlp.profile(problem, z, p, tau))
         return dense, peaks
 
-    def _place_checks(self, problem: DockingProblem, nlp: IdvdNlp, dense: dict[str, Any],
+    def _place_checks(self, problem: DockingProblem, nlp: IdvdNlp, dense: Profile,
                       peaks: Peaks) -> Checks:
         """Check points for the next solve from the iterate's dense profile and its peaks."""
         return place_checks(problem, dense, peaks, nlp.n_checks, nlp.n_nfz_points,
@@ -281,11 +281,11 @@ class IdvdGenerator:
 
         def evaluate(tau_bar: NDArray[np.float64] | NodeSet) -> tuple[NDArray, NDArray, NDArray]:
             prof = nlp.profile(problem, z, p, tau_bar)
-            psi = np.unwrap(np.atleast_1d(prof["psi"]))
+            psi = np.unwrap(np.atleast_1d(prof.psi))
             psi += 2.0 * np.pi * np.round((psi0 - psi[0]) / (2.0 * np.pi))
-            x = Num.stack([*prof["pos"], psi, prof["u"], prof["w"], prof["r"]])
-            u = Num.stack([prof["Tu"], prof["Tw"], prof["Tr"]])
-            return np.atleast_1d(prof["t"]), x, u
+            x = Num.stack([*prof.pos, psi, prof.u, prof.w, prof.r])
+            u = Num.stack([prof.Tu, prof.Tw, prof.Tr])
+            return np.atleast_1d(prof.t), x, u
 
         def sample(t: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
             tb = virtual_arc_of_time(np.concatenate([[0.0], np.atleast_1d(t)]), tau_f, kappa)

@@ -21,6 +21,23 @@ from .speed import speed_factor, speed_shape, time_of_arc
 
 
 @dataclass(frozen=True)
+class Profile:
+    """The trajectory at a set of tau_bar points by inverse dynamics: each field a (K,) array of
+    numbers or a CasADi SX column, SI units, {n} frame (NED) and body FRD."""
+
+    t: Any                      # time from the start (s), the time map of :mod:`.speed`
+    lam: Any                    # speed factor lambda = dtau/dt (5-11)
+    pos: tuple[Any, Any, Any]   # path x, y, z (m)
+    psi: Any                    # heading (rad, wrapped to (-pi, pi])
+    u: Any                      # surge (m/s)
+    w: Any                      # heave (m/s)
+    r: Any                      # yaw rate (rad/s)
+    Tu: Any                     # surge thrust (N) (5-21)
+    Tw: Any                     # heave thrust (N)
+    Tr: Any                     # yaw moment (N m)
+
+
+@dataclass(frozen=True)
 class NodeSet:
     """Constant data of a set of tau_bar points: basis derivatives and speed-factor shape."""
 
@@ -36,7 +53,7 @@ class NodeSet:
 
 def profile(ops: Any, nodes: NodeSet, coeffs: list[Any], tau_f: Any, kappa: Any,
             current: tuple[Any, Any], problem: DockingProblem, smooth_eps: float
-            ) -> dict[str, Any]:
+            ) -> Profile:
     """States, thrusts and time at ``nodes`` by inverse dynamics (5-20)-(5-22).
 
     Time derivatives of the path p(t) = P(tau(t)) by the chain rule (5-12), with ' = d/dtau:
@@ -63,13 +80,13 @@ def profile(ops: Any, nodes: NodeSet, coeffs: list[Any], tau_f: Any, kappa: Any,
     w, wdot = vel[2], acc[2]
     veh = problem.vehicle
     fx, fz, fn = hydrodynamic_forces(u, w, r, veh, smooth_eps)
-    return {
-        "t": time_of_arc(ops.const(nodes.tau_bar), big_phi, tau_f, kappa),
-        "lam": lam,
-        "pos": pos,
-        "psi": ops.atan2(hy, hx),
-        "u": u, "w": w, "r": r,
-        "Tu": veh.mass_surge_kg * udot - fx,
-        "Tw": veh.mass_heave_kg * wdot - fz,
-        "Tr": veh.inertia_yaw_kg_m2 * rdot - fn,
-    }
+    return Profile(
+        t=time_of_arc(ops.const(nodes.tau_bar), big_phi, tau_f, kappa),
+        lam=lam,
+        pos=(pos[0], pos[1], pos[2]),
+        psi=ops.atan2(hy, hx),
+        u=u, w=w, r=r,
+        Tu=veh.mass_surge_kg * udot - fx,
+        Tw=veh.mass_heave_kg * wdot - fz,
+        Tr=veh.inertia_yaw_kg_m2 * rdot - fn,
+    )

@@ -22,7 +22,7 @@ from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
 from .basis import Boundary, basis_matrix, boundary_matrix, coefficients, jerk_orientation
 from .checks import DENSE, Checks
-from .inverse_dynamics import NodeSet, profile
+from .inverse_dynamics import NodeSet, Profile, profile
 from .ops import Num, Sym
 from .speed import speed_factor_kappa
 
@@ -100,8 +100,8 @@ class IdvdNlp:
             gl_x, gl_w = np.polynomial.legendre.leggauss(quadrature_nodes)
             at = profile(ops, NodeSet.make(0.5 * (gl_x + 1.0), self.basis), coeffs, tau_f,
                          kappa, cur, problem, eps)
-            thrust_sq = at["Tu"] ** 2 + at["Tw"] ** 2 + at["Tr"] ** 2
-            integral = tau_f * ca.dot(ca.DM(0.5 * gl_w), thrust_sq / at["lam"])
+            thrust_sq = at.Tu ** 2 + at.Tw ** 2 + at.Tr ** 2
+            integral = tau_f * ca.dot(ca.DM(0.5 * gl_w), thrust_sq / at.lam)
             energy = integral / (tf * p[par.index("limits", 0)] ** 2)
             return p[par.index("energy_weight")] * energy + p[par.index("time_weight")] * tf
 
@@ -109,11 +109,11 @@ class IdvdNlp:
 
         g, lbg, ubg = [], [], []
         for at, count in ((at_nodes, n_nodes - 1), (at_checks, self.n_checks)):
-            for key, k in (("Tu", 0), ("Tw", 1), ("Tr", 2), ("r", 3)):
-                g.append(at[key] / p[par.index("limits", k)])
+            for k, bounded in enumerate((at.Tu, at.Tw, at.Tr, at.r)):
+                g.append(bounded / p[par.index("limits", k)])
                 lbg.append(-np.ones(count))
                 ubg.append(np.ones(count))
-            g.append(at["u"])
+            g.append(at.u)
             lbg.append(np.full(count, settings.min_surge_m_s))
             ubg.append(np.full(count, np.inf))
         for m in range(self.n_zones):
@@ -198,7 +198,7 @@ class IdvdNlp:
         return coefficients(ops, self.ainv, bc, tau_f, self.basis), tau_f, kappa, tf
 
     def profile(self, problem: DockingProblem, z: NDArray[np.float64], p: NDArray[np.float64],
-                tau_bar: NDArray[np.float64] | NodeSet | None = None) -> dict[str, Any]:
+                tau_bar: NDArray[np.float64] | NodeSet | None = None) -> Profile:
         """The trajectory of decision vector z (numbers) at ``tau_bar`` (default: the dense
         check grid)."""
         coeffs, tau_f, kappa, _ = self.reference(Num, z, p)
