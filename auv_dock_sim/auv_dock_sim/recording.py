@@ -1,7 +1,7 @@
 """MCAP recordings of the auv-dock graph: writing, reading (also of damaged files), recovery and
 the report of a run, without ROS.
 
-Files follow DESIGN.md §8/§10, the ``ros2`` MCAP profile and rosbag2 Jazzy's MCAP storage plugin,
+Files follow docs/design.md §15, the ``ros2`` MCAP profile and rosbag2 Jazzy's MCAP storage plugin,
 so Foxglove, rosbag2 (``ros2 bag play``), rosbags and the mcap libraries read them:
 
 * one Schema per message type, named ``pkg/msg/Type``, encoding ``ros2msg``: the complete message

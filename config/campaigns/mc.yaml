@@ -1,5 +1,5 @@
 # Monte Carlo robustness campaigns (`auv-dock campaign`, auv_dock_sim.campaigns.sampling.CampaignConfig):
-# thesis 4.8 (PS methods) and 5.5 (IDVD), DESIGN.md section 7 (MC1-MC3). Every trial draws its values
+# thesis 4.8 (PS methods) and 5.5 (IDVD), docs/design.md §7 (MC1-MC3). Every trial draws its values
 # uniformly, (4-57)/(4-58), from a numpy SeedSequence spawned per trial index of the campaign seed,
 # plans the perturbed scenario with the nominal model and flies it in the 6-DoF SITL with the
 # hydrodynamic coefficients scaled by U(1 - uncertainty, 1 + uncertainty) (simulator only).

@@ -1,4 +1,4 @@
-# Traveling-waypoint guidance + sliding-mode controller (thesis 3.4, 4.6.2; DESIGN.md §5).
+# Traveling-waypoint guidance + sliding-mode controller (thesis 3.4, 4.6.2; docs/design.md §10).
 # Read by auv_dock_guidance.core.control.ControllerSettings (the one source of truth for the gains);
 # the dock_controller node takes the same file with --ros-args --params-file.
 # Per axis: sigma = (v - v_ref) + lambda*e + kappa*integral(e),

@@ -1,4 +1,4 @@
-# Docking-station position estimator (thesis 5.4, (5-35); DESIGN.md §5): USBL fixes + vehicle odometry
+# Docking-station position estimator (thesis 5.4, (5-35); docs/design.md §11): USBL fixes + vehicle odometry
 # -> geometry_msgs/PoseWithCovarianceStamped on /dock/pose_estimate (map, ENU).
 # Read by auv_dock_guidance.nodes.dock_estimator (EstimatorSettings + DockEstimatorNodeSettings);
 # take it with --ros-args --params-file config/nodes/dock_estimator.yaml. SI units; degrees only in *_deg keys.

@@ -1,4 +1,4 @@
-# MCAP recorder (DESIGN.md §8, §10): profile ros2, ros2msg schemas, cdr messages, chunked with chunk
+# MCAP recorder (docs/design.md §15): profile ros2, ros2msg schemas, cdr messages, chunked with chunk
 # and message indexes, rosbag2 channel metadata (offered_qos_profiles, topic_type_hash).
 # `mcap_recorder --ros-args --params-file config/nodes/mcap_recorder.yaml`; the file is finalised on
 # SIGINT/SIGTERM; after SIGKILL it holds what was flushed (`auv-dock recover` finalises a copy).

@@ -1,4 +1,4 @@
-# 6-DoF vehicle simulator (thesis 3.4 SITLSP; DESIGN.md §2, §9): publishes /clock, estimated and ground-truth
+# 6-DoF vehicle simulator (thesis 3.4 SITLSP; docs/design.md §4): publishes /clock, estimated and ground-truth
 # odometry, USBL fixes every usbl_period_s and a DockingReport at arrival or timeout; takes WrenchStamped thrust.
 # Read by auv_dock_sim.nodes.vehicle_sim (SimulatorSettings + VehicleSimNodeSettings). Navigation noise, RK4
 # substeps and the arrival radius come from config/sim/sitl.yaml (shared with the SITL runner). SI units.
@@ -8,7 +8,7 @@ vehicle_sim:
     seed: 0                         # seed of the navigation noise, the uncertainty draw and (stream 1) the USBL noise
     uncertainty: 0.0                # hydrodynamic coefficients scaled by U(1 - x, 1 + x) (MC1: 0.1, thesis 4.8.1)
     step_rate_hz: 20.0              # integration step = clock advance per step (s = 1 / rate); the controller's rate
-    usbl_period_s: 40.0             # t_update between USBL fixes (DESIGN.md §9 S5; ~3 plans over the run)
+    usbl_period_s: 40.0             # t_update between USBL fixes (docs/design.md §13; ~3 plans over the run)
     usbl_first_fix_s: 0.0           # time of the first fix (the first step at or after it)
     usbl_noise_coefficient: 4.1e-6  # sigma(D_r) = c D_r^2, relative per-axis error of the perceived station (5-35); 0 = exact
     true_dock_from_scenario: true   # false: the true station is true_dock_* below (the scenario's dock stays the plan's)

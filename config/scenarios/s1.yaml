@@ -1,4 +1,4 @@
-# S1 (DESIGN.md section 7): minimum-energy docking in a constant current, fixed arrival time and speed.
+# S1 (docs/design.md §7): minimum-energy docking in a constant current, fixed arrival time and speed.
 # Allowed ranges (README, Configuration): north/east |x| <= 1e5 m, depth 0-11000 m, headings |h| <= 360 deg,
 # speeds and currents |v| <= 10 m/s, yaw rates <= 360 deg/s, times <= 1e6 s, thrusts <= 1e4 N, moments
 # <= 1e5 N m, thrust/moment rates <= 1e4 N/s / 1e5 N m/s, zone radii <= 1e5 m. YAML 1.2 numbers (1e5).

@@ -1,4 +1,4 @@
-# S2 (DESIGN.md section 7): S1 plus three spherical no-fly zones (3-43).
+# S2 (docs/design.md §7): S1 plus three spherical no-fly zones (3-43).
 name: s2
 description: >-
   Thesis 4.6.3 / 5.2.2: S1 (minimum energy, tf = 120 s, u_f = 0.4 m/s) with three no-fly zones. Thesis

@@ -1,4 +1,4 @@
-# S3 (DESIGN.md section 7): minimum-time docking, free arrival time and speed, S2's no-fly zones.
+# S3 (docs/design.md §7): minimum-time docking, free arrival time and speed, S2's no-fly zones.
 name: s3
 description: >-
   Thesis 5.3: minimum-time docking with S2's no-fly zones, u_f free, tf free (IDVD with N = 70 nodes).

@@ -1,4 +1,4 @@
-# S4 (DESIGN.md section 7): S1 in the 10-state formulation (4-16): thrusts are states with bounded rates
+# S4 (docs/design.md §7): S1 in the 10-state formulation (4-16): thrusts are states with bounded rates
 # (4-17), so the boundary conditions fix them too (smooth departure and arrival, (4-7)/(4-8)).
 name: s4
 description: >-

@@ -1,4 +1,4 @@
-# S5 (DESIGN.md sections 7 and 9): the thesis's online docking scenario (5.4, (5-34), (5-35)).
+# S5 (docs/design.md §7, §13): the thesis's online docking scenario (5.4, (5-34), (5-35)).
 # `dock` is the TRUE station; the planner only learns it from noisy USBL fixes (every
 # t_update = 40 s, config/nodes/vehicle_sim.yaml) and replans on each new estimate (Fig. 5.29).
 name: s5
@@ -17,7 +17,7 @@ arrival: {surge_m_s: free, time_s: 120}
 objective: energy
 limits: {surge_thrust_n: 20, heave_thrust_n: 20, yaw_moment_nm: 15, yaw_rate_deg_s: 15,
          thrust_rate_n_s: 0.5, yaw_moment_rate_nm_s: 0.5}
-no_fly_zones:                       # S2's three (thesis 4.6.3) and three more (DESIGN.md section 9)
+no_fly_zones:                       # S2's three (thesis 4.6.3) and three more (docs/design.md §7)
   - {north_m: 65, east_m: 55, depth_m: 6, radius_m: 1.5}
   - {north_m: 101, east_m: 62, depth_m: 7, radius_m: 2.0}
   - {north_m: 106, east_m: 70, depth_m: 7, radius_m: 2.5}

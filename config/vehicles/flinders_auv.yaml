@@ -1,7 +1,7 @@
 # Flinders University AUV (Yazdani 2017, section 3.2 / Fig. 3.1: torpedo hull, about 1.2 m long, 0.2 m
 # diameter; main propeller for surge, lateral tunnel thrusters for yaw, vertical tunnel thrusters for heave).
 # The thesis does not publish the coefficients ("adopted from [135,136]"); this is the project's parameter
-# set fixed in DESIGN.md section 9. Units are SI. Drag coefficients are negative.
+# set fixed in docs/design.md §3. Units are SI. Drag coefficients are negative.
 # Allowed ranges (README, Configuration): masses (0, 1e5] kg, inertias (0, 1e7] kg m^2, hydrodynamic
 # coefficients |c| <= 1e7 (drags and added masses <= 0), gravity 9.7-9.9 m/s^2, places on the body
 # |x| <= 100 m, thrusts (0, 1e4] N, thruster time constant (0, 10] s.
@@ -9,7 +9,7 @@ name: flinders_auv
 description: >-
   Flinders AUV (1.2 m x 0.2 m torpedo hull), reduced 4-DoF planning model (3-18)-(3-21) with effective
   inertias (rigid body + added mass); REMUS-100 (Prestero 2001) mass and added mass, surge drag
-  calibrated to the thesis's S1 optimum J = 0.2060 (DESIGN.md section 9).
+  calibrated to the thesis's S1 optimum J = 0.2060 (docs/design.md §3).
 # The `sim:` section at the end is the 6-DoF simulation model (3-1)-(3-17), read by load_sim_vehicle
 # (load_vehicle ignores it).
 reduced_model:
@@ -22,21 +22,21 @@ reduced_model:
   # REMUS-100 values, used as is.
   inertia_yaw_kg_m2: 8.33
   # X_u, linear surge drag: not a Prestero 2001 term; calibrated together with X_u|u| so that the optimal
-  # solution of S1 reproduces the thesis's J = 0.2060 (ES 54.61 %); X_u / X_u|u| = 0.25 m/s (DESIGN.md 9).
+  # solution of S1 reproduces the thesis's J = 0.2060 (ES 54.61 %); X_u / X_u|u| = 0.25 m/s (docs/design.md §3).
   drag_surge_linear_kg_s: -4.539
   # X_u|u|, quadratic surge drag: calibrated with X_u for S1's J = 0.2060 (Prestero 2001's REMUS-100 value
-  # is -1.62 kg/m, about 11 times smaller in magnitude). DESIGN.md 9.
+  # is -1.62 kg/m, about 11 times smaller in magnitude). docs/design.md §3.
   drag_surge_quadratic_kg_m: -18.157
-  # Z_w, linear heave drag: not a Prestero 2001 term; project value for the 1.2 m x 0.2 m hull (DESIGN.md 9).
+  # Z_w, linear heave drag: not a Prestero 2001 term; project value for the 1.2 m x 0.2 m hull (docs/design.md §3).
   drag_heave_linear_kg_s: -17.0
   # Z_w|w|, quadratic heave drag: Prestero 2001's REMUS-100 value (-131 kg/m; some derived models quote
-  # -1310), used as is (DESIGN.md 9).
+  # -1310), used as is (docs/design.md §3).
   drag_heave_quadratic_kg_m: -131.0
-  # N_r, linear yaw drag: not a Prestero 2001 term; project value for the 1.2 m x 0.2 m hull (DESIGN.md 9).
+  # N_r, linear yaw drag: not a Prestero 2001 term; project value for the 1.2 m x 0.2 m hull (docs/design.md §3).
   drag_yaw_linear_kg_m2_s: -4.0
-  # N_r|r|, quadratic yaw drag: Prestero 2001's REMUS-100 value (-94 kg m^2), used as is (DESIGN.md 9).
+  # N_r|r|, quadratic yaw drag: Prestero 2001's REMUS-100 value (-94 kg m^2), used as is (docs/design.md §3).
   drag_yaw_quadratic_kg_m2: -94.0
-# 6-DoF simulation model (3-1)-(3-17), DESIGN.md section 9: REMUS-100 structure and coefficients of
+# 6-DoF simulation model (3-1)-(3-17), docs/design.md §3, §4: REMUS-100 structure and coefficients of
 # Prestero 2001 ("Verification of a six-degree of freedom simulation model for the REMUS AUV", MIT/WHOI),
 # used as is (not scaled to the 1.2 m hull). Body frame FRD, origin at the centre of gravity as (3-8)
 # assumes. Surge, heave and yaw diagonal damping are NOT repeated here: load_sim_vehicle takes them from
@@ -46,7 +46,7 @@ reduced_model:
 sim:
   # Rigid body, gravity and buoyancy: M_RB (3-8) and g(eta) (3-15).
   rigid_body:
-    # m: Prestero 2001's 30.48 kg, rounded as in reduced_model (DESIGN.md 9).
+    # m: Prestero 2001's 30.48 kg, rounded as in reduced_model (docs/design.md §3).
     mass_kg: 30.5
     # I_xx: Prestero 2001.
     inertia_xx_kg_m2: 0.177
@@ -90,7 +90,7 @@ sim:
     n_vdot_kg_m: 1.93
   # Diagonal damping D(V) (3-14) of sway, roll and pitch (surge, heave, yaw: reduced_model above).
   damping:
-    # Y_v = Z_w (axisymmetric hull, DESIGN.md 9).
+    # Y_v = Z_w (axisymmetric hull, docs/design.md §3).
     sway_linear_kg_s: -17.0
     # Y_v|v| = Z_w|w| = -131: Prestero 2001.
     sway_quadratic_kg_m: -131.0
@@ -99,7 +99,7 @@ sim:
     roll_linear_kg_m2_s: -1.2
     # K_p|p|: Prestero 2001.
     roll_quadratic_kg_m2: -0.130
-    # M_q = N_r (axisymmetric hull, DESIGN.md 9).
+    # M_q = N_r (axisymmetric hull, docs/design.md §3).
     pitch_linear_kg_m2_s: -4.0
     # M_q|q| = N_r|r| = -94: Prestero 2001 (derived models also quote -188 or -9.4).
     pitch_quadratic_kg_m2: -94.0
@@ -132,7 +132,7 @@ sim:
     n_vv_kg: -3.18
   # Flinders layout (thesis 3.1.2, Fig. 3.1; the thesis gives no dimensions: positions are project values).
   thrusters:
-    # First-order lag of every thruster (DESIGN.md 9: ~0.2-0.5 s; bench/bench_sitl.py --lag shows the
+    # First-order lag of every thruster (docs/design.md §4: ~0.2-0.5 s; bench/bench_sitl.py --lag shows the
     # S1 arrival across that range).
     time_constant_s: 0.3
     # Main propeller (surge): 2 x the planner's 20 N (thesis 4.6.5).

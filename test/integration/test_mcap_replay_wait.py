@@ -149,8 +149,14 @@ def test_replay_of_a_damaged_file_publishes_what_is_readable(ros_context, ros_ex
                                                              spin_until, tmp_path: Path) -> None:
     path = tmp_path / "damaged.mcap"
     _write(path, n=400, gap_s=0.001, chunk_size=2048)
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as stream:     # damage the middle of a chunk (not its framing)
+        chunks = make_reader(stream).get_summary().chunk_indexes
+    chunk = chunks[len(chunks) // 3]
+    middle = chunk.chunk_start_offset + chunk.chunk_length // 2
     data = bytearray(path.read_bytes())
-    data[len(data) // 3:len(data) // 3 + 8] = b"\xff" * 8
+    data[middle:middle + 8] = bytes(b ^ 0xFF for b in data[middle:middle + 8])
     path.write_bytes(bytes(data))
     readable = recording.Recording(path)
     assert not readable.scan.complete and 0 < readable.scan.messages < 404

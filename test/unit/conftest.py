@@ -1,4 +1,4 @@
-"""Shared problem factories and solved trajectories for the core unit tests (STYLE.md §11).
+"""Shared problem factories and solved trajectories for the core unit tests (docs/conventions.md §10).
 
 The IDVD NLPs are built once per session (one generator per settings variant) and each scenario is
 solved once; tests must treat the returned problems and results as read-only.

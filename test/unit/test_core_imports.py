@@ -1,4 +1,4 @@
-"""STYLE.md §1: the core packages import no ROS (no rclpy, no *_msgs, no rosidl, no
+"""docs/conventions.md §5: the core packages import no ROS (no rclpy, no *_msgs, no rosidl, no
 builtin_interfaces), checked on the sources with ``ast`` and at run time in a fresh interpreter."""
 
 from __future__ import annotations

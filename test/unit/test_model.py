@@ -1,4 +1,4 @@
-"""Tests of auv_dock_guidance.core.model against independent truths: the equations of DESIGN.md §2
+"""Tests of auv_dock_guidance.core.model against independent truths: the equations of docs/design.md §2
 written out by hand, numpy/CasADi agreement, equilibria, kinematics and dissipation of the damping."""
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def _random_states(rng: np.random.Generator, k: int) -> tuple[np.ndarray, np.nda
 
 
 def _by_hand(x: np.ndarray, thrust: np.ndarray, v: VehicleParams, c: Current) -> np.ndarray:
-    """(3-18)-(3-21) as written in DESIGN.md §2, one state at a time."""
+    """(3-18)-(3-21) as written in docs/design.md §2, one state at a time."""
     _, _, _, psi, su, sw, sr = (float(a) for a in x)
     tu, tw, tr = (float(a) for a in thrust)
     return np.array([

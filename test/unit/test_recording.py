@@ -216,7 +216,7 @@ def test_written_file_passes_doctor(tmp_path: Path, compression: str) -> None:
 
 
 def test_doctor_rejects_the_default_index_set(tmp_path: Path) -> None:
-    # The check above can fail: the mcap writer's default index set is what DESIGN.md §10 saw fail.
+    # The check above can fail: the mcap writer's default index set is what docs/design.md §15 saw fail.
     from mcap.writer import Writer
 
     path = tmp_path / "default.mcap"

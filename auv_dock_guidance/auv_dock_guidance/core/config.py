@@ -14,7 +14,7 @@ Every physical quantity has a documented sane range (:class:`Quantity`: ``POSITI
 a ConfigError naming the allowed range, not an overflow deep inside a solver. YAML is read with
 YAML 1.2 number rules (:class:`ConfigLoader`): ``1e5``, ``1.0e5`` and ``.5`` are numbers, not strings.
 
-The parameter sets implement DESIGN.md sections 2, 3, 6 and 9: the reduced 4-DoF model (3-18)-(3-21),
+The parameter sets implement docs/design.md §2, §3, §5 and §6: the reduced 4-DoF model (3-18)-(3-21),
 the funnel docking station and its docking-enabling conditions (3-52), and the docking problem's
 boundary data (3-22)-(3-25), constraints (3-42)/(3-43) and costs (3-35)/(3-36).
 """
@@ -722,7 +722,7 @@ def _wrap_angle(angle: float) -> float:
 
 @dataclass(frozen=True)
 class VehicleParams:
-    """Reduced 4-DoF planning model (3-18)-(3-21), DESIGN.md section 9.
+    """Reduced 4-DoF planning model (3-18)-(3-21), docs/design.md §3.
 
     Inertias are effective (rigid body plus added mass); drag coefficients are negative.
 
@@ -760,7 +760,7 @@ class VehicleParams:
 
 @dataclass(frozen=True)
 class StationParams:
-    """Funnel docking station (DESIGN.md section 9, thesis Fig. 3.2) and its tolerances (3-52).
+    """Funnel docking station (docs/design.md §5, thesis Fig. 3.2) and its tolerances (3-52).
 
     Attributes
     ----------
@@ -1206,7 +1206,7 @@ def _check_outside(
 
 
 def load_scenario(name_or_path: str | Path, config_dir: Path | None = None) -> Scenario:
-    """Load a docking scenario (DESIGN.md section 7) with its vehicle and station.
+    """Load a docking scenario (docs/design.md §7) with its vehicle and station.
 
     Schema (see ``config/scenarios/s1.yaml``): ``name``, ``description``, ``vehicle`` and ``station``
     (names in ``<config_dir>/vehicles|stations/``, or paths relative to the scenario file),

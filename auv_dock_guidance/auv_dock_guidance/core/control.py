@@ -1,5 +1,5 @@
 """Sliding-mode tracking controller for surge, heave and yaw behind the traveling waypoint
-(thesis 3.4 and Fig. 3.3; DESIGN.md §5).
+(thesis 3.4 and Fig. 3.3; docs/design.md §10).
 
 The thesis feeds δX = X^ref - X^ into an SMC whose details it leaves to its reference [141]; it
 notes that comparing the vehicle with a waypoint 1 m ahead makes the controller lead the plan by ~2 s

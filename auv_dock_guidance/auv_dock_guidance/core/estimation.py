@@ -1,5 +1,5 @@
 """Docking-station (DS) position from USBL fixes and the vehicle's navigation state (thesis 5.4,
-(5-35); DESIGN.md §5).
+(5-35); docs/design.md §11).
 
 Measurement geometry. A USBL fix is a slant range and two bearings measured by the vehicle's
 transceiver in the body frame {b} (FRD): azimuth about +z_b from the x_b axis, elevation positive
@@ -14,7 +14,7 @@ its inverse; they round-trip exactly (tests).
 
 Noise model (5-35). The thesis perturbs the DS position itself, per axis and relative to its
 coordinates in {n}: x_f = x_d (1 + delta), delta ~ N(0, sigma(D_r)^2), sigma(D_r) = 4.1e-6 D_r^2, D_r
-the range to the true DS. Read literally (and as DESIGN.md §5 does), each axis gets its own delta, so
+the range to the true DS. Read literally (and as docs/design.md §11 does), each axis gets its own delta, so
 the fix's position covariance is diagonal, Sigma = diag((x_d sigma)^2, (y_d sigma)^2, (z_d sigma)^2):
 at 40 m about 1.2 m north, 0.5 m east, 0.07 m down for the S5 station (180, 70, 11) m. The
 estimator does not know x_d or D_r; it uses the fix's own position and slant range in their place

@@ -1,4 +1,4 @@
-"""Reference interpolation and the traveling waypoint (thesis 3.4, Fig. 3.3; DESIGN.md §5).
+"""Reference interpolation and the traveling waypoint (thesis 3.4, Fig. 3.3; docs/design.md §10).
 
 The thesis's SITLSP passes the generator's few, unevenly spaced nodes through an *Interpolator* that
 produces M evenly spaced nodes X(t_j) at the controller's rate, and a *Traveling WP* block that puts a

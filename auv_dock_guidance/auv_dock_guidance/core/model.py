@@ -35,7 +35,7 @@ def _is_symbolic(x: Any) -> bool:
 
 
 def _abs(a: Any, smooth_eps: float) -> Any:
-    """|a|, or the smooth sqrt(a^2 + eps) used inside optimisers (DESIGN.md §9)."""
+    """|a|, or the smooth sqrt(a^2 + eps) used inside optimisers (docs/design.md §2)."""
     if smooth_eps > 0.0:
         return (a * a + smooth_eps) ** 0.5
     return ca.fabs(a) if _is_symbolic(a) else np.abs(a)

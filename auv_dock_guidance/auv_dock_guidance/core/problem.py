@@ -1,4 +1,4 @@
-"""The docking optimal-control problem (3-22)-(3-25), independent of any generator (STYLE.md §5)."""
+"""The docking optimal-control problem (3-22)-(3-25), independent of any generator (docs/conventions.md §6)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The one result type every trajectory generator returns (STYLE.md §6)."""
+"""The one result type every trajectory generator returns (docs/conventions.md §6)."""
 
 from __future__ import annotations
 

@@ -136,6 +136,7 @@ class ManagedNode(LifecycleNode):
         self._configured = False
         self.transition_error = ""
         self.transition_exception: Exception | None = None
+        self._starting = False
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(diagnostics_period_s,
@@ -161,7 +162,12 @@ class ManagedNode(LifecycleNode):
             return
         for name, trigger in (("configure", self.trigger_configure),
                               ("activate", self.trigger_activate)):
-            if trigger() != TransitionCallbackReturn.SUCCESS:
+            self._starting = True   # start() raises the failure: the console entry reports it
+            try:
+                result = trigger()
+            finally:
+                self._starting = False
+            if result != TransitionCallbackReturn.SUCCESS:
                 # from the transition's exception: the console entry maps bad input to exit 2
                 raise NodeStartupError(f"{self.get_name()}: {name} failed: "
                                        f"{self.transition_error or 'see the log'}"
@@ -203,7 +209,8 @@ class ManagedNode(LifecycleNode):
         except Exception as err:  # the transition fails; rclpy would swallow it silently
             self.transition_exception = err
             self.transition_error = f"{type(err).__name__}: {err}"
-            self.get_logger().error(f"{name} failed: {self.transition_error}")
+            if not self._starting:    # driven by ~/change_state: the log is where it shows
+                self.get_logger().error(f"{name} failed: {self.transition_error}")
             return TransitionCallbackReturn.FAILURE
         return parent(state)
 

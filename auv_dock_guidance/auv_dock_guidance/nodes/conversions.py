@@ -1,4 +1,4 @@
-"""Frames and message conversions at the node edge (DESIGN.md §8; REP-103, REP-156).
+"""Frames and message conversions at the node edge (docs/conventions.md §1; REP-103, REP-156).
 
 The cores work in the thesis's frames: {n} NED (x north, y east, z down) and the body frame FRD
 (Fossen). Topics use REP-103: ``map`` ENU and ``base_link`` FLU. Project messages that carry NED

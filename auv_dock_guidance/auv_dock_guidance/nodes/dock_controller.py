@@ -35,7 +35,7 @@ from nav_msgs.msg import Odometry
 
 from auv_dock_msgs.msg import ReferenceTrajectory
 
-from ..core.config import default_config_dir, load_scenario, load_sim_vehicle
+from ..core.config import DURATION_S, default_config_dir, load_scenario, load_sim_vehicle
 from ..core.control import ControlCommand, ControllerSettings, DockingController
 from ..core.model import Current
 from . import conversions as conv
@@ -64,7 +64,7 @@ class DockControllerNodeSettings:
         "description": "odometry subscription: best_effort (matches reliable and best-effort "
                        "drivers) or reliable"})
     watchdog_timeout_s: float = field(default=1.0, metadata={
-        "gt": 0.0, "max": 60.0,
+        **DURATION_S("positive", max=60.0),
         "description": "wall time without odometry or without a clock tick after which the safe "
                        "command is published (s)"})
 
@@ -179,7 +179,11 @@ class DockControllerNode(ManagedNode):
     def _on_odometry(self, msg: Odometry) -> None:
         state = conv.odometry_to_state7(msg, self._current)
         stamp = conv.time_to_seconds(msg.header.stamp)
-        self._odometry_order.check(stamp, self._now())
+        if self._odometry_order.check(stamp, self._now()) and self.plan_id is not None:
+            # the clock went back (a restarted simulator, a replay): the traveling waypoint's
+            # progress is from the old run, so fly the plan again from the vehicle's place
+            t0, t, x, u = conv.msg_to_trajectory(self._flying)
+            self.controller.set_reference(t, x, u, t0=t0)
         self._state, self._state_t = state, stamp
         self._odometry_wall = time.monotonic()
 

@@ -25,7 +25,7 @@ from rclpy.event_handler import QoSMessageLostInfo, SubscriptionEventCallbacks
 
 from auv_dock_msgs.msg import UsblFix
 
-from ..core.config import default_config_dir, load_scenario
+from ..core.config import ANGLE_DEG, DURATION_S, default_config_dir, load_scenario
 from ..core.estimation import (HELD, DockEstimator, EstimateUpdate, EstimatorSettings,
                                NavigationPose, UsblMeasurement)
 from . import conversions as conv
@@ -47,9 +47,9 @@ class DockEstimatorNodeSettings:
 
     scenario: str = "s5"
     station_heading_from_scenario: bool = True
-    station_heading_deg: float = 225.0
+    station_heading_deg: float = field(default=225.0, metadata=ANGLE_DEG())
     use_scenario_prior: bool = False
-    navigation_buffer_s: float = field(default=2.0, metadata={"gt": 0.0})
+    navigation_buffer_s: float = field(default=2.0, metadata=DURATION_S("positive", max=600.0))
     sensor_qos: topics.SensorQos = "best_effort"
     fix_queue_depth: int = field(default=1000, metadata={"min": 1, "max": 100000})
 

@@ -33,14 +33,13 @@ from rclpy.executors import MultiThreadedExecutor
 from auv_dock_msgs.msg import NoFlyZoneArray, PlannerStatus, ReferenceTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from ..core.config import default_config_dir, load_scenario
+from ..core.config import DURATION_S, default_config_dir, load_scenario
 from ..core.generators import make_generator
-from ..core.idvd import IdvdGenerator
 from ..core.problem import DockingProblem
 from ..core.replanner import PlanOutcome, Replanner, ReplannerSettings, replanner_for
 from . import conversions as conv
 from . import topics
-from .base import OK, WARN, ManagedNode
+from .base import OK, WARN, ManagedNode, StampOrder
 from .entry import spin_node
 from .observability import scene_markers
 from .parameters import declare_settings
@@ -58,7 +57,7 @@ class IdvdPlannerNodeSettings:
         "description": "odometry subscription: best_effort (matches reliable and best-effort "
                        "drivers) or reliable"})
     resume_timeout_s: float = field(default=2.0, metadata={
-        "min": 0.0, "max": 60.0,
+        **DURATION_S(max=60.0),
         "description": "wall time to wait for the controller's latched active plan before the "
                        "first plan, when a controller is on the graph (s; 0: do not wait)"})
 
@@ -90,6 +89,9 @@ class IdvdPlannerNode(ManagedNode):
         self._active_plan: ReferenceTrajectory | None = None  # the controller's, before resuming
         self._station: tuple[np.ndarray, float] | None = None   # last estimate: position, psi_d
         self._configured_wall = 0.0
+        # a duplicated or reordered odometry / command must not replace X0 / U0 (rejected)
+        self._odometry_order = StampOrder("odometry")
+        self._thrust_order = StampOrder("thrust command")
         self._endpoints: list = []
         self._planning = MutuallyExclusiveCallbackGroup()
         self.start()
@@ -100,10 +102,7 @@ class IdvdPlannerNode(ManagedNode):
         generator = make_generator(self.settings.method, self._directory)
         # build the NLP now, not on the first estimate (and IDVD's fallback solver: a replan whose
         # SQP fails would otherwise wait for its build)
-        if isinstance(generator, IdvdGenerator):
-            generator.nlp_for(base, fallback=True)
-        else:
-            generator.nlp_for(base)
+        generator.prepare(base)
         self._generator = generator
         self.replanner = None
         self._traj_pub = self.create_lifecycle_publisher(ReferenceTrajectory, topics.TRAJECTORY,
@@ -172,6 +171,7 @@ class IdvdPlannerNode(ManagedNode):
     def _on_odometry(self, msg: Odometry) -> None:
         t = conv.time_to_seconds(msg.header.stamp)
         state = conv.odometry_to_state7(msg, self._current)
+        self._odometry_order.check(t, self._now())
         if self.replanner is None:
             self.replanner = replanner_for(self._base, self._generator, self.settings,
                                            mission_start_s=t)
@@ -180,7 +180,9 @@ class IdvdPlannerNode(ManagedNode):
         self._state, self._t_state = state, t
 
     def _on_thrust(self, msg: WrenchStamped) -> None:
-        self._thrust = conv.wrench_to_thrust(msg)
+        thrust = conv.wrench_to_thrust(msg)
+        self._thrust_order.check(conv.time_to_seconds(msg.header.stamp), self._now())
+        self._thrust = thrust
 
     def _on_active_plan(self, msg: ReferenceTrajectory) -> None:
         """The plan the controller flies. One this planner did not make (a restart) resumes the

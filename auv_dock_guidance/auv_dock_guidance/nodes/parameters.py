@@ -1,4 +1,4 @@
-"""ROS parameters mirrored from the frozen settings dataclasses (STYLE.md §4).
+"""ROS parameters mirrored from the frozen settings dataclasses (docs/conventions.md §4).
 
 A node's parameters are the fields of one or more settings dataclasses. Their defaults are the
 values loaded from ``config/nodes/<node>.yaml`` (section ``<node>: ros__parameters:``) through the

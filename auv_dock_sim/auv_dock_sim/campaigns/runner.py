@@ -1,4 +1,4 @@
-"""Monte Carlo campaigns on dask.distributed (thesis 4.8, 5.5; DESIGN.md §7 MC1-MC3).
+"""Monte Carlo campaigns on dask.distributed (thesis 4.8, 5.5; docs/design.md §7 MC1-MC3).
 
 A campaign is ``trials`` independent trials of one test: draw (:mod:`.sampling`), plan the perturbed
 scenario with the chosen generator and fly it in the 6-DoF SITL

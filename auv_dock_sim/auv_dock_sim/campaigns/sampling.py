@@ -1,4 +1,4 @@
-"""Monte Carlo trial draws (thesis 4.8, 5.5; DESIGN.md §7 MC1-MC3).
+"""Monte Carlo trial draws (thesis 4.8, 5.5; docs/design.md §7 MC1-MC3).
 
 The ranges come from ``config/campaigns/mc.yaml`` (:class:`CampaignConfig`, read with the project's
 one validating loader). Each trial ``i`` of a campaign with seed ``K`` draws its values from

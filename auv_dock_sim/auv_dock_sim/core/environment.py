@@ -1,4 +1,4 @@
-"""Environment of the simulated vehicle (DESIGN.md §2, §9): water current, navigation noise (the
+"""Environment of the simulated vehicle (docs/design.md §4): water current, navigation noise (the
 thesis's "state estimation block", 3.4) and the hydrodynamic-uncertainty knob of the Monte Carlo
 campaigns (thesis 4.8.1 / 5.5: coefficients perturbed by about 10 %).
 """

@@ -1,4 +1,4 @@
-"""Fixed-step explicit integrators, kept apart from the dynamics (STYLE.md §7).
+"""Fixed-step explicit integrators, kept apart from the dynamics (docs/conventions.md §7).
 
 The classical fourth-order Runge-Kutta step works on plain sequences of floats (lists), the fastest
 container for the small state vectors of the simulation loop (``f`` receives lists).

@@ -1,5 +1,5 @@
-"""The stepped vehicle simulator behind the ``vehicle_sim`` node (thesis 3.4 SITLSP; DESIGN.md §2,
-§5, §9): the 6-DoF plant with thrusters (:mod:`.vehicle`), a constant current, navigation noise and
+"""The stepped vehicle simulator behind the ``vehicle_sim`` node (thesis 3.4 SITLSP; docs/design.md §4,
+§11, §13): the 6-DoF plant with thrusters (:mod:`.vehicle`), a constant current, navigation noise and
 hydrodynamic uncertainty (:mod:`.environment`), USBL fixes of the (static, or drifting at a constant
 velocity) station every ``usbl_period_s``
 with the (5-35) noise (:mod:`.usbl`), arrival at the funnel (:class:`.sitl.ArrivalDetector`) judged

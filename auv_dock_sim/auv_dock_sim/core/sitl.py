@@ -9,7 +9,7 @@ Loop, at the control rate (default 20 Hz): navigation estimate = true state + no
 Arrival: the moment the vehicle's origin (the CG, the point the planner steers to the station) crosses
 the funnel's mouth plane (through the station, normal to its axis) within ``arrival_radius_m`` of the
 station; the state there, interpolated between control steps, is judged by the docking-enabling
-conditions (3-52) with the station's tolerances. The geometric capture check (DESIGN.md §9) looks at
+conditions (3-52) with the station's tolerances. The geometric capture check (docs/design.md §5) looks at
 the nose where it crosses the mouth plane: inside the mouth radius R_d, with an approach angle (the
 larger of the body axis's and the nose's course's angle to the funnel axis) inside alpha_d / 2.
 The run stops once the vehicle has arrived and the plan's arrival time has passed (the thesis stops
@@ -76,7 +76,7 @@ class SitlSettings:
 
 @dataclass(frozen=True)
 class Capture:
-    """Geometric capture check at the nose's crossing of the mouth plane (DESIGN.md §9).
+    """Geometric capture check at the nose's crossing of the mouth plane (docs/design.md §5).
 
     ``radial_m``: distance of the nose from the funnel axis there; ``axis_deg`` / ``course_deg``:
     angle of the body x axis / of the nose's velocity over ground to the funnel axis;
@@ -437,7 +437,7 @@ def _tracking(plan: TrajectoryResult, t: Array, positions: Array) -> Tracking:
 
 def capture_check(states: Array, t: Array, dock: Array, axis: Array, nose_x: float,
                   mouth_radius: float, half_angle: float) -> Capture:
-    """Geometric capture (DESIGN.md §9) from a state history: the first crossing of the mouth plane
+    """Geometric capture (docs/design.md §5) from a state history: the first crossing of the mouth plane
     (through ``dock``, normal to the unit funnel ``axis``) by the nose, ``nose_x`` ahead of the
     origin, within 5 mouth radii of the axis; judged against ``mouth_radius`` (R_d) and
     ``half_angle`` (alpha_d / 2, rad).

@@ -1,4 +1,4 @@
-"""Thrusters of the Flinders AUV (thesis 3.1.2, Fig. 3.1; DESIGN.md §2, §9): allocation of the
+"""Thrusters of the Flinders AUV (thesis 3.1.2, Fig. 3.1; docs/design.md §4): allocation of the
 generalised command, saturation, first-order lag, and the thrust mapping tau_c = L_c U (3-16).
 
 Thrusters, in this order: main propeller (surge force), lateral tunnel pair fore/aft (sway forces:

@@ -1,4 +1,4 @@
-"""USBL fixes of the docking station (thesis 5.4, (5-35); DESIGN.md §5, §9 S5).
+"""USBL fixes of the docking station (thesis 5.4, (5-35); docs/design.md §11, §13).
 
 The thesis models the perceived DS position, not the acoustic measurement: x_f = x_d (1 + delta),
 delta ~ N(0, sigma(D_r)^2) per axis, sigma(D_r) = 4.1e-6 D_r^2 with D_r the range from the vehicle

@@ -45,7 +45,7 @@ from rcl_interfaces.msg import (
 )
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.exceptions import InvalidParameterValueException, ParameterUninitializedException
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (
@@ -57,6 +57,8 @@ from rclpy.qos import (
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from rclpy.topic_endpoint_info import TopicEndpointInfo
+
+from auv_dock_guidance.nodes.entry import EXIT_BAD_INPUT, init_rclpy, startup_errors
 
 from ..recording import (
     COMPRESSIONS,
@@ -338,22 +340,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = list(sys.argv if argv is None else argv)
     # Own handlers instead of rclpy's: rclpy's would shut the context down at once, losing the
     # messages still queued in the subscriptions. Ours only ask the loop below to stop.
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        with startup_errors(NODE_NAME, extra=(RecordingError, OSError, ValueError)):
+            init_rclpy(args, signal_handler_options=SignalHandlerOptions.NO)
+    except SystemExit as stop:
+        return int(stop.code or 0)
     stop = threading.Event()
     previous = {signum: signal.signal(signum, lambda *_: stop.set())
                 for signum in (signal.SIGINT, signal.SIGTERM)}
     executor = SingleThreadedExecutor()
     node = None
     try:
-        node = McapRecorderNode(source_timestamps=True)  # SingleThreadedExecutor: message info
+        with startup_errors(NODE_NAME, extra=(RecordingError, OSError, ValueError)):
+            # SingleThreadedExecutor: the message info (receive and source times) is available
+            node = McapRecorderNode(source_timestamps=True)
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
         if rclpy.ok():
             _drain(executor, node, idle_s=_DRAIN_IDLE_S)
-    except (ValueError, OSError, RecordingError, InvalidParameterValueException) as err:
+    except SystemExit as stop:      # startup_errors printed the one line
+        return int(stop.code or 0)
+    except (OSError, RecordingError) as err:
         print(f"{NODE_NAME}: error: {err}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except ExternalShutdownException:
         pass
     finally:

@@ -32,7 +32,7 @@ from typing import Any
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import InvalidParameterValueException, ParameterUninitializedException
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -43,6 +43,7 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from auv_dock_guidance.nodes import topics
+from auv_dock_guidance.nodes.entry import EXIT_BAD_INPUT, init_rclpy, startup_errors
 
 from ..recording import (
     ChannelInfo,
@@ -362,14 +363,19 @@ def run_replay(args: Sequence[str] | None = None,
     SIGINT/SIGTERM handlers), a :class:`McapReplayNode` with ``parameter_overrides``, spin until
     :attr:`McapReplayNode.done`. Returns 0 when done or interrupted, 2 on a recording of which
     nothing is readable or bad parameters (one-line message on stderr, prefixed ``prog``)."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
     node = None
     try:
-        node = McapReplayNode(parameter_overrides=list(parameter_overrides))
+        with startup_errors(prog, extra=(RecordingError,)):
+            init_rclpy(args, signal_handler_options=SignalHandlerOptions.ALL)
+            node = McapReplayNode(parameter_overrides=list(parameter_overrides))
         rclpy.spin_until_future_complete(node, node.done)
-    except (RecordingError, InvalidParameterValueException) as err:
+    except SystemExit as stop:      # startup_errors printed the one line
+        if stop.code == EXIT_BAD_INPUT:
+            return EXIT_BAD_INPUT
+        raise
+    except RecordingError as err:
         print(f"{prog}: error: {err}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

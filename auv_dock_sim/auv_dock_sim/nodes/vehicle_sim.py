@@ -39,7 +39,8 @@ from nav_msgs.msg import Odometry
 from rclpy.executors import Executor, TimeoutException
 from rosgraph_msgs.msg import Clock
 
-from auv_dock_guidance.core.config import default_config_dir, load_scenario
+from auv_dock_guidance.core.config import (DURATION_S, FREQUENCY_HZ, default_config_dir,
+                                           load_scenario)
 from auv_dock_guidance.nodes import conversions as conv
 from auv_dock_guidance.nodes import topics
 from auv_dock_guidance.nodes.base import ManagedNode, StampOrder
@@ -66,10 +67,10 @@ GRAPH_SETTLE_S = 2.5
 class VehicleSimNodeSettings:
     """Node-level keys of ``config/nodes/vehicle_sim.yaml`` (pacing and publishing)."""
 
-    real_time_factor: float = field(default=0.0, metadata={"min": 0.0})
-    odometry_rate_hz: float = field(default=20.0, metadata={"gt": 0.0})
-    lockstep_timeout_s: float = field(default=2.0, metadata={"gt": 0.0})
-    await_graph_s: float = field(default=30.0, metadata={"min": 0.0, "max": 3600.0})
+    real_time_factor: float = field(default=0.0, metadata={"min": 0.0, "max": 1000.0})
+    odometry_rate_hz: float = field(default=20.0, metadata=FREQUENCY_HZ())
+    lockstep_timeout_s: float = field(default=2.0, metadata=DURATION_S("positive", max=600.0))
+    await_graph_s: float = field(default=30.0, metadata=DURATION_S(max=3600.0))
     await_odometry_subscribers: int = field(default=3, metadata={"min": 0, "max": 100})
 
 
