@@ -422,6 +422,24 @@ def test_failed_sqp_falls_back_to_ipopt(idvd_settings: IdvdSettings,
     assert not alone.success and "Maximum_Iterations_Exceeded" in alone.message
 
 
+def test_prepare_builds_the_fallback_solvers_before_the_first_solve(
+        idvd_settings: IdvdSettings, s1_problem: DockingProblem) -> None:
+    """nlp_for builds the configured solver only; prepare (what an online planner calls at
+    configure) also builds the fallback for cold and warm starts, so a failed SQP does not wait
+    for IPOPT's build, and the solve then builds nothing."""
+    gen = IdvdGenerator(idvd_settings)
+    nlp = gen.nlp_for(s1_problem)
+    assert (idvd_settings.solver, idvd_settings.fallback_solver) == ("sqp", "ipopt")
+    assert nlp.has_solver("sqp", warm=False)
+    assert not nlp.has_solver("ipopt", warm=False) and not nlp.has_solver("ipopt", warm=True)
+    gen.prepare(s1_problem)
+    assert gen.nlp_for(s1_problem) is nlp
+    assert nlp.has_solver("ipopt", warm=False) and nlp.has_solver("ipopt", warm=True)
+    none = IdvdGenerator(dataclasses.replace(idvd_settings, fallback_solver=None))
+    none.prepare(s1_problem)
+    assert not none.nlp_for(s1_problem).has_solver("ipopt", warm=False)
+
+
 def test_replanning_reuses_the_nlp_of_a_problem_with_zones(idvd: IdvdGenerator,
                                                           s2_problem: DockingProblem,
                                                           s2_result: TrajectoryResult) -> None:

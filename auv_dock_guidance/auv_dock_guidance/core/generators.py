@@ -1,7 +1,8 @@
 """Trajectory generators by name: the one place that maps ``--method`` words to generator objects.
 
 A generator has ``nlp_for(problem)`` (build or fetch its NLP, so callers can time the build apart
-from the solve) and ``solve(problem, warm_start=None) -> TrajectoryResult``.
+from the solve), ``prepare(problem)`` (build all a first solve and its fallback need, for online
+planners) and ``solve(problem, warm_start=None) -> TrajectoryResult``.
 """
 
 from __future__ import annotations
@@ -17,7 +18,15 @@ from .result import TrajectoryResult
 class Generator(Protocol):
     """What every trajectory generator provides."""
 
-    def nlp_for(self, problem: DockingProblem) -> Any: ...
+    def nlp_for(self, problem: DockingProblem) -> Any:
+        """Build (on first use) or fetch the NLP of ``problem``'s structure and return it."""
+        ...
+
+    def prepare(self, problem: DockingProblem) -> None:
+        """Build everything a first solve of ``problem``'s structure and a failed solve's fallback
+        need (NLPs, solvers, an initial-guess generator's), so a planner's first plan and a
+        failed plan's retry wait for no build."""
+        ...
 
     def solve(self, problem: DockingProblem,
               warm_start: TrajectoryResult | None = None) -> TrajectoryResult: ...

@@ -93,18 +93,21 @@ class IdvdGenerator:
         return (problem.vehicle, problem.free_time, problem.free_arrival_surge,
                 len(problem.no_fly_zones), self._n_nodes(problem))
 
-    def nlp_for(self, problem: DockingProblem, *, fallback: bool = False) -> IdvdNlp:
-        """The NLP of ``problem``'s structure (built on first use, with the configured solver).
-        ``fallback`` also builds the fallback solver now, for cold and warm starts (about 0.5 s
-        each on S5), so an online plan whose SQP fails does not wait for its build."""
+    def nlp_for(self, problem: DockingProblem) -> IdvdNlp:
+        """The NLP of ``problem``'s structure (built on first use, with the configured solver)."""
         key = self._key(problem)
         if key not in self._nlps:
             self._nlps[key] = IdvdNlp(problem, self.settings, self._n_nodes(problem))
-        nlp = self._nlps[key]
-        if fallback and self.settings.fallback_solver is not None:
+        return self._nlps[key]
+
+    def prepare(self, problem: DockingProblem) -> None:
+        """Build everything a first solve of ``problem``'s structure and a failed solve's fallback
+        need: the NLP with the configured solver and the fallback solver for cold and warm starts
+        (about 0.5 s each on S5), so an online plan whose SQP fails does not wait for its build."""
+        nlp = self.nlp_for(problem)
+        if self.settings.fallback_solver is not None:
             for warm in (False, True):
                 nlp.solver(self.settings.fallback_solver, warm=warm)
-        return nlp
 
     def n_decision_variables(self, problem: DockingProblem) -> int:
         return self.nlp_for(problem).nz

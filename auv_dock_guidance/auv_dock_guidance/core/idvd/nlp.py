@@ -144,6 +144,10 @@ class IdvdNlp:
         self._solvers: dict[tuple[str, bool], Any] = {}
         self.solver(settings.solver, warm=False)
 
+    def has_solver(self, name: SolverName, warm: bool) -> bool:
+        """Whether :meth:`solver` has built solver ``name`` for ``warm`` starts yet."""
+        return (name, warm and name == "ipopt") in self._solvers
+
     def solver(self, name: SolverName, warm: bool) -> Any:
         """The CasADi solver ``name``, built on first use; ``warm`` means it is started from given
         primal and dual values (SQP always takes them; IPOPT ignores the multipliers unless

@@ -17,7 +17,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,6 +31,9 @@ from ..result import TrajectoryResult
 from .grid import Grid
 from .mesh import MeshSettings, interval_errors, refine
 from .transcription import PsNlp, Structure
+
+if TYPE_CHECKING:
+    from ..idvd import IdvdGenerator
 
 FloatArray = NDArray[np.float64]
 #: s -> (states (nx, K), controls (3, K)) of the formulation, s = t / tf in [0, 1]
@@ -217,14 +220,27 @@ class PseudospectralGenerator:
         """The NLP of the initial grid with its solvers (built on first use)."""
         return self._nlp(self.initial_grid(problem), self._structure(problem))[0]
 
+    def prepare(self, problem: DockingProblem) -> None:
+        """Build everything a first solve of ``problem``'s structure needs: the initial grid's NLP
+        with its cold and warm IPOPT and, with the IDVD initial guess, IDVD's NLP and fallback.
+        (The hp meshes after the first depend on the solution; each is built when reached.)"""
+        self.nlp_for(problem)
+        if self.settings.guess == "idvd":
+            self._idvd_generator().prepare(problem)
+
     # -- initial guesses ----------------------------------------------------------------------
-    def _idvd_guess(self, problem: DockingProblem) -> tuple[TrajectoryResult, float]:
+    def _idvd_generator(self) -> IdvdGenerator:
+        """The IDVD generator of the initial guesses (settings from ``config_dir``), made once."""
         if self._idvd is None:
             from ..idvd import IdvdGenerator, IdvdSettings
 
             self._idvd = IdvdGenerator(IdvdSettings.load(self.config_dir))
+        return self._idvd
+
+    def _idvd_guess(self, problem: DockingProblem) -> tuple[TrajectoryResult, float]:
+        generator = self._idvd_generator()
         start = time.perf_counter()
-        result = self._idvd.solve(problem)
+        result = generator.solve(problem)
         return result, time.perf_counter() - start
 
     def _guess(self, problem: DockingProblem, structure: Structure
