@@ -3,8 +3,9 @@
     .venv/bin/python bench/bench_idvd.py [--repeat 7] [--scenarios s1 s2 s3]
 
 cold: solve from the default initial guess (NLP already built; its build time is listed apart).
-warm: the receding-horizon re-solve of DESIGN.md §5 -- start moved 10 s along the plan (state and
-      thrust sampled there, 10 s less to go), dock moved 1 m north -- warm-started from the plan.
+warm: the receding-horizon re-solve of docs/design.md §12 -- start moved 10 s along the plan
+      (state and thrust sampled there, 10 s less to go), dock moved 1 m north -- warm-started from
+      the plan.
 """
 
 from __future__ import annotations

@@ -29,7 +29,8 @@ from auv_dock_guidance.core.result import TrajectoryResult
 BASES = ("quintic-trig", "cubic-trig")
 DEGREE = {"quintic-trig": 5, "cubic-trig": 3}
 BC_TOL = 1e-6
-#: the true optimum of S1 (LPS/CPS/hp-AR, thesis Table 4.1; DESIGN.md §9): no feasible plan beats it
+#: the true optimum of S1 (LPS/CPS/hp-AR, thesis Table 4.1; docs/design.md §7): no feasible plan
+#: beats it
 S1_OPTIMUM_J = 0.2060
 
 
@@ -94,7 +95,7 @@ def test_basis_matches_numpy_polynomials_and_trig_derivatives(basis: str, deriva
 def _time_of_virtual_arc(tb: float, tau_f: float, kappa: float) -> float:
     """t(tau_bar) = tau_f * integral_0^tau_bar of 1/lambda, 1/lambda = 1 + kappa 16 s^2 (1-s)^2,
     by 5-point Gauss-Legendre quadrature (exact for this quartic; independent of the closed form
-    in idvd.py)."""
+    in idvd/speed.py)."""
     nodes, weights = np.polynomial.legendre.leggauss(5)
     s = 0.5 * tb * (nodes + 1.0)
     return float(tau_f * 0.5 * tb * np.sum(weights * (1.0 + kappa * 16.0 * s ** 2 * (1.0 - s) ** 2)))

@@ -1,4 +1,4 @@
-"""IDVD's reference functions and their coefficients, thesis section 5.2.
+"""IDVD's reference functions and their coefficients, thesis chapter 5.
 
 Per coordinate, the path is a polynomial plus two sines in the scaled virtual arc
 tau_bar = tau / tau_f in [0, 1]: (5-25) (degree 5, "quintic-trig") or (5-2) (degree 3,

@@ -1,4 +1,4 @@
-"""IDVD's NLP (thesis 5.3): a handful of decision variables, boundary data as parameters.
+"""IDVD's NLP (thesis chapter 5): a handful of decision variables, boundary data as parameters.
 
 Decision variables: the virtual arc length tau_f (scaled), the end jerks of (5-25) (Cartesian and
 scaled, as P''' tau_f^3 / L with L the start-dock distance) and u_f when it is free. The cost is
@@ -179,7 +179,8 @@ class IdvdNlp:
 
     def reference(self, ops: Any, z: Any, p: Any) -> tuple[list[Any], Any, Any, Any]:
         """Coefficients of the reference functions (5-29), tau_f, kappa and tf for decision
-        vector z and parameters p (numbers with :class:`.ops.Num`, CasADi with :class:`.ops.Sym`)."""
+        vector z and parameters p (numbers with :class:`.ops.Num`, CasADi with
+        :class:`.ops.Sym`)."""
         par = self.layout
         tau_f = z[0] * p[par.index("tau_scale")]
         if self.free_time:

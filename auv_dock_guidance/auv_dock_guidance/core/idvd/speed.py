@@ -22,7 +22,8 @@ SHAPE_INTEGRAL = 8.0 / 15.0  # integral of 16 t^2 (1 - t)^2 over [0, 1]
 
 
 def speed_shape(tb: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
-    """phi = 16 t^2 (1-t)^2, its integral Phi, and phi', phi'' (returned as Phi, phi, phi', phi'')."""
+    """phi = 16 t^2 (1-t)^2, its integral Phi, and phi', phi'' (returned in the order Phi, phi,
+    phi', phi'')."""
     phi = 16.0 * tb ** 2 * (1.0 - tb) ** 2
     big_phi = 16.0 * (tb ** 3 / 3.0 - tb ** 4 / 2.0 + tb ** 5 / 5.0)
     dphi = 32.0 * tb * (1.0 - tb) * (1.0 - 2.0 * tb)
