@@ -76,11 +76,12 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
              real_time_factor: float = 0.0, seed: int = 0, config_dir: Path | None = None,
              progress: Callable[[float, float, int], None] | None = None,
              wall_timeout_s: float = 600.0, vehicles: int = 1,
-             domain_id: int | None = None) -> DemoRun:
+             domain_id: int | None = None, bag: bool = False) -> DemoRun:
     """Run the graph until every vehicle_sim has published its DockingReport (or the wall
     timeout). With ``vehicles`` > 1 each vehicle runs in its own namespace ``v1``, ``v2``, ...
     with its own clock (``/vK/clock``) and a true station of its own (``STATION_SPACING_M``
-    apart); one recorder records them all.
+    apart); one recorder records them all, to ``out_dir/run.mcap`` or, with ``bag``, to the
+    rosbag2 bag directory ``out_dir/run`` (``run_0.mcap`` + ``metadata.yaml``).
 
     ``progress(sim_time_s, distance_to_dock_m, plans)`` is called about once per simulated second
     (for the first vehicle).
@@ -92,7 +93,7 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    mcap_path = out_dir / "run.mcap"
+    output = out_dir / ("run" if bag else "run.mcap")
     namespaces = vehicle_namespaces(vehicles)
     dock = load_scenario(scenario, config_dir).dock.position
     context = Context()
@@ -128,7 +129,8 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
         clock_remap = ({} if vehicles == 1 else
                        {"cli_args": ["--ros-args", "-r", f"/clock:=/{namespaces[0]}/clock"]})
         recorder = McapRecorderNode(context=context, **clock_remap, parameter_overrides=[
-            *sim_time, Parameter("output", value=str(mcap_path))])
+            *sim_time, Parameter("output", value=str(output)),
+            Parameter("format", value="bag" if bag else "mcap")])
         nodes.append(recorder)
         executor = EventsExecutor(context=context)
         for node in nodes:
@@ -172,6 +174,7 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
                             (topics.DOCKING_REPORT, int(sim.report is not None))):
                 published[topics.resolve(name, ns)] = n
         recorder.close()
+        mcap_path = Path(recorder.output)
         recorded = dict(recorder.counts)
         latencies = [v for _, planner in graphs for v in planner.latencies_s]
         reports = {ns or "/": sim.report for sim, ns in zip(sims, namespaces)}

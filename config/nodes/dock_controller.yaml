@@ -11,9 +11,10 @@ dock_controller:
     search_window_m: 5.0            # path searched ahead of the previous closest point per call (> lookahead)
     reference_step_s: 0.05          # uniform resampling step of the reference (dense polyline + state table)
     final_leg_extension_m: 10.0     # final leg extended along the dock axis so the waypoint runs past the end (4.6.2)
-    actuator_lag_s: 0.2             # thruster time constant (s) to compensate (config/vehicles/flinders_auv.yaml
-                                    #   sim thrusters: 0.2 s): the reference thrust is fed forward
-                                    #   actuator_lag_s + 0.5/rate_hz ahead (the hold delays by half a period)
+    actuator_lag_s: 0.2             # thruster time constant (s) to compensate: the reference thrust is fed forward
+                                    #   actuator_lag_s + 0.5/rate_hz ahead (the hold delays by half a period); the
+                                    #   node and the SITL replace it by the vehicle's sim thruster time constant
+                                    #   (config/vehicles/flinders_auv.yaml: 0.3 s) when they know it
     los_weight: 1.0                 # nu: share of the LOS cross-track correction added to the reference heading (0..1)
     los_max_intercept_deg: 60.0     # the LOS correction is clamped to this: a distant path is approached at <= 60 deg
     terminal_los_weight: 0.0        # nu at the plan's end: arrive aligned with the reference heading (funnel axis) ...

@@ -33,10 +33,7 @@ SELF = Path(__file__).resolve()
 
 #: Old-style references still allowed, per file (repository-relative path -> count): files another
 #: engineer was moving when the references were replaced; remove each entry once its file is fixed.
-PENDING_OLD_REFERENCES: dict[str, int] = {
-    "test/unit/test_idvd.py": 1,
-    "bench/bench_idvd.py": 1,
-}
+PENDING_OLD_REFERENCES: dict[str, int] = {}
 
 _SEPARATOR = r"\s*(?:,|and|/|&)?\s*(?:#\s*)?"
 #: ``docs/<file>.md`` optionally followed by one or more section numbers.

@@ -42,6 +42,9 @@ def register(sub: Any) -> None:
     demo.add_argument("--domain-id", type=domain_id, default=None, metavar="ID",
                       help="ROS domain of the demo graph (default: $ROS_DOMAIN_ID); the demo "
                            "refuses a domain where another auv-dock graph runs")
+    demo.add_argument("--bag", action="store_true",
+                      help="record a rosbag2 bag directory DIR/run (run_0.mcap + metadata.yaml) "
+                           "instead of DIR/run.mcap")
     demo.add_argument("--json", action="store_true", help="print exactly one JSON object")
     demo.add_argument("--config-dir", type=Path, metavar="DIR",
                       help="configuration directory (default: the repository's config/)")
@@ -56,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = run_demo(args.scenario, args.out, real_time_factor=args.real_time_factor,
                           seed=args.seed, config_dir=args.config_dir, progress=print_progress,
-                          vehicles=args.vehicles, domain_id=args.domain_id)
+                          vehicles=args.vehicles, domain_id=args.domain_id, bag=args.bag)
     except (ValueError, RuntimeError) as err:
         print(f"\nauv-dock demo: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
