@@ -9,6 +9,10 @@
       def test_x(colcon_install):
           exe = colcon_install.executable("auv_dock_guidance", "dock_estimator")
           subprocess.run([exe, "--ros-args", ...], env=colcon_install.env, cwd=tmp_path)
+
+* ``node_source``, ``process_graph``, ``graph_probe``: the process harness of graph_processes.py
+  (each node its own process; from .venv/bin, or from ``colcon_install`` with
+  ``AUV_DOCK_NODES=colcon``) and an rclpy probe in the test process.
 """
 
 from __future__ import annotations
@@ -17,11 +21,15 @@ import os
 import subprocess
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
+
+if TYPE_CHECKING:
+    from graph_processes import GraphProbe, NodeSource, ProcessGraph
 
 REPO = Path(__file__).resolve().parents[2]
 VENV = Path(sys.prefix)
@@ -104,3 +112,44 @@ def colcon_install(tmp_path_factory: pytest.TempPathFactory) -> ColconInstall:
     install = workspace / "install"
     return ColconInstall(workspace=workspace, install=install, env=sourced_env(install, env),
                          build_env=env, build_seconds=seconds)
+
+
+# -- process graphs (test/system/graph_processes.py) -----------------------------------------------
+#: ``AUV_DOCK_NODES=colcon`` runs the process tests' nodes from the ``colcon_install`` workspace
+#: instead of the venv's console scripts (same harness, same tests).
+NODES_FROM_ENV = "AUV_DOCK_NODES"
+
+
+@pytest.fixture(scope="session")
+def node_source(request: pytest.FixtureRequest) -> NodeSource:
+    """Where the process tests start the nodes from: ``.venv/bin`` and the repository's config/
+    (default), or with ``AUV_DOCK_NODES=colcon`` the install/ of the ``colcon_install`` fixture
+    and the config installed there."""
+    from graph_processes import NodeSource
+
+    where = os.environ.get(NODES_FROM_ENV, "venv")
+    if where == "colcon":
+        return NodeSource.colcon(request.getfixturevalue("colcon_install"))
+    if where != "venv":
+        raise pytest.UsageError(f"{NODES_FROM_ENV} must be venv or colcon, got {where!r}")
+    return NodeSource.venv()
+
+
+@pytest.fixture
+def process_graph(tmp_path: Path, node_source: NodeSource) -> Iterator[ProcessGraph]:
+    """A :class:`ProcessGraph` logging to ``tmp_path/graph``; every node still running at the
+    end of the test gets SIGINT (SIGKILL if it does not stop)."""
+    from graph_processes import ProcessGraph
+
+    with ProcessGraph(tmp_path / "graph", node_source) as graph:
+        yield graph
+
+
+@pytest.fixture
+def graph_probe() -> Iterator[GraphProbe]:
+    """A :class:`GraphProbe`: an rclpy node in the test process following /clock, the docking
+    report and /diagnostics (own context, background thread)."""
+    from graph_processes import GraphProbe
+
+    with GraphProbe() as probe:
+        yield probe
