@@ -273,7 +273,8 @@ def msg_to_dock_estimate(msg: PoseWithCovarianceStamped) -> tuple[float, Array, 
     NED, heading psi_d (rad))."""
     p = msg.pose.pose.position
     cov = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)[:3, :3]
-    if not np.all(np.isfinite(cov)) or np.any(np.diag(cov) < 0.0):
+    if not np.all(np.isfinite(cov)) or np.any(np.diag(cov) < 0.0) or \
+            np.any(np.abs(cov) > MAX_POSITION_M ** 2):
         raise ValueError(f"invalid station covariance diagonal {np.diag(cov).tolist()}")
     _, _, heading = quaternion_enu_to_euler(msg.pose.pose.orientation)
     position = _checked("station position", (p.x, p.y, p.z), MAX_POSITION_M)

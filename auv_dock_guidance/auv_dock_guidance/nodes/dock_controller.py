@@ -207,10 +207,13 @@ class DockControllerNode(ManagedNode):
             return
         reason = f"no {' and no '.join(silent)} for > {timeout:g} s of wall time"
         state = self._state
-        command = (self.controller.safe_command(self._last_t, state)
+        # stamped with the latest clock: before this node's first tick the last tick time is 0,
+        # and a command stamped 0 mid-mission is an out-of-order one to its receivers
+        t = max(self._last_t, self._now())
+        command = (self.controller.safe_command(t, state)
                    if state is not None and np.all(np.isfinite(state)) else _zero_command())
         self.watchdog_commands += 1
-        self._publish_command(self._last_t, command, reason)
+        self._publish_command(t, command, reason)
 
     def _publish_command(self, t: float, command: ControlCommand, reason: str) -> None:
         self.safe_reason = reason
