@@ -60,9 +60,7 @@ class DockControllerNodeSettings:
     lead_from_vehicle: bool = field(default=True, metadata={
         "description": "actuator_lag_s := the scenario vehicle's nominal thruster time constant "
                        "(as the SITL's controller_knows_thruster_lag)"})
-    sensor_qos: topics.SensorQos = field(default="best_effort", metadata={
-        "description": "odometry subscription: best_effort (matches reliable and best-effort "
-                       "drivers) or reliable"})
+    sensor_qos: topics.SensorQos = topics.sensor_qos_field()
     watchdog_timeout_s: float = field(default=1.0, metadata={
         **DURATION_S("positive", max=60.0),
         "description": "wall time without odometry or without a clock tick after which the safe "

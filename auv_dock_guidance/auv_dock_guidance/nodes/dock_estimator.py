@@ -50,7 +50,7 @@ class DockEstimatorNodeSettings:
     station_heading_deg: float = field(default=225.0, metadata=ANGLE_DEG())
     use_scenario_prior: bool = False
     navigation_buffer_s: float = field(default=2.0, metadata=DURATION_S("positive", max=600.0))
-    sensor_qos: topics.SensorQos = "best_effort"
+    sensor_qos: topics.SensorQos = topics.sensor_qos_field()
     fix_queue_depth: int = field(default=1000, metadata={"min": 1, "max": 100000})
 
 

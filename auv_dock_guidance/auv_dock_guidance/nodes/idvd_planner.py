@@ -53,9 +53,7 @@ class IdvdPlannerNodeSettings:
     """Node-level parameters of ``idvd_planner`` (not in its file, whose section
     :class:`ReplannerSettings` reads strictly)."""
 
-    sensor_qos: topics.SensorQos = field(default="best_effort", metadata={
-        "description": "odometry subscription: best_effort (matches reliable and best-effort "
-                       "drivers) or reliable"})
+    sensor_qos: topics.SensorQos = topics.sensor_qos_field()
     resume_timeout_s: float = field(default=2.0, metadata={
         **DURATION_S(max=60.0),
         "description": "wall time to wait for the controller's latched active plan before the "

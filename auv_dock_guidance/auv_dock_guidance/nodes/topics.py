@@ -15,8 +15,8 @@ Conversions live in ``auv_dock_guidance.nodes.conversions``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
+from dataclasses import dataclass, field
+from typing import Any, Literal
 
 from rclpy.qos import (QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile,
                        QoSReliabilityPolicy)
@@ -43,6 +43,13 @@ def sensor_qos(reliability: SensorQos = "best_effort", depth: int = 50) -> QoSPr
               "reliable": QoSReliabilityPolicy.RELIABLE}[reliability]
     return QoSProfile(history=QoSHistoryPolicy.KEEP_LAST, depth=depth, reliability=policy,
                       durability=QoSDurabilityPolicy.VOLATILE)
+
+
+def sensor_qos_field() -> Any:
+    """The ``sensor_qos`` field of a node's settings dataclass (default ``best_effort``)."""
+    return field(default="best_effort", metadata={
+        "description": "odometry and USBL subscriptions: best_effort (matches reliable and "
+                       "best-effort drivers) or reliable (reliable publishers only)"})
 
 
 CLOCK = "/clock"                                 # rosgraph_msgs/Clock (vehicle_sim)
