@@ -18,6 +18,7 @@ vehicle_sim waits for four odometry subscribers: the recorder is one.
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -51,6 +52,19 @@ def start_in_order(graph: ProcessGraph, order: Sequence[str], delays_s: Sequence
 def logged(path: Path, topic: str) -> list[tuple[int, Any]]:
     """``(log time ns, message)`` of a topic in a recording (wall-clock log times)."""
     return [(raw.log_time_ns, msg) for raw, msg in iter_decoded_messages(path, [topic])]
+
+
+def clock_at(path: Path, wall_ns: int) -> float:
+    """The recorded /clock (sim time, s) at wall time ``wall_ns``: the last one logged before."""
+    before = [m.clock for t, m in logged(path, topics.CLOCK) if t <= wall_ns]
+    return before[-1].sec + 1e-9 * before[-1].nanosec
+
+
+def first_log_ns(log: str) -> int:
+    """The wall time (ns) of the first ROS log line (``[LEVEL] [sec.nsec] [node]: ...``)."""
+    match = re.search(r"^\[[A-Z]+\] \[(\d+)\.(\d+)\]", log, re.M)
+    assert match, log[:2000]
+    return int(match[1]) * 1_000_000_000 + int(match[2].ljust(9, "0")[:9])
 
 
 def stamp_s(msg: Any) -> float:
@@ -126,13 +140,12 @@ def test_sim_first_then_estimator_planner_controller_with_estimator_and_controll
     assert back[0][1].plan_id == flying_at_kill
     echoes = [m for t, m in logged(run.path, topics.ACTIVE_PLAN) if t > controller["killed_ns"]]
     assert any(m.plan_id == flying_at_kill for m in echoes)
-    # ... and the lockstep simulator did not fly on without a controller: the sim time between
-    # the killed controller's last command and the restarted one's first
-    commands = logged(run.path, topics.THRUST_COMMAND)
-    last_old = max(stamp_s(m) for t, m in commands if t < controller["killed_ns"])
-    first_new = min(stamp_s(m) for t, m in commands if t > controller["killed_ns"])
-    without = first_new - last_old
-    assert 0.0 <= without < 1.0, (last_old, first_new)
+    # ... and the lockstep simulator did not fly on without a controller: the sim time (the
+    # recorded /clock) from the kill to the restarted controller's first log line (a volatile
+    # stream such as its commands reaches the recorder only once discovery has matched them)
+    up_ns = first_log_ns(process_graph["dock_controller"].log(2))
+    without = clock_at(run.path, up_ns) - clock_at(run.path, controller["killed_ns"])
+    assert 0.0 <= without < 0.5, (without, up_ns - controller["killed_ns"])
     print(f"\n(a)+(e)+(f): docked, position error {run.report['errors']['position_m']:.3f} m; "
           f"estimator killed at t = {estimator['sim_t']:.2f} s (its restart's first estimate: "
           f"the t = {stamp_s(new_estimate):.1f} s fix, plan {replans[0].plan_id} on it); "
