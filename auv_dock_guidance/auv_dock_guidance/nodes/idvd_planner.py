@@ -9,11 +9,12 @@ viewers), PlannerStatus for every attempt, and the no-fly zones once (latched).
 The policy is :class:`auv_dock_guidance.core.replanner.Replanner`; this node converts messages and
 times. The mission clock starts at the first odometry; a restarted planner instead resumes the
 mission from the controller's active plan (its arrival time, and plan ids after its id), waiting
-for that latched message (at most ``resume_timeout_s`` of wall time) before it plans when a
-controller is on the graph. Estimates trigger a solve at once, in the planning callback group
-(with a multi-threaded executor odometry keeps flowing meanwhile); a timer checks the period and
-deviation triggers. Replan latency (estimate received -> trajectory published, wall clock) is
-kept per plan.
+for that latched message before it plans (``resume_timeout_s`` of wall time after it
+configured, as discovery may show the controller only later; up to 5 times that while a
+controller is seen but its message has not come). Estimates trigger a solve at once, in the
+planning callback group (with a multi-threaded executor odometry keeps flowing meanwhile); a
+timer checks the period and deviation triggers. Replan latency (estimate received -> trajectory
+published, wall clock) is kept per plan.
 """
 
 from __future__ import annotations
@@ -56,8 +57,9 @@ class IdvdPlannerNodeSettings:
     sensor_qos: topics.SensorQos = topics.sensor_qos_field()
     resume_timeout_s: float = field(default=2.0, metadata={
         **DURATION_S(max=60.0),
-        "description": "wall time to wait for the controller's latched active plan before the "
-                       "first plan, when a controller is on the graph (s; 0: do not wait)"})
+        "description": "wall time after configuring to wait for the controller's latched "
+                       "active plan before the first plan; 5 times that while a controller is "
+                       "seen (s; 0: do not wait)"})
 
 
 class IdvdPlannerNode(ManagedNode):
@@ -129,6 +131,12 @@ class IdvdPlannerNode(ManagedNode):
                                      topics.LATCHED, callback_group=self._planning),
             self.create_timer(0.5, self.guarded("triggers", self._check_triggers),
                               callback_group=self._planning)]
+        # the wait for the controller's active plan is on wall time: its end is checked on wall
+        # time too (the sim clock may stand still meanwhile)
+        self._resume_timer = self.create_timer(
+            0.1, self.guarded("resume wait", self._end_resume_wait),
+            callback_group=self._planning, clock=self._steady)
+        self._endpoints.append(self._resume_timer)
         self._configured_wall = time.monotonic()
         self.get_logger().info(
             f"planning {self._scenario.name} with {self.settings.method}, arrival "
@@ -217,14 +225,25 @@ class IdvdPlannerNode(ManagedNode):
 
     @property
     def awaiting_resume(self) -> bool:
-        """A controller is on the graph but its latched active plan (or its "no plan" message)
-        has not come yet: the first plan waits for it, at most ``resume_timeout_s``."""
+        """The controller's latched active plan (or its "no plan" message) has not come yet:
+        the first plan waits for it (see the module docstring)."""
         return self._awaiting_resume()
 
     def _awaiting_resume(self) -> bool:
-        return (self._active_plan is None and self.count_publishers(topics.ACTIVE_PLAN) > 0
-                and time.monotonic() - self._configured_wall
-                < self.node_settings.resume_timeout_s)
+        # a planner restarted on a loaded machine discovered the controller seconds after it
+        # configured; had it planned before, it would have restarted the running mission (plan
+        # ids from 1, a new arrival time): so it waits even before a controller is seen
+        if self._active_plan is not None:
+            return False
+        waited, timeout = time.monotonic() - self._configured_wall, \
+            self.node_settings.resume_timeout_s
+        return waited < timeout or (waited < 5.0 * timeout
+                                    and self.count_publishers(topics.ACTIVE_PLAN) > 0)
+
+    def _end_resume_wait(self) -> None:
+        if not self._awaiting_resume():
+            self._resume_timer.cancel()
+            self._check_triggers()
 
     # -- planning --------------------------------------------------------------------------------
     def _check_triggers(self) -> None:
