@@ -79,7 +79,9 @@ def test_replay_into_fresh_estimator_and_planner_reproduces_the_plans(
     # time) after its stamp, which the estimator would call stale; that is not what this tests
     estimator = DockEstimatorNode(context=ros_context, parameter_overrides=[
         sim_time, Parameter("max_fix_age_s", value=60.0)])
-    planner = IdvdPlannerNode(context=ros_context, parameter_overrides=[sim_time])
+    # no controller here: a planner waits resume_timeout_s (wall) for one's active plan
+    planner = IdvdPlannerNode(context=ros_context, parameter_overrides=[
+        sim_time, Parameter("resume_timeout_s", value=0.0)])
     replay = McapReplayNode(context=ros_context, parameter_overrides=[
         Parameter("input", value=str(demo.mcap_path)), Parameter("rate", value=4.0),
         Parameter("topics", value=[topics.ODOMETRY, topics.USBL_FIX, topics.THRUST_COMMAND]),
