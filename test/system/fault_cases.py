@@ -646,7 +646,7 @@ def case_solver_fallback(workdir: Path, far_m: float = 300.0) -> FaultOutcome:
     rig = NodeRig(workdir, injector_topics=(topics.CLOCK, topics.ODOMETRY,
                                             topics.DOCK_ESTIMATE))
     try:
-        planner = rig.planner()
+        planner = rig.planner(resume_timeout_s=0.0)    # no controller to resume from
         statuses: list[PlannerStatus] = []
         plans: list[ReferenceTrajectory] = []
         rig.io.create_subscription(PlannerStatus, topics.PLANNER_STATUS, statuses.append, 10)
