@@ -28,7 +28,7 @@ def main() -> None:
                         help="ROS_DOMAIN_ID (default: the environment's, else 0)")
     parser.add_argument("--burst-queues", type=int, nargs="*", default=[100],
                         help="also burst 1000 fixes into an estimator with these "
-                             "fix_queue_depth values (the configured one is 1000)")
+                             "fix_queue_depth values (the configured one is 0: keep all)")
     args = parser.parse_args()
     # before rclpy is imported: this host only, and the chosen domain
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")

@@ -31,13 +31,13 @@ if TYPE_CHECKING:
     from rclpy.executors import Executor
 
 _DOMAIN_IDS = range(1, 102)
-_domain_lock: IO[str] | None = None  # held open for the whole session
+_domain_locks: list[IO[str]] = []  # held open for the whole session
 
 
-def _claim_domain_id() -> int:
-    """Return a ROS domain id no other concurrent pytest run on this host holds."""
-    global _domain_lock
-    forced = os.environ.get('AUV_DOCK_TEST_DOMAIN_ID')
+def _claim_domain_id(forced_env: str | None = 'AUV_DOCK_TEST_DOMAIN_ID') -> int:
+    """Return a ROS domain id no other concurrent pytest run on this host holds (nor this one:
+    each call claims another)."""
+    forced = os.environ.get(forced_env) if forced_env else None
     if forced:
         return int(forced)
     n = len(_DOMAIN_IDS)
@@ -51,7 +51,7 @@ def _claim_domain_id() -> int:
         except OSError:
             lock.close()
             continue
-        _domain_lock = lock
+        _domain_locks.append(lock)
         return domain_id
     raise RuntimeError(f'all ROS domain ids {_DOMAIN_IDS.start}..{_DOMAIN_IDS.stop - 1} are in use')
 
@@ -92,6 +92,13 @@ def spin_until(executor: Executor, predicate: Callable[[], bool], timeout_s: flo
             return bool(predicate())
         executor.spin_once(timeout_sec=min(spin_period_s, remaining))
     return True
+
+
+@pytest.fixture(scope='session')
+def private_domain_id() -> int:
+    """A second domain id of this run's own, for a whole graph that must not meet anything
+    else the suite started (the demo refuses a domain with another auv-dock graph on it)."""
+    return _claim_domain_id(forced_env=None)
 
 
 @pytest.fixture(name='spin_until')

@@ -11,7 +11,8 @@ dock_estimator:
     navigation_buffer_s: 2.0        # odometry kept to find the navigation pose nearest each fix's stamp (s)
     sensor_qos: best_effort         # odometry and USBL subscriptions: best_effort (matches reliable and best-effort
                                     #   drivers, e.g. SensorDataQoS) | reliable (reliable publishers only)
-    fix_queue_depth: 1000           # USBL fixes queued while the node is busy; a burst beyond it is counted as lost
+    fix_queue_depth: 0              # USBL fixes queued while the node is busy; 0: all of them (KEEP_ALL, a burst is
+                                    #   never dropped); N: the last N (DDS drops older ones without notice)
     noise_coefficient: 4.1e-6       # sigma(D_r) = c D_r^2, relative per-axis DS position error (5-35) (1/m^2)
     min_sigma_m: 0.02               # floor of each axis's fix standard deviation (m)
     process_noise_m2_s: 0.0         # random-walk process noise of the station position (m^2/s per axis; 0 = static station)

@@ -588,7 +588,7 @@ def case_azimuth_first_fix(workdir: Path) -> FaultOutcome:
 def case_fix_burst(workdir: Path, n: int = 1000, queue_depth: int | None = None) -> FaultOutcome:
     """``n`` USBL fixes published back to back (a driver flushing its buffer): every one is
     accepted, rejected or counted lost by the estimator (``queue_depth``: its
-    ``fix_queue_depth``; default the configured 1000)."""
+    ``fix_queue_depth``; default the configured 0, KEEP_ALL)."""
     eta, nu = start_state()
     station = load_scenario(SCENARIO).dock.position
     params = {} if queue_depth is None else {"fix_queue_depth": queue_depth}

@@ -19,8 +19,8 @@ VENV_BIN = Path(sys.executable).parent
 
 
 @pytest.fixture(scope="module")
-def demo(tmp_path_factory: pytest.TempPathFactory) -> DemoRun:
-    return run_demo("s5", tmp_path_factory.mktemp("demo"), seed=0)
+def demo(tmp_path_factory: pytest.TempPathFactory, private_domain_id: int) -> DemoRun:
+    return run_demo("s5", tmp_path_factory.mktemp("demo"), seed=0, domain_id=private_domain_id)
 
 
 def test_s5_docks_with_every_plan_accepted_and_feasible(demo: DemoRun) -> None:

@@ -13,8 +13,9 @@ import rclpy
 from auv_dock_sim.demo import STATION_SPACING_M, GraphBusyError, demo_report, run_demo
 
 
-def test_two_vehicles_dock_each_at_its_own_station(tmp_path: Path) -> None:
-    run = run_demo("s5", tmp_path, vehicles=2)
+def test_two_vehicles_dock_each_at_its_own_station(tmp_path: Path,
+                                                  private_domain_id: int) -> None:
+    run = run_demo("s5", tmp_path, vehicles=2, domain_id=private_domain_id)
     report = demo_report(run)
     assert report["docked"], report["vehicles"]
     for ns in ("v1", "v2"):

@@ -157,8 +157,11 @@ def test_scene_serialises_and_rejects_non_finite_input(s5) -> None:
     array = _scene(s5)
     data = serialize_message(array)
     assert isinstance(data, bytes) and len(data) > 1000
-    back = deserialize_message(data, MarkerArray)   # (colours are float32: compare the bytes)
-    assert serialize_message(back) == data and len(back.markers) == len(array.markers)
+    back = deserialize_message(data, MarkerArray)
+    # colours are float32, so compare after one round trip (CDR padding bytes are not compared:
+    # they are not guaranteed to be zero)
+    assert deserialize_message(serialize_message(back), MarkerArray) == back
+    assert len(back.markers) == len(array.markers)
     assert [(m.ns, m.id, m.type) for m in back.markers] == [
         (m.ns, m.id, m.type) for m in array.markers]
     with pytest.raises(ValueError, match="non-finite station position"):

@@ -7,8 +7,10 @@ matches reliable and best-effort drivers); publishes ``geometry_msgs/PoseWithCov
 on :data:`topics.DOCK_ESTIMATE` (``map``, ENU; reliable, transient local) after each accepted
 fix: the filtered position with its covariance and, as orientation, the station heading (the
 scenario's, or ``station_heading_deg``; the USBL gives position only). Each rejected fix is
-counted and logged (rate-limited) with the estimator's reason; fixes lost in the middleware
-(a burst beyond ``fix_queue_depth``) are counted too (diagnostics ``fixes_lost``).
+counted and logged (rate-limited) with the estimator's reason. The fix queue keeps every fix
+until it is processed (``fix_queue_depth: 0``, KEEP_ALL), so a burst is never dropped unseen;
+fixes the middleware reports lost (gaps of a best-effort stream) are counted (diagnostics
+``fixes_lost``). A finite ``fix_queue_depth`` drops the oldest of a full queue without notice.
 """
 
 from __future__ import annotations
@@ -51,7 +53,7 @@ class DockEstimatorNodeSettings:
     use_scenario_prior: bool = False
     navigation_buffer_s: float = field(default=2.0, metadata=DURATION_S("positive", max=600.0))
     sensor_qos: topics.SensorQos = topics.sensor_qos_field()
-    fix_queue_depth: int = field(default=1000, metadata={"min": 1, "max": 100000})
+    fix_queue_depth: int = field(default=0, metadata={"min": 0, "max": 100000})
 
 
 def config_file(config_dir: Path | None = None) -> Path:

@@ -286,9 +286,12 @@ def run_node_main(make_node: Callable[[], Node], argv: Sequence[str] | None = No
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        except KeyboardInterrupt:   # a second Ctrl-C (or SIGINT) while shutting down
+            pass
     return 0
 
 

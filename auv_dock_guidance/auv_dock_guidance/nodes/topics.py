@@ -38,9 +38,15 @@ def sensor_qos(reliability: SensorQos = "best_effort", depth: int = 50) -> QoSPr
     ``best_effort`` (the default) matches both reliable publishers (this project's simulator)
     and best-effort ones (``SensorDataQoS``, how most odometry and acoustic drivers publish);
     ``reliable`` matches reliable publishers only, and then never loses a sample to the network.
+    ``depth`` 0 keeps every sample until the node takes it (KEEP_ALL): a burst is then never
+    dropped by the queue. With a depth N, DDS overwrites the oldest of a full queue without
+    telling the node.
     """
     policy = {"best_effort": QoSReliabilityPolicy.BEST_EFFORT,
               "reliable": QoSReliabilityPolicy.RELIABLE}[reliability]
+    if depth == 0:
+        return QoSProfile(history=QoSHistoryPolicy.KEEP_ALL, reliability=policy,
+                          durability=QoSDurabilityPolicy.VOLATILE)
     return QoSProfile(history=QoSHistoryPolicy.KEEP_LAST, depth=depth, reliability=policy,
                       durability=QoSDurabilityPolicy.VOLATILE)
 
