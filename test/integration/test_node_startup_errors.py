@@ -12,6 +12,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -88,12 +89,20 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize(("script", "args", "words"),
-                         [pytest.param(s, a, w, id=i) for i, s, a, w in CASES])
-def test_bad_start_is_one_line_and_exit_2(bad_files: dict[str, Path], script: str,
-                                          args: list[str], words: tuple[str, ...]) -> None:
-    run = _run(script, *(a.format(**bad_files) for a in args))
-    _assert_one_line(run, script, *words)
+@pytest.fixture(scope="module")
+def bad_starts(bad_files: dict[str, Path]) -> dict[str, subprocess.CompletedProcess]:
+    """Every case's console script, run four at a time (each is mostly interpreter start-up)."""
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        runs = {i: pool.submit(_run, s, *(a.format(**bad_files) for a in args))
+                for i, s, args, _ in CASES}
+        return {i: run.result() for i, run in runs.items()}
+
+
+@pytest.mark.parametrize(("case", "script", "words"),
+                         [pytest.param(i, s, w, id=i) for i, s, _, w in CASES])
+def test_bad_start_is_one_line_and_exit_2(bad_starts: dict[str, subprocess.CompletedProcess],
+                                          case: str, script: str, words: tuple[str, ...]) -> None:
+    _assert_one_line(bad_starts[case], script, *words)
 
 
 @pytest.mark.parametrize(("args", "words"), [

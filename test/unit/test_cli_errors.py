@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -107,12 +108,23 @@ CASES: list[tuple[str, list[str], tuple[str, ...]]] = [
 ]
 
 
-@pytest.mark.parametrize(("argv", "words"), [pytest.param(a, w, id=i) for i, a, w in CASES])
-def test_garbage_arguments_exit_2_with_one_line(files: dict[str, Path], argv: list[str],
-                                                words: tuple[str, ...]) -> None:
-    args = [a.format(**files) for a in argv]
-    run = subprocess.run([str(AUV_DOCK), *args], capture_output=True, text=True, timeout=120,
-                         cwd=CONFIG.parent)
+def _run(args: list[str]) -> subprocess.CompletedProcess:
+    return subprocess.run([str(AUV_DOCK), *args], capture_output=True, text=True, timeout=120,
+                          cwd=CONFIG.parent)
+
+
+@pytest.fixture(scope="module")
+def runs(files: dict[str, Path]) -> dict[str, subprocess.CompletedProcess]:
+    """Every case's command, four at a time (each is mostly interpreter start-up)."""
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        futures = {i: pool.submit(_run, [a.format(**files) for a in argv]) for i, argv, _ in CASES}
+        return {i: f.result() for i, f in futures.items()}
+
+
+@pytest.mark.parametrize(("case", "words"), [pytest.param(i, w, id=i) for i, _, w in CASES])
+def test_garbage_arguments_exit_2_with_one_line(runs: dict[str, subprocess.CompletedProcess],
+                                                case: str, words: tuple[str, ...]) -> None:
+    run = runs[case]
     lines = [line for line in run.stderr.splitlines() if line.strip()]
     assert run.returncode == 2, (run.returncode, run.stderr[-2000:])
     assert "Traceback" not in run.stderr, run.stderr
