@@ -278,7 +278,9 @@ def test_replay_reproduces_order_and_scaled_timing(ros_context, ros_executor, sp
     assert [(t, d) for t, d, _ in received] == [(t, d) for t, d, _ in items]
     expected_span = (n - 1) * gap_s / rate  # 1.5 s (3x faster than the 4.5 s recorded)
     span = received[-1][2] - received[0][2]
-    assert span >= 0.95 * expected_span  # never early
+    # never early: a late first message (the first delivery after matching) shortens the span
+    # a little on a loaded machine, an early one would shorten it by a whole gap or more
+    assert span >= 0.85 * expected_span
     assert span <= expected_span + 1.5   # scaled (unscaled would be 4.5 s); slack for load
     gaps = [b[2] - a[2] for a, b in zip(received, received[1:])]
     assert 0.5 * gap_s / rate <= statistics.median(gaps) <= 2.0 * gap_s / rate

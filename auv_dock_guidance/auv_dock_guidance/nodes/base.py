@@ -248,6 +248,13 @@ class ManagedNode(LifecycleNode):
         self._active = False
         return super().on_error(state)
 
+    def destroy_node(self) -> None:
+        """Destroy the node and its lifecycle state machine: rclpy's LifecycleNode leaves the
+        machine (with its ``~/transition_event`` publisher) to the garbage collector, so a
+        destroyed node's topic could linger on the graph."""
+        super().destroy_node()
+        self._state_machine.destroy_when_not_in_use()
+
     @property
     def lifecycle_state(self) -> str:
         """``unconfigured``, ``inactive``, ``active`` or ``finalized``."""

@@ -29,6 +29,7 @@ from __future__ import annotations
 import ast
 import os
 import re
+import signal
 import sys
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
@@ -286,12 +287,15 @@ def run_node_main(make_node: Callable[[], Node], argv: Sequence[str] | None = No
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        # shutting down already: a SIGINT now (a second Ctrl-C, or a supervisor's stop racing
+        # the node's own exit) must not turn a clean exit into death by signal
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
         try:
             if node is not None:
                 node.destroy_node()
             rclpy.try_shutdown()
-        except KeyboardInterrupt:   # a second Ctrl-C (or SIGINT) while shutting down
-            pass
+        finally:
+            signal.signal(signal.SIGINT, previous)
     return 0
 
 
