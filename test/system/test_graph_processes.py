@@ -204,10 +204,13 @@ def test_controller_sim_planner_estimator_and_a_planner_killed_mid_run(
     last_killed = before[-1]
     first_restarted = after[0]
     assert first_restarted.plan_id > max(m.plan_id for m in before)
-    # the statuses say the same: the restarted planner's first accepted one
+    # the statuses say the same. planner/status is volatile, so the restarted planner's first
+    # one can be published before discovery has matched the recorder to its new publisher
+    # (the latched trajectory is delivered on matching): the recorded ones continue the ids
     statuses = [m for t, m in logged(run.path, topics.PLANNER_STATUS)
                 if t > planner["killed_ns"] and m.accepted]
-    assert statuses and statuses[0].plan_id == first_restarted.plan_id
+    assert statuses and statuses[0].plan_id >= first_restarted.plan_id
+    assert all(m.plan_id > last_killed.plan_id for m in statuses)
     # it resumed the killed planner's mission: its arrival, or that delayed by whole steps
     arrival = lambda m: stamp_s(m) + m.points[-1].time_from_start_s  # noqa: E731
     delay = arrival(first_restarted) - arrival(last_killed)
