@@ -133,7 +133,6 @@ class ManagedNode(LifecycleNode):
         self._last_log: dict[tuple[str, str], tuple[float, int]] = {}
         self._lock = threading.Lock()
         self._active = False
-        self._configured = False
         self.transition_error = ""
         self.transition_exception: Exception | None = None
         self._starting = False
@@ -215,10 +214,7 @@ class ManagedNode(LifecycleNode):
         return parent(state)
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        def body() -> None:
-            self.configure()
-            self._configured = True
-        return self._transition("configure", body, super().on_configure, state)
+        return self._transition("configure", self.configure, super().on_configure, state)
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         result = super().on_activate(state)   # enables the lifecycle publishers first
@@ -235,10 +231,7 @@ class ManagedNode(LifecycleNode):
         return self._transition("deactivate", body, super().on_deactivate, state)
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        def body() -> None:
-            self._configured = False
-            self.cleanup()
-        return self._transition("cleanup", body, super().on_cleanup, state)
+        return self._transition("cleanup", self.cleanup, super().on_cleanup, state)
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._active = False

@@ -227,9 +227,6 @@ class IdvdPlannerNode(ManagedNode):
     def awaiting_resume(self) -> bool:
         """The controller's latched active plan (or its "no plan" message) has not come yet:
         the first plan waits for it (see the module docstring)."""
-        return self._awaiting_resume()
-
-    def _awaiting_resume(self) -> bool:
         # a planner restarted on a loaded machine discovered the controller seconds after it
         # configured; had it planned before, it would have restarted the running mission (plan
         # ids from 1, a new arrival time): so it waits even before a controller is seen
@@ -241,7 +238,7 @@ class IdvdPlannerNode(ManagedNode):
                                     and self.count_publishers(topics.ACTIVE_PLAN) > 0)
 
     def _end_resume_wait(self) -> None:
-        if not self._awaiting_resume():
+        if not self.awaiting_resume:
             self._resume_timer.cancel()
             self._check_triggers()
 
@@ -253,7 +250,7 @@ class IdvdPlannerNode(ManagedNode):
             self.replanner.update_dock(self._pending)
             self._pending = None
             self._estimate_wall = time.perf_counter()
-        if self._awaiting_resume():
+        if self.awaiting_resume:
             return
         trigger = self.replanner.due(self._t_state, self._state)
         if trigger is None:
