@@ -287,15 +287,14 @@ def run_node_main(make_node: Callable[[], Node], argv: Sequence[str] | None = No
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        # shutting down already: a SIGINT now (a second Ctrl-C, or a supervisor's stop racing
-        # the node's own exit) must not turn a clean exit into death by signal
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-        try:
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
-        finally:
-            signal.signal(signal.SIGINT, previous)
+        # shutting down already: a SIGINT from now on (a second Ctrl-C, or a supervisor's stop
+        # racing the node's own exit) must not turn a clean exit into death by signal; this is a
+        # console main, so the process only exits after it, and SIGINT stays ignored (restoring
+        # it let rclpy's chained handler raise KeyboardInterrupt at interpreter exit: exit -2)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
     return 0
 
 
