@@ -13,7 +13,11 @@ dock_estimator:
                                     #   drivers, e.g. SensorDataQoS) | reliable (reliable publishers only)
     fix_queue_depth: 0              # USBL fixes queued while the node is busy; 0: all of them (KEEP_ALL, a burst is
                                     #   never dropped); N: the last N (DDS drops older ones without notice)
+    noise_model: thesis             # covariance of a fix: thesis ((5-35), noise_coefficient) | range_bearing (data-sheet
+                                    #   sigmas range_sigma_fraction and bearing_sigma_deg through the fix geometry)
     noise_coefficient: 4.1e-6       # sigma(D_r) = c D_r^2, relative per-axis DS position error (5-35) (1/m^2)
+    range_sigma_fraction: 0.001     # range_bearing: 1-sigma slant-range error as a fraction of the range
+    bearing_sigma_deg: 0.5          # range_bearing: 1-sigma of azimuth and of elevation (deg)
     min_sigma_m: 0.02               # floor of each axis's fix standard deviation (m)
     process_noise_m2_s: 0.0         # random-walk process noise of the station position (m^2/s per axis; 0 = static station)
     gate_probability: 0.999         # outlier gate: chi-square quantile (3 DoF) of the innovation's squared Mahalanobis distance

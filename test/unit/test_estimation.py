@@ -411,3 +411,32 @@ def test_stats_snapshot_and_settings_checks() -> None:
         DockEstimator(EstimatorSettings(relock_after=1))
     with pytest.raises(ValueError, match="max_station_depth_m"):
         DockEstimator(EstimatorSettings(min_station_depth_m=50.0, max_station_depth_m=40.0))
+
+
+def test_range_bearing_noise_model_is_consistent_with_range_bearing_fixes() -> None:
+    """With ``noise_model: range_bearing`` the filter's covariance is the one of the fixes it
+    gets: normalised estimation errors over seeds average 3 (3 DoF)."""
+    import math as _m
+
+    from auv_dock_sim.core.usbl import UsblSensor, UsblSettings
+
+    station = np.array([180.0, 70.0, 11.0])
+    vehicle, att = np.array([60.0, 10.0, 8.0]), np.array([0.0, 0.05, 0.6])
+    sensor_settings = UsblSettings(period_s=1.0, range_sigma_fraction=0.001,
+                                   bearing_sigma_deg=0.5, sound_speed_m_s=_m.inf)
+    settings = EstimatorSettings(noise_model="range_bearing", range_sigma_fraction=0.001,
+                                 bearing_sigma_deg=0.5, min_sigma_m=1e-6)
+    nees, rejected = [], 0
+    for seed in range(150):
+        sensor = UsblSensor(sensor_settings, np.random.default_rng([seed, 1]))
+        est = DockEstimator(settings)
+        for k in range(10):
+            f = sensor.measure(float(k), vehicle, att, station)
+            up = est.update(UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad,
+                                            f.elevation_rad), NavigationPose(f.stamp_s, vehicle,
+                                                                             att), f.stamp_s)
+            rejected += not up.accepted      # the 0.999 gate rejects ~1 in 1000 good fixes
+        err = est.position - station
+        nees.append(float(err @ np.linalg.solve(est.covariance, err)))
+    assert 2.4 < np.mean(nees) < 3.6
+    assert rejected <= 8

@@ -21,6 +21,15 @@ estimator does not know x_d or D_r; it uses the fix's own position and slant ran
 (first-order exact for small delta). The model depends on where the {n} origin is, as the thesis's
 does; ``min_sigma_m`` floors each axis so that a station near the origin is not believed exactly.
 
+Range + bearing noise (beyond the thesis; ``noise_model: range_bearing``). What USBL data sheets
+quote: a slant-range 1-sigma of ``range_sigma_fraction`` x rho and an azimuth / elevation 1-sigma of
+``bearing_sigma_deg``. The position covariance is the first-order propagation through
+:func:`fix_to_position`, J diag(sigma_rho^2, sigma_az^2, sigma_el^2) J^T with J = R_b^n(attitude)
+[d_b, rho dd_b/daz, rho dd_b/del] (:func:`range_bearing_covariance`): long along the line of sight
+only by the range error, wide across it by rho sigma_bearing, and independent of where the {n}
+origin is. The covariance the filter uses for a fix is the one :meth:`DockEstimator.update` returns
+and the one the node publishes the fused result of.
+
 Filter. The DS is static or drifts slowly: state p_DS with a random-walk process noise q (m^2/s per
 axis, 0 = static station), a linear Kalman filter with the fix position as a direct measurement
 (equivalently an information filter of successive fixes), Joseph-form covariance update. Gating:
@@ -66,7 +75,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,6 +84,8 @@ from scipy.stats import chi2
 from .config import (ANGLE_DEG, DEPTH_M, DIFFUSION_M2_S, DISTANCE_M, DURATION_S,
                      NOISE_COEFFICIENT_1_M2)
 from .frames import rotation_body_to_ned
+
+NoiseModel = Literal["thesis", "range_bearing"]
 
 __all__ = [
     "ACCEPTED",
@@ -97,6 +108,7 @@ __all__ = [
     "fix_to_position",
     "line_of_sight_body",
     "position_to_fix",
+    "range_bearing_covariance",
     "relative_sigma",
     "rotation_body_to_ned",
 ]
@@ -179,6 +191,24 @@ def fix_covariance(position: Array, range_m: float, coefficient: float = THESIS_
     return np.diag(std * std)
 
 
+def range_bearing_covariance(attitude: Array, slant_range_m: float, azimuth_rad: float,
+                             elevation_rad: float, range_std_m: float, bearing_std_rad: float,
+                             min_sigma_m: float = 0.0) -> Array:
+    """Position covariance (3, 3) in {n} of a fix with independent range and bearing errors
+    (module docstring), each axis's variance raised to at least ``min_sigma_m``^2 (a diagonal
+    PSD addition, so the result stays a covariance)."""
+    ca, sa = math.cos(azimuth_rad), math.sin(azimuth_rad)
+    ce, se = math.cos(elevation_rad), math.sin(elevation_rad)
+    rho = slant_range_m
+    jac_b = np.array([[ce * ca, -rho * ce * sa, -rho * se * ca],
+                      [ce * sa, rho * ce * ca, -rho * se * sa],
+                      [se, 0.0, rho * ce]])
+    jac = rotation_body_to_ned(*(float(a) for a in attitude)) @ jac_b
+    cov = jac @ np.diag([range_std_m ** 2, bearing_std_rad ** 2, bearing_std_rad ** 2]) @ jac.T
+    cov = 0.5 * (cov + cov.T)
+    return cov + np.diag(np.maximum(min_sigma_m ** 2 - np.diag(cov), 0.0))
+
+
 # --------------------------------------------------------------------------------------------------
 # Filter
 # --------------------------------------------------------------------------------------------------
@@ -212,8 +242,11 @@ class NavigationPose:
 class EstimatorSettings:
     """Settings of :class:`DockEstimator` (``config/nodes/dock_estimator.yaml``). SI units."""
 
+    noise_model: NoiseModel = "thesis"
     noise_coefficient: float = field(default=THESIS_NOISE_COEFFICIENT,
                                      metadata=NOISE_COEFFICIENT_1_M2("positive"))
+    range_sigma_fraction: float = field(default=0.001, metadata={"gt": 0.0, "max": 1.0})
+    bearing_sigma_deg: float = field(default=0.5, metadata=ANGLE_DEG("positive", max=90.0))
     min_sigma_m: float = field(default=0.02, metadata=DISTANCE_M("positive"))
     process_noise_m2_s: float = field(default=0.0, metadata=DIFFUSION_M2_S())
     gate_probability: float = field(default=0.999, metadata={"gt": 0.0, "lt": 1.0})
@@ -411,6 +444,17 @@ class DockEstimator:
         dt = max(0.0, t - self._t) if self._t is not None else 0.0
         return self._p + np.eye(3) * self.settings.process_noise_m2_s * dt
 
+    def fix_covariance(self, attitude: Array, fix: UsblMeasurement, position: Array) -> Array:
+        """The covariance (3, 3) the filter gives ``fix``, whose DS position is ``position``:
+        (5-35) or range + bearing by ``settings.noise_model`` (module docstring)."""
+        s = self.settings
+        if s.noise_model == "range_bearing":
+            return range_bearing_covariance(attitude, fix.slant_range_m, fix.azimuth_rad,
+                                            fix.elevation_rad,
+                                            s.range_sigma_fraction * fix.slant_range_m,
+                                            math.radians(s.bearing_sigma_deg), s.min_sigma_m)
+        return fix_covariance(position, fix.slant_range_m, s.noise_coefficient, s.min_sigma_m)
+
     def update(self, fix: UsblMeasurement, navigation: NavigationPose | None,
                now_s: float) -> EstimateUpdate:
         """Process one fix with the navigation pose closest to its stamp, at time ``now_s`` (s).
@@ -463,7 +507,7 @@ class DockEstimator:
 
         z = fix_to_position(navigation.position, navigation.attitude, fix.slant_range_m,
                             fix.azimuth_rad, fix.elevation_rad)
-        r = fix_covariance(z, fix.slant_range_m, s.noise_coefficient, s.min_sigma_m)
+        r = self.fix_covariance(navigation.attitude, fix, z)
         if not s.min_station_depth_m <= z[2] <= s.max_station_depth_m:
             return self._reject(PLAUSIBILITY, f"station depth {z[2]:.2f} m outside "
                                 f"[{s.min_station_depth_m:g}, {s.max_station_depth_m:g}] m", z, r)

@@ -1,29 +1,109 @@
-"""USBL fixes of the docking station (thesis 5.4, (5-35); docs/design.md §11, §13).
+"""The USBL sensor of the simulated vehicle: fixes of the docking station's transponder (thesis 5.4,
+(5-35); docs/design.md §11, §13).
 
-The thesis models the perceived DS position, not the acoustic measurement: x_f = x_d (1 + delta),
-delta ~ N(0, sigma(D_r)^2) per axis, sigma(D_r) = 4.1e-6 D_r^2 with D_r the range from the vehicle
-to the true DS. :class:`UsblModel` draws that perceived position and expresses it as the fix the
-vehicle's transceiver would report, (slant range, azimuth, elevation) in the body frame FRD, through
-the forward model of :func:`auv_dock_guidance.core.estimation.position_to_fix`; the estimator's
-inverse (:func:`~auv_dock_guidance.core.estimation.fix_to_position`) recovers the perceived position
-exactly. The fix also carries the equivalent 1-sigma range and bearing noise of that position
-covariance (for consumers that use a range/bearing model).
+Ping schedule. The transceiver interrogates every ``period_s`` from ``first_fix_s`` on (at the
+first simulation step at or after each ping time). A ping is answered only within ``max_range_m``
+and then still not with probability ``dropout`` (lost replies). A fix is measured with the
+vehicle's pose at the ping, stamped with the ping time and *delivered* after the two-way acoustic
+travel time 2 D_r / c plus ``processing_delay_s``: the estimator has to apply it at its stamp.
+
+Noise, one of two forms (they exclude each other):
+
+* (5-35), the thesis's, which perturbs the DS position itself, per axis and relative to its
+  coordinates in {n}: x_f = x_d (1 + delta), delta ~ N(0, sigma(D_r)^2), sigma(D_r) = c D_r^2
+  (``noise_coefficient``); the perceived position is then expressed as the fix.
+* range + bearing, as USBL data sheets quote it: the slant range with a 1-sigma of
+  ``range_sigma_fraction`` x D_r, azimuth and elevation each with ``bearing_sigma_deg``.
+
+A fraction ``outlier_rate`` of the replies are gross outliers (multipath: the reply took a longer
+path): the range stretched by a factor uniform in :data:`OUTLIER_RANGE_FACTOR` and both bearings
+off by up to :data:`OUTLIER_BEARING_DEG`.
+
+Geometry. The fix is (slant range, azimuth about +z_b from x_b, elevation positive below the
+x_b-y_b plane) in the body frame FRD. This module computes it with its own forward geometry
+(scipy's :class:`~scipy.spatial.transform.Rotation`, zyx Euler angles), independently of the
+estimator's inverse (:func:`auv_dock_guidance.core.estimation.fix_to_position`), so that an error
+in either would show between the simulator and the estimator instead of cancelling out.
+
+Random streams. The (5-35) noise comes from the generator the caller seeds, one standard normal
+triple per ping, as before the sensor had latency, dropouts and outliers; the events (dropout,
+outlier, range + bearing noise) draw from a second stream spawned from it, a fixed number of draws
+per ping, so switching one feature on does not reshuffle the others.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
 
-from auv_dock_guidance.core.estimation import (THESIS_NOISE_COEFFICIENT, fix_covariance,
-                                               position_to_fix, relative_sigma)
+from auv_dock_guidance.core.config import (ANGLE_DEG, DISTANCE_M, DURATION_S,
+                                           NOISE_COEFFICIENT_1_M2)
+from auv_dock_guidance.core.estimation import THESIS_NOISE_COEFFICIENT
 
-__all__ = ["UsblFixSample", "UsblModel"]
+__all__ = ["OUTLIER_BEARING_DEG", "OUTLIER_RANGE_FACTOR", "SOUND_SPEED_M_S",
+           "THESIS_NOISE_COEFFICIENT", "UsblFixSample", "UsblModel", "UsblSensor", "UsblSettings",
+           "body_fix"]
 
 Array = NDArray[np.float64]
+
+#: Nominal speed of sound in sea water (m/s).
+SOUND_SPEED_M_S = 1500.0
+#: A multipath outlier's range is the true one times a factor uniform in this interval.
+OUTLIER_RANGE_FACTOR = (1.05, 1.5)
+#: A multipath outlier's azimuth and elevation are off by up to this much each (deg, uniform).
+OUTLIER_BEARING_DEG = 20.0
+
+
+@dataclass(frozen=True)
+class UsblSettings:
+    """The USBL sensor model (module docstring); the ``online.usbl`` section of a scenario.
+
+    ``noise_coefficient`` (the (5-35) form) and the pair ``range_sigma_fraction`` +
+    ``bearing_sigma_deg`` (the range + bearing form) exclude each other; with neither, (5-35) with
+    the thesis's coefficient. ``sound_speed_m_s`` = inf delivers every fix at its ping (no
+    travel time), the thesis's idealisation.
+    """
+
+    period_s: float = field(default=40.0, metadata=DURATION_S("positive"))
+    first_fix_s: float = field(default=0.0, metadata=DURATION_S())
+    noise_coefficient: float | None = field(default=None, metadata=NOISE_COEFFICIENT_1_M2())
+    range_sigma_fraction: float | None = field(default=None, metadata={"min": 0.0, "max": 1.0})
+    bearing_sigma_deg: float | None = field(default=None, metadata=ANGLE_DEG("nonneg", max=90.0))
+    processing_delay_s: float = field(default=0.0, metadata=DURATION_S(max=60.0))
+    sound_speed_m_s: float = field(default=SOUND_SPEED_M_S,
+                                   metadata={"gt": 0.0, "unit": "m/s", "max": math.inf})
+    dropout: float = field(default=0.0, metadata={"min": 0.0, "lt": 1.0})
+    outlier_rate: float = field(default=0.0, metadata={"min": 0.0, "max": 1.0})
+    max_range_m: float = field(default=math.inf, metadata=DISTANCE_M("positive", max=math.inf))
+
+    def __post_init__(self) -> None:
+        pair = (self.range_sigma_fraction, self.bearing_sigma_deg)
+        if self.noise_coefficient is not None and any(v is not None for v in pair):
+            raise ValueError("noise_coefficient and range_sigma_fraction/bearing_sigma_deg "
+                             "exclude each other: give one noise form")
+        if (pair[0] is None) != (pair[1] is None):
+            raise ValueError("the range + bearing noise form needs both range_sigma_fraction "
+                             "and bearing_sigma_deg")
+
+    @property
+    def range_bearing(self) -> bool:
+        """True for the range + bearing noise form, False for (5-35)."""
+        return self.range_sigma_fraction is not None
+
+    @property
+    def coefficient(self) -> float:
+        """c of (5-35) (1/m^2): the given one, or the thesis's when no noise form is given."""
+        return THESIS_NOISE_COEFFICIENT if self.noise_coefficient is None \
+            else float(self.noise_coefficient)
+
+    def latency_s(self, range_m: float) -> float:
+        """Delay from the ping to the delivery of its fix at slant range ``range_m`` (s)."""
+        return 2.0 * range_m / self.sound_speed_m_s + self.processing_delay_s
 
 
 @dataclass(frozen=True)
@@ -32,15 +112,19 @@ class UsblFixSample:
 
     Attributes
     ----------
-    stamp_s : reception time (s).
-    slant_range_m, azimuth_rad, elevation_rad : the fix (body frame FRD).
-    range_noise_std_m : 1-sigma of the perceived position along the line of sight (m).
-    bearing_noise_std_rad : RMS 1-sigma across the line of sight, divided by the range (rad).
-    true_range_m : D_r, the range to the true station (m).
-    perceived_position : (3,) x_f of (5-35) in {n} (m).
+    stamp_s : the ping time (s), at which the fix was measured.
+    delivery_s : when the transceiver delivers it (s): stamp + travel time + processing.
+    slant_range_m, azimuth_rad, elevation_rad : the fix (body frame FRD at the ping).
+    range_noise_std_m : 1-sigma range noise (m): along the line of sight for (5-35).
+    bearing_noise_std_rad : 1-sigma bearing noise (rad): for (5-35) the RMS across the line of
+        sight divided by the range.
+    true_range_m : D_r, the range to the true station at the ping (m).
+    perceived_position : (3,) the station position the fix puts in {n} with the true pose (m).
+    outlier : the reply was a simulated multipath outlier.
     """
 
     stamp_s: float
+    delivery_s: float
     slant_range_m: float
     azimuth_rad: float
     elevation_rad: float
@@ -48,41 +132,154 @@ class UsblFixSample:
     bearing_noise_std_rad: float
     true_range_m: float
     perceived_position: Array
+    outlier: bool = False
 
 
-class UsblModel:
-    """Seeded generator of (5-35) fixes.
+def _body_to_ned(attitude: Array) -> Rotation:
+    roll, pitch, yaw = (float(a) for a in attitude)
+    return Rotation.from_euler("ZYX", [yaw, pitch, roll])
+
+
+def body_fix(vehicle_position: Array, attitude: Array,
+             target: Array) -> tuple[float, float, float]:
+    """(slant range (m), azimuth (rad), elevation (rad)) of ``target`` (3,) in {n} seen from a
+    transceiver at ``vehicle_position`` (3,) with ``attitude`` (roll, pitch, yaw; rad)."""
+    rel = np.asarray(target, dtype=float) - np.asarray(vehicle_position, dtype=float)
+    x, y, z = _body_to_ned(attitude).inv().apply(rel)
+    rho = math.sqrt(x * x + y * y + z * z)
+    if rho == 0.0:
+        return 0.0, 0.0, 0.0
+    return rho, math.atan2(y, x), math.asin(max(-1.0, min(1.0, z / rho)))
+
+
+def _ned_position(vehicle_position: Array, attitude: Array, rho: float, az: float,
+                  el: float) -> Array:
+    los = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+    return np.asarray(vehicle_position, dtype=float) + rho * _body_to_ned(attitude).apply(los)
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+class UsblSensor:
+    """Seeded USBL transceiver (module docstring).
 
     Parameters
     ----------
-    rng : the random generator (seeded by the caller).
-    noise_coefficient : the 4.1e-6 of sigma(D_r) = c D_r^2 (1/m^2); 0 gives exact fixes.
+    settings : the sensor model.
+    rng : the generator of the (5-35) noise (seeded by the caller); the event stream is spawned
+        from it.
     """
+
+    def __init__(self, settings: UsblSettings, rng: np.random.Generator) -> None:
+        self.settings = settings
+        self.rng = rng
+        self._events = rng.spawn(1)[0]
+        self._next_ping = settings.first_fix_s
+        self._pending: list[tuple[float, int, UsblFixSample]] = []
+        self._pings = 0
+        #: counters of what the sensor did (for reports and tests)
+        self.pings = self.dropouts = self.out_of_range = self.outliers = 0
+
+    @property
+    def pending(self) -> int:
+        """Fixes measured but not yet delivered."""
+        return len(self._pending)
+
+    def poll(self, t: float, vehicle_position: Array, attitude: Array,
+             station_position: Array) -> list[UsblFixSample]:
+        """Advance to time ``t`` (s): ping from the true pose when a ping is due, and return the
+        fixes delivered by ``t`` in delivery order (call once per simulation step)."""
+        if t >= self._next_ping - 1e-9:
+            self._next_ping += self.settings.period_s
+            sample = self.measure(t, vehicle_position, attitude, station_position)
+            if sample is not None:
+                heapq.heappush(self._pending, (sample.delivery_s, self.pings, sample))
+        out = []
+        while self._pending and self._pending[0][0] <= t + 1e-9:
+            out.append(heapq.heappop(self._pending)[2])
+        return out
+
+    def measure(self, t: float, vehicle_position: Array, attitude: Array,
+                station_position: Array) -> UsblFixSample | None:
+        """One ping at ``t`` (s): the fix of the transponder at ``station_position`` (3,) in {n}
+        seen from ``vehicle_position`` (3,) with ``attitude`` (roll, pitch, yaw; rad), or None when
+        no reply comes back (out of range, dropout)."""
+        s = self.settings
+        self.pings += 1
+        station = np.asarray(station_position, dtype=float)
+        vehicle = np.asarray(vehicle_position, dtype=float)
+        true_range = float(np.linalg.norm(station - vehicle))
+        # fixed draws per ping: dropout, outlier, 3 noise, 3 outlier shape on the event stream;
+        # the (5-35) triple on the caller's
+        u_drop, u_out = self._events.random(2)
+        noise = self._events.standard_normal(3)
+        shape = self._events.random(3)
+        delta = None if s.range_bearing else self.rng.standard_normal(3)
+        if true_range > s.max_range_m:
+            self.out_of_range += 1
+            return None
+        if u_drop < s.dropout:
+            self.dropouts += 1
+            return None
+        if s.range_bearing:
+            assert s.range_sigma_fraction is not None and s.bearing_sigma_deg is not None
+            rho0, az0, el0 = body_fix(vehicle, attitude, station)
+            range_std = s.range_sigma_fraction * true_range
+            bearing_std = math.radians(s.bearing_sigma_deg)
+            rho = max(rho0 + range_std * noise[0], 0.0)
+            az = _wrap(az0 + bearing_std * noise[1])
+            el = max(-0.5 * math.pi, min(0.5 * math.pi, el0 + bearing_std * noise[2]))
+        else:
+            sigma = s.coefficient * true_range * true_range
+            assert delta is not None
+            perceived = station * (1.0 + delta * sigma)
+            rho, az, el = body_fix(vehicle, attitude, perceived)
+            range_std, bearing_std = self._thesis_stds(station, vehicle, perceived, true_range,
+                                                       sigma, rho)
+        outlier = bool(u_out < s.outlier_rate)
+        if outlier:
+            self.outliers += 1
+            lo, hi = OUTLIER_RANGE_FACTOR
+            spread = math.radians(OUTLIER_BEARING_DEG)
+            rho *= lo + (hi - lo) * shape[0]
+            az = _wrap(az + spread * (2.0 * shape[1] - 1.0))
+            el = max(-0.5 * math.pi, min(0.5 * math.pi, el + spread * (2.0 * shape[2] - 1.0)))
+        return UsblFixSample(stamp_s=float(t), delivery_s=float(t) + s.latency_s(true_range),
+                             slant_range_m=rho, azimuth_rad=az, elevation_rad=el,
+                             range_noise_std_m=range_std, bearing_noise_std_rad=bearing_std,
+                             true_range_m=true_range,
+                             perceived_position=_ned_position(vehicle, attitude, rho, az, el),
+                             outlier=outlier)
+
+    @staticmethod
+    def _thesis_stds(station: Array, vehicle: Array, perceived: Array, true_range: float,
+                     sigma: float, rho: float) -> tuple[float, float]:
+        """The (5-35) covariance diag((x_d sigma)^2) as 1-sigma along the line of sight and the
+        RMS across it over the range (the range + bearing equivalent of the fix)."""
+        cov = np.diag((station * sigma) ** 2)
+        if rho <= 0.0:
+            return 0.0, 0.0
+        los = (perceived - vehicle) / rho
+        along = float(los @ cov @ los)
+        across = max(float(np.trace(cov)) - along, 0.0)
+        return math.sqrt(along), math.sqrt(0.5 * across) / rho
+
+
+class UsblModel(UsblSensor):
+    """Fixes on demand with (5-35) noise, delivered at once (the simulator's sensor before the
+    online scenarios; :meth:`fix` is :meth:`UsblSensor.measure`)."""
 
     def __init__(self, rng: np.random.Generator,
                  noise_coefficient: float = THESIS_NOISE_COEFFICIENT) -> None:
         if not noise_coefficient >= 0.0:
             raise ValueError(f"noise_coefficient must be >= 0, got {noise_coefficient}")
-        self.rng = rng
-        self.noise_coefficient = float(noise_coefficient)
+        super().__init__(UsblSettings(noise_coefficient=noise_coefficient,
+                                      sound_speed_m_s=math.inf), rng)
 
     def fix(self, t: float, vehicle_position: Array, attitude: Array,
             station_position: Array) -> UsblFixSample:
-        """The fix at time ``t`` (s) of the station at ``station_position`` (3,) in {n} (m) seen
-        by a vehicle at ``vehicle_position`` (3,) with ``attitude`` (roll, pitch, yaw; rad)."""
-        station = np.asarray(station_position, dtype=float)
-        vehicle = np.asarray(vehicle_position, dtype=float)
-        true_range = float(np.linalg.norm(station - vehicle))
-        sigma = relative_sigma(true_range, self.noise_coefficient)
-        delta = self.rng.standard_normal(3) * sigma
-        perceived = station * (1.0 + delta)
-        rho, az, el = position_to_fix(vehicle, attitude, perceived)
-        cov = fix_covariance(station, true_range, self.noise_coefficient)
-        los = (perceived - vehicle) / rho if rho > 0.0 else np.zeros(3)
-        along = float(los @ cov @ los)
-        across = max(float(np.trace(cov)) - along, 0.0)
-        bearing = math.sqrt(0.5 * across) / rho if rho > 0.0 else 0.0
-        return UsblFixSample(stamp_s=float(t), slant_range_m=rho, azimuth_rad=az,
-                             elevation_rad=el, range_noise_std_m=math.sqrt(along),
-                             bearing_noise_std_rad=bearing, true_range_m=true_range,
-                             perceived_position=perceived)
+        sample = self.measure(t, vehicle_position, attitude, station_position)
+        assert sample is not None      # no range limit, no dropout
+        return sample
