@@ -8,7 +8,8 @@ dock_estimator:
     station_heading_from_scenario: true  # false: the published orientation is station_heading_deg instead
     station_heading_deg: 225.0      # direction the funnel mouth faces (NED, from north towards east)
     use_scenario_prior: false       # true: the scenario's dock is a prior (prior_sigma_m per axis); S5's dock is the TRUE station
-    navigation_buffer_s: 2.0        # odometry kept to find the navigation pose nearest each fix's stamp (s)
+    navigation_buffer_s: 5.0        # odometry kept to place each fix at its ping-time pose, interpolated (s; >= the
+                                    #   fix latency: two-way travel time + processing; max_fix_age_s)
     sensor_qos: best_effort         # odometry and USBL subscriptions: best_effort (matches reliable and best-effort
                                     #   drivers, e.g. SensorDataQoS) | reliable (reliable publishers only)
     fix_queue_depth: 0              # USBL fixes queued while the node is busy; 0: all of them (KEEP_ALL, a burst is

@@ -58,8 +58,9 @@ class Rig:
 
     def send_odometry(self, t: float, position=(140.0, 60.0, 10.0), yaw=0.3) -> None:
         self.odom.publish(cv.state_to_odometry([*position, 0.02, -0.01, yaw], np.zeros(6), t))
-        assert self.spin_until(self.executor, lambda: bool(self.node._navigation) and
-                               self.node._navigation[-1].stamp_s == pytest.approx(t), 10.0)
+        assert self.spin_until(self.executor, lambda: self.node._navigation.latest is not None
+                               and self.node._navigation.latest.stamp_s == pytest.approx(t),
+                               10.0)
 
     def send_fix(self, t: float, target, position=(140.0, 60.0, 10.0), yaw=0.3,
                  override: dict | None = None) -> str:

@@ -440,3 +440,29 @@ def test_range_bearing_noise_model_is_consistent_with_range_bearing_fixes() -> N
         nees.append(float(err @ np.linalg.solve(est.covariance, err)))
     assert 2.4 < np.mean(nees) < 3.6
     assert rejected <= 8
+
+
+def test_navigation_history_interpolates_the_pose_at_a_late_fixs_ping_time() -> None:
+    from scipy.spatial.transform import Rotation
+
+    from auv_dock_guidance.core.estimation import NavigationHistory
+
+    history = NavigationHistory(span_s=2.0)
+    assert history.at(0.0) is None
+    yaw = lambda t: 3.0 + 0.3 * t                              # crosses +-pi at t ~ 0.47 s
+    for k in range(60):                                        # 20 Hz for 3 s
+        t = 0.05 * k
+        history.append(NavigationPose(t, np.array([1.2 * t, 0.0, 10.0]),
+                                      np.array([0.0, 0.05, math.atan2(math.sin(yaw(t)),
+                                                                      math.cos(yaw(t)))])))
+    assert len(history) in (40, 41)                            # 2 s span (float edge at 0.95 s)
+    pose = history.at(2.4371)
+    assert pose.stamp_s == 2.4371
+    assert pose.position == pytest.approx([1.2 * 2.4371, 0.0, 10.0])
+    expected = Rotation.from_euler("ZYX", [yaw(2.4371), 0.05, 0.0])
+    got = Rotation.from_euler("ZYX", pose.attitude[::-1])
+    assert (got.inv() * expected).magnitude() < 1e-9
+    assert history.at(0.1).stamp_s == pytest.approx(0.975, abs=0.03)  # before: the oldest pose
+    assert history.at(9.0).stamp_s == pytest.approx(2.95)      # after: the newest, own stamp
+    with pytest.raises(ValueError, match="not after"):
+        history.append(NavigationPose(2.95, np.zeros(3), np.zeros(3)))

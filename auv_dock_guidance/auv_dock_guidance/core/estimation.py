@@ -73,12 +73,15 @@ persistent, self-consistent offset does (the station moved, or the first lock wa
 
 from __future__ import annotations
 
+import bisect
 import math
+from collections import deque
 from dataclasses import asdict, dataclass, field
 from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation, Slerp
 from scipy.stats import chi2
 
 from .config import (ANGLE_DEG, DEPTH_M, DIFFUSION_M2_S, DISTANCE_M, DURATION_S,
@@ -97,6 +100,7 @@ __all__ = [
     "GATE",
     "HELD",
     "NO_NAVIGATION",
+    "NavigationHistory",
     "NavigationPose",
     "OUT_OF_ORDER",
     "PLAUSIBILITY",
@@ -236,6 +240,61 @@ class NavigationPose:
     stamp_s: float
     position: Array
     attitude: Array
+
+
+class NavigationHistory:
+    """The vehicle's recent navigation poses, to place a fix at its ping time: a fix is stamped
+    when the transceiver pinged and arrives after the acoustic travel time and processing, while
+    the vehicle has moved and turned on. :meth:`at` interpolates between the two poses around a
+    stamp, position linearly and attitude along the shortest rotation (scipy's
+    :class:`~scipy.spatial.transform.Slerp`): at 20 Hz odometry the nearest pose alone can be
+    25 ms off, 0.4 deg of bearing at a 0.3 rad/s turn, as large as a good USBL's noise.
+
+    Parameters
+    ----------
+    span_s : poses older than this before the newest one are dropped (s).
+    """
+
+    def __init__(self, span_s: float) -> None:
+        self.span_s = float(span_s)
+        self._poses: deque[NavigationPose] = deque()
+
+    def __len__(self) -> int:
+        return len(self._poses)
+
+    @property
+    def latest(self) -> NavigationPose | None:
+        return self._poses[-1] if self._poses else None
+
+    def clear(self) -> None:
+        self._poses.clear()
+
+    def append(self, pose: NavigationPose) -> None:
+        """Add the newest pose (stamps must increase; the caller resets on a clock jump)."""
+        poses = self._poses
+        if poses and pose.stamp_s <= poses[-1].stamp_s:
+            raise ValueError(f"navigation stamp {pose.stamp_s:.6f} s not after "
+                             f"{poses[-1].stamp_s:.6f} s")
+        poses.append(pose)
+        while poses[0].stamp_s < pose.stamp_s - self.span_s:
+            poses.popleft()
+
+    def at(self, t: float) -> NavigationPose | None:
+        """The pose at ``t`` (s): interpolated inside the history; outside it, the nearest end
+        pose with its own stamp (the estimator then judges its lag); None when empty."""
+        poses = self._poses
+        if not poses:
+            return None
+        if t <= poses[0].stamp_s:
+            return poses[0]
+        if t >= poses[-1].stamp_s:
+            return poses[-1]
+        hi = bisect.bisect_left([p.stamp_s for p in poses], t)
+        a, b = poses[hi - 1], poses[hi]
+        w = (t - a.stamp_s) / (b.stamp_s - a.stamp_s)
+        turn = Slerp([0.0, 1.0], Rotation.from_euler("ZYX", [a.attitude[::-1], b.attitude[::-1]]))
+        attitude = turn([w]).as_euler("ZYX")[0][::-1]
+        return NavigationPose(t, a.position + w * (b.position - a.position), attitude)
 
 
 @dataclass(frozen=True)

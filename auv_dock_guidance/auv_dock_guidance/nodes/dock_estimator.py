@@ -16,7 +16,6 @@ fixes the middleware reports lost (gaps of a best-effort stream) are counted (di
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,7 +28,7 @@ from auv_dock_msgs.msg import UsblFix
 
 from ..core.config import ANGLE_DEG, DURATION_S, default_config_dir, load_scenario
 from ..core.estimation import (HELD, DockEstimator, EstimateUpdate, EstimatorSettings,
-                               NavigationPose, UsblMeasurement)
+                               NavigationHistory, NavigationPose, UsblMeasurement)
 from . import conversions as conv
 from . import topics
 from .base import OK, WARN, ManagedNode, StampOrder
@@ -51,7 +50,7 @@ class DockEstimatorNodeSettings:
     station_heading_from_scenario: bool = True
     station_heading_deg: float = field(default=225.0, metadata=ANGLE_DEG())
     use_scenario_prior: bool = False
-    navigation_buffer_s: float = field(default=2.0, metadata=DURATION_S("positive", max=600.0))
+    navigation_buffer_s: float = field(default=5.0, metadata=DURATION_S("positive", max=600.0))
     sensor_qos: topics.SensorQos = topics.sensor_qos_field()
     fix_queue_depth: int = field(default=0, metadata={"min": 0, "max": 100000})
 
@@ -86,7 +85,7 @@ class DockEstimatorNode(ManagedNode):
                                     else math.radians(self.node_settings.station_heading_deg))
         self._prior = scenario.dock.position if self.node_settings.use_scenario_prior else None
         self.estimator = DockEstimator(self.filter_settings, prior_position=self._prior)
-        self._navigation: deque[NavigationPose] = deque()
+        self._navigation = NavigationHistory(self.node_settings.navigation_buffer_s)
         #: fixes that came before any odometry, held for the first one
         self._waiting: list[UsblMeasurement] = []
         #: every processed fix's outcome, in order (for tests and diagnostics)
@@ -128,18 +127,13 @@ class DockEstimatorNode(ManagedNode):
         stamp = conv.time_to_seconds(msg.header.stamp)
         if self._odometry_order.check(stamp, self._now()):
             self._navigation.clear()      # the clock went back: a new run
-        pose = NavigationPose(stamp, eta[0:3], eta[3:6])
-        buf = self._navigation
-        buf.append(pose)
-        while buf and buf[0].stamp_s < pose.stamp_s - self.node_settings.navigation_buffer_s:
-            buf.popleft()
-        self._release_waiting(pose.stamp_s)
+        elif self._navigation.latest is not None and stamp <= self._navigation.latest.stamp_s:
+            return                        # a repeated or late stamp (within the order tolerance)
+        self._navigation.append(NavigationPose(stamp, eta[0:3], eta[3:6]))
+        self._release_waiting(stamp)
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
-
-    def _nearest_navigation(self, t: float) -> NavigationPose | None:
-        return min(self._navigation, key=lambda p: abs(p.stamp_s - t), default=None)
 
     def _on_fix(self, msg: UsblFix) -> None:
         fix = conv.usbl_fix_to_measurement(msg)
@@ -159,7 +153,7 @@ class DockEstimatorNode(ManagedNode):
             self._process(fix)
 
     def _process(self, fix: UsblMeasurement) -> None:
-        update = self.estimator.update(fix, self._nearest_navigation(fix.stamp_s), self._now())
+        update = self.estimator.update(fix, self._navigation.at(fix.stamp_s), self._now())
         self.updates.append(update)
         if update.category == HELD:     # kept for the consensus of the first fixes
             self.get_logger().info(f"USBL fix stamped {fix.stamp_s:.3f} s held: {update.reason}")
