@@ -8,7 +8,10 @@ idvd_planner:
     arrival_standoff_m: 2.0         # plans end this far short of the estimated station, on its axis (the
                                     #   controller flies the rest straight); 0: at the estimate
     replan_on_estimate: true        # the thesis's replanning flag on each new station estimate
-    dock_change_threshold_m: 0.0    # ignore estimates that move the station less than this
+    dock_change_threshold_m: 0.0    # an estimate raises the flag only if it moved more than this from the plan's (m) ...
+    dock_change_sigmas: 0.0         #   and more than this many of its sigmas (Mahalanobis; 0: no such condition) ...
+    sigma_shrink_ratio: 0.0         #   or if its largest sigma shrank to this fraction of the plan's estimate's (0: off)
+    max_estimate_age_s: 0.0         # never plan on an estimate older than this (s; 0: any age)
     replan_period_s: 0.0            # also replan this long after the active plan started (0: off)
     deviation_threshold_m: 3.0      # also replan when the vehicle is this far from the plan (0: off)
     min_replan_interval_s: 2.0      # at most one attempt per this interval

@@ -281,3 +281,32 @@ def test_resume_refuses_what_it_cannot_continue(
         free.resume(3, 120.0)
     free.resume(3, None, t0=t0, result=result)
     assert free.arrival_time_s is None and free.active.plan_id == 3
+
+
+def test_estimate_triggers_in_sigmas_shrinkage_and_age(
+        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    """The replanning cadence follows the estimate, not the fix rate: small moves within the
+    estimate's sigma do not replan, a move of several sigmas or a much smaller sigma does, and
+    a stale estimate never does."""
+    tuned = dataclasses.replace(settings, dock_change_sigmas=2.0, sigma_shrink_ratio=0.5,
+                                max_estimate_age_s=3.0)
+    rp = replanner_for(s5, generator, tuned)
+    dock = s5.dock_position.astype(float)
+    cov = np.diag([1.0, 1.0, 0.04])                            # 1 m sigma horizontally
+    assert rp.update_dock(dock, covariance=cov, stamp_s=0.0)   # the first one always
+    outcome = rp.replan(0.0, s5.start, None, rp.due(0.0, s5.start))
+    assert outcome.accepted, outcome.reason
+    x, _ = rp.active.sample(10.0)
+    assert not rp.update_dock(dock + [1.5, 0.0, 0.0], covariance=cov * 0.8, stamp_s=10.0)
+    assert rp.due(10.0, x) is None                             # 1.7 sigma: no replan
+    assert not rp.update_dock(dock + [1.5, 0.5, 0.0], covariance=cov * 0.8, stamp_s=11.0)
+    assert rp.due(11.0, x) is None
+    # moves are measured from the plan's estimate: a slow drift adds up
+    assert rp.update_dock(dock + [2.5, 0.0, 0.0], covariance=cov * 0.8, stamp_s=12.0)
+    assert rp.due(12.0, x).startswith("station estimate moved 2.50 m (2.8 sigma)")
+    rp2 = replanner_for(s5, generator, tuned)
+    rp2.update_dock(dock, covariance=cov, stamp_s=0.0)
+    assert rp2.replan(0.0, s5.start, None, "first").accepted
+    assert rp2.update_dock(dock + [0.1, 0.0, 0.0], covariance=cov * 0.2, stamp_s=10.0)
+    assert rp2.due(10.0, x).startswith("station sigma 0.45 m <= 0.5 x 1.00 m")
+    assert rp2.due(13.5, x) is None                            # 3.5 s old > 3 s: stale

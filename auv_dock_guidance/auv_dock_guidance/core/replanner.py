@@ -1,7 +1,14 @@
 """Receding-horizon replanning policy of the online docking guidance (thesis 5.4, Fig. 5.29).
 
 A replanning flag is raised by a new estimate of the docking station, by a configurable period and
-by a deviation of the vehicle from the plan it flies. On a flag: X0 <- the current navigation state,
+by a deviation of the vehicle from the plan it flies. Which estimates raise it is configurable,
+so that the replanning cadence need not follow the fix rate: the thesis's policy replans on every
+new estimate (one per t_update); with fixes every second an estimate raises the flag only when it
+has moved from the one the active plan aims at by more than ``dock_change_threshold_m`` and more
+than ``dock_change_sigmas`` of its own uncertainty (the Mahalanobis distance with the estimate's
+covariance), or when its largest standard deviation has shrunk to ``sigma_shrink_ratio`` of that
+of the planned-for estimate (the plan's aim is then known much better). An estimate older than
+``max_estimate_age_s`` is never planned on. ``min_replan_interval_s`` limits the rate. On a flag: X0 <- the current navigation state,
 U0 <- the last thrust command (clipped into the planner's bounds, which the start acceleration
 (5-5) must respect; the first plan, made before any plan was flown, starts from the equilibrium
 thrust of the current velocities, as the thesis's missions do), Xf <- the latest station estimate, the remaining time to the fixed arrival
@@ -53,6 +60,9 @@ class ReplannerSettings:
     """Planner node settings (``config/nodes/idvd_planner.yaml``, ``idvd_planner.ros__parameters``).
 
     ``replan_period_s`` / ``deviation_threshold_m`` = 0 switch those triggers off.
+    ``dock_change_threshold_m``, ``dock_change_sigmas``, ``sigma_shrink_ratio``,
+    ``max_estimate_age_s``: which estimates raise the flag (module docstring); 0 = no condition
+    (every new estimate, of any age, as the thesis).
     ``arrival_standoff_m``: plans end this far short of the estimated station on its axis, so an
     estimate beyond the true station still has the vehicle aligned when it meets the mouth; the
     controller flies the rest along the axis at the arrival state (its final-leg extension).
@@ -68,6 +78,9 @@ class ReplannerSettings:
     arrival_standoff_m: float = field(default=2.0, metadata=DISTANCE_M())
     replan_on_estimate: bool = True
     dock_change_threshold_m: float = field(default=0.0, metadata=DISTANCE_M())
+    dock_change_sigmas: float = field(default=0.0, metadata={"min": 0.0, "max": 100.0})
+    sigma_shrink_ratio: float = field(default=0.0, metadata={"min": 0.0, "lt": 1.0})
+    max_estimate_age_s: float = field(default=0.0, metadata=DURATION_S())
     replan_period_s: float = field(default=0.0, metadata=DURATION_S())
     deviation_threshold_m: float = field(default=3.0, metadata=DISTANCE_M())
     min_replan_interval_s: float = field(default=2.0, metadata=DURATION_S())
@@ -130,32 +143,69 @@ class Replanner:
         self.arrival_time_s = arrival_time_s
         self.active: Plan | None = None
         self.dock_position: Array | None = None
+        self.dock_covariance: Array | None = None
+        self.dock_stamp_s: float | None = None
         self.dock_heading_rad: float = base.arrival_heading_rad
+        self._aimed: tuple[Array, float] | None = None   # estimate of the active plan, its sigma
         self.outcomes: list[PlanOutcome] = []
         self._flag: str | None = None
         self._last_attempt_t = -math.inf
         self._next_id = 1
 
     # -- triggers ------------------------------------------------------------------------------
-    def update_dock(self, position: Array, arrival_heading_rad: float | None = None) -> bool:
-        """A new station estimate; raises the flag if it moved by more than the threshold (or is
-        the first). Returns whether it did."""
+    def update_dock(self, position: Array, arrival_heading_rad: float | None = None, *,
+                    covariance: Array | None = None, stamp_s: float | None = None) -> bool:
+        """A new station estimate (with its covariance (3, 3) and time, when known); raises the
+        flag if it differs enough from the estimate the active plan aims at (module docstring)
+        or is the first. Returns whether it does."""
         position = np.asarray(position, dtype=float)
         if not np.all(np.isfinite(position)):
             raise ValueError(f"station estimate is not finite: {position}")
-        moved = (self.dock_position is None or float(np.linalg.norm(
-            position - self.dock_position)) > self.settings.dock_change_threshold_m)
+        if covariance is not None:
+            covariance = np.asarray(covariance, dtype=float).reshape(3, 3)
+            if not np.all(np.isfinite(covariance)) or np.any(np.diag(covariance) < 0.0):
+                raise ValueError("station covariance is not finite and non-negative")
+        why = self._estimate_change(position, covariance)
         self.dock_position = position.copy()
+        self.dock_covariance = None if covariance is None else covariance.copy()
+        self.dock_stamp_s = None if stamp_s is None else float(stamp_s)
         if arrival_heading_rad is not None:
             self.dock_heading_rad = float(arrival_heading_rad)
-        if moved and (self.active is None or self.settings.replan_on_estimate):
-            self._flag = "new station estimate"
-        return moved
+        if why is not None and (self.active is None or self.settings.replan_on_estimate):
+            self._flag = why
+        return why is not None
+
+    def _estimate_change(self, position: Array, covariance: Array | None) -> str | None:
+        """Why the estimate ``position`` should be planned for (None: it need not)."""
+        s = self.settings
+        reference = self._aimed[0] if self._aimed is not None and self.active is not None \
+            else self.dock_position
+        if reference is None:
+            return "new station estimate"
+        offset = position - reference
+        if covariance is not None and s.sigma_shrink_ratio > 0.0 and self._aimed is not None:
+            sigma = _largest_sigma(covariance)
+            if sigma <= s.sigma_shrink_ratio * self._aimed[1]:
+                return (f"station sigma {sigma:.2f} m <= {s.sigma_shrink_ratio:g} x "
+                        f"{self._aimed[1]:.2f} m of the plan's estimate")
+        distance = float(np.linalg.norm(offset))
+        if distance <= s.dock_change_threshold_m:
+            return None
+        if s.dock_change_sigmas > 0.0 and covariance is not None:
+            sigmas = math.sqrt(float(offset @ np.linalg.pinv(covariance) @ offset))
+            if sigmas <= s.dock_change_sigmas:
+                return None
+            return f"station estimate moved {distance:.2f} m ({sigmas:.1f} sigma)"
+        return "new station estimate"
 
     def due(self, t: float, state: Array) -> str | None:
         """Why a replan should run now (None: it should not)."""
         if self.dock_position is None:
             return None
+        s = self.settings
+        if s.max_estimate_age_s > 0.0 and self.dock_stamp_s is not None \
+                and t - self.dock_stamp_s > s.max_estimate_age_s:
+            return None  # never plan on a stale estimate
         if self._flag is not None and self.active is None:
             return self._flag
         if t - self._last_attempt_t < self.settings.min_replan_interval_s:
@@ -167,7 +217,6 @@ class Replanner:
             return None
         if self._flag is not None:
             return self._flag
-        s = self.settings
         if s.replan_period_s > 0.0 and t - self.active.t0 >= s.replan_period_s:
             return "replan period"
         if s.deviation_threshold_m > 0.0:
@@ -226,6 +275,9 @@ class Replanner:
         self._next_id += 1
         if accepted:
             self.active = Plan(plan_id, t, problem, result)
+            sigma = math.inf if self.dock_covariance is None \
+                else _largest_sigma(self.dock_covariance)
+            self._aimed = (self.dock_position.copy(), sigma)
         elif self.active is not None:
             reason += f"; keeping plan {self.active.plan_id}"
         outcome = PlanOutcome(plan_id, trigger, accepted, reason, result, t, solve_time,
@@ -329,6 +381,11 @@ class Replanner:
     def fallback_in_use(self) -> bool:
         """The last attempt was rejected and an older plan is flown."""
         return bool(self.outcomes) and not self.outcomes[-1].accepted and self.active is not None
+
+
+def _largest_sigma(covariance: Array) -> float:
+    """The largest standard deviation of a (3, 3) covariance (m)."""
+    return math.sqrt(max(float(np.max(np.linalg.eigvalsh(covariance))), 0.0))
 
 
 def node_sampler(t: Array, x: Array, u: Array) -> Sampler:

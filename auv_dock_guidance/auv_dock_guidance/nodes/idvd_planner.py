@@ -85,7 +85,8 @@ class IdvdPlannerNode(ManagedNode):
         self._thrust: np.ndarray | None = None
         self._t_state = 0.0
         self._estimate_wall: float | None = None
-        self._pending: np.ndarray | None = None  # an estimate that came before any odometry
+        #: an estimate (position, covariance, stamp) that came before any odometry
+        self._pending: tuple[np.ndarray, np.ndarray, float] | None = None
         self._active_plan: ReferenceTrajectory | None = None  # the controller's, before resuming
         self._station: tuple[np.ndarray, float] | None = None   # last estimate: position, psi_d
         self._configured_wall = 0.0
@@ -213,13 +214,14 @@ class IdvdPlannerNode(ManagedNode):
                                f"plan id {rp.next_plan_id}")
 
     def _on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
-        _, position, _, heading = conv.msg_to_dock_estimate(msg)
+        stamp, position, covariance, heading = conv.msg_to_dock_estimate(msg)
         self._station = (position, heading)
         if self.replanner is None:
             self.get_logger().info("station estimate before any odometry: waiting")
-            self._pending = position
+            self._pending = (position, covariance, stamp)
             return
-        self.replanner.update_dock(position)      # ValueError: rejected and counted
+        # ValueError: rejected and counted
+        self.replanner.update_dock(position, covariance=covariance, stamp_s=stamp)
         self._estimate_wall = time.perf_counter()
         self._check_triggers()
 
@@ -247,7 +249,8 @@ class IdvdPlannerNode(ManagedNode):
         if self.replanner is None or self._state is None:
             return
         if self._pending is not None:
-            self.replanner.update_dock(self._pending)
+            position, covariance, stamp = self._pending
+            self.replanner.update_dock(position, covariance=covariance, stamp_s=stamp)
             self._pending = None
             self._estimate_wall = time.perf_counter()
         if self.awaiting_resume:
