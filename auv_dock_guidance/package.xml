@@ -23,6 +23,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>  <!-- plots.py, the figures of auv-dock plan -->
   <exec_depend>casadi-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

@@ -44,9 +44,15 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
+            'auv-dock = auv_dock_guidance.cli:main',
             'dock_estimator = auv_dock_guidance.nodes.dock_estimator:main',
             'idvd_planner = auv_dock_guidance.nodes.idvd_planner:main',
             'dock_controller = auv_dock_guidance.nodes.dock_controller:main',
+        ],
+        # sub-commands of auv-dock (auv_dock_guidance/cli.py); auv_dock_sim adds its own
+        'auv_dock.commands': [
+            'plan = auv_dock_guidance.commands.plan:register',
+            'compare = auv_dock_guidance.commands.compare:register',
         ],
     },
 )

@@ -14,7 +14,8 @@ setup(
     zip_safe=True,
     maintainer='auv-dock maintainers',
     maintainer_email='auv-dock@example.org',
-    description='AUV docking simulation: 6-DoF model, sensors, scenarios, MCAP, campaigns, CLI.',
+    description='AUV docking simulation: 6-DoF model, sensors, scenarios, MCAP, campaigns, '
+                'and their auv-dock commands.',
     license='Apache-2.0',
     # colcon test picks its pytest step from this (tests_require is no longer a setuptools option);
     # which tests run is setup.cfg's [tool:pytest] testpaths. The configuration the console scripts
@@ -22,10 +23,18 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
-            'auv-dock = auv_dock_sim.cli:main',
             'vehicle_sim = auv_dock_sim.nodes.vehicle_sim:main',
             'mcap_recorder = auv_dock_sim.nodes.mcap_recorder:main',
             'mcap_replay = auv_dock_sim.nodes.mcap_replay:main',
+        ],
+        # sub-commands of auv-dock, the console script of auv_dock_guidance (its cli.py)
+        'auv_dock.commands': [
+            'demo = auv_dock_sim.commands.demo:register',
+            'sitl = auv_dock_sim.commands.sitl:register',
+            'campaign = auv_dock_sim.commands.campaign:register',
+            'report = auv_dock_sim.commands.report:register',
+            'replay = auv_dock_sim.commands.replay:register',
+            'recover = auv_dock_sim.commands.recover:register',
         ],
     },
 )

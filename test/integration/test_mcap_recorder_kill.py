@@ -19,8 +19,9 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from auv_dock_guidance import cli
 from auv_dock_msgs.msg import DockingReport
-from auv_dock_sim import cli, recording
+from auv_dock_sim import recording
 from auv_dock_sim.nodes.mcap_recorder import McapRecorderNode
 from nav_msgs.msg import Odometry
 

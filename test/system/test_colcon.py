@@ -34,7 +34,9 @@ SPINNING = {
     "mcap_recorder": ("auv_dock_sim", []),  # + output:=<tmp>/run.mcap
 }
 #: console scripts that run to completion (tests below)
-FINITE = {"auv-dock": "auv_dock_sim", "mcap_replay": "auv_dock_sim"}
+FINITE = {"auv-dock": "auv_dock_guidance", "mcap_replay": "auv_dock_sim"}
+#: the sub-commands of the installed auv-dock, in help order: both packages' entry points
+AUV_DOCK_COMMANDS = ["demo", "plan", "sitl", "compare", "campaign", "report", "replay", "recover"]
 HOLD_S = 2.0            # how long every node must stay up once it is in the ROS graph
 STARTUP_TIMEOUT_S = 120.0  # imports (casadi, scipy) and the planner's solver builds, 2 busy cores
 
@@ -192,8 +194,21 @@ def test_recorder_from_install_writes_a_file_replay_from_install_plays_it(
     assert "Traceback" not in done.stderr and "replay finished" in done.stderr, done.stderr
 
 
+def test_auv_dock_from_install_has_both_packages_commands(colcon_install: ColconInstall,
+                                                          tmp_path: Path) -> None:
+    """auv_dock_guidance's console script finds auv_dock_sim's sub-commands through the entry
+    points of its install/ prefix (``auv_dock.commands``)."""
+    exe = colcon_install.executable("auv_dock_guidance", "auv-dock")
+    done = subprocess.run([str(exe), "--help"], cwd=tmp_path, env=dict(colcon_install.env),
+                          capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+    assert done.returncode == 0, done.stderr
+    listed = re.search(r"\{([a-z,-]+)\}", done.stdout)
+    assert listed is not None, done.stdout
+    assert listed.group(1).split(",") == AUV_DOCK_COMMANDS
+
+
 def test_auv_dock_plan_from_install(colcon_install: ColconInstall, tmp_path: Path) -> None:
-    exe = colcon_install.executable("auv_dock_sim", "auv-dock")
+    exe = colcon_install.executable("auv_dock_guidance", "auv-dock")
     done = subprocess.run([str(exe), "plan", "--scenario", "s1", "--json"], cwd=tmp_path,
                           env=dict(colcon_install.env), capture_output=True, text=True,
                           timeout=180, stdin=subprocess.DEVNULL)

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from auv_dock_guidance.cli import main
 from auv_dock_guidance.core.config import ConfigError, load_scenario
 from auv_dock_sim.campaigns import runner
 from auv_dock_sim.campaigns.report import render_report, summarize
@@ -28,7 +29,6 @@ from auv_dock_sim.campaigns.runner import CampaignSpec, TrialStore, campaign_cli
     run_campaign
 from auv_dock_sim.campaigns.sampling import TESTS, CampaignConfig, apply_draw, draw_trial, \
     load_campaign_config
-from auv_dock_sim.cli import main
 
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
 SUMMARY_KEYS = {"test", "method", "trials", "docked", "success_rate", "failures", "J",

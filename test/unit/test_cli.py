@@ -1,18 +1,23 @@
-"""Smoke tests of `auv-dock plan`: JSON contract, exit statuses, one-line errors, the plot."""
+"""Smoke tests of `auv-dock plan`: JSON contract, exit statuses, one-line errors, the plot; and the
+command composed from the sub-commands each package registers (entry points)."""
 
 from __future__ import annotations
 
+import argparse
+import importlib.metadata
 import json
 import math
 import shutil
 import subprocess
 import sys
+from importlib.metadata import EntryPoint
 from pathlib import Path
 
 import pytest
 import yaml
 
-from auv_dock_sim.cli import main
+from auv_dock_guidance.cli import (COMMAND_GROUP, HELP_ORDER, build_parser, installed_commands, main,
+                                   ordered_commands)
 
 REQUIRED_KEYS = {"scenario", "method", "success", "status", "J", "es_percent", "tf_s",
                  "solve_time_s", "iterations", "n_decision_variables", "max_violation",
@@ -120,3 +125,83 @@ def test_console_script_prints_one_json_object() -> None:
                           text=True, timeout=120, check=False)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["success"] is True
+
+
+# --- the command composed from both packages' entry points (auv_dock_guidance/cli.py) ----------
+
+GUIDANCE_COMMANDS = {"plan", "compare"}
+SIM_COMMANDS = {"demo", "sitl", "campaign", "report", "replay", "recover"}
+
+
+def _registered(distribution: str) -> dict[str, EntryPoint]:
+    eps = importlib.metadata.distribution(distribution).entry_points.select(group=COMMAND_GROUP)
+    return {ep.name: ep for ep in eps}
+
+
+def _subcommands(parser: argparse.ArgumentParser) -> list[str]:
+    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return list(sub.choices)
+
+
+def test_each_package_registers_its_own_commands() -> None:
+    for distribution, names in (("auv_dock_guidance", GUIDANCE_COMMANDS),
+                                ("auv_dock_sim", SIM_COMMANDS)):
+        registered = _registered(distribution)
+        assert set(registered) == names, distribution
+        for name, ep in registered.items():
+            register = ep.load()
+            assert callable(register) and register.__name__ == "register"
+            assert register.__module__ == f"{distribution}.commands.{name}"
+
+
+def test_installed_commands_in_the_stable_help_order() -> None:
+    assert [ep.name for ep in installed_commands()] == list(HELP_ORDER)
+    assert _subcommands(build_parser()) == list(HELP_ORDER)
+    assert set(HELP_ORDER) == GUIDANCE_COMMANDS | SIM_COMMANDS
+
+
+def test_guidance_commands_alone_make_the_command() -> None:
+    parser = build_parser(_registered("auv_dock_guidance").values())
+    assert _subcommands(parser) == ["plan", "compare"]  # help order, not registration order
+    with pytest.raises(SystemExit) as exit_info:
+        parser.parse_args(["sitl", "--scenario", "s1"])
+    assert exit_info.value.code == 2
+
+
+def test_unknown_commands_follow_by_name_and_a_clash_is_an_error() -> None:
+    group = COMMAND_GROUP
+    extra = [EntryPoint("zeta", "pkg.z:register", group), EntryPoint("alpha", "pkg.a:register", group)]
+    mine = list(_registered("auv_dock_guidance").values())
+    names = [ep.name for ep in ordered_commands([*extra, *mine, *mine])]  # a duplicate is one
+    assert names == ["plan", "compare", "alpha", "zeta"]
+    clash = EntryPoint("plan", "pkg.p:register", group)
+    with pytest.raises(RuntimeError, match="'plan' is registered twice"):
+        ordered_commands([*mine, clash])
+
+
+def test_plan_and_compare_run_without_the_simulator(tmp_path: Path) -> None:
+    """What a guidance-only install runs: auv_dock_sim made unimportable in a fresh interpreter,
+    the command built from auv_dock_guidance's entry points alone, plan (with its figure) and
+    compare solved."""
+    code = (
+        "import json, sys\n"
+        "sys.modules['auv_dock_sim'] = None  # any import of the simulator fails\n"
+        "from importlib.metadata import distribution\n"
+        "from auv_dock_guidance import cli\n"
+        f"eps = distribution('auv_dock_guidance').entry_points.select(group={COMMAND_GROUP!r})\n"
+        "def run(*argv):\n"
+        "    args = cli.build_parser(eps).parse_args(argv)\n"
+        "    return args.handler(args)\n"
+        f"plot = {str(tmp_path / 'plan.png')!r}\n"
+        "assert run('plan', '--scenario', 's1', '--json', '--plot', plot) == 0\n"
+        "assert run('compare', '--scenario', 's1', '--methods', 'idvd', 'lgl', '--nodes', '20',"
+        " '--json') == 0\n"
+        "print(json.dumps(sorted(name for name, module in sys.modules.items()\n"
+        "                        if name.startswith('auv_dock') and module is not None)))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300, check=False)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    modules = json.loads(proc.stdout.strip().rsplit("\n", 1)[-1])
+    assert {"auv_dock_guidance.commands.compare", "auv_dock_guidance.plots"} <= set(modules)
+    assert not [m for m in modules if m.startswith("auv_dock_sim")]
+    assert (tmp_path / "plan.png").stat().st_size > 0

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from auv_dock_sim.cli import main
+from auv_dock_guidance.cli import main
 
 PS_KEYS = {"costate_check", "hamiltonian", "mesh", "n_nlp_variables", "guess"}
 

@@ -15,7 +15,8 @@ from typing import Any
 import pytest
 from rclpy.serialization import serialize_message
 
-from auv_dock_sim import cli, recording
+from auv_dock_guidance import cli
+from auv_dock_sim import recording
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 from test_recording import doctor, names, write_demo_recording

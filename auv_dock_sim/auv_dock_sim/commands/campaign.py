@@ -16,9 +16,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from auv_dock_guidance.commands.common import EXIT_OK, EXIT_SOLVER_FAILED, positive_int
 from auv_dock_guidance.core.generators import METHODS
 
-from .common import EXIT_OK, EXIT_SOLVER_FAILED, positive_int, seed
+from .common import seed
 
 #: Exit status after Ctrl-C (128 + SIGINT, as a shell reports it).
 EXIT_INTERRUPTED = 130

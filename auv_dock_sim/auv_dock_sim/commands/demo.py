@@ -10,8 +10,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .common import (EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED, non_negative_float,
-                     positive_int, seed)
+from auv_dock_guidance.commands.common import EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED, positive_int
+
+from .common import non_negative_float, seed
 
 
 def domain_id(text: str) -> int:

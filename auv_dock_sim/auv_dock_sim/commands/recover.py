@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .common import EXIT_BAD_INPUT, EXIT_OK
+from auv_dock_guidance.commands.common import EXIT_BAD_INPUT, EXIT_OK
 
 
 def register(sub: Any) -> None:

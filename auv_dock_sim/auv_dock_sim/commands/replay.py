@@ -8,7 +8,9 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .common import non_negative_float, positive_float
+from auv_dock_guidance.commands.common import positive_float
+
+from .common import non_negative_float
 
 
 def register(sub: Any) -> None:
