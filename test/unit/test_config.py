@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import inspect
 import math
 import typing
 from collections.abc import Callable
@@ -635,7 +636,7 @@ def _settings_classes() -> list[type]:
     from auv_dock_sim.core.simulator import SimulatorSettings
     from auv_dock_sim.core.sitl import SitlSettings
 
-    schemas = [v for k, v in vars(cfg).items() if k.startswith("_") and k.endswith("Yaml")
+    schemas = [v for k, v in vars(cfg.model).items() if k.startswith("_") and k.endswith("Yaml")
                and isinstance(v, type)]
     return [*schemas, cfg.NoFlyZone, ControllerSettings, EstimatorSettings, IdvdSettings,
             PseudospectralSettings, ReplannerSettings, Interval, PoseSpread, NavigationNoise,
@@ -756,9 +757,10 @@ _NOT_CONFIG_YAML = {"recording.py"}
 def test_no_config_reader_bypasses_the_loader() -> None:
     """Every read of configuration YAML in the packages goes through core.config's loader."""
     root = CONFIG_DIR.parent
+    loader = Path(inspect.getsourcefile(cfg.yaml_load) or "").resolve()
     offenders = [str(p.relative_to(root)) for pkg in ("auv_dock_guidance", "auv_dock_sim")
                  for p in (root / pkg).rglob("*.py")
-                 if p.name not in _NOT_CONFIG_YAML | {"config.py"}
+                 if p.name not in _NOT_CONFIG_YAML and p.resolve() != loader
                  and ("yaml.safe_load(" in (text := p.read_text(encoding="utf-8"))
                       or "yaml.load(" in text)]
     assert not offenders, offenders

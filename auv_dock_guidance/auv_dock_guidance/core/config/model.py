@@ -604,11 +604,11 @@ def default_config_dir() -> Path:
         if not path.is_dir():
             raise ConfigError(path, "", f"${CONFIG_DIR_ENV} does not name a directory")
         return path
-    here = Path(__file__).resolve()
+    package = Path(__file__).resolve().parents[2]     # .../auv_dock_guidance (core/config/*.py)
     candidates = [
-        here.parents[3] / "config",
+        package.parents[1] / "config",
         # an install prefix (colcon: install/auv_dock_guidance/lib/python3.x/site-packages/...)
-        here.parents[5] / "share" / "auv_dock_guidance" / "config",
+        package.parents[3] / "share" / "auv_dock_guidance" / "config",
         Path(sys.prefix) / "share" / "auv_dock_guidance" / "config",
     ]
     for path in candidates:
