@@ -13,3 +13,4 @@ uint32 iterations              # solver iterations
 float64 cost                   # objective value of the solution
 bool fallback_in_use           # the controller is flying a fallback plan
 uint32 active_plan_id          # plan_id of the plan currently flown
+string phase                   # "homing": a solve; "terminal": the final leg re-anchored on a new estimate

@@ -3,7 +3,9 @@
 # header.frame_id is "map_ned" by convention. SI units throughout, names carry the unit;
 # angles in radians.
 # Bearings are relative to the transceiver: azimuth about +z (down) from the vehicle's x axis,
-# elevation positive below the horizontal plane. header.stamp is the time of reception.
+# elevation positive below the horizontal plane, measured with the vehicle's attitude at the ping.
+# header.stamp is the time of the ping (interrogation); the fix is delivered later, after the
+# two-way acoustic travel time and the processing delay.
 
 std_msgs/Header header
 

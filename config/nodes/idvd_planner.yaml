@@ -15,7 +15,10 @@ idvd_planner:
     replan_period_s: 0.0            # also replan this long after the active plan started (0: off)
     deviation_threshold_m: 3.0      # also replan when the vehicle is this far from the plan (0: off)
     min_replan_interval_s: 2.0      # at most one attempt per this interval
-    min_time_to_go_s: 15.0          # no replans in the final approach
+    min_time_to_go_s: 15.0          # terminal phase this long before the arrival: no solves, new estimates
+                                    #   re-anchor the final leg of the active plan instead
+    terminal_range_m: 0.0           # ... and inside this range of the estimated station (m; 0: by time only)
+    max_reanchor_m: 5.0             # a re-anchor that would shift the aim point further is refused (m)
     reference_step_s: 0.5           # sample spacing of the published ReferenceTrajectory
     position_tolerance_m: 0.05      # acceptance: plan start/end position against X0 / Xf
     heading_tolerance_deg: 0.5      # acceptance: plan start/end heading against X0 / Xf

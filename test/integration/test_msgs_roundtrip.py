@@ -57,7 +57,7 @@ def _reference_trajectory() -> ReferenceTrajectory:
 def _planner_status() -> PlannerStatus:
     return PlannerStatus(header=_header(13), plan_id=7, method='idvd', accepted=True,
                          reason='cost decreased by 12 %', solve_time_s=0.0375, iterations=23,
-                         cost=4.5, fallback_in_use=True, active_plan_id=6)
+                         cost=4.5, fallback_in_use=True, active_plan_id=6, phase='terminal')
 
 
 def _no_fly_zone() -> NoFlyZone:

@@ -310,3 +310,38 @@ def test_estimate_triggers_in_sigmas_shrinkage_and_age(
     assert rp2.update_dock(dock + [0.1, 0.0, 0.0], covariance=cov * 0.2, stamp_s=10.0)
     assert rp2.due(10.0, x).startswith("station sigma 0.45 m <= 0.5 x 1.00 m")
     assert rp2.due(13.5, x) is None                            # 3.5 s old > 3 s: stale
+
+
+def test_terminal_phase_reanchors_the_final_leg_instead_of_solving(
+        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    from auv_dock_guidance.core.replanner import HOMING, TERMINAL
+
+    tuned = dataclasses.replace(settings, terminal_range_m=30.0, max_reanchor_m=2.0)
+    rp = replanner_for(s5, generator, tuned)
+    dock = s5.dock_position.astype(float)
+    rp.update_dock(dock)
+    assert rp.replan(0.0, s5.start, None, "first").accepted
+    plan = rp.active
+    t = 100.0                                   # ~25 m out, 20 s to go
+    x, u = plan.sample(t)
+    assert float(np.linalg.norm(x[:3] - dock)) < 30.0
+    assert rp.phase(t, x) == TERMINAL and rp.phase(10.0, plan.sample(10.0)[0]) == HOMING
+    shift = np.array([0.6, -0.4, 0.1])
+    assert rp.update_dock(dock + shift)
+    outcome = rp.replan(t, x, u, rp.due(t, x))
+    assert outcome.accepted and outcome.phase == TERMINAL and outcome.solve_time_s == 0.0
+    assert outcome.plan_id == plan.plan_id + 1 and rp.active.t0 == t
+    new = rp.active
+    start, _ = new.sample(t)
+    end, _ = new.sample(t + new.result.tf)
+    assert np.allclose(start[:3], x[:3], atol=1e-9)                 # continuous where it is
+    old_end, _ = plan.sample(plan.t0 + plan.result.tf)
+    assert np.allclose(end[:3], old_end[:3] + shift, atol=1e-9)     # ends on the new aim
+    assert t + new.result.tf == pytest.approx(plan.t0 + plan.result.tf)  # same arrival
+    assert abs(end[3] - old_end[3]) < 1e-9                          # on the station axis
+    # an estimate jump beyond max_reanchor_m is refused; the plan is kept
+    t2 = t + 3.0
+    x2, u2 = new.sample(t2)
+    rp.update_dock(dock + np.array([4.0, 0.0, 0.0]))
+    refused = rp.replan(t2, x2, u2, rp.due(t2, x2))
+    assert not refused.accepted and "refused" in refused.reason and rp.active is new

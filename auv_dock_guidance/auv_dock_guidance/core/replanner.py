@@ -17,6 +17,17 @@ succeeded and an independent check passes (bounds and no-fly zones on a dense gr
 states against X0 and Xf); otherwise it is tried again with a later arrival (a choice beyond the
 thesis, ``max_arrival_delay_s``), and if that fails too the vehicle keeps flying the previous plan.
 
+Terminal homing (beyond the thesis). Close to the station a full re-solve has little time left to
+use a better estimate and a poor one can only hurt, so inside ``terminal_range_m`` of the
+estimated station, or less than ``min_time_to_go_s`` before the arrival, the guidance is in its
+*terminal* phase (:data:`TERMINAL`; :data:`HOMING` before): estimates no longer trigger solves;
+each one that raises the flag *re-anchors* the final leg of the active plan instead, as field
+systems do on their last fixes: the rest of the plan, from now on, is shifted towards the new
+aim point (the estimate less the standoff, on the station axis) by a weight that grows smoothly
+from 0 now to 1 at the arrival, so the reference stays continuous where the vehicle is and ends
+on the new aim. A shift larger than ``max_reanchor_m`` is refused (the plan is kept): a jump
+that large is not what a converged estimate does in its last metres.
+
 Times are mission times in seconds (the ROS node passes ROS time); a plan starts at its ``t0``.
 
 Restart. Plan ids number the attempts (accepted or not) from 1, and the controller ignores a
@@ -50,6 +61,13 @@ from .result import Sampler, TrajectoryResult
 
 Array = NDArray[np.float64]
 
+__all__ = ["HOMING", "TERMINAL", "Plan", "PlanOutcome", "Replanner", "ReplannerSettings",
+           "node_sampler", "replanner_for"]
+
+#: Phases of the guidance (module docstring).
+HOMING = "homing"
+TERMINAL = "terminal"
+
 #: Largest difference (s) between a resumed plan's own arrival, t0 + tf, and the arrival time
 #: given with it (messages carry nanoseconds).
 RESUME_ARRIVAL_TOLERANCE_S = 1.0e-3
@@ -71,6 +89,8 @@ class ReplannerSettings:
     An estimate that moves the station further away can leave the arrival time out of reach of the
     thrust bounds; keeping the old plan would then dock at the old, wrong estimate.
     ``check_points``: uniform times of the acceptance check over the plan.
+    ``terminal_range_m`` (0: by time to go only), ``max_reanchor_m``: terminal homing (module
+    docstring).
     """
 
     scenario: str = "s5"
@@ -92,6 +112,8 @@ class ReplannerSettings:
     check_points: int = field(default=1001, metadata={"min": 101, "max": 100_000})
     arrival_delay_step_s: float = field(default=5.0, metadata=DURATION_S())
     max_arrival_delay_s: float = field(default=20.0, metadata=DURATION_S())
+    terminal_range_m: float = field(default=0.0, metadata=DISTANCE_M())
+    max_reanchor_m: float = field(default=5.0, metadata=DISTANCE_M("positive"))
 
     @classmethod
     def load(cls, config_dir: Path | None = None) -> ReplannerSettings:
@@ -128,6 +150,7 @@ class PlanOutcome:
     t0: float
     solve_time_s: float  # the generator's solves (all arrival times tried)
     latency_s: float     # trigger handled -> decision (solve + acceptance check)
+    phase: str = HOMING  # HOMING: a solve; TERMINAL: a re-anchored final leg
 
 
 class Replanner:
@@ -212,9 +235,8 @@ class Replanner:
             return None  # also paces retries while no plan has been accepted yet
         if self.active is None:
             return "no plan yet"
-        if self.arrival_time_s is not None and self.arrival_time_s - t < \
-                self.settings.min_time_to_go_s:
-            return None
+        if self.phase(t, state) == TERMINAL:
+            return self._flag   # re-anchor on a new estimate, nothing else
         if self._flag is not None:
             return self._flag
         if s.replan_period_s > 0.0 and t - self.active.t0 >= s.replan_period_s:
@@ -225,6 +247,25 @@ class Replanner:
             if deviation > s.deviation_threshold_m:
                 return f"deviation {deviation:.2f} m from the plan"
         return None
+
+    def phase(self, t: float, state: Array) -> str:
+        """:data:`TERMINAL` inside ``terminal_range_m`` of the estimated station or less than
+        ``min_time_to_go_s`` before the arrival, else :data:`HOMING` (module docstring)."""
+        s = self.settings
+        if self.arrival_time_s is not None and self.arrival_time_s - t < s.min_time_to_go_s:
+            return TERMINAL
+        if s.terminal_range_m > 0.0 and self.dock_position is not None and float(
+                np.linalg.norm(np.asarray(state, dtype=float)[:3] - self.dock_position)) \
+                < s.terminal_range_m:
+            return TERMINAL
+        return HOMING
+
+    def aim_point(self) -> Array:
+        """Where plans end: the latest estimate less the standoff on the station axis (m)."""
+        if self.dock_position is None:
+            raise RuntimeError("no station estimate yet")
+        axis = np.array([math.cos(self.dock_heading_rad), math.sin(self.dock_heading_rad), 0.0])
+        return self.dock_position - self.settings.arrival_standoff_m * axis
 
     # -- replanning ----------------------------------------------------------------------------
     def problem_at(self, t: float, state: Array, thrust: Array | None, delay_s: float = 0.0
@@ -243,14 +284,15 @@ class Replanner:
         if tf is not None and tf <= 0.0:
             raise ValueError(f"the arrival time has passed ({tf:.2f} s to go)")
         problem = self.base.with_start(state, u0, arrival_time_s=tf)
-        axis = np.array([math.cos(self.dock_heading_rad), math.sin(self.dock_heading_rad), 0.0])
-        target = self.dock_position - self.settings.arrival_standoff_m * axis
-        return problem.with_dock(target, self.dock_heading_rad)
+        return problem.with_dock(self.aim_point(), self.dock_heading_rad)
 
     def replan(self, t: float, state: Array, thrust: Array | None, trigger: str = "requested"
                ) -> PlanOutcome:
-        """Solve from the current state, warm-started by the active plan; accept or keep it."""
+        """Solve from the current state, warm-started by the active plan; accept or keep it. In
+        the terminal phase, re-anchor the active plan's final leg instead (module docstring)."""
         start = time.perf_counter()
+        if self.active is not None and self.phase(t, state) == TERMINAL:
+            return self._reanchor(t, trigger, start)
         self._flag = None
         self._last_attempt_t = t
         warm = self.active.result if self.active is not None else None
@@ -282,6 +324,51 @@ class Replanner:
             reason += f"; keeping plan {self.active.plan_id}"
         outcome = PlanOutcome(plan_id, trigger, accepted, reason, result, t, solve_time,
                               time.perf_counter() - start)
+        self.outcomes.append(outcome)
+        return outcome
+
+    def _reanchor(self, t: float, trigger: str, start: float) -> PlanOutcome:
+        """The active plan from ``t`` on, shifted onto the latest aim point (module docstring)."""
+        self._flag = None
+        self._last_attempt_t = t
+        plan = self.active
+        assert plan is not None
+        result = plan.result
+        tau0 = float(np.clip(t - plan.t0, 0.0, result.tf))
+        plan_id = self._next_id
+        self._next_id += 1
+        left = result.tf - tau0
+        aim = self.aim_point()
+        x_end, _ = plan.sample(plan.t0 + result.tf)
+        shift = aim - x_end[:3]
+        size = float(np.linalg.norm(shift))
+        accepted = left > 0.0 and size <= self.settings.max_reanchor_m
+        if accepted:
+            n = max(2, int(math.ceil(left / self.settings.reference_step_s)) + 1)
+            tau = np.linspace(tau0, result.tf, n)
+            x, u = result.sample(tau)
+            s = (tau - tau0) / left
+            x = np.array(x, dtype=float)
+            x[:, :3] += (s * s * (3.0 - 2.0 * s))[:, None] * shift   # smoothstep 0 -> 1
+            t_new = tau - tau0
+            moved = dataclasses.replace(
+                result, t=t_new, x=x, u=np.asarray(u, dtype=float), method=result.method,
+                message=f"re-anchored by {size:.2f} m", sample=node_sampler(t_new, x, u),
+                solve_time_s=0.0, iterations=0, warm_start=None)
+            problem = plan.problem.with_start(
+                x[0], u[0], arrival_time_s=None if plan.problem.arrival_time_s is None
+                else left).with_dock(aim, self.dock_heading_rad)
+            self.active = Plan(plan_id, t, problem, moved)
+            self._aimed = (self.dock_position.copy(), math.inf if self.dock_covariance is None
+                           else _largest_sigma(self.dock_covariance))
+            reason, out = f"final leg re-anchored by {size:.2f} m", moved
+        else:
+            reason = (f"re-anchor of {size:.2f} m refused (max {self.settings.max_reanchor_m:g} m"
+                      if left > 0.0 else "re-anchor refused (the plan has ended")
+            reason += f"); keeping plan {plan.plan_id}"
+            out = result
+        outcome = PlanOutcome(plan_id, trigger, accepted, reason, out, t, 0.0,
+                              time.perf_counter() - start, TERMINAL)
         self.outcomes.append(outcome)
         return outcome
 

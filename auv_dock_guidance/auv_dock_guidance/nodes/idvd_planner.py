@@ -289,7 +289,7 @@ class IdvdPlannerNode(ManagedNode):
             reason=f"{outcome.trigger}: {outcome.reason}", solve_time_s=outcome.solve_time_s,
             iterations=int(outcome.result.iterations), cost=float(outcome.result.cost),
             fallback_in_use=rp.fallback_in_use,
-            active_plan_id=active.plan_id if active is not None else 0)
+            active_plan_id=active.plan_id if active is not None else 0, phase=outcome.phase)
         status.header.stamp = conv.seconds_to_time(self._now())
         status.header.frame_id = self.frames.map_ned
         self._status_pub.publish(status)
@@ -316,7 +316,7 @@ class IdvdPlannerNode(ManagedNode):
             "resumed_from_plan": self.resumed_from or 0}
         if last is not None:
             values.update({"last_plan_id": last.plan_id, "last_accepted": last.accepted,
-                           "last_reason": last.reason,
+                           "last_reason": last.reason, "phase": last.phase,
                            "last_solve_time_ms": 1e3 * last.solve_time_s})
         if self.latencies_s:
             values["last_latency_ms"] = 1e3 * self.latencies_s[-1]
