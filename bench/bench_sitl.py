@@ -25,9 +25,10 @@ import time
 
 import numpy as np
 
-from auv_dock_guidance.core.config import load_scenario, load_sim_vehicle
+from auv_dock_guidance.core.config import load_scenario
 from auv_dock_guidance.core.generators import METHODS, make_generator
 from auv_dock_guidance.core.problem import DockingProblem
+from auv_dock_sim.core.sim_params import load_sim_vehicle
 from auv_dock_sim.core.sitl import SitlResult, SitlSettings, run_sitl
 
 

@@ -10,8 +10,9 @@ description: >-
   Flinders AUV (1.2 m x 0.2 m torpedo hull), reduced 4-DoF planning model (3-18)-(3-21) with effective
   inertias (rigid body + added mass); REMUS-100 (Prestero 2001) mass and added mass, surge drag
   calibrated to the thesis's S1 optimum J = 0.2060 (docs/design.md §3).
-# The `sim:` section at the end is the 6-DoF simulation model (3-1)-(3-17), read by load_sim_vehicle
-# (load_vehicle ignores it).
+# `actuators:` is what the guidance knows of the thrusters (load_vehicle: the controller's limits and
+# lead). The `sim:` section at the end is the 6-DoF simulation model (3-1)-(3-17), read by
+# load_sim_vehicle (load_vehicle ignores it), which checks that its thrusters imply `actuators:`.
 reduced_model:
   # m_u = m - X_udot = 30.5 + 0.93: m = 30.48 kg rounded to 30.5 kg and X_udot = -0.93 kg are the
   # REMUS-100 values of Prestero 2001, used as is (not scaled).
@@ -36,6 +37,19 @@ reduced_model:
   drag_yaw_linear_kg_m2_s: -4.0
   # N_r|r|, quadratic yaw drag: Prestero 2001's REMUS-100 value (-94 kg m^2), used as is (docs/design.md §3).
   drag_yaw_quadratic_kg_m2: -94.0
+# The generalised actuators (docs/design.md §4, §10): the [Tu, Tw, Tr] limits the controller saturates
+# its commands at and the thrusters' time constant its feed-forward lead compensates (dock_controller's
+# lead_from_vehicle, the SITL's controller_knows_thruster_lag). load_sim_vehicle checks that the sim:
+# section's thrusters deliver exactly these.
+actuators:
+  # Tu: the main propeller's saturation (sim.thrusters.main_max_thrust_n), 2 x the planner's 20 N (thesis 4.6.5).
+  max_surge_thrust_n: 40.0
+  # Tw: both vertical thrusters at saturation (2 x sim.thrusters.vertical.max_thrust_n).
+  max_heave_thrust_n: 40.0
+  # Tr: the lateral pair at saturation on its 0.8 m lever (sim.thrusters.lateral: 0.8 m x 50 N).
+  max_yaw_moment_nm: 40.0
+  # First-order lag of every thruster (sim.thrusters.time_constant_s; docs/design.md §4).
+  thruster_time_constant_s: 0.3
 # 6-DoF simulation model (3-1)-(3-17), docs/design.md §3, §4: REMUS-100 structure and coefficients of
 # Prestero 2001 ("Verification of a six-degree of freedom simulation model for the REMUS AUV", MIT/WHOI),
 # used as is (not scaled to the 1.2 m hull). Body frame FRD, origin at the centre of gravity as (3-8)

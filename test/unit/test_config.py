@@ -25,6 +25,8 @@ from auv_dock_guidance.core.config import (
     load_station,
     load_vehicle,
 )
+from auv_dock_sim.core import sim_params
+from auv_dock_sim.core.sim_params import load_sim_vehicle
 
 CONFIG_DIR = cfg.default_config_dir()
 S1_FILE = CONFIG_DIR / "scenarios" / "s1.yaml"
@@ -133,6 +135,51 @@ def test_vehicle_values() -> None:
     assert v.x_u / v.x_uu == pytest.approx(0.25, abs=1e-3)
     assert v.source == VEHICLE_FILE
     assert load_vehicle(VEHICLE_FILE) == v  # by path
+
+
+def test_vehicle_actuators_are_what_the_sim_thrusters_deliver() -> None:
+    """The guidance's actuators: section and the sim: thrusters agree (one truth, checked)."""
+    act = load_vehicle("flinders_auv").actuators
+    data = _raw(VEHICLE_FILE)["actuators"]
+    assert dataclasses.asdict(act) == data
+    np.testing.assert_array_equal(act.thrust_limits, [data["max_surge_thrust_n"],
+                                                      data["max_heave_thrust_n"],
+                                                      data["max_yaw_moment_nm"]])
+    sim = load_sim_vehicle("flinders_auv")
+    np.testing.assert_allclose(sim.generalised_thrust_limits, act.thrust_limits, rtol=1e-12)
+    assert sim.thruster_time_constant_s == act.thruster_time_constant_s
+
+
+@pytest.mark.parametrize(("actuator", "sim_key", "words"), [
+    ("max_surge_thrust_n", "sim.thrusters.main_max_thrust_n", ("Tu limit",)),
+    ("max_heave_thrust_n", "sim.thrusters.vertical.max_thrust_n", ("Tw limit",)),
+    ("max_yaw_moment_nm", "sim.thrusters.lateral.max_thrust_n", ("Tr limit",)),
+    ("thruster_time_constant_s", "sim.thrusters.time_constant_s", ("time constant",)),
+])
+def test_sim_thrusters_that_disagree_with_the_actuators_are_rejected(
+        tmp_path: Path, actuator: str, sim_key: str, words: tuple[str, ...]) -> None:
+    data = _raw(VEHICLE_FILE)
+    data["actuators"][actuator] *= 1.5
+    path = _write(tmp_path, data, "vehicle.yaml")
+    assert getattr(load_vehicle(path).actuators, actuator) == data["actuators"][actuator]
+    with pytest.raises(ConfigError) as err:
+        load_sim_vehicle(path)
+    _assert_error(err, path, sim_key, *words, f"actuators.{actuator}")
+
+
+def test_vehicle_without_actuators_is_rejected(tmp_path: Path) -> None:
+    data = _raw(VEHICLE_FILE)
+    del data["actuators"]
+    path = _write(tmp_path, data, "vehicle.yaml")
+    with pytest.raises(ConfigError) as err:
+        load_vehicle(path)
+    _assert_error(err, path, "actuators", "required key is missing")
+    data = _raw(VEHICLE_FILE)
+    data["actuators"]["max_yaw_moment_nm"] = -1.0
+    path = _write(tmp_path, data, "vehicle.yaml")
+    with pytest.raises(ConfigError) as err:
+        load_vehicle(path)
+    _assert_error(err, path, "actuators.max_yaw_moment_nm", "> 0")
 
 
 def test_vehicle_file_comments_every_number() -> None:
@@ -608,13 +655,13 @@ def test_vehicle_and_station_bounds(tmp_path: Path) -> None:
     data["sim"]["thrusters"]["main_max_thrust_n"] = 1.0e308
     path = _write(tmp_path, data, "vehicle.yaml")
     with pytest.raises(ConfigError) as err:
-        cfg.load_sim_vehicle(path)
+        load_sim_vehicle(path)
     _assert_error(err, path, "sim.thrusters.main_max_thrust_n", "(allowed: (0, 10000] N)")
     data = _raw(VEHICLE_FILE)
     data["sim"]["rigid_body"]["gravity_m_s2"] = 1.62  # the Moon
     path = _write(tmp_path, data, "vehicle.yaml")
     with pytest.raises(ConfigError) as err:
-        cfg.load_sim_vehicle(path)
+        load_sim_vehicle(path)
     _assert_error(err, path, "sim.rigid_body.gravity_m_s2", "[9.7, 9.9] m/s^2")
     data = _raw(STATION_FILE)
     data["geometry"]["mouth_radius_m"] = 500.0
@@ -636,9 +683,9 @@ def _settings_classes() -> list[type]:
     from auv_dock_sim.core.simulator import SimulatorSettings
     from auv_dock_sim.core.sitl import SitlSettings
 
-    schemas = [v for k, v in vars(cfg.model).items() if k.startswith("_") and k.endswith("Yaml")
-               and isinstance(v, type)]
-    return [*schemas, cfg.NoFlyZone, ControllerSettings, EstimatorSettings, IdvdSettings,
+    schemas = [v for module in (cfg.model, sim_params) for k, v in vars(module).items()
+               if k.startswith("_") and k.endswith("Yaml") and isinstance(v, type)]
+    return [*schemas, cfg.Actuators, cfg.NoFlyZone, ControllerSettings, EstimatorSettings, IdvdSettings,
             PseudospectralSettings, ReplannerSettings, Interval, PoseSpread, NavigationNoise,
             SimulatorSettings, SitlSettings]
 

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from auv_dock_guidance.cli import main
-from auv_dock_guidance.core.config import Scenario, SimVehicleParams, load_scenario, \
-    load_sim_vehicle
+from auv_dock_guidance.core.config import Scenario, load_scenario
 from auv_dock_guidance.core.generators import Generator, make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.result import TrajectoryResult
+from auv_dock_sim.core.sim_params import SimVehicleParams, load_sim_vehicle
 from auv_dock_sim.core.sitl import SitlResult, SitlSettings, capture_check, run_sitl, \
     simulate_plan
 

@@ -14,12 +14,12 @@ import pytest
 import yaml
 from scipy.integrate import solve_ivp
 
-from auv_dock_guidance.core.config import ConfigError, SimVehicleParams, load_sim_vehicle, \
-    load_vehicle
+from auv_dock_guidance.core.config import ConfigError, load_vehicle
 from auv_dock_guidance.core.model import Current, reduced_dynamics
 from auv_dock_sim.core.environment import (ConstantCurrent, NavigationNoise, navigation_noise,
                                            perturb_hydrodynamics)
 from auv_dock_sim.core.integrators import rk4_integrate, rk4_step
+from auv_dock_sim.core.sim_params import SimVehicleParams, load_sim_vehicle
 from auv_dock_sim.core.six_dof import (SixDofCoefficients, coriolis_matrix, damping_matrix,
                                        kinematics_matrix, kinetic_energy, lift_forces,
                                        mass_matrix, potential_energy, restoring_forces,

@@ -35,7 +35,7 @@ from nav_msgs.msg import Odometry
 
 from auv_dock_msgs.msg import ReferenceTrajectory
 
-from ..core.config import DURATION_S, default_config_dir, load_scenario, load_sim_vehicle
+from ..core.config import DURATION_S, default_config_dir, load_scenario
 from ..core.control import ControlCommand, ControllerSettings, DockingController
 from ..core.model import Current
 from . import conversions as conv
@@ -58,8 +58,8 @@ class DockControllerNodeSettings:
         "description": "scenario name or path: vehicle model, actuator limits and the current the "
                        "plans assume (the controller removes it from the odometry's velocity)"})
     lead_from_vehicle: bool = field(default=True, metadata={
-        "description": "actuator_lag_s := the scenario vehicle's nominal thruster time constant "
-                       "(as the SITL's controller_knows_thruster_lag)"})
+        "description": "actuator_lag_s := the scenario vehicle's thruster time constant (its "
+                       "file's actuators: section; as the SITL's controller_knows_thruster_lag)"})
     sensor_qos: topics.SensorQos = topics.sensor_qos_field()
     watchdog_timeout_s: float = field(default=1.0, metadata={
         **DURATION_S("positive", max=60.0),
@@ -94,11 +94,9 @@ class DockControllerNode(ManagedNode):
         settings: ControllerSettings = declare_settings(
             self, ControllerSettings.load(config_dir), source, SECTION)
         scenario = load_scenario(self.node_settings.scenario, config_dir)
-        self._sim_vehicle = load_sim_vehicle(scenario.vehicle.source or scenario.vehicle.name,
-                                             config_dir)
         if self.node_settings.lead_from_vehicle:
             settings = dataclasses.replace(
-                settings, actuator_lag_s=self._sim_vehicle.thruster_time_constant_s)
+                settings, actuator_lag_s=scenario.vehicle.actuators.thruster_time_constant_s)
         self.settings = settings
         self._scenario = scenario
         self._current = np.array([scenario.current_north_m_s, scenario.current_east_m_s, 0.0])
@@ -122,7 +120,7 @@ class DockControllerNode(ManagedNode):
     def configure(self) -> None:
         scenario = self._scenario
         self.controller = DockingController(
-            self.settings, scenario.vehicle, self._sim_vehicle.generalised_thrust_limits,
+            self.settings, scenario.vehicle, scenario.vehicle.actuators.thrust_limits,
             Current(scenario.current_north_m_s, scenario.current_east_m_s))
         self.plan_id = None
         self._waypoint_pub = self.create_lifecycle_publisher(PointStamped, topics.WAYPOINT,

@@ -14,8 +14,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import lfilter
 
-from auv_dock_guidance.core.config import (ANGLE_DEG, DISTANCE_M, DURATION_S, RATE_DEG_S, SPEED_M_S,
-                                           SimVehicleParams)
+from auv_dock_guidance.core.config import ANGLE_DEG, DISTANCE_M, DURATION_S, RATE_DEG_S, SPEED_M_S
+
+from .sim_params import SimVehicleParams
 
 __all__ = ["ConstantCurrent", "CurrentField", "NavigationNoise", "navigation_noise",
            "perturb_hydrodynamics"]

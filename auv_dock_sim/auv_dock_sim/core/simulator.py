@@ -22,14 +22,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auv_dock_guidance.core.config import (DEPTH_M, DURATION_S, FREQUENCY_HZ,
-                                           NOISE_COEFFICIENT_1_M2, POSITION_M, SPEED_M_S, Scenario,
-                                           SimVehicleParams, load_sim_vehicle)
+                                           NOISE_COEFFICIENT_1_M2, POSITION_M, SPEED_M_S, Scenario)
 from auv_dock_guidance.core.estimation import THESIS_NOISE_COEFFICIENT
 from auv_dock_guidance.core.frames import rotation_body_to_ned
 from auv_dock_guidance.core.evaluation import StateErrors
 from auv_dock_guidance.core.problem import DockingProblem
 
 from .environment import navigation_noise, perturb_hydrodynamics
+from .sim_params import SimVehicleParams, load_sim_vehicle
 from .sitl import ArrivalDetector, SitlSettings, enabling_conditions
 from .usbl import UsblFixSample, UsblModel
 from .vehicle import SimulatedVehicle, initial_plant_state

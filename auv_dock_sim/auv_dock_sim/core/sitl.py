@@ -31,8 +31,7 @@ from scipy.integrate import simpson
 from scipy.spatial import cKDTree
 
 from auv_dock_guidance.core.config import (DISTANCE_M, DURATION_S, FREQUENCY_HZ, Scenario,
-                                           SimVehicleParams, StationParams, default_config_dir,
-                                           load_settings, load_sim_vehicle)
+                                           StationParams, default_config_dir, load_settings)
 from auv_dock_guidance.core.control import ControllerSettings, DockingController
 from auv_dock_guidance.core.evaluation import StateErrors, dense_samples
 from auv_dock_guidance.core.generators import Generator, make_generator
@@ -41,6 +40,7 @@ from auv_dock_guidance.core.result import TrajectoryResult
 
 from .environment import ConstantCurrent, CurrentField, NavigationNoise, navigation_noise, \
     perturb_hydrodynamics
+from .sim_params import SimVehicleParams, load_sim_vehicle
 from .vehicle import PLANT_STATES, SimulatedVehicle, initial_plant_state, nose_position
 
 __all__ = ["ArrivalDetector", "Capture", "SitlResult", "SitlSettings", "Tracking", "capture_check",

@@ -35,8 +35,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_dock_guidance.core.config import SimVehicleParams
 from auv_dock_guidance.core.frames import rotation_body_to_ned
+
+from .sim_params import SimVehicleParams
 
 __all__ = [
     "SixDofCoefficients",

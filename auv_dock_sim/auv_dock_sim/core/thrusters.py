@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_dock_guidance.core.config import SimVehicleParams
+from .sim_params import SimVehicleParams
 
 __all__ = ["N_THRUSTERS", "ThrusterLayout"]
 

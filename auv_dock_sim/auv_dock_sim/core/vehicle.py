@@ -12,9 +12,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_dock_guidance.core.config import SimVehicleParams
-
 from .integrators import rk4_step
+from .sim_params import SimVehicleParams
 from .six_dof import SixDofCoefficients, six_dof_rhs
 from .thrusters import N_THRUSTERS, ThrusterLayout
 

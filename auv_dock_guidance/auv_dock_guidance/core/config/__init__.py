@@ -1,26 +1,41 @@
 """Validated configuration (docs/conventions.md §4): every YAML file of the project is read through
-this package; its public names are re-exported here."""
+this package.
+
+- :mod:`.validation`: :class:`ConfigError` (one line naming file and key), the sane ranges of
+  physical quantities (:class:`Quantity`: ``POSITION_M``, ``THRUST_N``, ...), :func:`from_mapping`
+  and :func:`check_value`;
+- :mod:`.files`: the YAML 1.2 loader (:class:`ConfigLoader`, :func:`read_yaml`), the configuration
+  directory (:func:`default_config_dir`, ``$AUV_DOCK_CONFIG_DIR``), names -> files and
+  :func:`load_settings`;
+- :mod:`.model`: the vehicle (reduced model and actuators), station and scenario types and their
+  loaders.
+
+The public names of the three modules are re-exported here (``from auv_dock_guidance.core.config
+import load_scenario``). The simulator's 6-DoF model (a vehicle file's ``sim:`` section) is read by
+``auv_dock_sim.core.sim_params``.
+"""
 
 from __future__ import annotations
 
-from .model import (ANGLE_DEG, BODY_M, CONFIG_DIR_ENV, ConfigError, ConfigLoader, DEPTH_M,
-                    DIFFUSION_M2_S, DISTANCE_M, DURATION_S, DockPose, FREQUENCY_HZ, GAIN,
-                    GRAVITY_M_S2, HYDRODYNAMIC, INERTIA_KG_M2, Limits, MASS_KG, MOMENT_NM,
-                    MOMENT_RATE_NM_S, NOISE_COEFFICIENT_1_M2, NoFlyZone, Objective, POSITION_M,
-                    QUANTITIES, Quantity, RATE_DEG_S, SPEED_M_S, Scenario, SimVehicleParams,
-                    StartState, StationParams, THRUST_N, THRUST_RATE_N_S, UnknownNameError,
-                    VehicleParams, WEIGHT, check_value, default_config_dir, describe_range,
-                    display_path, from_mapping, load_scenario, load_settings, load_sim_vehicle,
-                    load_station, load_vehicle, read_yaml, scenario_names, yaml_load)
+from .files import (CONFIG_DIR_ENV, ConfigLoader, default_config_dir, load_settings, read_yaml,
+                    scenario_names, yaml_load)
+from .model import (Actuators, DockPose, Limits, NoFlyZone, Objective, Scenario, StartState,
+                    StationParams, VehicleParams, load_scenario, load_station, load_vehicle)
+from .validation import (ANGLE_DEG, BODY_M, COUPLING, DEPTH_M, DIFFUSION_M2_S, DISTANCE_M, DRAG,
+                         DURATION_S, FREQUENCY_HZ, GAIN, GRAVITY_M_S2, HYDRODYNAMIC, INERTIA_KG_M2,
+                         MASS_KG, MOMENT_NM, MOMENT_RATE_NM_S, NOISE_COEFFICIENT_1_M2, POSITION_M,
+                         QUANTITIES, RATE_DEG_S, SPEED_M_S, THRUST_N, THRUST_RATE_N_S, WEIGHT,
+                         ConfigError, Quantity, UnknownNameError, check_value, describe_range,
+                         display_path, format_number, from_mapping)
 
 __all__ = [
-    "ANGLE_DEG", "BODY_M", "CONFIG_DIR_ENV", "ConfigError", "ConfigLoader", "DEPTH_M",
-    "DIFFUSION_M2_S", "DISTANCE_M", "DURATION_S", "DockPose", "FREQUENCY_HZ", "GAIN",
-    "GRAVITY_M_S2", "HYDRODYNAMIC", "INERTIA_KG_M2", "Limits", "MASS_KG", "MOMENT_NM",
-    "MOMENT_RATE_NM_S", "NOISE_COEFFICIENT_1_M2", "NoFlyZone", "Objective", "POSITION_M",
-    "QUANTITIES", "Quantity", "RATE_DEG_S", "SPEED_M_S", "Scenario", "SimVehicleParams",
-    "StartState", "StationParams", "THRUST_N", "THRUST_RATE_N_S", "UnknownNameError",
-    "VehicleParams", "WEIGHT", "check_value", "default_config_dir", "describe_range",
-    "display_path", "from_mapping", "load_scenario", "load_settings", "load_sim_vehicle",
-    "load_station", "load_vehicle", "read_yaml", "scenario_names", "yaml_load"
+    "ANGLE_DEG", "BODY_M", "CONFIG_DIR_ENV", "COUPLING", "DEPTH_M", "DIFFUSION_M2_S", "DISTANCE_M",
+    "DRAG", "DURATION_S", "FREQUENCY_HZ", "GAIN", "GRAVITY_M_S2", "HYDRODYNAMIC", "INERTIA_KG_M2",
+    "MASS_KG", "MOMENT_NM", "MOMENT_RATE_NM_S", "NOISE_COEFFICIENT_1_M2", "POSITION_M",
+    "QUANTITIES", "RATE_DEG_S", "SPEED_M_S", "THRUST_N", "THRUST_RATE_N_S", "WEIGHT",
+    "Actuators", "ConfigError", "ConfigLoader", "DockPose", "Limits", "NoFlyZone", "Objective",
+    "Quantity", "Scenario", "StartState", "StationParams", "UnknownNameError", "VehicleParams",
+    "check_value", "default_config_dir", "describe_range", "display_path", "format_number",
+    "from_mapping", "load_scenario", "load_settings", "load_station", "load_vehicle", "read_yaml",
+    "scenario_names", "yaml_load",
 ]
