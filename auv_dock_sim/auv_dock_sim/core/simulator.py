@@ -57,9 +57,9 @@ class SimulatorSettings:
     usbl_noise_coefficient: float = field(default=THESIS_NOISE_COEFFICIENT,
                                           metadata=NOISE_COEFFICIENT_1_M2())
     true_dock_from_scenario: bool = True
-    true_dock_north_m: float = field(default=0.0, metadata=POSITION_M())
-    true_dock_east_m: float = field(default=0.0, metadata=POSITION_M())
-    true_dock_depth_m: float = field(default=0.0, metadata=DEPTH_M())
+    true_dock_north_m: float = field(default=180.0, metadata=POSITION_M())
+    true_dock_east_m: float = field(default=70.0, metadata=POSITION_M())
+    true_dock_depth_m: float = field(default=11.0, metadata=DEPTH_M())
     station_velocity_north_m_s: float = field(default=0.0, metadata=SPEED_M_S())
     station_velocity_east_m_s: float = field(default=0.0, metadata=SPEED_M_S())
     mission_timeout_s: float = field(default=0.0, metadata=DURATION_S())

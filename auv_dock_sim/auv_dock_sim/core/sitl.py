@@ -65,7 +65,9 @@ class SitlSettings:
     arrival_margin_s: float = field(default=30.0, metadata=DURATION_S())
     arrival_radius_m: float = field(default=5.0, metadata=DISTANCE_M("positive"))
     controller_knows_thruster_lag: bool = True
-    navigation_noise: NavigationNoise = field(default_factory=NavigationNoise)
+    navigation_noise: NavigationNoise = field(default_factory=lambda: NavigationNoise(  # sitl.yaml's
+        position_m=0.02, depth_m=0.01, heading_deg=0.2, surge_m_s=0.002, heave_m_s=0.002,
+        yaw_rate_deg_s=0.05, correlation_time_s=2.0))
 
     @classmethod
     def load(cls, config_dir: Path | None = None) -> SitlSettings:
