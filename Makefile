@@ -9,7 +9,7 @@ PYTEST_STATUS_FILE ?=
 # Set by a parent ROS-wheels python, this would stop the venv's python from setting LD_LIBRARY_PATH.
 unexport _ROS_WHEELS_BOOTSTRAP_COMPLETE
 
-.PHONY: bootstrap demo test clean
+.PHONY: bootstrap demo test lint clean
 
 bootstrap:
 	@bash "$(ROOT)/scripts/bootstrap.sh"
@@ -21,6 +21,15 @@ demo: bootstrap
 test: bootstrap
 	@cd "$(ROOT)" && rc=0 && "$(PYTHON)" -m pytest $(PYTEST_ARGS) || rc=$$?; \
 	if [ -n "$(PYTEST_STATUS_FILE)" ]; then echo "$$rc" > "$(PYTEST_STATUS_FILE)"; fi; \
+	exit $$rc
+
+# ruff (lint, then the formatter's check) and mypy, settings in pyproject.toml; every check runs,
+# the target fails if any of them failed.
+lint: bootstrap
+	@cd "$(ROOT)" && rc=0; \
+	"$(VENV)/bin/ruff" check . || rc=1; \
+	"$(VENV)/bin/ruff" format --check . || rc=1; \
+	"$(VENV)/bin/mypy" || rc=1; \
 	exit $$rc
 
 clean:

@@ -10,6 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from mpl_toolkits.mplot3d.axes3d import Axes3D  # noqa: E402
 
 from auv_dock_guidance.core.config import NoFlyZone  # noqa: E402
 from auv_dock_guidance.core.evaluation import dense_samples  # noqa: E402
@@ -17,14 +18,14 @@ from auv_dock_guidance.core.problem import DockingProblem  # noqa: E402
 from auv_dock_guidance.core.result import TrajectoryResult  # noqa: E402
 
 
-def _sphere(ax: plt.Axes, center: np.ndarray, radius: float) -> None:
+def _sphere(ax: Axes3D, center: np.ndarray, radius: float) -> None:
     a, b = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
     ax.plot_surface(center[0] + radius * np.cos(a) * np.sin(b),
                     center[1] + radius * np.sin(a) * np.sin(b),
                     center[2] + radius * np.cos(b), color="tab:red", alpha=0.35, linewidth=0)
 
 
-def ned_axes(ax: plt.Axes) -> None:
+def ned_axes(ax: Axes3D) -> None:
     """Label a 3D axes north, east, depth, with depth increasing downwards."""
     ax.set_xlabel("north (m)")
     ax.set_ylabel("east (m)")
@@ -32,7 +33,7 @@ def ned_axes(ax: plt.Axes) -> None:
     ax.invert_zaxis()
 
 
-def draw_scene(ax: plt.Axes, start: np.ndarray, dock: np.ndarray, arrival_heading_rad: float,
+def draw_scene(ax: Axes3D, start: np.ndarray, dock: np.ndarray, arrival_heading_rad: float,
                zones: Sequence[NoFlyZone]) -> None:
     """The start, the station with 8 m of its funnel axis, the no-fly spheres, NED labels and
     the legend on a 3D axes that already holds the paths."""

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -23,7 +24,6 @@ from auv_dock_guidance import cli
 from auv_dock_msgs.msg import DockingReport
 from auv_dock_sim import recording
 from auv_dock_sim.nodes.mcap_recorder import McapRecorderNode
-from nav_msgs.msg import Odometry
 
 VENV_BIN = Path(sys.executable).parent
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
@@ -144,7 +144,7 @@ def test_recorder_bag_directory_read_by_rosbags(ros_context, ros_executor, spin_
                                                 tmp_path: Path) -> None:
     from rosbags.interfaces import QosDurability
     from rosbags.rosbag2 import Reader
-    from rosbags.typesys import Stores, get_typestore, get_types_from_msg
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
     bag = tmp_path / "graph_bag"
     source = Node("mcap_test_bag_source", context=ros_context)

@@ -25,10 +25,14 @@ from auv_dock_guidance.cli import main
 from auv_dock_guidance.core.config import ConfigError, load_scenario
 from auv_dock_sim.campaigns import runner
 from auv_dock_sim.campaigns.report import render_report, summarize
-from auv_dock_sim.campaigns.runner import CampaignSpec, TrialStore, campaign_client, \
-    run_campaign
-from auv_dock_sim.campaigns.sampling import TESTS, CampaignConfig, apply_draw, draw_trial, \
-    load_campaign_config
+from auv_dock_sim.campaigns.runner import CampaignSpec, TrialStore, campaign_client, run_campaign
+from auv_dock_sim.campaigns.sampling import (
+    TESTS,
+    CampaignConfig,
+    apply_draw,
+    draw_trial,
+    load_campaign_config,
+)
 
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
 SUMMARY_KEYS = {"test", "method", "trials", "docked", "success_rate", "failures", "J",

@@ -16,8 +16,14 @@ from pathlib import Path
 import pytest
 import yaml
 
-from auv_dock_guidance.cli import (COMMAND_GROUP, HELP_ORDER, build_parser, installed_commands, main,
-                                   ordered_commands)
+from auv_dock_guidance.cli import (
+    COMMAND_GROUP,
+    HELP_ORDER,
+    build_parser,
+    installed_commands,
+    main,
+    ordered_commands,
+)
 
 REQUIRED_KEYS = {"scenario", "method", "success", "status", "J", "es_percent", "tf_s",
                  "solve_time_s", "iterations", "n_decision_variables", "max_violation",

@@ -62,6 +62,7 @@ IMPORT_KEYS: dict[str, tuple[str, ...]] = {
     "scipy": ("python3-scipy",),
     "yaml": ("python3-yaml",),
     "matplotlib": ("python3-matplotlib",),
+    "mpl_toolkits": ("python3-matplotlib",),  # mplot3d ships with matplotlib
     "tqdm": ("python3-tqdm",),
     "pytest": ("python3-pytest",),
     "casadi": ("casadi-pip",),

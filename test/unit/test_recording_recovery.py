@@ -13,13 +13,13 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
+from std_msgs.msg import String
+from test_recording import doctor, names, write_demo_recording
 
 from auv_dock_guidance import cli
 from auv_dock_sim import recording
-from nav_msgs.msg import Odometry
-from std_msgs.msg import String
-from test_recording import doctor, names, write_demo_recording
 
 AUV_DOCK = Path(sys.executable).parent / "auv-dock"
 

@@ -15,8 +15,15 @@ from auv_dock_guidance.core.evaluation import evaluate
 from auv_dock_guidance.core.generators import METHODS, make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 
-from .common import (EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED, add_scenario_arguments,
-                     finite_or_none, positive_int, scenario_from_args)
+from .common import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_SOLVER_FAILED,
+    add_scenario_arguments,
+    finite_or_none,
+    positive_int,
+    scenario_from_args,
+)
 from .plan import add_pseudospectral_arguments, pseudospectral_report
 
 DEFAULT_METHODS = ("idvd", "lgl", "cgl", "lgr-hp")

@@ -19,9 +19,17 @@ from auv_dock_guidance.core.generators import METHODS, make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.result import TrajectoryResult
 
-from .common import (EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED, add_scenario_arguments,
-                     figure_file, finite_or_none, positive_float, positive_int,
-                     scenario_from_args)
+from .common import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_SOLVER_FAILED,
+    add_scenario_arguments,
+    figure_file,
+    finite_or_none,
+    positive_float,
+    positive_int,
+    scenario_from_args,
+)
 
 #: methods that report costates, a Hamiltonian and a mesh
 PS_METHODS = ("lgl", "cgl", "lgr-hp")

@@ -10,7 +10,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from auv_dock_guidance.commands.common import EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED, positive_int
+from auv_dock_guidance.commands.common import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_SOLVER_FAILED,
+    positive_int,
+)
 
 from .common import non_negative_float, seed
 

@@ -9,9 +9,13 @@ import json
 import math
 from typing import Any
 
-from auv_dock_guidance.commands.common import (EXIT_OK, EXIT_SOLVER_FAILED,
-                                               add_scenario_arguments, figure_file,
-                                               scenario_from_args)
+from auv_dock_guidance.commands.common import (
+    EXIT_OK,
+    EXIT_SOLVER_FAILED,
+    add_scenario_arguments,
+    figure_file,
+    scenario_from_args,
+)
 from auv_dock_guidance.core.generators import METHODS
 
 from .common import seed
