@@ -76,7 +76,9 @@ def _docking_report() -> DockingReport:
         heave_error_m_s=0.04, yaw_rate_error_rad_s=0.01, position_tolerance_m=0.5,
         heading_tolerance_rad=0.0872664626, surge_tolerance_m_s=0.2, heave_tolerance_m_s=0.1,
         yaw_rate_tolerance_rad_s=0.02, position_ok=True, heading_ok=True, surge_ok=True,
-        heave_ok=True, yaw_rate_ok=True, success=True)
+        heave_ok=True, yaw_rate_ok=True, arrived=True, capture_radial_m=0.21,
+        approach_angle_rad=0.03, mouth_radius_m=0.5, approach_tolerance_rad=0.5236,
+        captured=True, nfz_min_clearance_m=1.25, success=True, message="docked")
 
 
 SAMPLES: dict[str, Callable[[], Any]] = {

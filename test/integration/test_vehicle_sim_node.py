@@ -56,7 +56,7 @@ def test_open_loop_clock_odometry_fixes_and_timeout(ros_context, ros_executor,
         sim.destroy_node()
         io.destroy_node()
 
-    assert sim.sim.report.message.startswith("mission timeout")
+    assert sim.sim.verdict.message.startswith("mission timeout")
     assert sim.steps == 25 * 20
     clock = [cv.time_to_seconds(c.clock) for c in got["clock"]]
     np.testing.assert_allclose(np.diff(clock), 0.05, atol=1e-9)      # advances by the step
@@ -85,6 +85,10 @@ def test_open_loop_clock_odometry_fixes_and_timeout(ros_context, ros_executor,
     assert not r.success and r.position_error_m == pytest.approx(
         np.linalg.norm(station - eta_t[0:3]), abs=1e-6)
     assert r.header.frame_id == "map_ned"
+    # the verdict carried whole: no arrival, the nose never reached the mouth, S5's zones missed
+    assert not r.arrived and not r.captured and math.isnan(r.capture_radial_m)
+    assert r.message == sim.sim.verdict.message and r.message.startswith("mission timeout")
+    assert r.nfz_min_clearance_m == sim.sim.verdict.nfz_min_clearance_m > 0.0
 
 
 def test_closed_loop_s1_docks(ros_context, ros_executor, spin_until) -> None:
@@ -113,13 +117,18 @@ def test_closed_loop_s1_docks(ros_context, ros_executor, spin_until) -> None:
         for n in (sim, ctl, io):
             n.destroy_node()
     assert report is not None
-    r = sim.sim.report
+    r = sim.sim.verdict
     assert r.arrived and report.success and reports[0].success, r.message
+    # the SITL's definition of docked: the nose captured, no no-fly zone entered, and so reported
+    assert r.docked and r.capture.captured and r.message == "docked"
+    assert reports[0].arrived and reports[0].captured and reports[0].message == "docked"
+    assert reports[0].capture_radial_m == pytest.approx(r.capture.radial_m)
+    assert reports[0].capture_radial_m <= reports[0].mouth_radius_m
     # lockstep: one command per control step, none of them the safe command after the start
     assert ctl.commands_published >= sim.steps - 1 and ctl.safe_reason == ""
     # the SITL runner flies the same plan to 0.11 m / 1.0 deg (seed 0); the graph must be close
     assert r.errors.position_m < 0.3 and math.degrees(r.errors.heading_rad) < 3.0
-    assert abs(r.t - plan.tf) < 2.0
+    assert abs(r.t_s - plan.tf) < 2.0
 
 
 def test_real_time_factor_paces_the_steps_on_a_wall_timer(ros_context, ros_executor,

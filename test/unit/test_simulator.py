@@ -39,30 +39,35 @@ def test_usbl_schedule_and_true_station_override() -> None:
     np.testing.assert_allclose([f.stamp_s for f in fixes], [0.05, 2.0, 4.0], atol=1e-9)
     for f in fixes:
         np.testing.assert_allclose(f.perceived_position, [170.0, 80.0, 12.0])
-    assert sim.done and not sim.report.arrived and "timeout" in sim.report.message
-    assert sim.report.t == pytest.approx(5.0)
+    v = sim.verdict
+    assert sim.done and not v.arrived and not v.docked and "timeout" in v.message
+    assert v.t_s == pytest.approx(5.0)
     # S5's arrival surge is free: without a plan it cannot be judged
-    assert math.isnan(sim.report.errors.surge_m_s) and not sim.report.within["surge_m_s"]
+    assert math.isnan(v.errors.surge_m_s) and not v.within["surge_m_s"]
     assert sim.step() is None and sim.k == 100     # nothing after the end
 
 
 def test_arrival_is_interpolated_on_the_mouth_plane() -> None:
     sim = _sim(navigation_noise=False)
     heading = sim.arrival_heading_rad
-    # put the vehicle 0.2 m before the mouth on the axis, at the arrival speed and heading
+    # put the vehicle 1 m before the mouth on the axis (its nose 0.4 m before), at the arrival
+    # speed and heading
     x = list(sim.x)
-    x[0] = sim.true_dock[0] - 0.2 * math.cos(heading)
-    x[1] = sim.true_dock[1] - 0.2 * math.sin(heading)
+    x[0] = sim.true_dock[0] - 1.0 * math.cos(heading)
+    x[1] = sim.true_dock[1] - 1.0 * math.sin(heading)
     x[2] = sim.true_dock[2]
     x[5], x[6] = heading, 0.4
     sim.x = x
     sim.set_command(equilibrium_thrust(0.4, 0.0, 0.0, sim.problem.vehicle))
-    for _ in range(40):
+    for _ in range(100):
         sim.step()
         if sim.done:
             break
-    r = sim.report
-    assert r.arrived and r.success, r.message
+    r = sim.verdict
+    assert r.arrived and r.docked and r.capture.captured, r.message
+    # 1 m at the surge plus the current along the axis
+    c = sim.current[0] * math.cos(heading) + sim.current[1] * math.sin(heading)
+    assert r.t_s == pytest.approx(1.0 / (0.4 + c), abs=0.05)
     assert r.errors.position_m < 0.05                    # on the plane, near the axis
     along = (np.array(r.state[0:2]) - sim.true_dock[0:2]) @ [math.cos(heading), math.sin(heading)]
     assert abs(along) < 1e-9

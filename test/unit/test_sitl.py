@@ -17,8 +17,8 @@ from auv_dock_guidance.core.generators import Generator, make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.result import TrajectoryResult
 from auv_dock_sim.core.sim_params import SimVehicleParams, load_sim_vehicle
-from auv_dock_sim.core.sitl import SitlResult, SitlSettings, capture_check, run_sitl, \
-    simulate_plan
+from auv_dock_sim.core.docking import capture_check
+from auv_dock_sim.core.sitl import SitlResult, SitlSettings, run_sitl, simulate_plan
 
 ERROR_KEYS = {"position_m", "heading_deg", "surge_m_s", "heave_m_s", "yaw_rate_deg_s"}
 REPORT_KEYS = {"success", "docked", "errors", "tolerances", "capture", "tracking",

@@ -2,14 +2,19 @@
 §11, §13): the 6-DoF plant with thrusters (:mod:`.vehicle`), a constant current, navigation noise and
 hydrodynamic uncertainty (:mod:`.environment`), USBL fixes of the (static, or drifting at a constant
 velocity) station every ``usbl_period_s``
-with the (5-35) noise (:mod:`.usbl`), arrival at the funnel (:class:`.sitl.ArrivalDetector`) judged
-by the docking-enabling conditions (3-52) (:func:`.sitl.enabling_conditions`), and a mission
-timeout. No ROS: the node converts and publishes.
+with the (5-35) noise (:mod:`.usbl`), arrival at the funnel and a mission timeout. No ROS: the node
+converts and publishes.
+
+Each step is :class:`.closed_loop.PlantStepper`'s, the SITL runner's too. The simulator keeps the
+mission's state history (20 Hz for a few hundred seconds), so its :class:`.docking.DockingVerdict`
+is computed by :func:`.docking.judge_docking` like the SITL runner's, with the one definition of
+docked (docs/design.md §5): (3-52) at the mouth plane against the true station, the nose
+captured, no no-fly zone of the scenario entered.
 
 The thrust command is a zero-order hold: :meth:`Simulator.set_command` stores [Tu, Tw, Tr] and the
 next :meth:`Simulator.step` allocates it to the thrusters (with the pitch hold) and integrates one
 step (RK4). Until a command arrives the vehicle holds the start's equilibrium thrust (U0 of the
-problem). The arrival state is interpolated on the mouth plane between steps, as in the SITL runner.
+problem). The arrival state is interpolated on the mouth plane between steps.
 """
 
 from __future__ import annotations
@@ -25,16 +30,17 @@ from auv_dock_guidance.core.config import (DEPTH_M, DURATION_S, FREQUENCY_HZ,
                                            NOISE_COEFFICIENT_1_M2, POSITION_M, SPEED_M_S, Scenario)
 from auv_dock_guidance.core.estimation import THESIS_NOISE_COEFFICIENT
 from auv_dock_guidance.core.frames import rotation_body_to_ned
-from auv_dock_guidance.core.evaluation import StateErrors
 from auv_dock_guidance.core.problem import DockingProblem
 
+from .closed_loop import PlantStepper
+from .docking import ArrivalDetector, DockingVerdict, judge_docking
 from .environment import navigation_noise, perturb_hydrodynamics
 from .sim_params import SimVehicleParams, load_sim_vehicle
-from .sitl import ArrivalDetector, SitlSettings, enabling_conditions
+from .sitl import SitlSettings
 from .usbl import UsblFixSample, UsblModel
 from .vehicle import SimulatedVehicle, initial_plant_state
 
-__all__ = ["ArrivalReport", "Simulator", "SimulatorSettings"]
+__all__ = ["Simulator", "SimulatorSettings"]
 
 Array = NDArray[np.float64]
 
@@ -66,31 +72,6 @@ class SimulatorSettings:
     navigation_noise: bool = True
 
 
-@dataclass(frozen=True)
-class ArrivalReport:
-    """End of a mission: arrival at the funnel (judged by (3-52)) or timeout.
-
-    Attributes
-    ----------
-    arrived : the origin crossed the mouth plane within the arrival radius.
-    t : arrival time (interpolated) or the timeout (s).
-    state : (12,) 6-DoF state there (NED, water-relative velocities).
-    errors : against X(tf) = [true dock, psi_f, u_f, 0, 0]; the surge error is NaN when u_f is
-        free and no plan told the simulator its planned value.
-    within : per condition of (3-52).
-    success : arrived and every condition holds.
-    message : one line.
-    """
-
-    arrived: bool
-    t: float
-    state: Array
-    errors: StateErrors
-    within: dict[str, bool]
-    success: bool
-    message: str
-
-
 class Simulator:
     """One mission of the simulated vehicle (module docstring).
 
@@ -102,6 +83,13 @@ class Simulator:
     sitl : navigation noise, substeps, arrival radius and (for the default timeout) the arrival
         margin.
     sim_vehicle : nominal 6-DoF coefficients (default: the scenario vehicle's ``sim`` section).
+
+    Attributes
+    ----------
+    verdict : the mission's :class:`~.docking.DockingVerdict` once it has ended (arrival,
+        divergence or timeout; None before). Its errors are against X(tf) = [true dock, psi_f,
+        u_f, 0, 0], with a NaN surge error when u_f is free and no plan told the simulator its
+        planned value; without an arrival they are those of the state where the mission ended.
     """
 
     def __init__(self, scenario: Scenario, settings: SimulatorSettings, sitl: SitlSettings,
@@ -128,8 +116,6 @@ class Simulator:
                                           settings.station_velocity_east_m_s, 0.0])
         self._moving = bool(np.any(self.station_velocity != 0.0))
         self.arrival_heading_rad = float(scenario.dock.arrival_heading_rad)
-        self._arrival = ArrivalDetector(self.dock_start, self.arrival_heading_rad,
-                                        sitl.arrival_radius_m)
         if settings.mission_timeout_s > 0.0:
             self.timeout_s = settings.mission_timeout_s
         elif scenario.arrival_time_s is not None:
@@ -144,11 +130,14 @@ class Simulator:
         #: the fixed arrival surge, or the planned one (set_planned_arrival_surge) when free
         self.arrival_surge_m_s: float | None = scenario.arrival_surge_m_s
         self.command: Array = np.asarray(self.problem.start_thrust, dtype=float).copy()
-        self.k = 0
-        self.x: list[float] = initial_plant_state(
-            self.problem.start, self.vehicle.layout.command(self.command))
+        x0 = initial_plant_state(self.problem.start, self.vehicle.layout.command(self.command))
+        self._plant = PlantStepper(self.vehicle, x0, self.dt, sitl.substeps,
+                                   ArrivalDetector(self.dock_start, self.arrival_heading_rad,
+                                                   sitl.arrival_radius_m))
+        self._history_t: list[float] = [0.0]
+        self._history_x: list[list[float]] = [x0]
         self._next_fix = settings.usbl_first_fix_s
-        self.report: ArrivalReport | None = None
+        self.verdict: DockingVerdict | None = None
 
     # -- inputs -----------------------------------------------------------------------------------
     def set_command(self, thrust: Array) -> None:
@@ -171,14 +160,33 @@ class Simulator:
         return self.k * self.dt
 
     @property
+    def k(self) -> int:
+        """Steps taken."""
+        return self._plant.k
+
+    @property
+    def x(self) -> list[float]:
+        """The plant state now (17 floats: the 6-DoF state, then the 5 thruster states)."""
+        return self._plant.x
+
+    @x.setter
+    def x(self, x: list[float]) -> None:
+        """Put the vehicle at the plant state ``x`` now; the state history the verdict judges
+        starts again from here."""
+        self._plant.x = list(x)
+        self._history_t, self._history_x = [self.t], [self._plant.x]
+
+    @property
     def done(self) -> bool:
-        return self.report is not None
+        return self.verdict is not None
 
     @property
     def true_dock(self) -> Array:
         """The true station position now (m, NED)."""
-        return self.dock_start + self.station_velocity * self.t if self._moving \
-            else self.dock_start
+        return self._dock_at(self.t)
+
+    def _dock_at(self, t: float) -> Array:
+        return self.dock_start + self.station_velocity * t if self._moving else self.dock_start
 
     def truth(self) -> tuple[Array, Array]:
         """(eta (6,) NED, nu (6,) body FRD over ground) of the true state."""
@@ -205,29 +213,23 @@ class Simulator:
     # -- stepping ---------------------------------------------------------------------------------
     def step(self) -> UsblFixSample | None:
         """Advance one step under the held command; returns the USBL fix received at the new time
-        (or None). After the mission has ended (:attr:`report` set) this does nothing."""
-        if self.report is not None:
+        (or None). After the mission has ended (:attr:`verdict` set) this does nothing."""
+        if self.verdict is not None:
             return None
-        x_prev = self.x
-        thrusts = self.vehicle.layout.command(self.command, x_prev[4], x_prev[10])
-        self.x = self.vehicle.step(self.t, x_prev, thrusts, self.current, self.dt,
-                                   self.sitl.substeps)
-        self.k += 1
-        x, t = self.x, self.t
-        if self._moving:
-            self._arrival = ArrivalDetector(self.true_dock, self.arrival_heading_rad,
-                                            self.sitl.arrival_radius_m)
-        if not (math.isfinite(sum(x)) and abs(x[4]) < 1.4):
-            self.report = self._judge(False, t, np.array(x_prev[0:12]),
-                                      f"the vehicle diverged at t = {t:.2f} s")
-        elif self._arrival.reached(x):
-            s0, s1 = self._arrival.signed_distance(x_prev), self._arrival.signed_distance(x)
-            frac = s0 / (s0 - s1) if s1 != s0 and s0 < 0.0 else 1.0
-            state = np.array(x_prev[0:12]) + frac * (np.array(x[0:12]) - np.array(x_prev[0:12]))
-            self.report = self._judge(True, t - self.dt + frac * self.dt, state, "")
+        plant = self._plant
+        if self._moving:    # the mouth plane where the station is at the end of the step
+            plant.detector = ArrivalDetector(self._dock_at((plant.k + 1) * self.dt),
+                                             self.arrival_heading_rad, self.sitl.arrival_radius_m)
+        plant.step(self.command, self.current)
+        t = self.t
+        self._history_t.append(t)
+        self._history_x.append(plant.x)
+        if plant.diverged:
+            self.verdict = self._judge(f"the vehicle diverged at t = {t:.2f} s")
+        elif plant.arrival is not None:
+            self.verdict = self._judge("")
         elif t >= self.timeout_s - 1e-9:
-            self.report = self._judge(False, t, np.array(x[0:12]),
-                                      f"mission timeout at t = {t:.1f} s without arrival")
+            self.verdict = self._judge(f"mission timeout at t = {t:.1f} s without arrival")
         if t >= self._next_fix - 1e-9:
             self._next_fix += self.settings.usbl_period_s
             return self.fix()
@@ -238,15 +240,13 @@ class Simulator:
         x = self.x
         return self.usbl.fix(self.t, np.array(x[0:3]), np.array(x[3:6]), self.true_dock)
 
-    def _judge(self, arrived: bool, t: float, state: Array, message: str) -> ArrivalReport:
+    def _judge(self, reason: str) -> DockingVerdict:
+        """The verdict of the history so far (``reason``: why it ended without an arrival)."""
         uf = self.arrival_surge_m_s if self.arrival_surge_m_s is not None else math.nan
-        target = np.array([*self.true_dock, self.arrival_heading_rad, uf, 0.0, 0.0])
-        errors = StateErrors.between(state[[0, 1, 2, 5, 6, 8, 11]], target)
-        within = enabling_conditions(errors, self.scenario.station)
-        success = arrived and all(within.values())
-        if not message:
-            failed = [k for k, ok in within.items() if not ok]
-            message = "docked" if success else "arrived, not docked: " + ", ".join(failed)
-            if math.isnan(uf):
-                message += " (free arrival surge and no plan received: surge not judged)"
-        return ArrivalReport(arrived, t, state, errors, within, success, message)
+        dock = self.true_dock
+        target = np.array([*dock, self.arrival_heading_rad, uf, 0.0, 0.0])
+        return judge_docking(np.array(self._history_t), np.array(self._history_x),
+                             self._plant.arrival, target, station=self.scenario.station,
+                             dock=dock, arrival_heading_rad=self.arrival_heading_rad,
+                             nose_x_m=self.vehicle.params.nose_x_m,
+                             no_fly_zones=self.problem.no_fly_zones, reason=reason)

@@ -6,12 +6,11 @@ Loop, at the control rate (default 20 Hz): navigation estimate = true state + no
 (:class:`auv_dock_guidance.core.control.DockingController`) -> thruster allocation and saturation
 (:mod:`.thrusters`) -> 6-DoF model with thruster lag over one control interval (RK4, :mod:`.vehicle`).
 
-Arrival: the moment the vehicle's origin (the CG, the point the planner steers to the station) crosses
-the funnel's mouth plane (through the station, normal to its axis) within ``arrival_radius_m`` of the
-station; the state there, interpolated between control steps, is judged by the docking-enabling
-conditions (3-52) with the station's tolerances. The geometric capture check (docs/design.md §5) looks at
-the nose where it crosses the mouth plane: inside the mouth radius R_d, with an approach angle (the
-larger of the body axis's and the nose's course's angle to the funnel axis) inside alpha_d / 2.
+Each step is :class:`.closed_loop.PlantStepper`'s, the one the simulator behind ``vehicle_sim``
+takes too. Arrival: the moment the vehicle's origin crosses the funnel's mouth plane within
+``arrival_radius_m`` of the station (:class:`.docking.ArrivalDetector`); the run is judged by
+:func:`.docking.judge_docking`, the one definition of docked (docs/design.md §5): (3-52) at the
+mouth plane, the nose captured by the funnel, no no-fly zone entered.
 The run stops once the vehicle has arrived and the plan's arrival time has passed (the thesis stops
 at t_f; the errors at t_f are reported too), or ``arrival_margin_s`` after t_f.
 """
@@ -31,20 +30,22 @@ from scipy.integrate import simpson
 from scipy.spatial import cKDTree
 
 from auv_dock_guidance.core.config import (DISTANCE_M, DURATION_S, FREQUENCY_HZ, Scenario,
-                                           StationParams, default_config_dir, load_settings)
+                                           default_config_dir, load_settings)
 from auv_dock_guidance.core.control import ControllerSettings, DockingController
 from auv_dock_guidance.core.evaluation import StateErrors, dense_samples
 from auv_dock_guidance.core.generators import Generator, make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.result import TrajectoryResult
 
+from .closed_loop import PlantStepper
+from .docking import Arrival, ArrivalDetector, Capture, DockingVerdict, judge_docking, \
+    reduced_state
 from .environment import ConstantCurrent, CurrentField, NavigationNoise, navigation_noise, \
     perturb_hydrodynamics
 from .sim_params import SimVehicleParams, load_sim_vehicle
-from .vehicle import PLANT_STATES, SimulatedVehicle, initial_plant_state, nose_position
+from .vehicle import PLANT_STATES, SimulatedVehicle, initial_plant_state
 
-__all__ = ["ArrivalDetector", "Capture", "SitlResult", "SitlSettings", "Tracking", "capture_check",
-           "enabling_conditions", "run_sitl", "simulate_plan"]
+__all__ = ["SitlResult", "SitlSettings", "Tracking", "run_sitl", "simulate_plan"]
 
 Array = NDArray[np.float64]
 
@@ -77,29 +78,6 @@ class SitlSettings:
 
 
 @dataclass(frozen=True)
-class Capture:
-    """Geometric capture check at the nose's crossing of the mouth plane (docs/design.md §5).
-
-    ``radial_m``: distance of the nose from the funnel axis there; ``axis_deg`` / ``course_deg``:
-    angle of the body x axis / of the nose's velocity over ground to the funnel axis;
-    ``approach_deg`` the larger; ``inside_mouth``: radial_m <= R_d; ``aligned``:
-    approach_deg <= alpha_d / 2. NaN / False when the nose never crossed.
-    """
-
-    crossed: bool
-    radial_m: float
-    axis_deg: float
-    course_deg: float
-    approach_deg: float
-    inside_mouth: bool
-    aligned: bool
-
-    @property
-    def captured(self) -> bool:
-        return self.crossed and self.inside_mouth and self.aligned
-
-
-@dataclass(frozen=True)
 class Tracking:
     """Distances of the flown CG path from the planned path up to the arrival (m): cross-track
     (to the nearest point of the path) max and RMS, and the largest distance to the planned
@@ -114,14 +92,19 @@ class Tracking:
 class SitlResult:
     """Outcome of one SITL run; ``histories`` hold the time series (control steps, SI units).
 
-    ``success``: the plan succeeded and the vehicle reached the mouth plane; ``docked``: in
-    addition (3-52) holds at arrival, the nose was captured and no no-fly zone was entered (the
-    CG's path against the spheres, as the planner treats it). ``errors`` are at the arrival,
-    ``errors_at_tf`` at the plan's arrival time (where the thesis stops its SITL runs), both
-    against X(tf) of the problem (the planned u_f when it is free). ``energy_J_actual``: (4-9) of
-    the controller's commands up to the arrival, normalised by that duration, next to the plan's
-    ``energy_J_planned``. ``wall_time_s`` = plan solve + closed loop + this report (the NLP build
-    is not counted); ``real_time_factor`` = ``sim_time_s`` / ``wall_time_s``.
+    ``verdict``: the :class:`~.docking.DockingVerdict` of the flown history
+    (:func:`~.docking.judge_docking`, the definition of docked the simulator node's DockingReport
+    shares: (3-52) at arrival, the nose captured, no no-fly zone entered by the CG's path, as the
+    planner treats it; :meth:`~.docking.DockingVerdict.not_flown` when the plan failed).
+    ``docked``, ``message``, ``tolerances``, ``capture`` and ``nfz_min_clearance_m`` are its;
+    ``success`` (= ``arrived``): the plan succeeded and the vehicle reached the mouth plane.
+    ``errors``, ``within`` and ``arrival_time_s`` are the verdict's at the arrival (None, empty,
+    NaN without one); ``errors_at_tf`` at the plan's arrival time (where the thesis stops its SITL
+    runs), both against X(tf) of the problem (the planned u_f when it is free).
+    ``energy_J_actual``: (4-9) of the controller's commands up to the arrival, normalised by that
+    duration, next to the plan's ``energy_J_planned``. ``wall_time_s`` = plan solve + closed
+    loop + this report (the NLP build is not counted); ``real_time_factor`` = ``sim_time_s`` /
+    ``wall_time_s``.
     ``histories`` keys: ``t`` (K,), ``state`` (K, 17) true plant state [eta, nu_r, 5 thrusts],
     ``estimate`` (K, 7), ``command`` (K, 3) the controller's [Tu, Tw, Tr], ``thruster_command``
     (K, 5) after allocation and saturation, ``waypoint`` (K, 3), ``reference`` (K, 7),
@@ -131,18 +114,9 @@ class SitlResult:
     scenario: str
     method: str
     plan: TrajectoryResult
-    success: bool
-    docked: bool
-    message: str
-    arrived: bool
-    arrival_time_s: float
-    errors: StateErrors | None
+    verdict: DockingVerdict
     errors_at_tf: StateErrors | None
-    tolerances: dict[str, float]
-    within: dict[str, bool]
-    capture: Capture
     tracking: Tracking | None
-    nfz_min_clearance_m: float
     energy_J_actual: float
     energy_J_planned: float
     sim_time_s: float
@@ -152,6 +126,46 @@ class SitlResult:
     seed: int
     uncertainty: float
     histories: dict[str, Array] = field(repr=False, default_factory=dict)
+
+    @property
+    def arrived(self) -> bool:
+        return self.verdict.arrived
+
+    @property
+    def success(self) -> bool:
+        return self.verdict.arrived
+
+    @property
+    def docked(self) -> bool:
+        return self.verdict.docked
+
+    @property
+    def message(self) -> str:
+        return self.verdict.message
+
+    @property
+    def arrival_time_s(self) -> float:
+        return self.verdict.t_s if self.verdict.arrived else math.nan
+
+    @property
+    def errors(self) -> StateErrors | None:
+        return self.verdict.errors if self.verdict.arrived else None
+
+    @property
+    def tolerances(self) -> dict[str, float]:
+        return self.verdict.tolerances
+
+    @property
+    def within(self) -> dict[str, bool]:
+        return dict(self.verdict.within) if self.verdict.arrived else {}
+
+    @property
+    def capture(self) -> Capture:
+        return self.verdict.capture
+
+    @property
+    def nfz_min_clearance_m(self) -> float:
+        return self.verdict.nfz_min_clearance_m
 
     @property
     def real_time_factor(self) -> float:
@@ -196,41 +210,6 @@ class SitlResult:
             "seed": self.seed,
             "uncertainty": self.uncertainty,
         }
-
-
-class ArrivalDetector:
-    """Arrival at the funnel (module docstring): the vehicle's origin on or past the mouth plane
-    (through ``dock`` (3,), normal to the horizontal funnel axis of ``arrival_heading_rad``) within
-    ``radius_m`` of the station."""
-
-    __slots__ = ("dock", "axis", "_dx", "_dy", "_dz", "_ax", "_ay", "_r2")
-
-    def __init__(self, dock: Array, arrival_heading_rad: float, radius_m: float) -> None:
-        self.dock = np.asarray(dock, dtype=float).copy()
-        self._ax, self._ay = math.cos(arrival_heading_rad), math.sin(arrival_heading_rad)
-        self.axis = np.array([self._ax, self._ay, 0.0])
-        self._dx, self._dy, self._dz = (float(a) for a in self.dock)
-        self._r2 = radius_m * radius_m
-
-    def signed_distance(self, x: Array) -> float:
-        """Distance of the origin past the mouth plane along the axis (m, > 0 inside)."""
-        return (x[0] - self._dx) * self._ax + (x[1] - self._dy) * self._ay
-
-    def reached(self, x: Array) -> bool:
-        """True when the state ``x`` (position first) is on/past the plane inside the radius."""
-        ex, ey = x[0] - self._dx, x[1] - self._dy
-        return (ex * self._ax + ey * self._ay >= 0.0
-                and ex * ex + ey * ey + (x[2] - self._dz) ** 2 <= self._r2)
-
-
-def enabling_conditions(errors: StateErrors, station: StationParams) -> dict[str, bool]:
-    """Each docking-enabling condition (3-52) of the arrival ``errors`` against the station's
-    tolerances (keys as :attr:`SitlResult.within`)."""
-    return {"position_m": errors.position_m <= station.position_tolerance_m,
-            "heading_deg": errors.heading_rad <= station.heading_tolerance_rad,
-            "surge_m_s": errors.surge_m_s <= station.surge_tolerance_m_s,
-            "heave_m_s": errors.heave_m_s <= station.heave_tolerance_m_s,
-            "yaw_rate_deg_s": errors.yaw_rate_rad_s <= station.yaw_rate_tolerance_rad_s}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -296,21 +275,11 @@ def simulate_plan(problem: DockingProblem, plan: TrajectoryResult, sim_vehicle: 
     seed = settings.seed if seed is None else int(seed)
     uncertainty = settings.uncertainty if uncertainty is None else float(uncertainty)
     method = method or plan.method
-    station = scenario.station
-    tolerances = {"position_m": station.position_tolerance_m,
-                  "heading_deg": math.degrees(station.heading_tolerance_rad),
-                  "surge_m_s": station.surge_tolerance_m_s,
-                  "heave_m_s": station.heave_tolerance_m_s,
-                  "yaw_rate_deg_s": math.degrees(station.yaw_rate_tolerance_rad_s),
-                  "mouth_radius_m": station.mouth_radius_m,
-                  "approach_deg": math.degrees(0.5 * station.entrance_angle_rad)}
-    no_capture = Capture(False, math.nan, math.nan, math.nan, math.nan, False, False)
     if not plan.success:
         return SitlResult(
-            scenario=scenario.name, method=method, plan=plan, success=False, docked=False,
-            message=f"planner failed: {plan.message}", arrived=False, arrival_time_s=math.nan,
-            errors=None, errors_at_tf=None, tolerances=tolerances, within={}, capture=no_capture,
-            tracking=None, nfz_min_clearance_m=math.nan, energy_J_actual=math.nan,
+            scenario=scenario.name, method=method, plan=plan,
+            verdict=DockingVerdict.not_flown(scenario.station, f"planner failed: {plan.message}"),
+            errors_at_tf=None, tracking=None, energy_J_actual=math.nan,
             energy_J_planned=math.nan, sim_time_s=0.0, plan_solve_time_s=plan_solve_time_s,
             loop_wall_time_s=0.0, wall_time_s=plan_solve_time_s, seed=seed,
             uncertainty=uncertainty)
@@ -351,20 +320,19 @@ def simulate_plan(problem: DockingProblem, plan: TrajectoryResult, sim_vehicle: 
 
     x = initial_plant_state(problem.start, layout.command(plan.u[0]))
     states[0] = x
-    arrival_k = -1
+    plant = PlantStepper(vehicle, x, dt, settings.substeps, arrival)
     message = ""
     k_end = steps
     for k in range(steps):
         t = k * dt
-        est = np.array((x[0], x[1], x[2], x[5], x[6], x[8], x[11])) + noise[k]
+        est = reduced_state(x) + noise[k]
         cmd = controller.command(t, est)
-        thrusts = layout.command(cmd.thrust, x[4], x[10])
         if steady is None:
             c = field_(np.array(x[:3]), t)
-            x = vehicle.step(t, x, thrusts, (float(c[0]), float(c[1]), float(c[2])), dt,
-                             settings.substeps)
+            thrusts = plant.step(cmd.thrust, (float(c[0]), float(c[1]), float(c[2])))
         else:
-            x = vehicle.step(t, x, thrusts, steady, dt, settings.substeps)
+            thrusts = plant.step(cmd.thrust, steady)
+        x = plant.x
         estimates[k] = est
         commands[k] = cmd.thrust
         thruster_cmds[k] = thrusts
@@ -372,13 +340,11 @@ def simulate_plan(problem: DockingProblem, plan: TrajectoryResult, sim_vehicle: 
         references[k] = cmd.reference_state
         cross[k] = cmd.cross_track_m
         states[k + 1] = x
-        if not (math.isfinite(sum(x)) and abs(x[4]) < 1.4):    # NaN/inf, or pitch past 80 deg
+        if plant.diverged:
             message = f"the vehicle diverged at t = {t + dt:.2f} s"
             k_end = k + 1
             break
-        if arrival_k < 0 and arrival.reached(x):
-            arrival_k = k + 1
-        if arrival_k > 0 and t + dt >= tf:
+        if plant.arrival is not None and t + dt >= tf:
             k_end = k + 1
             break
     t_hist = np.arange(k_end + 1) * dt
@@ -387,7 +353,7 @@ def simulate_plan(problem: DockingProblem, plan: TrajectoryResult, sim_vehicle: 
                  "command": commands[:k_end], "thruster_command": thruster_cmds[:k_end],
                  "waypoint": waypoints[:k_end], "reference": references[:k_end],
                  "cross_track": cross[:k_end]}
-    result = _report(problem, plan, scenario, params, settings, tolerances, histories, arrival_k,
+    result = _report(problem, plan, scenario, params, settings, histories, plant.arrival,
                      message, method, seed, uncertainty, plan_solve_time_s)
     loop_time = time.perf_counter() - loop_start   # closed loop and its report
     return dataclasses.replace(result, loop_wall_time_s=loop_time,
@@ -397,21 +363,6 @@ def simulate_plan(problem: DockingProblem, plan: TrajectoryResult, sim_vehicle: 
 # --------------------------------------------------------------------------------------------------
 # Report
 # --------------------------------------------------------------------------------------------------
-
-
-def _axis_signed(points: Array, dock: Array, axis: Array) -> Array:
-    return (points - dock) @ axis
-
-
-def _interpolate(t: Array, values: Array, k: int, s: Array) -> tuple[float, Array]:
-    """Time and values where the signed distance s (zero-crossing between k-1 and k) is zero."""
-    frac = float(-s[k - 1] / (s[k] - s[k - 1])) if s[k] != s[k - 1] else 1.0
-    return (float(t[k - 1] + frac * (t[k] - t[k - 1])),
-            values[k - 1] + frac * (values[k] - values[k - 1]))
-
-
-def _reduced(state12: Array) -> Array:
-    return state12[..., [0, 1, 2, 5, 6, 8, 11]]
 
 
 def _tracking(plan: TrajectoryResult, t: Array, positions: Array) -> Tracking:
@@ -437,78 +388,31 @@ def _tracking(plan: TrajectoryResult, t: Array, positions: Array) -> Tracking:
                     max_time_sync_m=float(sync.max()) if sync.size else math.nan)
 
 
-def capture_check(states: Array, t: Array, dock: Array, axis: Array, nose_x: float,
-                  mouth_radius: float, half_angle: float) -> Capture:
-    """Geometric capture (docs/design.md §5) from a state history: the first crossing of the mouth plane
-    (through ``dock``, normal to the unit funnel ``axis``) by the nose, ``nose_x`` ahead of the
-    origin, within 5 mouth radii of the axis; judged against ``mouth_radius`` (R_d) and
-    ``half_angle`` (alpha_d / 2, rad).
-
-    Parameters
-    ----------
-    states : (K, >=12) 6-DoF states; t : (K,) times (s); dock : (3,) station position (m).
-    """
-    noses = np.array([nose_position(s, nose_x) for s in states])
-    s = _axis_signed(noses, dock, axis)
-    hits = np.nonzero((s[1:] >= 0.0) & (s[:-1] < 0.0))[0]
-    for k0 in hits:
-        k = int(k0) + 1
-        _, nose = _interpolate(t, noses, k, s)
-        offset = nose - dock
-        radial = float(np.linalg.norm(offset - (offset @ axis) * axis))
-        if radial > 5.0 * mouth_radius:
-            continue
-        _, st = _interpolate(t, states, k, s)
-        theta, psi = st[4], st[5]
-        body = np.array([math.cos(theta) * math.cos(psi), math.cos(theta) * math.sin(psi),
-                         -math.sin(theta)])
-        course = noses[k] - noses[k - 1]
-        angle = (lambda v: math.degrees(math.acos(max(-1.0, min(1.0, float(v @ axis)
-                                                                / np.linalg.norm(v))))))
-        axis_deg, course_deg = angle(body), angle(course)
-        approach = max(axis_deg, course_deg)
-        return Capture(True, radial, axis_deg, course_deg, approach, radial <= mouth_radius,
-                       approach <= math.degrees(half_angle))
-    return Capture(False, math.nan, math.nan, math.nan, math.nan, False, False)
-
-
 def _report(problem: DockingProblem, plan: TrajectoryResult, scenario: Scenario,
-            params: SimVehicleParams, settings: SitlSettings, tolerances: dict[str, float],
-            h: dict[str, Array], arrival_k: int, message: str, method: str, seed: int,
-            uncertainty: float, solve_time: float) -> SitlResult:
+            params: SimVehicleParams, settings: SitlSettings, h: dict[str, Array],
+            arrival: Arrival | None, message: str, method: str, seed: int, uncertainty: float,
+            solve_time: float) -> SitlResult:
     t, states = h["t"], h["state"]
-    dock = problem.dock_position
-    axis = np.array([math.cos(problem.arrival_heading_rad),
-                     math.sin(problem.arrival_heading_rad), 0.0])
     uf = float(plan.x[-1, 4])
     target = problem.final_state(None if problem.arrival_surge_m_s is not None else uf)
-    station = scenario.station
-
-    arrived = arrival_k > 0
-    if arrived:
-        s = _axis_signed(states[:, :3], dock, axis)
-        t_arr, st = _interpolate(t, states, arrival_k, s)
-        errors: StateErrors | None = StateErrors.between(_reduced(st[:12]), target)
-        horizon = arrival_k
+    if arrival is not None:
+        horizon = arrival.index
     else:
-        t_arr, errors, horizon = math.nan, None, len(t) - 1
+        horizon = len(t) - 1
         message = message or (f"no arrival: the vehicle did not reach the mouth plane within "
                               f"{settings.arrival_radius_m:g} m of the station by "
                               f"t = {t[-1]:.1f} s")
     errors_tf = None
     if t[-1] >= plan.tf:
         at_tf = np.array([np.interp(plan.tf, t, states[:, j]) for j in range(12)])
-        errors_tf = StateErrors.between(_reduced(at_tf), target)
+        errors_tf = StateErrors.between(reduced_state(at_tf), target)
 
-    within = enabling_conditions(errors, station) if errors is not None else {}
-    capture = capture_check(states[:, :12], t, dock, axis, params.nose_x_m, station.mouth_radius_m,
-                       0.5 * station.entrance_angle_rad)
+    verdict = judge_docking(t, states, arrival, target, station=scenario.station,
+                            dock=problem.dock_position,
+                            arrival_heading_rad=problem.arrival_heading_rad,
+                            nose_x_m=params.nose_x_m, no_fly_zones=problem.no_fly_zones,
+                            reason=message)
     tracking = _tracking(plan, t[:horizon + 1], states[:horizon + 1, :3])
-
-    clearance = math.inf
-    for zone in problem.no_fly_zones:
-        d = np.linalg.norm(states[:, :3] - zone.center, axis=1) - zone.radius_m
-        clearance = min(clearance, float(d.min()))
 
     cmd = h["command"][:horizon]
     duration = horizon * (t[1] - t[0]) if horizon > 0 else math.nan
@@ -516,21 +420,9 @@ def _report(problem: DockingProblem, plan: TrajectoryResult, scenario: Scenario,
               if horizon > 0 else math.nan)
     tp, _, up = dense_samples(plan, 2001)
     energy_plan = problem.energy_index(plan.tf, float(simpson(np.sum(up ** 2, axis=1), x=tp)))
-
-    docked = (arrived and all(within.values()) and capture.captured and clearance >= 0.0)
-    if not message:
-        failed = [k for k, ok in within.items() if not ok]
-        if not capture.captured:
-            failed.append("capture")
-        if clearance < 0.0:
-            failed.append("no-fly zone entered")
-        message = "docked" if docked else "not docked: " + ", ".join(failed)
-    sim_time = float(t[-1])
     return SitlResult(
-        scenario=scenario.name, method=method, plan=plan, success=arrived, docked=docked,
-        message=message, arrived=arrived, arrival_time_s=t_arr, errors=errors,
-        errors_at_tf=errors_tf, tolerances=tolerances, within=within, capture=capture,
-        tracking=tracking, nfz_min_clearance_m=clearance, energy_J_actual=energy,
-        energy_J_planned=energy_plan, sim_time_s=sim_time, plan_solve_time_s=solve_time,
+        scenario=scenario.name, method=method, plan=plan, verdict=verdict,
+        errors_at_tf=errors_tf, tracking=tracking, energy_J_actual=energy,
+        energy_J_planned=energy_plan, sim_time_s=float(t[-1]), plan_solve_time_s=solve_time,
         loop_wall_time_s=math.nan, wall_time_s=math.nan, seed=seed,
         uncertainty=uncertainty, histories=h)

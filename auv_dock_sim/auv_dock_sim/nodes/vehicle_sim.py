@@ -7,7 +7,8 @@ estimated odometry (:data:`topics.ODOMETRY`) and the ground truth (:data:`topics
 (``map`` ENU / ``base_link`` FLU, velocity over ground; the truth only while subscribed) before
 the clock, a ``UsblFix``
 (:data:`topics.USBL_FIX`) every ``usbl_period_s``, and once, at the arrival at the funnel or the
-mission timeout, a ``DockingReport`` (:data:`topics.DOCKING_REPORT`, latched). It applies the
+mission timeout, a ``DockingReport`` (:data:`topics.DOCKING_REPORT`, latched): the simulator's
+:class:`~auv_dock_sim.core.docking.DockingVerdict` whole (:func:`verdict_to_msg`). It applies the
 latest ``WrenchStamped`` (:data:`topics.THRUST_COMMAND`) at the next step (zero-order hold) and
 reads the planned arrival surge from :data:`topics.TRAJECTORY` when the scenario leaves it free.
 
@@ -48,11 +49,12 @@ from auv_dock_guidance.nodes.entry import run_node_main
 from auv_dock_guidance.nodes.parameters import declare_settings, load_node_settings
 from auv_dock_msgs.msg import DockingReport, ReferenceTrajectory, UsblFix
 
-from ..core.simulator import ArrivalReport, Simulator, SimulatorSettings
+from ..core.docking import DockingVerdict
+from ..core.simulator import Simulator, SimulatorSettings
 from ..core.sitl import SitlSettings
 
-__all__ = ["VehicleSimNode", "VehicleSimNodeSettings", "drain", "main", "report_to_msg",
-           "run_lockstep"]
+__all__ = ["VehicleSimNode", "VehicleSimNodeSettings", "drain", "main", "run_lockstep",
+           "verdict_to_msg"]
 
 NODE_NAME = "vehicle_sim"
 SECTION = f"{NODE_NAME}.ros__parameters"
@@ -80,22 +82,31 @@ def config_file(config_dir: Path | None = None) -> Path:
         f"{NODE_NAME}.yaml"
 
 
-def report_to_msg(report: ArrivalReport, station, t: float,
-                  frame_id: str = topics.MAP_NED_FRAME) -> DockingReport:
-    """auv_dock_msgs/DockingReport of a core :class:`ArrivalReport` (``map_ned``)."""
-    e, w = report.errors, report.within
+def verdict_to_msg(verdict: DockingVerdict,
+                   frame_id: str = topics.MAP_NED_FRAME) -> DockingReport:
+    """auv_dock_msgs/DockingReport carrying a core :class:`DockingVerdict` whole (``map_ned``;
+    stamped with the verdict's time: the arrival, else the end of the mission)."""
+    nan = math.nan
+    e, w, c, station = verdict.errors, verdict.within, verdict.capture, verdict.station
     msg = DockingReport(
-        position_error_m=e.position_m, heading_error_rad=e.heading_rad,
-        surge_error_m_s=e.surge_m_s, heave_error_m_s=e.heave_m_s,
-        yaw_rate_error_rad_s=e.yaw_rate_rad_s,
+        arrived=verdict.arrived,
+        position_error_m=e.position_m if e else nan, heading_error_rad=e.heading_rad if e else nan,
+        surge_error_m_s=e.surge_m_s if e else nan, heave_error_m_s=e.heave_m_s if e else nan,
+        yaw_rate_error_rad_s=e.yaw_rate_rad_s if e else nan,
         position_tolerance_m=station.position_tolerance_m,
         heading_tolerance_rad=station.heading_tolerance_rad,
         surge_tolerance_m_s=station.surge_tolerance_m_s,
         heave_tolerance_m_s=station.heave_tolerance_m_s,
         yaw_rate_tolerance_rad_s=station.yaw_rate_tolerance_rad_s,
-        position_ok=w["position_m"], heading_ok=w["heading_deg"], surge_ok=w["surge_m_s"],
-        heave_ok=w["heave_m_s"], yaw_rate_ok=w["yaw_rate_deg_s"], success=report.success)
-    msg.header.stamp = conv.seconds_to_time(t)
+        position_ok=w.get("position_m", False), heading_ok=w.get("heading_deg", False),
+        surge_ok=w.get("surge_m_s", False), heave_ok=w.get("heave_m_s", False),
+        yaw_rate_ok=w.get("yaw_rate_deg_s", False),
+        capture_radial_m=c.radial_m, approach_angle_rad=math.radians(c.approach_deg),
+        mouth_radius_m=station.mouth_radius_m,
+        approach_tolerance_rad=0.5 * station.entrance_angle_rad, captured=c.captured,
+        nfz_min_clearance_m=verdict.nfz_min_clearance_m, success=verdict.docked,
+        message=verdict.message)
+    msg.header.stamp = conv.seconds_to_time(verdict.t_s)
     msg.header.frame_id = frame_id
     return msg
 
@@ -195,15 +206,17 @@ class VehicleSimNode(ManagedNode):
             msg.header.frame_id = self.frames.body
             self._fix_pub.publish(msg)
             self.fixes_published += 1
-        if self.sim.report is not None and self.report is None:
-            r = self.sim.report
-            self.report = report_to_msg(r, self.sim.scenario.station, r.t, self.frames.map_ned)
+        if self.sim.verdict is not None and self.report is None:
+            v = self.sim.verdict
+            self.report = verdict_to_msg(v, self.frames.map_ned)
             self._report_pub.publish(self.report)
-            e = r.errors
+            e, c = v.errors, v.capture
             self.get_logger().info(
-                f"{r.message} at t = {r.t:.2f} s: position {e.position_m:.3f} m, heading "
+                f"{v.message} at t = {v.t_s:.2f} s: position {e.position_m:.3f} m, heading "
                 f"{math.degrees(e.heading_rad):.2f} deg, surge {e.surge_m_s:.3f} m/s, heave "
-                f"{e.heave_m_s:.3f} m/s, yaw rate {math.degrees(e.yaw_rate_rad_s):.2f} deg/s")
+                f"{e.heave_m_s:.3f} m/s, yaw rate {math.degrees(e.yaw_rate_rad_s):.2f} deg/s; "
+                f"nose {c.radial_m:.3f} m off the axis, approach {c.approach_deg:.2f} deg; "
+                f"no-fly clearance {v.nfz_min_clearance_m:.2f} m")
         return not self.sim.done
 
     def graph_ready(self) -> bool:
