@@ -19,10 +19,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_dock_guidance.core.config import (BODY_M, COUPLING, DRAG, DURATION_S, GRAVITY_M_S2,
-                                           HYDRODYNAMIC, INERTIA_KG_M2, MASS_KG, THRUST_N,
-                                           ConfigError, VehicleParams, format_number,
-                                           from_mapping, load_vehicle, read_yaml)
+from auv_dock_guidance.core.config import (
+    BODY_M,
+    COUPLING,
+    DRAG,
+    DURATION_S,
+    GRAVITY_M_S2,
+    HYDRODYNAMIC,
+    INERTIA_KG_M2,
+    MASS_KG,
+    THRUST_N,
+    ConfigError,
+    VehicleParams,
+    format_number,
+    from_mapping,
+    load_vehicle,
+    read_yaml,
+)
 
 __all__ = ["SimVehicleParams", "load_sim_vehicle"]
 
@@ -270,8 +283,8 @@ def load_sim_vehicle(name_or_path: str | Path, config_dir: Path | None = None) -
     nose position), ``added_mass`` (the diagonal of (3-9), <= 0, and the sway-yaw / heave-pitch
     couplings), ``damping`` (linear and quadratic drag of sway, roll and pitch, <= 0; surge, heave
     and yaw are taken from ``reduced_model``), ``lift`` (body/fin lift and cross-flow drag) and
-    ``thrusters`` (lag time constant, saturations, pair positions on x_b, pitch-hold gains). The effective inertias
-    m - X_udot, m - Z_wdot and I_z - N_rdot must equal the reduced model's ``mass_surge_kg``,
+    ``thrusters`` (lag time constant, saturations, pair positions on x_b, pitch-hold gains). The
+    effective inertias m - X_udot, m - Z_wdot and I_z - N_rdot must equal the reduced model's ``mass_surge_kg``,
     ``mass_heave_kg`` and ``inertia_yaw_kg_m2``, and the generalised thrust limits and the time
     constant of the thrusters the vehicle's ``actuators:`` section.
 

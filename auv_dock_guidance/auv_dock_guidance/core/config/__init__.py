@@ -17,16 +17,63 @@ import load_scenario``). The simulator's 6-DoF model (a vehicle file's ``sim:`` 
 
 from __future__ import annotations
 
-from .files import (CONFIG_DIR_ENV, ConfigLoader, default_config_dir, load_settings, read_yaml,
-                    scenario_names, yaml_load)
-from .model import (Actuators, DockPose, Limits, NoFlyZone, Objective, Scenario, StartState,
-                    StationParams, VehicleParams, load_scenario, load_station, load_vehicle)
-from .validation import (ANGLE_DEG, BODY_M, COUPLING, DEPTH_M, DIFFUSION_M2_S, DISTANCE_M, DRAG,
-                         DURATION_S, FREQUENCY_HZ, GAIN, GRAVITY_M_S2, HYDRODYNAMIC, INERTIA_KG_M2,
-                         MASS_KG, MOMENT_NM, MOMENT_RATE_NM_S, NOISE_COEFFICIENT_1_M2, POSITION_M,
-                         QUANTITIES, RATE_DEG_S, SPEED_M_S, THRUST_N, THRUST_RATE_N_S, WEIGHT,
-                         ConfigError, Quantity, UnknownNameError, check_value, describe_range,
-                         display_path, format_number, from_mapping)
+from .files import (
+                    CONFIG_DIR_ENV,
+                    ConfigLoader,
+                    default_config_dir,
+                    load_settings,
+                    read_yaml,
+                    scenario_names,
+                    yaml_load,
+)
+from .model import (
+                    Actuators,
+                    DockPose,
+                    Limits,
+                    NoFlyZone,
+                    Objective,
+                    Scenario,
+                    StartState,
+                    StationParams,
+                    VehicleParams,
+                    load_scenario,
+                    load_station,
+                    load_vehicle,
+)
+from .validation import (
+                    ANGLE_DEG,
+                    BODY_M,
+                    COUPLING,
+                    DEPTH_M,
+                    DIFFUSION_M2_S,
+                    DISTANCE_M,
+                    DRAG,
+                    DURATION_S,
+                    FREQUENCY_HZ,
+                    GAIN,
+                    GRAVITY_M_S2,
+                    HYDRODYNAMIC,
+                    INERTIA_KG_M2,
+                    MASS_KG,
+                    MOMENT_NM,
+                    MOMENT_RATE_NM_S,
+                    NOISE_COEFFICIENT_1_M2,
+                    POSITION_M,
+                    QUANTITIES,
+                    RATE_DEG_S,
+                    SPEED_M_S,
+                    THRUST_N,
+                    THRUST_RATE_N_S,
+                    WEIGHT,
+                    ConfigError,
+                    Quantity,
+                    UnknownNameError,
+                    check_value,
+                    describe_range,
+                    display_path,
+                    format_number,
+                    from_mapping,
+)
 
 __all__ = [
     "ANGLE_DEG", "BODY_M", "CONFIG_DIR_ENV", "COUPLING", "DEPTH_M", "DIFFUSION_M2_S", "DISTANCE_M",

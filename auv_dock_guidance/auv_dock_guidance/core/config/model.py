@@ -24,10 +24,28 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .files import _is_path_like, _resolve, read_yaml
-from .validation import (ANGLE_DEG, BODY_M, DEPTH_M, DISTANCE_M, DRAG, DURATION_S, INERTIA_KG_M2,
-                         MASS_KG, MOMENT_NM, MOMENT_RATE_NM_S, POSITION_M, RATE_DEG_S, SPEED_M_S,
-                         THRUST_N, THRUST_RATE_N_S, WEIGHT, ConfigError, _describe, format_number,
-                         from_mapping)
+from .validation import (
+    ANGLE_DEG,
+    BODY_M,
+    DEPTH_M,
+    DISTANCE_M,
+    DRAG,
+    DURATION_S,
+    INERTIA_KG_M2,
+    MASS_KG,
+    MOMENT_NM,
+    MOMENT_RATE_NM_S,
+    POSITION_M,
+    RATE_DEG_S,
+    SPEED_M_S,
+    THRUST_N,
+    THRUST_RATE_N_S,
+    WEIGHT,
+    ConfigError,
+    _describe,
+    format_number,
+    from_mapping,
+)
 
 __all__ = [
     "Actuators",
