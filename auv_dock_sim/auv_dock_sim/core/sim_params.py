@@ -284,9 +284,9 @@ def load_sim_vehicle(name_or_path: str | Path, config_dir: Path | None = None) -
     couplings), ``damping`` (linear and quadratic drag of sway, roll and pitch, <= 0; surge, heave
     and yaw are taken from ``reduced_model``), ``lift`` (body/fin lift and cross-flow drag) and
     ``thrusters`` (lag time constant, saturations, pair positions on x_b, pitch-hold gains). The
-    effective inertias m - X_udot, m - Z_wdot and I_z - N_rdot must equal the reduced model's ``mass_surge_kg``,
-    ``mass_heave_kg`` and ``inertia_yaw_kg_m2``, and the generalised thrust limits and the time
-    constant of the thrusters the vehicle's ``actuators:`` section.
+    effective inertias m - X_udot, m - Z_wdot and I_z - N_rdot must equal the reduced model's
+    ``mass_surge_kg``, ``mass_heave_kg`` and ``inertia_yaw_kg_m2``, and the generalised thrust
+    limits and the time constant of the thrusters the vehicle's ``actuators:`` section.
 
     Parameters
     ----------
