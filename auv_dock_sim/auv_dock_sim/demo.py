@@ -5,8 +5,10 @@ vehicle_sim, with mcap_recorder writing every topic, on rclpy's EventsExecutor (
 time against 4.6x with the SingleThreadedExecutor, back to back). As fast as possible the
 simulator steps in lockstep with the controller's commands; with a real-time factor it runs on its
 own timer.
-The run's report is computed from the recording itself (:mod:`auv_dock_sim.recording`), so what
-the demo prints is what a replay of ``run.mcap`` shows.
+The verdict is the one the graph published: each vehicle_sim's live DockingReport (the
+:class:`~auv_dock_sim.core.docking.DockingVerdict` whole), as a dict by the one DockingReport
+conversion, :func:`auv_dock_sim.recording.docking_report_fields`. The recording is read back for
+the figures and the planner's statuses; a report it failed to record shows in ``mcap.lost``.
 """
 
 from __future__ import annotations
@@ -34,13 +36,13 @@ from auv_dock_guidance.nodes.idvd_planner import IdvdPlannerNode
 
 from .nodes.mcap_recorder import McapRecorderNode
 from .nodes.vehicle_sim import VehicleSimNode, run_lockstep
-from .recording import RecordedRun, load_run, summarise
+from .recording import RecordedRun, docking_report_fields, load_run, summarise
 
 
 @dataclass(frozen=True)
 class DemoRun:
-    """Outcome of :func:`run_demo`: the recording as read back, its summary, and the live
-    figures."""
+    """Outcome of :func:`run_demo`: the recording as read back, its summary with the first
+    vehicle's live verdict, and the live figures."""
 
     recording: RecordedRun
     summary: dict[str, Any]
@@ -183,8 +185,11 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
             node.destroy_node()
         rclpy.try_shutdown(context=context)
     recording = load_run(mcap_path)
-    return DemoRun(recording, summarise(recording), mcap_path, latencies, sim_t, wall, published,
-                   recorded, reports)
+    first = reports[namespaces[0] or "/"]
+    # the live verdict (an empty mapping: the mission did not end, no verdict)
+    verdict = docking_report_fields(first) if first is not None else {}
+    return DemoRun(recording, summarise(recording, report=verdict), mcap_path, latencies, sim_t,
+                   wall, published, recorded, reports)
 
 
 def refuse_if_busy(context: Context, namespaces: list[str], listen_s: float = 1.0) -> None:
@@ -235,9 +240,8 @@ def demo_report(run: DemoRun) -> dict[str, Any]:
     s = run.summary
     lat_ms = [1e3 * v for v in run.latencies_s]
     return {
-        # the recording's verdict (what a replay shows) and every vehicle's live one
-        "docked": bool(s["docked"]) and all(r is not None and r.success
-                                            for r in run.reports.values()),
+        # every vehicle's live verdict (the summary holds the first vehicle's)
+        "docked": all(r is not None and r.success for r in run.reports.values()),
         "errors": s["errors"],
         "tolerances": s.get("tolerances"),
         "plans": s["plans"],

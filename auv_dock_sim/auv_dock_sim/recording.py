@@ -46,18 +46,19 @@ scans clean is then read through its index in log-time order; an unfinalised, tr
 damaged one from what the scan could read (bad chunks skipped, stopping at the first record that
 does not parse), sorted by log time, with :attr:`Recording.scan` saying what was recovered.
 Decoding uses ``mcap_ros2`` (a pure-Python CDR decoder driven by the schema text): this module
-imports neither rclpy nor any ``*_msgs`` package, and reading needs neither. :func:`report_main`
-is ``auv-dock report FILE.mcap``: plots and the docking report of a recorded run, no ROS graph or
-rclpy involved; it converts frames (ENU/FLU topics to the core's NED/FRD) with the graph's one
-conversion module, ``auv_dock_guidance.nodes.conversions``, which imports the generated message
-packages (not rclpy) and reads mcap_ros2's decoded messages as they are.
+imports neither rclpy nor any ``*_msgs`` package, and reading needs neither. :func:`load_run` and
+:func:`summarise` give the docking report of a recorded run (``auv-dock report FILE.mcap``,
+:mod:`auv_dock_sim.commands.report`), no ROS graph or rclpy involved; :func:`load_run` converts
+frames (ENU/FLU topics to the core's NED/FRD) with the graph's one conversion module,
+``auv_dock_guidance.nodes.conversions``, which imports the generated message packages (not rclpy)
+and reads mcap_ros2's decoded messages as they are. :func:`docking_report_fields` is the one
+DockingReport -> dict conversion (the recording's report and the demo's live one).
 """
 
 from __future__ import annotations
 
 import functools
 import importlib
-import json
 import math
 import os
 import re
@@ -1217,7 +1218,7 @@ def load_run(path: str | os.PathLike[str]) -> RecordedRun:
         elif kind == POSE_TYPE:  # station estimate
             docks.append(conv.msg_to_dock_estimate(msg)[1])
         elif kind == REPORT_TYPE:
-            run.report = _report_fields(msg)
+            run.report = docking_report_fields(msg)
         elif kind == CLOCK_TYPE:
             clock.append(_stamp_s(msg.clock))
     run.flown_t = np.array(flown_t, dtype=np.float64)
@@ -1232,12 +1233,28 @@ def load_run(path: str | os.PathLike[str]) -> RecordedRun:
     return run
 
 
-def _report_fields(msg: Any) -> dict[str, Any]:
-    """A DockingReport as the JSON contract's ``errors``/``tolerances``/``within`` (deg for
-    angles)."""
+def docking_report_fields(msg: Any) -> dict[str, Any]:
+    """Every field of an ``auv_dock_msgs/DockingReport`` (generated or decoded by mcap_ros2) as
+    the JSON contract's dict (degrees in the ``*_deg`` keys): ``docked`` (``success``),
+    ``arrived``, ``message``, ``errors``, ``tolerances`` and ``within_tolerances`` of (3-52),
+    ``capture{captured, radial_m, approach_deg, mouth_radius_m, approach_tolerance_deg}``,
+    ``nfz{min_clearance_m}`` and ``stamp_s``.
+
+    A recording made before a field existed decodes with its own (embedded) schema and lacks it:
+    that value is None.
+    """
     deg = math.degrees
+
+    def get(name: str, kind: type = float, scale: Any = None) -> Any:
+        value = getattr(msg, name, None)
+        if value is None:
+            return None
+        return kind(value) if scale is None else scale(value)
+
     return {
         "docked": bool(msg.success),
+        "arrived": get("arrived", bool),
+        "message": get("message", str),
         "errors": {"position_m": msg.position_error_m, "heading_deg": deg(msg.heading_error_rad),
                    "surge_m_s": msg.surge_error_m_s, "heave_m_s": msg.heave_error_m_s,
                    "yaw_rate_deg_s": deg(msg.yaw_rate_error_rad_s)},
@@ -1250,26 +1267,40 @@ def _report_fields(msg: Any) -> dict[str, Any]:
                               "heading_deg": bool(msg.heading_ok),
                               "surge_m_s": bool(msg.surge_ok), "heave_m_s": bool(msg.heave_ok),
                               "yaw_rate_deg_s": bool(msg.yaw_rate_ok)},
+        "capture": {"captured": get("captured", bool), "radial_m": get("capture_radial_m"),
+                    "approach_deg": get("approach_angle_rad", scale=deg),
+                    "mouth_radius_m": get("mouth_radius_m"),
+                    "approach_tolerance_deg": get("approach_tolerance_rad", scale=deg)},
+        "nfz": {"min_clearance_m": get("nfz_min_clearance_m")},
         "stamp_s": _stamp_s(msg.header.stamp),
     }
 
 
-def summarise(run: RecordedRun) -> dict[str, Any]:
-    """The report of a recorded run as one JSON-ready dict: ``docked``, ``errors``,
-    ``tolerances``, ``within_tolerances``, ``plans{count, accepted, rejected}`` (PlannerStatus
-    messages), ``sim_time_s`` (span of /clock, else of the log times), ``mcap{path, messages,
-    topics, complete, recovery}`` (``recovery``: the line of :meth:`ScanReport.describe` for an
-    unfinalised or damaged file, else null) and ``message`` (what the verdict rests on)."""
-    report = run.report
+def summarise(run: RecordedRun, report: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The report of a recorded run as one JSON-ready dict: ``docked``, ``arrived``, ``errors``,
+    ``tolerances``, ``within_tolerances``, ``capture``, ``nfz`` (of
+    :func:`docking_report_fields`; None for fields a recording lacks), ``plans{count, accepted,
+    rejected}`` (PlannerStatus messages), ``sim_time_s`` (span of /clock, else of the log times),
+    ``mcap{path, messages, topics, complete, recovery}`` (``recovery``: the line of
+    :meth:`ScanReport.describe` for an unfinalised or damaged file, else null) and ``message``
+    (the verdict's own line, or what the verdict rests on).
+
+    ``report``: the verdict to report, as :func:`docking_report_fields` gives it (the demo passes
+    the live DockingReport; an empty mapping: no verdict); default the recording's.
+    """
+    report = run.report if report is None else report
     accepted = sum(1 for s in run.statuses if s["accepted"])
     span = run.clock_span_s or run.log_span_s
     return {
         "docked": bool(report and report["docked"]),
-        "message": ("docking report recorded" if report else
+        "arrived": report.get("arrived") if report else None,
+        "message": ((report.get("message") or "docking report recorded") if report else
                     "no DockingReport in the recording (mission unfinished)"),
         "errors": _finite(report["errors"]) if report else None,
         "tolerances": _finite(report["tolerances"]) if report else None,
         "within_tolerances": report["within_tolerances"] if report else None,
+        "capture": _finite(report["capture"]) if report else None,
+        "nfz": _finite(report["nfz"]) if report else None,
         "plans": {"count": len(run.statuses), "accepted": accepted,
                   "rejected": len(run.statuses) - accepted,
                   "trajectories": len(run.plans)},
@@ -1281,85 +1312,17 @@ def summarise(run: RecordedRun) -> dict[str, Any]:
     }
 
 
-def _finite(values: Mapping[str, float]) -> dict[str, float | None]:
-    return {k: (float(v) if math.isfinite(v) else None) for k, v in values.items()}
-
-
-def report_table(summary: Mapping[str, Any]) -> str:
-    """The docking report of :func:`summarise` as an aligned text table."""
-    e, tol, ok = (summary["errors"] or {}, summary["tolerances"] or {},
-                  summary["within_tolerances"] or {})
-
-    def err(key: str, unit: str, spec: str) -> str:
-        if e.get(key) is None:
-            return "n/a"
-        mark = "ok" if ok.get(key) else "EXCEEDS"
-        return f"{format(e[key], spec)} {unit} (<= {format(tol[key], '.4g')}; {mark})"
-
-    plans, mcap = summary["plans"], summary["mcap"]
-    sim = summary["sim_time_s"]
-    rows = [
-        ("result", f"{'DOCKED' if summary['docked'] else 'NOT DOCKED'}: {summary['message']}"),
-        ("position error", err("position_m", "m", ".3f")),
-        ("heading error", err("heading_deg", "deg", ".2f")),
-        ("surge error", err("surge_m_s", "m/s", ".4f")),
-        ("heave error", err("heave_m_s", "m/s", ".4f")),
-        ("yaw-rate error", err("yaw_rate_deg_s", "deg/s", ".2f")),
-        ("plans", f"{plans['count']} solves: {plans['accepted']} accepted, "
-                  f"{plans['rejected']} rejected ({plans['trajectories']} trajectories)"),
-        ("sim time", "n/a" if sim is None else f"{sim:.1f} s"),
-        ("recording", f"{mcap['path']}: {mcap['messages']} messages"),
-    ]
-    rows += [(f"  {topic}", str(count)) for topic, count in sorted(mcap["topics"].items())]
-    width = max(len(k) for k, _ in rows)
-    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
-
-
-def report_main(path: Path, out_dir: Path | None, as_json: bool) -> int:
-    """``auv-dock report FILE.mcap``: plots and the docking report of a recorded run.
-
-    Writes the figures of :func:`auv_dock_sim.plots_recording.plot_run` to ``out_dir`` (default:
-    the directory the file, or the bag directory, is in) and prints the report table, or with
-    ``as_json`` exactly one JSON object (:func:`summarise` plus ``plots``).
-
-    ``path`` may be a rosbag2 bag directory. An unfinalised, truncated or damaged file is
-    reported from what is readable of it, with one warning line on stderr saying how much that
-    is (:meth:`ScanReport.describe`).
-
-    Returns
-    -------
-    int
-        0 docked, 1 the recording says not docked (or has no docking report), 2 the file is
-        missing or nothing of it is readable (one-line message on stderr).
-    """
-    from .commands.common import EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED
-
-    path = Path(path)
-    try:
-        run = load_run(path)
-    except RecordingError as err:
-        print(f"auv-dock report: error: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    if run.scan is not None and not run.scan.complete:
-        print(f"auv-dock report: warning: {run.scan.describe()}", file=sys.stderr)
-    summary = summarise(run)
-    from .plots_recording import plot_run  # matplotlib only when a report is made
-
-    summary["plots"] = [str(p) for p in plot_run(run, path.parent if out_dir is None
-                                                  else Path(out_dir))]  # a bag: beside it
-    if as_json:
-        print(json.dumps(summary, indent=2))
-    else:
-        print(report_table(summary))
-        print("plots written: " + ", ".join(summary["plots"]))
-    return EXIT_OK if summary["docked"] else EXIT_SOLVER_FAILED
+def _finite(values: Mapping[str, Any]) -> dict[str, Any]:
+    """JSON-ready: non-finite numbers as None (booleans, strings and None as they are)."""
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+            for k, v in values.items()}
 
 
 __all__ = [
     "BAG_METADATA_FILE", "COMPRESSIONS", "ChannelInfo", "McapWriter", "MessageDefinitionError",
     "QOS_KEY", "RawMessage", "RecordedPlan", "RecordedRun", "Recording", "RecordingError",
     "ROSBAG2_VERSION", "ScanReport", "TYPE_HASH_KEY", "bag_metadata", "default_recovered_path",
-    "definition_file", "dump_qos_profiles", "full_type_name", "import_message_type",
-    "interface_prefixes", "iter_decoded_messages", "iter_raw_messages", "load_run",
-    "mcap_file_of", "message_counts", "message_definition", "parse_qos_profiles", "qos_profile",
-    "read_channels", "recover", "report_main", "report_table", "split_type_name", "summarise"]
+    "definition_file", "docking_report_fields", "dump_qos_profiles", "full_type_name",
+    "import_message_type", "interface_prefixes", "iter_decoded_messages", "iter_raw_messages",
+    "load_run", "mcap_file_of", "message_counts", "message_definition", "parse_qos_profiles",
+    "qos_profile", "read_channels", "recover", "split_type_name", "summarise"]

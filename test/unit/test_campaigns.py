@@ -14,7 +14,6 @@ import math
 import os
 import subprocess
 import sys
-import types
 from pathlib import Path
 from typing import Any
 
@@ -283,9 +282,10 @@ def test_cli_report_of_an_mcap_file(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert err.count("\n") == 0 and "run.mcap" in err
 
     calls: list[tuple[Any, ...]] = []
-    fake = types.ModuleType("auv_dock_sim.recording")
-    fake.report_main = lambda path, out_dir, as_json: calls.append((path, out_dir, as_json)) or 0
-    monkeypatch.setitem(sys.modules, "auv_dock_sim.recording", fake)
+    from auv_dock_sim.commands import report as report_command
+
+    monkeypatch.setattr(report_command, "report_main",
+                        lambda path, out_dir, as_json: calls.append((path, out_dir, as_json)) or 0)
     assert main(["report", str(recording), "--json"]) == 0
     assert calls == [(recording, None, True)]
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -23,6 +24,7 @@ from auv_dock_guidance.nodes import topics
 from auv_dock_msgs.msg import DockingReport, NoFlyZone, NoFlyZoneArray, PlannerStatus
 from auv_dock_msgs.msg import ReferenceTrajectory
 from auv_dock_sim import recording
+from auv_dock_sim.commands.report import report_main
 from auv_dock_sim.plots_recording import FIGURES
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -177,7 +179,11 @@ def write_demo_recording(path: Path, *, docked: bool = True, compression: str = 
                            heading_tolerance_rad=math.radians(9.0), surge_tolerance_m_s=0.02,
                            heave_tolerance_m_s=0.02, yaw_rate_tolerance_rad_s=math.radians(6.0),
                            position_ok=True, heading_ok=docked, surge_ok=True, heave_ok=True,
-                           yaw_rate_ok=True, success=docked)
+                           yaw_rate_ok=True, arrived=True, capture_radial_m=0.2,
+                           approach_angle_rad=math.radians(1.5), mouth_radius_m=0.5,
+                           approach_tolerance_rad=math.radians(30.0), captured=True,
+                           nfz_min_clearance_m=0.04, success=docked,
+                           message="docked" if docked else "not docked: heading_deg")
     add(names.DOCKING_REPORT, report, 60.0)
     types = {names.CLOCK: "rosgraph_msgs/msg/Clock", names.ODOMETRY: "nav_msgs/msg/Odometry",
              names.ODOMETRY_TRUTH: "nav_msgs/msg/Odometry",
@@ -286,9 +292,13 @@ def test_load_run_in_core_frames(demo_mcap: tuple[Path, dict[str, Any]]) -> None
 def test_report_json_contract(demo_mcap: tuple[Path, dict[str, Any]], tmp_path: Path,
                               capsys: pytest.CaptureFixture[str]) -> None:
     path, expected = demo_mcap
-    assert recording.report_main(path, tmp_path / "plots", True) == 0
+    assert report_main(path, tmp_path / "plots", True) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["docked"] is True
+    assert out["docked"] is True and out["arrived"] is True and out["message"] == "docked"
+    assert out["capture"] == {"captured": True, "radial_m": 0.2,
+                              "approach_deg": pytest.approx(1.5),
+                              "mouth_radius_m": 0.5, "approach_tolerance_deg": pytest.approx(30.0)}
+    assert out["nfz"] == {"min_clearance_m": 0.04}
     assert out["errors"]["position_m"] == pytest.approx(0.24)
     assert out["errors"]["heading_deg"] == pytest.approx(0.74)
     assert out["errors"]["yaw_rate_deg_s"] == pytest.approx(0.5)
@@ -306,9 +316,10 @@ def test_report_json_contract(demo_mcap: tuple[Path, dict[str, Any]], tmp_path: 
 def test_report_table_and_not_docked(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = tmp_path / "failed.mcap"
     write_demo_recording(path, docked=False)
-    assert recording.report_main(path, None, False) == 1
+    assert report_main(path, None, False) == 1
     text = capsys.readouterr().out
-    assert "NOT DOCKED" in text and "EXCEEDS" in text
+    assert "NOT DOCKED: not docked: heading_deg" in text and "EXCEEDS" in text
+    assert "captured" in text and "min clearance 0.04 m" in text
     assert all((tmp_path / name).is_file() for name in FIGURES)  # default: next to the file
 
 
@@ -317,9 +328,9 @@ def test_report_without_docking_report(tmp_path: Path, capsys: pytest.CaptureFix
     with recording.McapWriter(path) as writer:
         writer.add_topic(names.PLANNER_STATUS, "auv_dock_msgs/msg/PlannerStatus")
         writer.write(names.PLANNER_STATUS, serialize_message(PlannerStatus(accepted=True)), 5)
-    assert recording.report_main(path, tmp_path, True) == 1
+    assert report_main(path, tmp_path, True) == 1
     out = json.loads(capsys.readouterr().out)
-    assert out["docked"] is False and out["errors"] is None
+    assert out["docked"] is False and out["errors"] is None and out["capture"] is None
     assert out["plans"]["accepted"] == 1
 
 
@@ -331,11 +342,79 @@ def test_report_bad_file_exit_2(demo_mcap: tuple[Path, dict[str, Any]], tmp_path
         data = demo_mcap[0].read_bytes()
         content = data[:200]
     path.write_bytes(content)
-    assert recording.report_main(path, tmp_path, True) == 2
+    assert report_main(path, tmp_path, True) == 2
     captured = capsys.readouterr()
     assert captured.out == ""
     assert len(captured.err.strip().splitlines()) == 1 and "error" in captured.err
-    assert recording.report_main(tmp_path / "missing.mcap", tmp_path, False) == 2
+    assert report_main(tmp_path / "missing.mcap", tmp_path, False) == 2
+
+
+#: DockingReport as recorded before the verdict was carried whole (arrival, capture, no-fly
+#: clearance and message were added later): what such a file's embedded schema says.
+OLD_DOCKING_REPORT = """std_msgs/Header header
+float64 position_error_m
+float64 heading_error_rad
+float64 surge_error_m_s
+float64 heave_error_m_s
+float64 yaw_rate_error_rad_s
+float64 position_tolerance_m
+float64 heading_tolerance_rad
+float64 surge_tolerance_m_s
+float64 heave_tolerance_m_s
+float64 yaw_rate_tolerance_rad_s
+bool position_ok
+bool heading_ok
+bool surge_ok
+bool heave_ok
+bool yaw_rate_ok
+bool success
+"""
+
+
+def test_report_of_a_recording_older_than_the_verdict_fields(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A file recorded with the old DockingReport decodes with its own schema: the fields it
+    lacks are None, the rest is reported, and its success is the verdict."""
+    from mcap_ros2._dynamic import serialize_dynamic
+
+    type_name = "auv_dock_msgs/msg/DockingReport"
+    separator = "\n" + "=" * 80
+    dependencies = recording.message_definition(type_name).partition(separator)[2]
+    definition = OLD_DOCKING_REPORT + separator + dependencies
+    encode = serialize_dynamic(type_name, definition)[type_name]
+    fields = {"header": {"stamp": {"sec": 61, "nanosec": 0}, "frame_id": "map_ned"},
+              "position_error_m": 0.3, "heading_error_rad": 0.01, "surge_error_m_s": 0.004,
+              "heave_error_m_s": 0.001, "yaw_rate_error_rad_s": 0.02,
+              "position_tolerance_m": 1.0, "heading_tolerance_rad": math.radians(9.0),
+              "surge_tolerance_m_s": 0.02, "heave_tolerance_m_s": 0.02,
+              "yaw_rate_tolerance_rad_s": math.radians(6.0), "position_ok": True,
+              "heading_ok": True, "surge_ok": True, "heave_ok": True, "yaw_rate_ok": True,
+              "success": True}
+    path = tmp_path / "old.mcap"
+    with recording.McapWriter(path) as writer:
+        writer.add_topic(names.DOCKING_REPORT, type_name, definition=definition.encode())
+        writer.write(names.DOCKING_REPORT, encode(fields), 61_000_000_000)
+    report = recording.load_run(path).report
+    assert report is not None and report["docked"] is True
+    assert report["arrived"] is None and report["message"] is None
+    assert set(report["capture"].values()) == {None} and report["nfz"] == {"min_clearance_m": None}
+    assert report["errors"]["position_m"] == 0.3 and report["stamp_s"] == 61.0
+    assert report_main(path, tmp_path, False) == 0
+    text = capsys.readouterr().out
+    assert "DOCKED: docking report recorded" in text
+    assert re.search(r"^capture +n/a$", text, re.MULTILINE)
+    assert re.search(r"^no-fly zones +n/a$", text, re.MULTILINE)
+
+
+def test_recording_has_no_cli_and_no_cycle_with_the_plots() -> None:
+    """recording.py imports neither the figures (which import it) nor the commands."""
+    import ast
+
+    tree = ast.parse(Path(recording.__file__).read_text())
+    imported = {node.module or "" for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+    imported |= {a.name for node in ast.walk(tree) if isinstance(node, ast.Import)
+                 for a in node.names}
+    assert not {m for m in imported if "plots" in m or "commands" in m or m == "argparse"}
 
 
 def test_writer_rejects_a_second_type_and_writes_after_close(tmp_path: Path) -> None:

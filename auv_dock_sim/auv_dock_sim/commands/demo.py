@@ -60,7 +60,7 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..demo import demo_report, print_progress, run_demo
     from ..plots_recording import plot_run
-    from ..recording import report_table
+    from .report import report_table
 
     try:
         result = run_demo(args.scenario, args.out, real_time_factor=args.real_time_factor,
