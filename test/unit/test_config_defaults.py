@@ -27,20 +27,43 @@ CONFIG_DIR = default_config_dir()
 #: (file below config/, dotted section, "module:Class" of every settings class of the section).
 SECTIONS: list[tuple[str, str, tuple[str, ...]]] = [
     ("generators/idvd.yaml", "idvd", ("auv_dock_guidance.core.idvd:IdvdSettings",)),
-    ("generators/pseudospectral.yaml", "pseudospectral",
-     ("auv_dock_guidance.core.pseudospectral.generator:PseudospectralSettings",)),
-    ("nodes/dock_controller.yaml", "dock_controller.ros__parameters",
-     ("auv_dock_guidance.core.control:ControllerSettings",
-      "auv_dock_guidance.nodes.dock_controller:DockControllerNodeSettings")),
-    ("nodes/dock_estimator.yaml", "dock_estimator.ros__parameters",
-     ("auv_dock_guidance.core.estimation:EstimatorSettings",
-      "auv_dock_guidance.nodes.dock_estimator:DockEstimatorNodeSettings")),
-    ("nodes/idvd_planner.yaml", "idvd_planner.ros__parameters",
-     ("auv_dock_guidance.core.replanner:ReplannerSettings",
-      "auv_dock_guidance.nodes.idvd_planner:IdvdPlannerNodeSettings")),
-    ("nodes/vehicle_sim.yaml", "vehicle_sim.ros__parameters",
-     ("auv_dock_sim.core.simulator:SimulatorSettings",
-      "auv_dock_sim.nodes.vehicle_sim:VehicleSimNodeSettings")),
+    (
+        "generators/pseudospectral.yaml",
+        "pseudospectral",
+        ("auv_dock_guidance.core.pseudospectral.generator:PseudospectralSettings",),
+    ),
+    (
+        "nodes/dock_controller.yaml",
+        "dock_controller.ros__parameters",
+        (
+            "auv_dock_guidance.core.control:ControllerSettings",
+            "auv_dock_guidance.nodes.dock_controller:DockControllerNodeSettings",
+        ),
+    ),
+    (
+        "nodes/dock_estimator.yaml",
+        "dock_estimator.ros__parameters",
+        (
+            "auv_dock_guidance.core.estimation:EstimatorSettings",
+            "auv_dock_guidance.nodes.dock_estimator:DockEstimatorNodeSettings",
+        ),
+    ),
+    (
+        "nodes/idvd_planner.yaml",
+        "idvd_planner.ros__parameters",
+        (
+            "auv_dock_guidance.core.replanner:ReplannerSettings",
+            "auv_dock_guidance.nodes.idvd_planner:IdvdPlannerNodeSettings",
+        ),
+    ),
+    (
+        "nodes/vehicle_sim.yaml",
+        "vehicle_sim.ros__parameters",
+        (
+            "auv_dock_sim.core.simulator:SimulatorSettings",
+            "auv_dock_sim.nodes.vehicle_sim:VehicleSimNodeSettings",
+        ),
+    ),
     ("sim/sitl.yaml", "sitl", ("auv_dock_sim.core.sitl:SitlSettings",)),
     ("campaigns/mc.yaml", "campaign", ("auv_dock_sim.campaigns.sampling:CampaignConfig",)),
 ]
@@ -51,7 +74,7 @@ PACKAGES = ("auv_dock_guidance", "auv_dock_sim")
 #: Settings classes that no settings file holds, and why.
 NOT_IN_SETTINGS_FILES = {
     "auv_dock_guidance.core.pseudospectral.mesh:MeshSettings": "built from PseudospectralSettings",
-    "auv_dock_sim.core.usbl:UsblSettings": "a scenario's online.usbl section (per scenario)",
+    "auv_dock_guidance.core.config.online:UsblSettings": "a scenario's online.usbl (per scenario)",
 }
 
 
@@ -76,8 +99,9 @@ def _default(f: dataclasses.Field) -> Any:
     return dataclasses.MISSING
 
 
-def drift(cls: type, data: Mapping[str, Any], source: Path | None, prefix: str,
-          defaults: object = None) -> list[str]:
+def drift(
+    cls: type, data: Mapping[str, Any], source: Path | None, prefix: str, defaults: object = None
+) -> list[str]:
     """``key: default X, file Y`` for every field of ``cls`` that ``data`` sets to a value other
     than its default (values compared after validation, so ``1e-3`` equals ``0.001``): the
     field's default, or the attribute of ``defaults`` (the default of an enclosing field).
@@ -102,17 +126,20 @@ def drift(cls: type, data: Mapping[str, Any], source: Path | None, prefix: str,
     return found
 
 
-@pytest.mark.parametrize(("relative", "section", "classes"), SECTIONS,
-                         ids=[s[0] for s in SECTIONS])
-def test_code_defaults_equal_the_shipped_file(relative: str, section: str,
-                                              classes: tuple[str, ...]) -> None:
+@pytest.mark.parametrize(("relative", "section", "classes"), SECTIONS, ids=[s[0] for s in SECTIONS])
+def test_code_defaults_equal_the_shipped_file(
+    relative: str, section: str, classes: tuple[str, ...]
+) -> None:
     path = CONFIG_DIR / relative
     data = _section(path, section)
     owners = [_class(spec) for spec in classes]
     names = [{f.name for f in dataclasses.fields(c)} for c in owners]
     assert set(data) <= set().union(*names), f"{relative}: keys no class reads"
-    found = [d for cls, own in zip(owners, names)
-             for d in drift(cls, {k: v for k, v in data.items() if k in own}, path, section)]
+    found = [
+        d
+        for cls, own in zip(owners, names)
+        for d in drift(cls, {k: v for k, v in data.items() if k in own}, path, section)
+    ]
     assert not found, f"{relative}: code defaults differ from the file:\n" + "\n".join(found)
 
 
@@ -124,9 +151,14 @@ def test_every_settings_class_is_compared() -> None:
         root = importlib.import_module(package)
         for info in pkgutil.walk_packages(root.__path__, f"{package}."):
             module = importlib.import_module(info.name)
-            found |= {v for k, v in vars(module).items()
-                      if k.endswith("Settings") and isinstance(v, type)
-                      and dataclasses.is_dataclass(v) and v.__module__ == info.name}
+            found |= {
+                v
+                for k, v in vars(module).items()
+                if k.endswith("Settings")
+                and isinstance(v, type)
+                and dataclasses.is_dataclass(v)
+                and v.__module__ == info.name
+            }
     assert found, "no settings classes found"
     missing = {f"{c.__module__}:{c.__qualname__}" for c in found - listed}
     assert missing <= NOT_IN_SETTINGS_FILES.keys(), sorted(missing - NOT_IN_SETTINGS_FILES.keys())
@@ -152,13 +184,32 @@ class _Outer:
 
 
 def test_drift_flags_every_kind_of_difference() -> None:
-    same = {"rate_hz": 20, "mode": "zero", "count": 3, "inner": {"sigma_m": 0.0},
-            "tuned": {"sigma_m": 0.5}, "optional": {"sigma_m": 5.0}}
+    same = {
+        "rate_hz": 20,
+        "mode": "zero",
+        "count": 3,
+        "inner": {"sigma_m": 0.0},
+        "tuned": {"sigma_m": 0.5},
+        "optional": {"sigma_m": 5.0},
+    }
     assert drift(_Outer, same, None, "s") == []
-    found = drift(_Outer, {"rate_hz": 2.0e1, "mode": "hold", "count": 4,
-                           "inner": {"sigma_m": 0.02}, "tuned": {"sigma_m": 0.0}}, None, "s")
-    assert found == ["s.mode: default 'zero', file 'hold'", "s.count: default 3, file 4",
-                     "s.inner.sigma_m: default 0.0, file 0.02",
-                     "s.tuned.sigma_m: default 0.5, file 0.0"]
+    found = drift(
+        _Outer,
+        {
+            "rate_hz": 2.0e1,
+            "mode": "hold",
+            "count": 4,
+            "inner": {"sigma_m": 0.02},
+            "tuned": {"sigma_m": 0.0},
+        },
+        None,
+        "s",
+    )
+    assert found == [
+        "s.mode: default 'zero', file 'hold'",
+        "s.count: default 3, file 4",
+        "s.inner.sigma_m: default 0.0, file 0.02",
+        "s.tuned.sigma_m: default 0.5, file 0.0",
+    ]
     with pytest.raises(ConfigError):
         drift(_Outer, {"rate_hz": -1.0}, None, "s")

@@ -85,7 +85,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from scipy.stats import chi2
 
 from .config import (ANGLE_DEG, DEPTH_M, DIFFUSION_M2_S, DISTANCE_M, DURATION_S,
-                     NOISE_COEFFICIENT_1_M2)
+                     NOISE_COEFFICIENT_1_M2, THESIS_NOISE_COEFFICIENT)
 from .frames import rotation_body_to_ned
 
 NoiseModel = Literal["thesis", "range_bearing"]
@@ -118,9 +118,6 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-
-#: sigma(D_r) = THESIS_NOISE_COEFFICIENT * D_r^2 (1/m^2), thesis (5-35).
-THESIS_NOISE_COEFFICIENT = 4.1e-6
 
 #: Slack on the bearing windows [-pi, pi] and [-pi/2, pi/2] (rad): float32 pi exceeds the
 #: float64 one by 8.7e-8 rad.

@@ -35,75 +35,23 @@ from __future__ import annotations
 
 import heapq
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from auv_dock_guidance.core.config import (ANGLE_DEG, DISTANCE_M, DURATION_S,
-                                           NOISE_COEFFICIENT_1_M2)
-from auv_dock_guidance.core.estimation import THESIS_NOISE_COEFFICIENT
+from auv_dock_guidance.core.config import THESIS_NOISE_COEFFICIENT, UsblSettings
 
-__all__ = ["OUTLIER_BEARING_DEG", "OUTLIER_RANGE_FACTOR", "SOUND_SPEED_M_S",
-           "THESIS_NOISE_COEFFICIENT", "UsblFixSample", "UsblModel", "UsblSensor", "UsblSettings",
-           "body_fix"]
+__all__ = ["OUTLIER_BEARING_DEG", "OUTLIER_RANGE_FACTOR", "UsblFixSample", "UsblModel",
+           "UsblSensor", "UsblSettings", "body_fix"]
 
 Array = NDArray[np.float64]
 
-#: Nominal speed of sound in sea water (m/s).
-SOUND_SPEED_M_S = 1500.0
 #: A multipath outlier's range is the true one times a factor uniform in this interval.
 OUTLIER_RANGE_FACTOR = (1.05, 1.5)
 #: A multipath outlier's azimuth and elevation are off by up to this much each (deg, uniform).
 OUTLIER_BEARING_DEG = 20.0
-
-
-@dataclass(frozen=True)
-class UsblSettings:
-    """The USBL sensor model (module docstring); the ``online.usbl`` section of a scenario.
-
-    ``noise_coefficient`` (the (5-35) form) and the pair ``range_sigma_fraction`` +
-    ``bearing_sigma_deg`` (the range + bearing form) exclude each other; with neither, (5-35) with
-    the thesis's coefficient. ``sound_speed_m_s`` = inf delivers every fix at its ping (no
-    travel time), the thesis's idealisation.
-    """
-
-    period_s: float = field(default=40.0, metadata=DURATION_S("positive"))
-    first_fix_s: float = field(default=0.0, metadata=DURATION_S())
-    noise_coefficient: float | None = field(default=None, metadata=NOISE_COEFFICIENT_1_M2())
-    range_sigma_fraction: float | None = field(default=None, metadata={"min": 0.0, "max": 1.0})
-    bearing_sigma_deg: float | None = field(default=None, metadata=ANGLE_DEG("nonneg", max=90.0))
-    processing_delay_s: float = field(default=0.0, metadata=DURATION_S(max=60.0))
-    sound_speed_m_s: float = field(default=SOUND_SPEED_M_S,
-                                   metadata={"gt": 0.0, "unit": "m/s", "max": math.inf})
-    dropout: float = field(default=0.0, metadata={"min": 0.0, "lt": 1.0})
-    outlier_rate: float = field(default=0.0, metadata={"min": 0.0, "max": 1.0})
-    max_range_m: float = field(default=math.inf, metadata=DISTANCE_M("positive", max=math.inf))
-
-    def __post_init__(self) -> None:
-        pair = (self.range_sigma_fraction, self.bearing_sigma_deg)
-        if self.noise_coefficient is not None and any(v is not None for v in pair):
-            raise ValueError("noise_coefficient and range_sigma_fraction/bearing_sigma_deg "
-                             "exclude each other: give one noise form")
-        if (pair[0] is None) != (pair[1] is None):
-            raise ValueError("the range + bearing noise form needs both range_sigma_fraction "
-                             "and bearing_sigma_deg")
-
-    @property
-    def range_bearing(self) -> bool:
-        """True for the range + bearing noise form, False for (5-35)."""
-        return self.range_sigma_fraction is not None
-
-    @property
-    def coefficient(self) -> float:
-        """c of (5-35) (1/m^2): the given one, or the thesis's when no noise form is given."""
-        return THESIS_NOISE_COEFFICIENT if self.noise_coefficient is None \
-            else float(self.noise_coefficient)
-
-    def latency_s(self, range_m: float) -> float:
-        """Delay from the ping to the delivery of its fix at slant range ``range_m`` (s)."""
-        return 2.0 * range_m / self.sound_speed_m_s + self.processing_delay_s
 
 
 @dataclass(frozen=True)

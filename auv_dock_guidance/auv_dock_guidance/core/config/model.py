@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .files import _is_path_like, _resolve, read_yaml
+from .online import OnlineScenario, load_online
 from .validation import (
     ANGLE_DEG,
     BODY_M,
@@ -317,6 +318,8 @@ class Scenario:
     no_fly_zones : tuple of NoFlyZone
     source : Path or None
         File the scenario was loaded from.
+    online : OnlineScenario or None
+        The ``online:`` section (sensing and guidance overrides); None: an offline scenario.
     """
 
     name: str
@@ -334,6 +337,7 @@ class Scenario:
     limits: Limits
     no_fly_zones: tuple[NoFlyZone, ...]
     source: Path | None = None
+    online: OnlineScenario | None = None
 
 
 # --------------------------------------------------------------------------------------------------
@@ -447,6 +451,7 @@ class _ScenarioYaml:
     limits: _LimitsYaml
     description: str = ""
     no_fly_zones: Any = None  # list of NoFlyZone mappings: see _no_fly_zones()
+    online: Any = None  # the sensing of an online scenario: see online.load_online()
 
 
 # --------------------------------------------------------------------------------------------------
@@ -678,6 +683,7 @@ def load_scenario(name_or_path: str | Path, config_dir: Path | None = None) -> S
         ),
         no_fly_zones=zones,
         source=path,
+        online=load_online(raw.online, path),
     )
 
 
