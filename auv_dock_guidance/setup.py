@@ -10,17 +10,23 @@ def config_data_files(root: str = os.path.join('..', 'config')) -> list[tuple[st
     recursively) to share/auv_dock_guidance/config/, where core.config.default_config_dir() looks in
     an installed package (colcon). Paths stay relative: colcon requires relative data_files."""
     if not os.path.isdir(os.path.join(root, 'vehicles')):
-        raise SystemExit(f"{package_name}: the configuration directory {root}/ is missing "
-                         "(it sits beside the package in the auv-dock repository)")
+        raise SystemExit(
+            f"{package_name}: the configuration directory {root}/ is missing "
+            "(it sits beside the package in the auv-dock repository)"
+        )
     entries = []
     for directory, subdirs, files in os.walk(root):
         subdirs[:] = sorted(d for d in subdirs if not d.startswith(('.', '__')))
-        sources = sorted(os.path.join(directory, f) for f in files
-                         if not f.startswith('.') and not f.endswith('~'))
+        sources = sorted(
+            os.path.join(directory, f)
+            for f in files
+            if not f.startswith('.') and not f.endswith('~')
+        )
         if sources:
             rel = os.path.relpath(directory, root)
-            entries.append((os.path.normpath(os.path.join('share', package_name, 'config', rel)),
-                            sources))
+            entries.append(
+                (os.path.normpath(os.path.join('share', package_name, 'config', rel)), sources)
+            )
     return entries
 
 

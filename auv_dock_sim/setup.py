@@ -15,7 +15,7 @@ setup(
     maintainer='auv-dock maintainers',
     maintainer_email='auv-dock@example.org',
     description='AUV docking simulation: 6-DoF model, sensors, scenarios, MCAP, campaigns, '
-                'and their auv-dock commands.',
+    'and their auv-dock commands.',
     license='Apache-2.0',
     # colcon test picks its pytest step from this (tests_require is no longer a setuptools option);
     # which tests run is setup.cfg's [tool:pytest] testpaths. The configuration the console scripts

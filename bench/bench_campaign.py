@@ -50,7 +50,7 @@ def machine_ceiling(copies: int) -> float:
     processes over one (2.0 on two idle cores; dask-free control for the speedup)."""
     before = _spin(1)
     together = _spin(copies)
-    one = 0.5 * (before + _spin(1))   # singles on both sides: the load drifts
+    one = 0.5 * (before + _spin(1))  # singles on both sides: the load drifts
     return copies * one / together
 
 
@@ -67,14 +67,22 @@ def _bench(spec: CampaignSpec, workers: int, out: Path) -> dict[str, object]:
     per_trial = [r["trial_wall_time_s"] for r in outcome.records]
     cpu = [r["trial_cpu_time_s"] for r in outcome.records]
     solve = [r["solve_time_s"] for r in outcome.records if r.get("solve_time_s") is not None]
-    return {"workers": workers, "wall": wall, "cluster_start": up, "trials_wall":
-            outcome.wall_time_s, "records": outcome.records,
-            "docked": sum(bool(r["docked"]) for r in outcome.records),
-            "raised": sum(r["status"] == "error" for r in outcome.records),
-            "trial_median": statistics.median(per_trial), "trial_max": max(per_trial),
-            "cpu_median": statistics.median(cpu), "cpu_share": sum(cpu) / outcome.wall_time_s,
-            "client_cpu": client_cpu, "load": load,
-            "solve_median": statistics.median(solve) if solve else float("nan")}
+    return {
+        "workers": workers,
+        "wall": wall,
+        "cluster_start": up,
+        "trials_wall": outcome.wall_time_s,
+        "records": outcome.records,
+        "docked": sum(bool(r["docked"]) for r in outcome.records),
+        "raised": sum(r["status"] == "error" for r in outcome.records),
+        "trial_median": statistics.median(per_trial),
+        "trial_max": max(per_trial),
+        "cpu_median": statistics.median(cpu),
+        "cpu_share": sum(cpu) / outcome.wall_time_s,
+        "client_cpu": client_cpu,
+        "load": load,
+        "solve_median": statistics.median(solve) if solve else float("nan"),
+    }
 
 
 def main() -> None:
@@ -88,8 +96,14 @@ def main() -> None:
     parser.add_argument("--out", type=Path, help="keep the trials under OUT/w<W>")
     args = parser.parse_args()
     config = load_campaign_config()
-    spec = CampaignSpec(test=args.test, scenario=args.scenario, method=args.method,
-                        seed=args.seed, trials=args.trials, uncertainty=config.uncertainty)
+    spec = CampaignSpec(
+        test=args.test,
+        scenario=args.scenario,
+        method=args.method,
+        seed=args.seed,
+        trials=args.trials,
+        uncertainty=config.uncertainty,
+    )
     counts = [int(w) for w in args.workers.split(",")]
     ceilings = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -98,28 +112,38 @@ def main() -> None:
         for w in counts:
             ceilings[w] = machine_ceiling(w) if w > 1 else 1.0
             runs.append(_bench(spec, w, root / f"w{w}"))
-    print(f"\n{args.trials} x {args.test} on {args.scenario} with {args.method} "
-          f"(seed {args.seed}, uncertainty {config.uncertainty:g})")
-    print(f"{'workers':>7} {'wall s':>8} {'start s':>8} {'trials s':>9} {'s/trial':>8} "
-          f"{'trial med s':>11} {'trial max s':>11} {'solve med s':>11} {'docked':>9} "
-          f"{'raised':>6} {'cpu med s':>9} {'cores used':>10} {'client cpu s':>12} {'load':>5}")
+    print(
+        f"\n{args.trials} x {args.test} on {args.scenario} with {args.method} "
+        f"(seed {args.seed}, uncertainty {config.uncertainty:g})"
+    )
+    print(
+        f"{'workers':>7} {'wall s':>8} {'start s':>8} {'trials s':>9} {'s/trial':>8} "
+        f"{'trial med s':>11} {'trial max s':>11} {'solve med s':>11} {'docked':>9} "
+        f"{'raised':>6} {'cpu med s':>9} {'cores used':>10} {'client cpu s':>12} {'load':>5}"
+    )
     for r in runs:
-        print(f"{r['workers']:>7} {r['wall']:>8.1f} {r['cluster_start']:>8.1f} "
-              f"{r['trials_wall']:>9.1f} {r['wall'] / args.trials:>8.3f} "
-              f"{r['trial_median']:>11.3f} {r['trial_max']:>11.3f} {r['solve_median']:>11.3f} "
-              f"{r['docked']:>4}/{args.trials:<4} {r['raised']:>6} {r['cpu_median']:>9.3f} "
-              f"{r['cpu_share']:>10.2f} {r['client_cpu']:>12.1f} {r['load']:>5.1f}")
+        print(
+            f"{r['workers']:>7} {r['wall']:>8.1f} {r['cluster_start']:>8.1f} "
+            f"{r['trials_wall']:>9.1f} {r['wall'] / args.trials:>8.3f} "
+            f"{r['trial_median']:>11.3f} {r['trial_max']:>11.3f} {r['solve_median']:>11.3f} "
+            f"{r['docked']:>4}/{args.trials:<4} {r['raised']:>6} {r['cpu_median']:>9.3f} "
+            f"{r['cpu_share']:>10.2f} {r['client_cpu']:>12.1f} {r['load']:>5.1f}"
+        )
     base = runs[0]
     for r in runs[1:]:
-        same = all(tuple(a.get(k) for k in RESULT_KEYS) == tuple(b.get(k) for k in RESULT_KEYS)
-                   for a, b in zip(base["records"], r["records"]))
-        print(f"speedup {base['workers']} -> {r['workers']} workers: "
-              f"{base['wall'] / r['wall']:.2f}x (wall), "
-              f"{base['trials_wall'] / r['trials_wall']:.2f}x (trials only); "
-              f"per-trial results identical: {same}; machine ceiling just before "
-              f"(plain CPU-bound processes, {r['workers']} at once vs 1): "
-              f"{ceilings[r['workers']]:.2f}x")
+        same = all(
+            tuple(a.get(k) for k in RESULT_KEYS) == tuple(b.get(k) for k in RESULT_KEYS)
+            for a, b in zip(base["records"], r["records"])
+        )
+        print(
+            f"speedup {base['workers']} -> {r['workers']} workers: "
+            f"{base['wall'] / r['wall']:.2f}x (wall), "
+            f"{base['trials_wall'] / r['trials_wall']:.2f}x (trials only); "
+            f"per-trial results identical: {same}; machine ceiling just before "
+            f"(plain CPU-bound processes, {r['workers']} at once vs 1): "
+            f"{ceilings[r['workers']]:.2f}x"
+        )
 
 
-if __name__ == "__main__":   # dask's worker processes re-import this module
+if __name__ == "__main__":  # dask's worker processes re-import this module
     main()

@@ -42,9 +42,17 @@ LAG_S = 0.3
 NOISE = np.array([0.02, 0.02, 0.02, math.radians(0.5), 0.01, 0.01, math.radians(0.2)])
 
 
-def run(controller: DockingController, plan: TrajectoryResult, x0: np.ndarray,
-        plant: VehicleParams, current: Current, lag_s: float = 0.0, noise: bool = False,
-        seed: int = 0, substeps: int = 5) -> dict[str, float]:
+def run(
+    controller: DockingController,
+    plan: TrajectoryResult,
+    x0: np.ndarray,
+    plant: VehicleParams,
+    current: Current,
+    lag_s: float = 0.0,
+    noise: bool = False,
+    seed: int = 0,
+    substeps: int = 5,
+) -> dict[str, float]:
     dt = 1.0 / controller.settings.rate_hz
     n = int(round(plan.tf / dt))
     h = dt / substeps
@@ -61,7 +69,7 @@ def run(controller: DockingController, plan: TrajectoryResult, x0: np.ndarray,
         cmd = controller.command(i * dt, measured)
         calls[i] = time.perf_counter() - t0
         for _ in range(substeps):
-            if lag_s > 0.0:       # exact first-order lag over one sub-step (thrust held piecewise)
+            if lag_s > 0.0:  # exact first-order lag over one sub-step (thrust held piecewise)
                 thrust = cmd.thrust + (thrust - cmd.thrust) * math.exp(-h / lag_s)
             else:
                 thrust = cmd.thrust
@@ -79,7 +87,7 @@ def run(controller: DockingController, plan: TrajectoryResult, x0: np.ndarray,
         "call_us": 1e6 * float(np.median(calls)),
         "loop_s": wall,
         "max_m": float(err.max()),
-        "rms_m": float(np.sqrt(np.mean(err ** 2))),
+        "rms_m": float(np.sqrt(np.mean(err**2))),
         "pos_m": float(np.linalg.norm(xs[-1, :3] - final[:3])),
         "head_deg": abs(math.degrees(math.remainder(xs[-1, 3] - final[3], 2 * math.pi))),
         "du": abs(xs[-1, 4] - final[4]),
@@ -90,18 +98,33 @@ def run(controller: DockingController, plan: TrajectoryResult, x0: np.ndarray,
 
 def perturbed(vehicle: VehicleParams, seed: int, spread: float = 0.1) -> VehicleParams:
     rng = np.random.default_rng(seed)
-    names = ["mass_surge_kg", "mass_heave_kg", "inertia_yaw_kg_m2", "x_u", "x_uu", "z_w", "z_ww",
-             "n_r", "n_rr"]
-    return dataclasses.replace(vehicle, **{
-        k: getattr(vehicle, k) * (1.0 + rng.uniform(-spread, spread)) for k in names})
+    names = [
+        "mass_surge_kg",
+        "mass_heave_kg",
+        "inertia_yaw_kg_m2",
+        "x_u",
+        "x_uu",
+        "z_w",
+        "z_ww",
+        "n_r",
+        "n_rr",
+    ]
+    return dataclasses.replace(
+        vehicle, **{k: getattr(vehicle, k) * (1.0 + rng.uniform(-spread, spread)) for k in names}
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--scenario", default="s1")
-    parser.add_argument("--sitl", nargs="*", default=[], metavar="SCENARIO",
-                        help="also fly these scenarios on the 6-DoF SITL")
+    parser.add_argument(
+        "--sitl",
+        nargs="*",
+        default=[],
+        metavar="SCENARIO",
+        help="also fly these scenarios on the 6-DoF SITL",
+    )
     args = parser.parse_args()
     problem = DockingProblem.from_scenario(load_scenario(args.scenario))
     plan = make_generator("idvd").solve(problem)
@@ -120,29 +143,53 @@ def main() -> None:
     x_off[3] += math.radians(20.0)
     x_off[4] -= 0.1
 
-    perfect = [run(controller(), plan, plan.x[0], problem.vehicle, problem.current)
-               for _ in range(args.repeat)]
-    rows = [("perfect", perfect[-1]),
-            ("offset", run(controller(), plan, x_off, problem.vehicle, problem.current))]
+    perfect = [
+        run(controller(), plan, plan.x[0], problem.vehicle, problem.current)
+        for _ in range(args.repeat)
+    ]
+    rows = [
+        ("perfect", perfect[-1]),
+        ("offset", run(controller(), plan, x_off, problem.vehicle, problem.current)),
+    ]
     timing_settings = settings
     settings = dataclasses.replace(shipped, actuator_lag_s=LAG_S)
     for seed in range(3):
-        rows.append((f"perturbed/{seed}",
-                     run(controller(), plan, plan.x[0], perturbed(problem.vehicle, seed),
-                         problem.current, lag_s=LAG_S, noise=True, seed=seed)))
+        rows.append(
+            (
+                f"perturbed/{seed}",
+                run(
+                    controller(),
+                    plan,
+                    plan.x[0],
+                    perturbed(problem.vehicle, seed),
+                    problem.current,
+                    lag_s=LAG_S,
+                    noise=True,
+                    seed=seed,
+                ),
+            )
+        )
     n_calls = int(round(plan.tf * timing_settings.rate_hz))
-    print(f"scenario {problem.name}: IDVD plan J = {plan.cost:.4f}, tf = {plan.tf:.1f} s, "
-          f"{timing_settings.rate_hz:g} Hz -> {n_calls} commands per mission")
-    print(f"command: median {statistics.median(r['call_us'] for r in perfect):.1f} us per call "
-          f"(median of {args.repeat} runs); closed loop incl. RK4 plant "
-          f"{statistics.median(r['loop_s'] for r in perfect):.2f} s wall")
-    header = (f"{'case':13s} {'max err m':>10s} {'rms m':>8s} {'arr. pos m':>10s} "
-              f"{'head deg':>8s} {'du m/s':>8s} {'dw m/s':>8s} {'dr deg/s':>8s}")
+    print(
+        f"scenario {problem.name}: IDVD plan J = {plan.cost:.4f}, tf = {plan.tf:.1f} s, "
+        f"{timing_settings.rate_hz:g} Hz -> {n_calls} commands per mission"
+    )
+    print(
+        f"command: median {statistics.median(r['call_us'] for r in perfect):.1f} us per call "
+        f"(median of {args.repeat} runs); closed loop incl. RK4 plant "
+        f"{statistics.median(r['loop_s'] for r in perfect):.2f} s wall"
+    )
+    header = (
+        f"{'case':13s} {'max err m':>10s} {'rms m':>8s} {'arr. pos m':>10s} "
+        f"{'head deg':>8s} {'du m/s':>8s} {'dw m/s':>8s} {'dr deg/s':>8s}"
+    )
     print(header)
     print("-" * len(header))
     for name, r in rows:
-        print(f"{name:13s} {r['max_m']:10.2e} {r['rms_m']:8.1e} {r['pos_m']:10.2e} "
-              f"{r['head_deg']:8.3f} {r['du']:8.4f} {r['dw']:8.4f} {r['dr_deg_s']:8.3f}")
+        print(
+            f"{name:13s} {r['max_m']:10.2e} {r['rms_m']:8.1e} {r['pos_m']:10.2e} "
+            f"{r['head_deg']:8.3f} {r['du']:8.4f} {r['dw']:8.4f} {r['dr_deg_s']:8.3f}"
+        )
     if args.sitl:
         sitl(args.sitl)
 
@@ -153,8 +200,10 @@ def sitl(names: list[str]) -> None:
 
     generator = make_generator("idvd")
     print()
-    header = (f"{'6-DoF SITL':13s} {'docked':>6s} {'pos m':>7s} {'head deg':>8s} {'du m/s':>8s} "
-              f"{'dw m/s':>8s} {'dr deg/s':>8s} {'max xt m':>8s} {'J flown':>8s}  message")
+    header = (
+        f"{'6-DoF SITL':13s} {'docked':>6s} {'pos m':>7s} {'head deg':>8s} {'du m/s':>8s} "
+        f"{'dw m/s':>8s} {'dr deg/s':>8s} {'max xt m':>8s} {'J flown':>8s}  message"
+    )
     print(header)
     print("-" * len(header))
     for name in names:
@@ -163,9 +212,11 @@ def sitl(names: list[str]) -> None:
             print(f"{name:13s} {str(r.docked):>6s}  {r.message}")
             continue
         e = r.errors.as_dict()
-        print(f"{name:13s} {str(r.docked):>6s} {e['position_m']:7.3f} {e['heading_deg']:8.2f} "
-              f"{e['surge_m_s']:8.4f} {e['heave_m_s']:8.4f} {e['yaw_rate_deg_s']:8.2f} "
-              f"{r.tracking.max_cross_track_m:8.3f} {r.energy_J_actual:8.4f}  {r.message}")
+        print(
+            f"{name:13s} {str(r.docked):>6s} {e['position_m']:7.3f} {e['heading_deg']:8.2f} "
+            f"{e['surge_m_s']:8.4f} {e['heave_m_s']:8.4f} {e['yaw_rate_deg_s']:8.2f} "
+            f"{r.tracking.max_cross_track_m:8.3f} {r.energy_J_actual:8.4f}  {r.message}"
+        )
 
 
 if __name__ == "__main__":

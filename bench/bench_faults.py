@@ -21,14 +21,27 @@ REPO = Path(__file__).resolve().parents[1]
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--cases", nargs="+", default=None,
-                        help="case names (default: all; see fault_cases.INPUT_CASES and CASES)")
+    parser.add_argument(
+        "--cases",
+        nargs="+",
+        default=None,
+        help="case names (default: all; see fault_cases.INPUT_CASES and CASES)",
+    )
     parser.add_argument("--out", type=Path, default=Path("out/bench_faults"))
-    parser.add_argument("--domain-id", type=int, default=None,
-                        help="ROS_DOMAIN_ID (default: the environment's, else 0)")
-    parser.add_argument("--burst-queues", type=int, nargs="*", default=[100],
-                        help="also burst 1000 fixes into an estimator with these "
-                             "fix_queue_depth values (the configured one is 0: keep all)")
+    parser.add_argument(
+        "--domain-id",
+        type=int,
+        default=None,
+        help="ROS_DOMAIN_ID (default: the environment's, else 0)",
+    )
+    parser.add_argument(
+        "--burst-queues",
+        type=int,
+        nargs="*",
+        default=[100],
+        help="also burst 1000 fixes into an estimator with these "
+        "fix_queue_depth values (the configured one is 0: keep all)",
+    )
     args = parser.parse_args()
     # before rclpy is imported: this host only, and the chosen domain
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -41,20 +54,27 @@ def main() -> None:
     unknown = sorted(set(names) - set(fc.INPUT_CASES) - set(fc.CASES))
     if unknown:
         parser.error(f"unknown cases: {', '.join(unknown)}")
-    header = (f"{'case':46s} {'tried':>5s} {'deaths':>6s} {'cb err':>6s} {'rejected':>8s} "
-              f"{'outcome':>12s} {'lost':>4s} {'uncounted':>9s} {'wall s':>6s}")
+    header = (
+        f"{'case':46s} {'tried':>5s} {'deaths':>6s} {'cb err':>6s} {'rejected':>8s} "
+        f"{'outcome':>12s} {'lost':>4s} {'uncounted':>9s} {'wall s':>6s}"
+    )
     print(header)
     print("-" * len(header))
 
     def row(outcome: fc.FaultOutcome) -> None:
         d = outcome.details
-        uncounted = (outcome.tried - sum(d[k] for k in ("accepted", "held", "rejected", "lost",
-                                                        "waiting"))
-                     if "waiting" in d else None)
-        print(f"{outcome.case:46s} {outcome.tried:5d} {outcome.deaths:6d} "
-              f"{outcome.callback_errors:6d} {outcome.rejections:8d} {outcome.result:>12s} "
-              f"{'-' if outcome.lost is None else outcome.lost:>4} "
-              f"{'-' if uncounted is None else uncounted:>9} {outcome.wall_s:6.1f}", flush=True)
+        uncounted = (
+            outcome.tried - sum(d[k] for k in ("accepted", "held", "rejected", "lost", "waiting"))
+            if "waiting" in d
+            else None
+        )
+        print(
+            f"{outcome.case:46s} {outcome.tried:5d} {outcome.deaths:6d} "
+            f"{outcome.callback_errors:6d} {outcome.rejections:8d} {outcome.result:>12s} "
+            f"{'-' if outcome.lost is None else outcome.lost:>4} "
+            f"{'-' if uncounted is None else uncounted:>9} {outcome.wall_s:6.1f}",
+            flush=True,
+        )
 
     inputs = [n for n in names if n in fc.INPUT_CASES]
     if inputs:

@@ -24,10 +24,11 @@ from auv_dock_guidance.core.evaluation import evaluate
 from auv_dock_guidance.core.generators import make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 
-THESIS = {"s1": "thesis Table 4.1: LPS/CPS/hp-AR J = 0.2060, hp-AR 2.84 s, LPS-50 125 s; "
-                "IDVD 0.262",
-          "s2": "thesis Table 4.3/6.1: hp-AR J = 0.2067, 8.94 s; LPS-80 516 s; IDVD 0.257",
-          "s4": "thesis Table 4.5: J ~ 0.2107, hp-AR 39.7 s, LPS 1160 s"}
+THESIS = {
+    "s1": "thesis Table 4.1: LPS/CPS/hp-AR J = 0.2060, hp-AR 2.84 s, LPS-50 125 s; IDVD 0.262",
+    "s2": "thesis Table 4.3/6.1: hp-AR J = 0.2067, 8.94 s; LPS-80 516 s; IDVD 0.257",
+    "s4": "thesis Table 4.5: J ~ 0.2107, hp-AR 39.7 s, LPS 1160 s",
+}
 
 
 def main() -> None:
@@ -36,10 +37,12 @@ def main() -> None:
     parser.add_argument("--scenarios", nargs="+", default=["s1", "s2", "s4"])
     parser.add_argument("--methods", nargs="+", default=["idvd", "lgl", "cgl", "lgr-hp"])
     args = parser.parse_args()
-    head = (f"{'method':7s} {'nodes':>5s} {'nz':>5s} {'J':>8s} {'ES %':>6s} {'median ms':>9s} "
-            f"{'min ms':>7s} {'warm ms':>7s} {'build ms':>8s} {'guess ms':>8s} {'mesh it':>7s} "
-            f"{'mesh err':>8s} {'viol N':>7s} {'NFZ m':>7s} {'term m':>8s} {'BC N':>7s} {'H dev':>8s} "
-            f"{'checks':>6s}")
+    head = (
+        f"{'method':7s} {'nodes':>5s} {'nz':>5s} {'J':>8s} {'ES %':>6s} {'median ms':>9s} "
+        f"{'min ms':>7s} {'warm ms':>7s} {'build ms':>8s} {'guess ms':>8s} {'mesh it':>7s} "
+        f"{'mesh err':>8s} {'viol N':>7s} {'NFZ m':>7s} {'term m':>8s} {'BC N':>7s} {'H dev':>8s} "
+        f"{'checks':>6s}"
+    )
     for name in args.scenarios:
         problem = DockingProblem.from_scenario(load_scenario(name))
         print(f"\n{name} ({problem.formulation}); {THESIS.get(name, '')}")
@@ -59,27 +62,38 @@ def main() -> None:
             times = [r.solve_time_s for r in runs]
             nodes = diag.get("n_collocation", plan.t.size)
             report = diag.get("optimality")
-            checks = (f"{sum(c.passed for c in report.checks.values())}/{len(report.checks)}"
-                      if report is not None else "-")
+            checks = (
+                f"{sum(c.passed for c in report.checks.values())}/{len(report.checks)}"
+                if report is not None
+                else "-"
+            )
             hdev = f"{report.checks['hamiltonian'].deviation:8.1e}" if report else f"{'-':>8s}"
             clearance = ev.min_nfz_clearance_m
-            mesh_err = (f"{diag['mesh']['history'][-1].get('max_error', float('nan')):8.1e}"
-                        if "mesh" in diag and "max_error" in diag["mesh"]["history"][-1] else f"{'-':>8s}")
+            mesh_err = (
+                f"{diag['mesh']['history'][-1].get('max_error', float('nan')):8.1e}"
+                if "mesh" in diag and "max_error" in diag["mesh"]["history"][-1]
+                else f"{'-':>8s}"
+            )
             bc = f"{'-':>7s}"
             if problem.formulation == "10-state":  # (4-7)/(4-8) on the planned thrust
                 _, ends = plan.sample(np.array([0.0, plan.tf]))
                 bc = f"{float(np.max(np.abs(ends - [problem.start_thrust, problem.final_thrust()]))):7.1e}"
-            print(f"{method:7s} {nodes:5d} {plan.n_decision_variables:5d} {ev.objective:8.5f} "
-                  f"{ev.es_percent:6.2f} {1e3 * statistics.median(times):9.1f} "
-                  f"{1e3 * min(times):7.1f} {1e3 * warm.solve_time_s:7.1f} {1e3 * build:8.0f} "
-                  f"{1e3 * diag.get('guess_time_s', 0.0):8.0f} "
-                  f"{diag['mesh']['iterations'] if 'mesh' in diag else '-':>7} {mesh_err} "
-                  f"{max(ev.max_violation.get('thrust_n', 0.0), 0.0):7.1e} "
-                  f"{'-' if clearance == float('inf') else f'{clearance:.3f}':>7s} "
-                  f"{ev.terminal_error.position_m:8.1e} {bc} {hdev} {checks:>6s}"
-                  + ("" if plan.success else f"  FAILED {plan.message}")
-                  + ("" if "mesh" not in diag or diag["mesh"]["converged"]
-                     else "  (mesh tolerance not met)"))
+            print(
+                f"{method:7s} {nodes:5d} {plan.n_decision_variables:5d} {ev.objective:8.5f} "
+                f"{ev.es_percent:6.2f} {1e3 * statistics.median(times):9.1f} "
+                f"{1e3 * min(times):7.1f} {1e3 * warm.solve_time_s:7.1f} {1e3 * build:8.0f} "
+                f"{1e3 * diag.get('guess_time_s', 0.0):8.0f} "
+                f"{diag['mesh']['iterations'] if 'mesh' in diag else '-':>7} {mesh_err} "
+                f"{max(ev.max_violation.get('thrust_n', 0.0), 0.0):7.1e} "
+                f"{'-' if clearance == float('inf') else f'{clearance:.3f}':>7s} "
+                f"{ev.terminal_error.position_m:8.1e} {bc} {hdev} {checks:>6s}"
+                + ("" if plan.success else f"  FAILED {plan.message}")
+                + (
+                    ""
+                    if "mesh" not in diag or diag["mesh"]["converged"]
+                    else "  (mesh tolerance not met)"
+                )
+            )
 
 
 if __name__ == "__main__":

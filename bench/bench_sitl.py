@@ -37,8 +37,10 @@ def _row(name: str, method: str, runs: list[SitlResult], build_s: float) -> str:
     arrived = [r for r in runs if r.errors is not None]
     if not arrived:
         return f"{name:4s} {method:7s} {'no':>4s}  {runs[0].message}"
-    worst = {k: max(getattr(r.errors, k) for r in arrived)
-             for k in ("position_m", "heading_rad", "surge_m_s", "heave_m_s", "yaw_rate_rad_s")}
+    worst = {
+        k: max(getattr(r.errors, k) for r in arrived)
+        for k in ("position_m", "heading_rad", "surge_m_s", "heave_m_s", "yaw_rate_rad_s")
+    }
     cap_r = max(r.capture.radial_m for r in arrived)
     cap_a = max(r.capture.approach_deg for r in arrived)
     xt = max(r.tracking.max_cross_track_m for r in arrived)
@@ -46,21 +48,25 @@ def _row(name: str, method: str, runs: list[SitlResult], build_s: float) -> str:
     nfz = min(r.nfz_min_clearance_m for r in arrived)
     walls = [r.wall_time_s for r in runs]
     r0 = runs[0]
-    return (f"{name:4s} {method:7s} {'yes' if ok else 'NO':>4s} {worst['position_m']:6.3f} "
-            f"{math.degrees(worst['heading_rad']):6.2f} {worst['surge_m_s']:7.4f} "
-            f"{worst['heave_m_s']:7.4f} {math.degrees(worst['yaw_rate_rad_s']):6.2f} "
-            f"{cap_r:6.3f} {cap_a:6.2f} {xt:6.3f} {rms:6.3f} "
-            f"{(f'{nfz:6.3f}' if math.isfinite(nfz) else '     -')} "
-            f"{r0.energy_J_actual:6.4f} {r0.energy_J_planned:6.4f} {r0.sim_time_s:6.1f} "
-            f"{build_s:6.3f} {statistics.median(r.plan_solve_time_s for r in runs):6.3f} "
-            f"{statistics.median(r.loop_wall_time_s for r in runs):6.3f} "
-            f"{statistics.median(walls):6.3f} {r0.sim_time_s / statistics.median(walls):6.0f}")
+    return (
+        f"{name:4s} {method:7s} {'yes' if ok else 'NO':>4s} {worst['position_m']:6.3f} "
+        f"{math.degrees(worst['heading_rad']):6.2f} {worst['surge_m_s']:7.4f} "
+        f"{worst['heave_m_s']:7.4f} {math.degrees(worst['yaw_rate_rad_s']):6.2f} "
+        f"{cap_r:6.3f} {cap_a:6.2f} {xt:6.3f} {rms:6.3f} "
+        f"{(f'{nfz:6.3f}' if math.isfinite(nfz) else '     -')} "
+        f"{r0.energy_J_actual:6.4f} {r0.energy_J_planned:6.4f} {r0.sim_time_s:6.1f} "
+        f"{build_s:6.3f} {statistics.median(r.plan_solve_time_s for r in runs):6.3f} "
+        f"{statistics.median(r.loop_wall_time_s for r in runs):6.3f} "
+        f"{statistics.median(walls):6.3f} {r0.sim_time_s / statistics.median(walls):6.0f}"
+    )
 
 
-HEADER = (f"{'sc':4s} {'method':7s} {'dock':>4s} {'dη m':>6s} {'dψ deg':>6s} {'du m/s':>7s} "
-          f"{'dw m/s':>7s} {'dr d/s':>6s} {'nose m':>6s} {'appr':>6s} {'xt max':>6s} "
-          f"{'xt rms':>6s} {'NFZ m':>6s} {'J fly':>6s} {'J plan':>6s} {'sim s':>6s} "
-          f"{'build':>6s} {'solve':>6s} {'loop':>6s} {'wall':>6s} {'x RT':>6s}")
+HEADER = (
+    f"{'sc':4s} {'method':7s} {'dock':>4s} {'dη m':>6s} {'dψ deg':>6s} {'du m/s':>7s} "
+    f"{'dw m/s':>7s} {'dr d/s':>6s} {'nose m':>6s} {'appr':>6s} {'xt max':>6s} "
+    f"{'xt rms':>6s} {'NFZ m':>6s} {'J fly':>6s} {'J plan':>6s} {'sim s':>6s} "
+    f"{'build':>6s} {'solve':>6s} {'loop':>6s} {'wall':>6s} {'x RT':>6s}"
+)
 
 
 def main() -> None:
@@ -75,10 +81,12 @@ def main() -> None:
     args = parser.parse_args()
 
     settings = SitlSettings.load()
-    print(f"control {settings.control_rate_hz:g} Hz, {settings.substeps} RK4 step(s) per period, "
-          f"noise {dataclasses.asdict(settings.navigation_noise)}, uncertainty "
-          f"{settings.uncertainty if args.uncertainty is None else args.uncertainty}, "
-          f"seeds {args.seeds}; errors are the worst over the seeds")
+    print(
+        f"control {settings.control_rate_hz:g} Hz, {settings.substeps} RK4 step(s) per period, "
+        f"noise {dataclasses.asdict(settings.navigation_noise)}, uncertainty "
+        f"{settings.uncertainty if args.uncertainty is None else args.uncertainty}, "
+        f"seeds {args.seeds}; errors are the worst over the seeds"
+    )
     print(HEADER)
     print("-" * len(HEADER))
     for method in args.methods:
@@ -88,9 +96,18 @@ def main() -> None:
             t0 = time.perf_counter()
             gen.nlp_for(DockingProblem.from_scenario(scenario))
             build = time.perf_counter() - t0
-            runs = [run_sitl(scenario, method, generator=gen, settings=settings, seed=seed,
-                             uncertainty=args.uncertainty)
-                    for seed in range(args.seeds) for _ in range(1 if seed else args.repeat)]
+            runs = [
+                run_sitl(
+                    scenario,
+                    method,
+                    generator=gen,
+                    settings=settings,
+                    seed=seed,
+                    uncertainty=args.uncertainty,
+                )
+                for seed in range(args.seeds)
+                for _ in range(1 if seed else args.repeat)
+            ]
             print(_row(name, method, runs, build))
 
     if args.lag or args.substeps:
@@ -101,18 +118,29 @@ def main() -> None:
         print("\nS1, idvd: thruster time constant (the controller's lead follows it)")
         print(HEADER)
         for lag in (0.1, 0.2, 0.3, 0.4, 0.5):
-            r = run_sitl(scenario, "idvd", generator=gen, settings=settings,
-                         sim_vehicle=dataclasses.replace(sim, thruster_time_constant_s=lag))
+            r = run_sitl(
+                scenario,
+                "idvd",
+                generator=gen,
+                settings=settings,
+                sim_vehicle=dataclasses.replace(sim, thruster_time_constant_s=lag),
+            )
             print(_row("s1", f"τ={lag:.1f}", [r], 0.0))
     if args.substeps:
-        runs = [run_sitl(scenario, "idvd", generator=gen,
-                         settings=dataclasses.replace(settings, substeps=n)) for n in (1, 8)]
+        runs = [
+            run_sitl(
+                scenario, "idvd", generator=gen, settings=dataclasses.replace(settings, substeps=n)
+            )
+            for n in (1, 8)
+        ]
         a, b = (r.histories["state"] for r in runs)
         k = min(len(a), len(b))
-        print(f"\nS1, idvd: 1 vs 8 RK4 steps per control period: max position difference "
-              f"{np.max(np.linalg.norm(a[:k, :3] - b[:k, :3], axis=1)):.2e} m, heading "
-              f"{np.degrees(np.max(np.abs(a[:k, 5] - b[:k, 5]))):.2e} deg; loop "
-              f"{runs[0].loop_wall_time_s:.3f} s vs {runs[1].loop_wall_time_s:.3f} s")
+        print(
+            f"\nS1, idvd: 1 vs 8 RK4 steps per control period: max position difference "
+            f"{np.max(np.linalg.norm(a[:k, :3] - b[:k, :3], axis=1)):.2e} m, heading "
+            f"{np.degrees(np.max(np.abs(a[:k, 5] - b[:k, 5]))):.2e} deg; loop "
+            f"{runs[0].loop_wall_time_s:.3f} s vs {runs[1].loop_wall_time_s:.3f} s"
+        )
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ Fixtures (no imports needed in tests):
 * ``ros_executor``: a ``SingleThreadedExecutor`` on ``ros_context``, shut down afterwards.
 * ``spin_until``: the :func:`spin_until` helper below.
 """
+
 from __future__ import annotations
 
 import fcntl
@@ -61,12 +62,19 @@ os.environ['ROS_DOMAIN_ID'] = str(_claim_domain_id())
 
 
 def pytest_report_header(config: pytest.Config) -> str:
-    return (f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} "
-            f"ROS_AUTOMATIC_DISCOVERY_RANGE={os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']}")
+    return (
+        f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} "
+        f"ROS_AUTOMATIC_DISCOVERY_RANGE={os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']}"
+    )
 
 
-def spin_until(executor: Executor, predicate: Callable[[], bool], timeout_s: float,
-               *, spin_period_s: float = 0.05) -> bool:
+def spin_until(
+    executor: Executor,
+    predicate: Callable[[], bool],
+    timeout_s: float,
+    *,
+    spin_period_s: float = 0.05,
+) -> bool:
     """Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` of wall time has passed.
 
     Parameters

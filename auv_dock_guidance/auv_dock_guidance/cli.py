@@ -44,8 +44,9 @@ def ordered_commands(commands: Iterable[EntryPoint]) -> list[EntryPoint]:
     for ep in commands:
         other = found.setdefault(ep.name, ep)
         if other.value != ep.value:
-            raise RuntimeError(f"auv-dock command {ep.name!r} is registered twice: "
-                               f"{other.value} and {ep.value}")
+            raise RuntimeError(
+                f"auv-dock command {ep.name!r} is registered twice: {other.value} and {ep.value}"
+            )
     rank = {name: k for k, name in enumerate(HELP_ORDER)}
     return sorted(found.values(), key=lambda ep: (rank.get(ep.name, len(rank)), ep.name))
 

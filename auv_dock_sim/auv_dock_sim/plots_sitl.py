@@ -29,13 +29,17 @@ def plot_sitl(result: SitlResult, scenario: Scenario, path: Path) -> Path:
     ax3 = fig.add_subplot(grid[:, 0], projection="3d")
     ax3.plot(xp[:, 0], xp[:, 1], xp[:, 2], color="tab:blue", label=f"{plan.method} plan")
     ax3.plot(st[:, 0], st[:, 1], st[:, 2], color="black", linestyle="--", label="SITL")
-    draw_scene(ax3, xp[0, :3], scenario.dock.position, scenario.dock.arrival_heading_rad,
-               scenario.no_fly_zones)
+    draw_scene(
+        ax3,
+        xp[0, :3],
+        scenario.dock.position,
+        scenario.dock.arrival_heading_rad,
+        scenario.no_fly_zones,
+    )
 
     ax = fig.add_subplot(grid[0, 1])
     ax.plot(tp, np.degrees(xp[:, 3]), color="tab:blue", label="heading plan (deg)")
-    ax.plot(t, np.degrees(np.unwrap(st[:, 5])), color="black", linestyle="--",
-            label="heading SITL")
+    ax.plot(t, np.degrees(np.unwrap(st[:, 5])), color="black", linestyle="--", label="heading SITL")
     ax.plot(tp, np.degrees(xp[:, 6]), color="tab:orange", label="yaw rate plan (deg/s)")
     ax.plot(t, np.degrees(st[:, 11]), color="tab:red", linestyle="--", label="yaw rate SITL")
     ax.set_ylabel("heading, yaw rate")
@@ -48,18 +52,23 @@ def plot_sitl(result: SitlResult, scenario: Scenario, path: Path) -> Path:
     ax.set_ylabel("velocity (m/s)")
     ax.legend(fontsize="small")
     ax = fig.add_subplot(grid[2, 1])
-    for k, (name, colour) in enumerate((("Tu (N)", "tab:blue"), ("Tw (N)", "tab:orange"),
-                                        ("Tr (N m)", "tab:green"))):
+    for k, (name, colour) in enumerate(
+        (("Tu (N)", "tab:blue"), ("Tw (N)", "tab:orange"), ("Tr (N m)", "tab:green"))
+    ):
         ax.plot(tp, up[:, k], color=colour, label=f"{name} plan")
-        ax.plot(t[:-1], cmd[:, k], color=colour, linestyle="--", linewidth=0.8,
-                label=f"{name} SITL")
+        ax.plot(
+            t[:-1], cmd[:, k], color=colour, linestyle="--", linewidth=0.8, label=f"{name} SITL"
+        )
     ax.set_ylabel("thrust")
     ax.set_xlabel("time (s)")
     ax.legend(fontsize="small", ncol=2)
     e = result.errors
     verdict = "docked" if result.docked else "NOT docked"
-    detail = (f"dη = {e.position_m:.3f} m, dψ = {np.degrees(e.heading_rad):.2f} deg"
-              if e is not None else result.message)
+    detail = (
+        f"dη = {e.position_m:.3f} m, dψ = {np.degrees(e.heading_rad):.2f} deg"
+        if e is not None
+        else result.message
+    )
     fig.suptitle(f"{result.scenario}: {plan.method} in the SITL, {verdict} ({detail})")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -7,23 +7,26 @@ import math
 
 import numpy as np
 import pytest
+from geometry_msgs.msg import PointStamped, WrenchStamped
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 
 from auv_dock_guidance.core.model import equilibrium_thrust
 from auv_dock_guidance.nodes import conversions as cv
 from auv_dock_guidance.nodes import topics
 from auv_dock_guidance.nodes.dock_controller import DockControllerNode
 from auv_dock_msgs.msg import ReferenceTrajectory
-from geometry_msgs.msg import PointStamped, WrenchStamped
-from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
 
 RELIABLE = QoSProfile(depth=50, reliability=QoSReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
-                     durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
-SPEED = 0.5          # m/s through the water, heading north; S1's current (0.25, 0.25) adds to it
+LATCHED = QoSProfile(
+    depth=1,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
+SPEED = 0.5  # m/s through the water, heading north; S1's current (0.25, 0.25) adds to it
 
 
 def _plan(vehicle, t0: float):
@@ -39,16 +42,18 @@ def _plan(vehicle, t0: float):
 
 class Rig:
     def __init__(self, context, executor, spin_until, overrides=(), wait: bool = True) -> None:
-        self.node = DockControllerNode(context=context, parameter_overrides=[
-            Parameter("use_sim_time", value=True), *overrides])
+        self.node = DockControllerNode(
+            context=context, parameter_overrides=[Parameter("use_sim_time", value=True), *overrides]
+        )
         self.io = Node("controller_test_io", context=context)
         self.commands: list[WrenchStamped] = []
         self.waypoints: list[PointStamped] = []
         self.clock = self.io.create_publisher(Clock, topics.CLOCK, 10)
         self.odom = self.io.create_publisher(Odometry, topics.ODOMETRY, RELIABLE)
         self.traj = self.io.create_publisher(ReferenceTrajectory, topics.TRAJECTORY, LATCHED)
-        self.io.create_subscription(WrenchStamped, topics.THRUST_COMMAND, self.commands.append,
-                                    RELIABLE)
+        self.io.create_subscription(
+            WrenchStamped, topics.THRUST_COMMAND, self.commands.append, RELIABLE
+        )
         self.io.create_subscription(PointStamped, topics.WAYPOINT, self.waypoints.append, RELIABLE)
         self.executor, self.spin_until = executor, spin_until
         executor.add_node(self.node)
@@ -59,16 +64,27 @@ class Rig:
     def wait_for_graph(self) -> None:
         """Until discovery has matched the test's endpoints with the (configured) node's."""
         assert self.spin_until(
-            self.executor, lambda: self.odom.get_subscription_count() >= 1
-            and self.traj.get_subscription_count() >= 1
-            and self.io.count_publishers(topics.THRUST_COMMAND) >= 1
-            and len(self.io.get_subscriptions_info_by_topic(topics.CLOCK)) >= 1, 20.0)
+            self.executor,
+            lambda: (
+                self.odom.get_subscription_count() >= 1
+                and self.traj.get_subscription_count() >= 1
+                and self.io.count_publishers(topics.THRUST_COMMAND) >= 1
+                and len(self.io.get_subscriptions_info_by_topic(topics.CLOCK)) >= 1
+            ),
+            20.0,
+        )
 
     def tick(self, t: float) -> WrenchStamped:
         """Advance the clock to t and return the command computed at t."""
         self.clock.publish(Clock(clock=cv.seconds_to_time(t)))
-        assert self.spin_until(self.executor, lambda: bool(self.commands) and cv.time_to_seconds(
-            self.commands[-1].header.stamp) >= t - 1e-6, 10.0), f"no command at {t}"
+        assert self.spin_until(
+            self.executor,
+            lambda: (
+                bool(self.commands)
+                and cv.time_to_seconds(self.commands[-1].header.stamp) >= t - 1e-6
+            ),
+            10.0,
+        ), f"no command at {t}"
         return self.commands[-1]
 
     def odometry(self, t: float, state7) -> None:
@@ -76,8 +92,11 @@ class Rig:
         # odometry carries the velocity over ground: water-relative + current (S1: 0.25, 0.25)
         rot = np.array([[math.cos(psi), -math.sin(psi)], [math.sin(psi), math.cos(psi)]])
         ground = np.array([u, 0.0]) + rot.T @ [0.25, 0.25]
-        self.odom.publish(cv.state_to_odometry([x, y, z, 0.0, 0.0, psi],
-                                               [ground[0], ground[1], w, 0.0, 0.0, r], t))
+        self.odom.publish(
+            cv.state_to_odometry(
+                [x, y, z, 0.0, 0.0, psi], [ground[0], ground[1], w, 0.0, 0.0, r], t
+            )
+        )
         assert self.spin_until(self.executor, lambda: self.node._state_t == pytest.approx(t), 10.0)
 
     def destroy(self) -> None:
@@ -103,8 +122,9 @@ def test_safe_commands_and_tracking(rig: Rig) -> None:
     assert node.safe_reason == "no plan" and cv.wrench_to_thrust(cmd).tolist() == [0, 0, 0]
 
     # a failed plan is no valid plan
-    failed = cv.trajectory_to_msg(t, x, u, 2.0, plan_id=1, method="idvd",
-                                  status=ReferenceTrajectory.STATUS_SOLVER_FAILED)
+    failed = cv.trajectory_to_msg(
+        t, x, u, 2.0, plan_id=1, method="idvd", status=ReferenceTrajectory.STATUS_SOLVER_FAILED
+    )
     rig.traj.publish(failed)
     rig.spin_until(rig.executor, lambda: False, 0.3)
     assert node.plan_id is None
@@ -125,7 +145,7 @@ def test_safe_commands_and_tracking(rig: Rig) -> None:
     ahead = cv.enu_to_ned((wp.x, wp.y, wp.z)) - on_plan[0:3]
     assert rig.waypoints[-1].header.frame_id == "map" and wp.z == pytest.approx(-5.0, abs=0.05)
     assert np.linalg.norm(ahead) == pytest.approx(node.settings.lookahead_m, abs=0.05)
-    assert ahead[0] > 0.9          # ahead along the plan (north)
+    assert ahead[0] > 0.9  # ahead along the plan (north)
 
     # odometry stops: after the timeout the safe (zero) command is held, the plan is kept
     cmd = rig.tick(4.0 + node.settings.odometry_timeout_s + 0.1)
@@ -139,8 +159,12 @@ def test_safe_commands_and_tracking(rig: Rig) -> None:
 
 
 def test_station_keeping_safe_command(ros_context, ros_executor, spin_until) -> None:
-    rig = Rig(ros_context, ros_executor, spin_until,
-              overrides=[Parameter("safe_command", value="station_keeping")])
+    rig = Rig(
+        ros_context,
+        ros_executor,
+        spin_until,
+        overrides=[Parameter("safe_command", value="station_keeping")],
+    )
     try:
         rig.odometry(1.0, [50.0, 50.0, 5.0, 0.0, 0.0, 0.0, 0.0])
         rig.tick(1.0)

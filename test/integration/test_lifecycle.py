@@ -14,18 +14,17 @@ from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from test_controller_node import Rig, _plan  # noqa: E402  (same directory; the rig's helpers)
 
 from auv_dock_guidance.nodes import conversions as cv
 from auv_dock_guidance.nodes import topics
-from auv_dock_guidance.nodes.dock_controller import DockControllerNode
 from auv_dock_guidance.nodes.dock_estimator import DockEstimatorNode
 from auv_dock_guidance.nodes.idvd_planner import IdvdPlannerNode
 
-from test_controller_node import Rig, _plan  # noqa: E402  (same directory; the rig's helpers)
 
-
-def _call(io: Node, executor: Any, spin_until: Any, service: str, srv_type: Any,
-          request: Any) -> Any:
+def _call(
+    io: Node, executor: Any, spin_until: Any, service: str, srv_type: Any, request: Any
+) -> Any:
     client = io.create_client(srv_type, service)
     assert spin_until(executor, client.service_is_ready, 10.0), service
     future = client.call_async(request)
@@ -35,22 +34,25 @@ def _call(io: Node, executor: Any, spin_until: Any, service: str, srv_type: Any,
 
 
 def _state(io: Node, executor: Any, spin_until: Any, node: str) -> str:
-    return _call(io, executor, spin_until, f"/{node}/get_state", GetState,
-                 GetState.Request()).current_state.label
+    return _call(
+        io, executor, spin_until, f"/{node}/get_state", GetState, GetState.Request()
+    ).current_state.label
 
 
 def _transition(io: Node, executor: Any, spin_until: Any, node: str, transition: int) -> bool:
     request = ChangeState.Request()
     request.transition.id = transition
-    return _call(io, executor, spin_until, f"/{node}/change_state", ChangeState,
-                 request).success
+    return _call(io, executor, spin_until, f"/{node}/change_state", ChangeState, request).success
 
 
-def test_controller_transitions_through_its_services(ros_context, ros_executor,
-                                                     spin_until) -> None:
-    rig = Rig(ros_context, ros_executor, spin_until,
-              overrides=[Parameter("scenario", value="s1"), Parameter("autostart", value=False)],
-              wait=False)
+def test_controller_transitions_through_its_services(ros_context, ros_executor, spin_until) -> None:
+    rig = Rig(
+        ros_context,
+        ros_executor,
+        spin_until,
+        overrides=[Parameter("scenario", value="s1"), Parameter("autostart", value=False)],
+        wait=False,
+    )
     io, ex = rig.io, ros_executor
     try:
         assert _state(io, ex, spin_until, "dock_controller") == "unconfigured"
@@ -69,12 +71,11 @@ def test_controller_transitions_through_its_services(ros_context, ros_executor,
         rig.odometry(2.0, x[2])
         rig.tick(2.0)
         assert rig.node.safe_reason == ""
-        assert _transition(io, ex, spin_until, "dock_controller",
-                           Transition.TRANSITION_DEACTIVATE)
+        assert _transition(io, ex, spin_until, "dock_controller", Transition.TRANSITION_DEACTIVATE)
         rig.odometry(3.0, x[3])
         command: WrenchStamped = rig.tick(3.0)
         assert rig.node.safe_reason == "node inactive"
-        assert command.wrench.force.x == 0.0      # safe_command: zero
+        assert command.wrench.force.x == 0.0  # safe_command: zero
         assert _transition(io, ex, spin_until, "dock_controller", Transition.TRANSITION_CLEANUP)
         assert _state(io, ex, spin_until, "dock_controller") == "unconfigured"
         assert rig.node.plan_id is None
@@ -84,8 +85,9 @@ def test_controller_transitions_through_its_services(ros_context, ros_executor,
         rig.destroy()
 
 
-def test_estimator_and_planner_configure_and_activate_on_request(ros_context, ros_executor,
-                                                                  spin_until) -> None:
+def test_estimator_and_planner_configure_and_activate_on_request(
+    ros_context, ros_executor, spin_until
+) -> None:
     off = [Parameter("autostart", value=False), Parameter("use_sim_time", value=True)]
     estimator = DockEstimatorNode(context=ros_context, parameter_overrides=off)
     planner = IdvdPlannerNode(context=ros_context, parameter_overrides=off)
@@ -106,9 +108,13 @@ def test_estimator_and_planner_configure_and_activate_on_request(ros_context, ro
         names = {"/dock_estimator", "/idvd_planner"}
 
         def reported() -> set[str]:
-            return {s.name for a in diagnostics for s in a.status
-                    if any(kv.key == "lifecycle_state" and kv.value == "active"
-                           for kv in s.values)}
+            return {
+                s.name
+                for a in diagnostics
+                for s in a.status
+                if any(kv.key == "lifecycle_state" and kv.value == "active" for kv in s.values)
+            }
+
         assert spin_until(ros_executor, lambda: names <= reported(), 10.0), reported()
     finally:
         for node in (estimator, planner, io):

@@ -30,28 +30,41 @@ class _Harness:
 
         self.node = rclpy.create_node("planner_test_harness", context=context)
         self.planner = IdvdPlannerNode(
-            context=context, parameter_overrides=[Parameter("use_sim_time", value=True)])
+            context=context, parameter_overrides=[Parameter("use_sim_time", value=True)]
+        )
         executor.add_node(self.node)
         executor.add_node(self.planner)
         self.executor, self.spin_until = executor, spin_until
         self.clock = self.node.create_publisher(Clock, topics.CLOCK, 10)
         self.odom = self.node.create_publisher(Odometry, topics.ODOMETRY, 10)
-        self.estimate = self.node.create_publisher(PoseWithCovarianceStamped,
-                                                   topics.DOCK_ESTIMATE, topics.LATCHED)
+        self.estimate = self.node.create_publisher(
+            PoseWithCovarianceStamped, topics.DOCK_ESTIMATE, topics.LATCHED
+        )
         self.trajectories: list[ReferenceTrajectory] = []
         self.statuses: list[PlannerStatus] = []
         self.paths: list[PathMsg] = []
         self.zones: list[NoFlyZoneArray] = []
-        self.node.create_subscription(ReferenceTrajectory, topics.TRAJECTORY,
-                                      self.trajectories.append, topics.LATCHED)
-        self.node.create_subscription(PlannerStatus, topics.PLANNER_STATUS,
-                                      self.statuses.append, 10)
-        self.node.create_subscription(PathMsg, topics.PLANNED_PATH, self.paths.append,
-                                      topics.LATCHED)
-        self.node.create_subscription(NoFlyZoneArray, topics.NO_FLY_ZONES, self.zones.append,
-                                      topics.LATCHED)
-        assert spin_until(executor, lambda: self.odom.get_subscription_count() > 0
-                          and self.estimate.get_subscription_count() > 0 and self.zones, 10.0)
+        self.node.create_subscription(
+            ReferenceTrajectory, topics.TRAJECTORY, self.trajectories.append, topics.LATCHED
+        )
+        self.node.create_subscription(
+            PlannerStatus, topics.PLANNER_STATUS, self.statuses.append, 10
+        )
+        self.node.create_subscription(
+            PathMsg, topics.PLANNED_PATH, self.paths.append, topics.LATCHED
+        )
+        self.node.create_subscription(
+            NoFlyZoneArray, topics.NO_FLY_ZONES, self.zones.append, topics.LATCHED
+        )
+        assert spin_until(
+            executor,
+            lambda: (
+                self.odom.get_subscription_count() > 0
+                and self.estimate.get_subscription_count() > 0
+                and self.zones
+            ),
+            10.0,
+        )
 
     def at(self, t: float, state7: np.ndarray) -> None:
         """Clock at t and odometry of the 7-state (level attitude, no sway)."""
@@ -60,8 +73,16 @@ class _Harness:
         c = np.array([S5.current_north_m_s, S5.current_east_m_s])
         # over-ground body velocity = water-relative + current rotated into the body frame
         cos, sin = np.cos(state7[3]), np.sin(state7[3])
-        nu = np.array([state7[4] + cos * c[0] + sin * c[1], -sin * c[0] + cos * c[1],
-                       state7[5], 0.0, 0.0, state7[6]])
+        nu = np.array(
+            [
+                state7[4] + cos * c[0] + sin * c[1],
+                -sin * c[0] + cos * c[1],
+                state7[5],
+                0.0,
+                0.0,
+                state7[6],
+            ]
+        )
         self.odom.publish(conv.state_to_odometry(eta, nu, t))
 
     def send_estimate(self, t: float, position: np.ndarray) -> None:
@@ -94,8 +115,9 @@ def test_plans_on_an_estimate_and_falls_back_on_an_infeasible_one(harness: _Harn
     np.testing.assert_allclose(x[0, :3], start[:3], atol=1e-6)
     psi = S5.dock.arrival_heading_rad
     standoff = harness.planner.settings.arrival_standoff_m
-    np.testing.assert_allclose(x[-1, :3], dock - standoff * np.array([np.cos(psi), np.sin(psi), 0.0]),
-                               atol=1e-4)
+    np.testing.assert_allclose(
+        x[-1, :3], dock - standoff * np.array([np.cos(psi), np.sin(psi), 0.0]), atol=1e-4
+    )
     assert np.all(np.diff(t) > 0) and np.all(np.abs(u[:, 0]) <= 20.0 + 1e-6)
     assert len(harness.paths[-1].poses) == t.size
     # 60 s later, on the plan: an estimate the vehicle cannot reach in the 60 s left

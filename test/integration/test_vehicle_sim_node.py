@@ -8,9 +8,11 @@ import math
 
 import numpy as np
 import pytest
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 
 from auv_dock_guidance.core.config import load_scenario
 from auv_dock_guidance.core.estimation import fix_to_position
@@ -21,20 +23,26 @@ from auv_dock_guidance.nodes import topics
 from auv_dock_guidance.nodes.dock_controller import DockControllerNode
 from auv_dock_msgs.msg import DockingReport, ReferenceTrajectory, UsblFix
 from auv_dock_sim.nodes.vehicle_sim import VehicleSimNode
-from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
 
 RELIABLE = QoSProfile(depth=1000, reliability=QoSReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
-                     durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED = QoSProfile(
+    depth=1,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
 
 
-def test_open_loop_clock_odometry_fixes_and_timeout(ros_context, ros_executor,
-                                                    spin_until) -> None:
-    sim = VehicleSimNode(context=ros_context, parameter_overrides=[
-        Parameter("await_graph_s", value=0.0),   # this test's graph is not the whole loop
-        Parameter("scenario", value="s5"), Parameter("mission_timeout_s", value=25.0),
-        Parameter("usbl_period_s", value=10.0), Parameter("usbl_first_fix_s", value=0.0)])
+def test_open_loop_clock_odometry_fixes_and_timeout(ros_context, ros_executor, spin_until) -> None:
+    sim = VehicleSimNode(
+        context=ros_context,
+        parameter_overrides=[
+            Parameter("await_graph_s", value=0.0),  # this test's graph is not the whole loop
+            Parameter("scenario", value="s5"),
+            Parameter("mission_timeout_s", value=25.0),
+            Parameter("usbl_period_s", value=10.0),
+            Parameter("usbl_first_fix_s", value=0.0),
+        ],
+    )
     io = Node("sim_test_io", context=ros_context)
     got: dict[str, list] = {"clock": [], "odom": [], "truth": [], "fix": [], "report": []}
     io.create_subscription(Clock, topics.CLOCK, got["clock"].append, RELIABLE)
@@ -45,13 +53,25 @@ def test_open_loop_clock_odometry_fixes_and_timeout(ros_context, ros_executor,
     try:
         for n in (sim, io):
             ros_executor.add_node(n)
-        assert spin_until(ros_executor, lambda: sim.count_subscribers(topics.USBL_FIX) >= 1
-                          and sim.count_subscribers(topics.DOCKING_REPORT) >= 1
-                          and sim.count_subscribers(topics.ODOMETRY_TRUTH) >= 1, 20.0)
+        assert spin_until(
+            ros_executor,
+            lambda: (
+                sim.count_subscribers(topics.USBL_FIX) >= 1
+                and sim.count_subscribers(topics.DOCKING_REPORT) >= 1
+                and sim.count_subscribers(topics.ODOMETRY_TRUTH) >= 1
+            ),
+            20.0,
+        )
         report = sim.run_until_done(ros_executor, wall_timeout_s=120.0)
         assert report is not None and not report.success
-        assert spin_until(ros_executor, lambda: len(got["report"]) == 1 and len(got["clock"])
-                          == len(got["odom"]) == len(got["truth"]) == sim.steps + 1, 20.0)
+        assert spin_until(
+            ros_executor,
+            lambda: (
+                len(got["report"]) == 1
+                and len(got["clock"]) == len(got["odom"]) == len(got["truth"]) == sim.steps + 1
+            ),
+            20.0,
+        )
     finally:
         sim.destroy_node()
         io.destroy_node()
@@ -59,7 +79,7 @@ def test_open_loop_clock_odometry_fixes_and_timeout(ros_context, ros_executor,
     assert sim.sim.verdict.message.startswith("mission timeout")
     assert sim.steps == 25 * 20
     clock = [cv.time_to_seconds(c.clock) for c in got["clock"]]
-    np.testing.assert_allclose(np.diff(clock), 0.05, atol=1e-9)      # advances by the step
+    np.testing.assert_allclose(np.diff(clock), 0.05, atol=1e-9)  # advances by the step
     assert clock[0] == 0.0 and clock[-1] == pytest.approx(25.0)
     assert len(got["odom"]) == len(got["truth"]) == sim.steps + 1
     # fixes due at 0, 10, 20 s, each at the first step at or after it: 0.05, 10, 20 s
@@ -78,12 +98,14 @@ def test_open_loop_clock_odometry_fixes_and_timeout(ros_context, ros_executor,
     # (0.25, 0.25) m/s current; the estimate differs from the truth by the navigation noise
     eta_t, nu_t = cv.odometry_to_eta_nu(got["truth"][-1])
     eta_e, _ = cv.odometry_to_eta_nu(got["odom"][-1])
-    assert nu_t[0] == pytest.approx(0.3 + 0.25 * (math.cos(math.radians(10)) +
-                                                  math.sin(math.radians(10))), abs=0.02)
+    assert nu_t[0] == pytest.approx(
+        0.3 + 0.25 * (math.cos(math.radians(10)) + math.sin(math.radians(10))), abs=0.02
+    )
     assert 0.0 < np.linalg.norm(eta_e[0:3] - eta_t[0:3]) < 0.2
     r = got["report"][0]
     assert not r.success and r.position_error_m == pytest.approx(
-        np.linalg.norm(station - eta_t[0:3]), abs=1e-6)
+        np.linalg.norm(station - eta_t[0:3]), abs=1e-6
+    )
     assert r.header.frame_id == "map_ned"
     # the verdict carried whole: no arrival, the nose never reached the mouth, S5's zones missed
     assert not r.arrived and not r.captured and math.isnan(r.capture_radial_m)
@@ -95,11 +117,20 @@ def test_closed_loop_s1_docks(ros_context, ros_executor, spin_until) -> None:
     scenario = load_scenario("s1")
     plan = make_generator("idvd").solve(DockingProblem.from_scenario(scenario))
     assert plan.success
-    sim = VehicleSimNode(context=ros_context, parameter_overrides=[
-        Parameter("await_graph_s", value=0.0),   # this test's graph is not the whole loop
-        Parameter("scenario", value="s1")])
-    ctl = DockControllerNode(context=ros_context, parameter_overrides=[
-        Parameter("scenario", value="s1"), Parameter("use_sim_time", value=True)])
+    sim = VehicleSimNode(
+        context=ros_context,
+        parameter_overrides=[
+            Parameter("await_graph_s", value=0.0),  # this test's graph is not the whole loop
+            Parameter("scenario", value="s1"),
+        ],
+    )
+    ctl = DockControllerNode(
+        context=ros_context,
+        parameter_overrides=[
+            Parameter("scenario", value="s1"),
+            Parameter("use_sim_time", value=True),
+        ],
+    )
     io = Node("closed_loop_io", context=ros_context)
     reports: list[DockingReport] = []
     io.create_subscription(DockingReport, topics.DOCKING_REPORT, reports.append, LATCHED)
@@ -108,9 +139,15 @@ def test_closed_loop_s1_docks(ros_context, ros_executor, spin_until) -> None:
         traj.publish(cv.trajectory_result_to_msg(plan, 0.0, plan_id=1))
         for n in (sim, ctl, io):
             ros_executor.add_node(n)
-        assert spin_until(ros_executor, lambda: ctl.plan_id == 1
-                          and sim.count_subscribers(topics.CLOCK) >= 1
-                          and sim.count_publishers(topics.THRUST_COMMAND) >= 1, 20.0)
+        assert spin_until(
+            ros_executor,
+            lambda: (
+                ctl.plan_id == 1
+                and sim.count_subscribers(topics.CLOCK) >= 1
+                and sim.count_publishers(topics.THRUST_COMMAND) >= 1
+            ),
+            20.0,
+        )
         report = sim.run_until_done(ros_executor, wall_timeout_s=240.0)
         assert spin_until(ros_executor, lambda: len(reports) == 1, 20.0)
     finally:
@@ -131,14 +168,20 @@ def test_closed_loop_s1_docks(ros_context, ros_executor, spin_until) -> None:
     assert abs(r.t_s - plan.tf) < 2.0
 
 
-def test_real_time_factor_paces_the_steps_on_a_wall_timer(ros_context, ros_executor,
-                                                          spin_until) -> None:
+def test_real_time_factor_paces_the_steps_on_a_wall_timer(
+    ros_context, ros_executor, spin_until
+) -> None:
     import time
 
-    sim = VehicleSimNode(context=ros_context, parameter_overrides=[
-        Parameter("await_graph_s", value=0.0),   # this test's graph is not the whole loop
-        Parameter("scenario", value="s1"), Parameter("mission_timeout_s", value=1.0),
-        Parameter("real_time_factor", value=10.0)])
+    sim = VehicleSimNode(
+        context=ros_context,
+        parameter_overrides=[
+            Parameter("await_graph_s", value=0.0),  # this test's graph is not the whole loop
+            Parameter("scenario", value="s1"),
+            Parameter("mission_timeout_s", value=1.0),
+            Parameter("real_time_factor", value=10.0),
+        ],
+    )
     try:
         ros_executor.add_node(sim)
         start = time.monotonic()

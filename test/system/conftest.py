@@ -42,9 +42,9 @@ COLCON_TIMEOUT_S = 600.0
 class ColconInstall:
     """A colcon workspace built from this repository."""
 
-    workspace: Path          # colcon ran here: src/, build/, install/, log/
-    install: Path            # workspace / "install"
-    env: Mapping[str, str]   # os.environ after `source install/setup.bash` (+ the venv on PATH)
+    workspace: Path  # colcon ran here: src/, build/, install/, log/
+    install: Path  # workspace / "install"
+    env: Mapping[str, str]  # os.environ after `source install/setup.bash` (+ the venv on PATH)
     build_env: Mapping[str, str]  # what colcon build ran with (and colcon test should)
     build_seconds: float
 
@@ -54,13 +54,20 @@ class ColconInstall:
         assert path.is_file(), f"{name} is not installed at {path}"
         return path
 
-    def colcon(self, *args: str, timeout_s: float = COLCON_TIMEOUT_S,
-               log_name: str | None = None) -> subprocess.CompletedProcess[str]:
+    def colcon(
+        self, *args: str, timeout_s: float = COLCON_TIMEOUT_S, log_name: str | None = None
+    ) -> subprocess.CompletedProcess[str]:
         """Run ``colcon ARGS`` in the workspace with the build environment (output captured, and
         written to ``workspace/<log_name>`` if given)."""
-        done = subprocess.run([str(VENV / "bin" / "colcon"), *args], cwd=self.workspace,
-                              env=dict(self.build_env), capture_output=True, text=True,
-                              timeout=timeout_s, stdin=subprocess.DEVNULL)
+        done = subprocess.run(
+            [str(VENV / "bin" / "colcon"), *args],
+            cwd=self.workspace,
+            env=dict(self.build_env),
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+            stdin=subprocess.DEVNULL,
+        )
         if log_name:
             (self.workspace / log_name).write_text(done.stdout + done.stderr, encoding="utf-8")
         return done
@@ -83,8 +90,13 @@ def colcon_build_env(workspace: Path) -> dict[str, str]:
 
 def sourced_env(install: Path, base: Mapping[str, str]) -> dict[str, str]:
     """The environment ``source install/setup.bash`` leaves in a shell started with ``base``."""
-    done = subprocess.run(["bash", "-c", 'source "$1/setup.bash" && env -0', "bash", str(install)],
-                          env=dict(base), capture_output=True, timeout=60, check=True)
+    done = subprocess.run(
+        ["bash", "-c", 'source "$1/setup.bash" && env -0', "bash", str(install)],
+        env=dict(base),
+        capture_output=True,
+        timeout=60,
+        check=True,
+    )
     env = {}
     for item in done.stdout.split(b"\0"):
         if item:
@@ -103,15 +115,26 @@ def colcon_install(tmp_path_factory: pytest.TempPathFactory) -> ColconInstall:
         (src / item).symlink_to(REPO / item, target_is_directory=True)
     env = colcon_build_env(workspace)
     start = time.monotonic()
-    done = subprocess.run([str(VENV / "bin" / "colcon"), "build", "--event-handlers",
-                           "console_cohesion+"], cwd=workspace, env=env, capture_output=True,
-                          text=True, timeout=COLCON_TIMEOUT_S, stdin=subprocess.DEVNULL)
+    done = subprocess.run(
+        [str(VENV / "bin" / "colcon"), "build", "--event-handlers", "console_cohesion+"],
+        cwd=workspace,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=COLCON_TIMEOUT_S,
+        stdin=subprocess.DEVNULL,
+    )
     seconds = time.monotonic() - start
     (workspace / "colcon_build.log").write_text(done.stdout + done.stderr, encoding="utf-8")
     assert done.returncode == 0, f"colcon build failed:\n{(done.stdout + done.stderr)[-6000:]}"
     install = workspace / "install"
-    return ColconInstall(workspace=workspace, install=install, env=sourced_env(install, env),
-                         build_env=env, build_seconds=seconds)
+    return ColconInstall(
+        workspace=workspace,
+        install=install,
+        env=sourced_env(install, env),
+        build_env=env,
+        build_seconds=seconds,
+    )
 
 
 # -- process graphs (test/system/graph_processes.py) -----------------------------------------------

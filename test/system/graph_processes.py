@@ -58,8 +58,9 @@ def ros_value(value: object) -> str:
     if isinstance(value, float):
         return repr(value)
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(f"'{v}'" if isinstance(v, str) else ros_value(v)
-                               for v in value) + "]"
+        return (
+            "[" + ", ".join(f"'{v}'" if isinstance(v, str) else ros_value(v) for v in value) + "]"
+        )
     return str(value)
 
 
@@ -80,8 +81,12 @@ class NodeSource:
     @classmethod
     def venv(cls) -> NodeSource:
         """The console scripts of this venv (``.venv/bin``) and the repository's config/."""
-        return cls(lambda _package, name: VENV_BIN / name, REPO / "config", dict(os.environ),
-                   f"venv {VENV_BIN}")
+        return cls(
+            lambda _package, name: VENV_BIN / name,
+            REPO / "config",
+            dict(os.environ),
+            f"venv {VENV_BIN}",
+        )
 
     @classmethod
     def colcon(cls, install: Any) -> NodeSource:
@@ -102,9 +107,9 @@ class NodeSource:
 class Exit:
     """How one start of a node ended."""
 
-    start: int              # 1 for the first start, 2 after a restart, ...
+    start: int  # 1 for the first start, 2 after a restart, ...
     returncode: int
-    signal_sent: str        # "SIGKILL", "SIGINT", "SIGINT+SIGKILL" (did not stop) or ""
+    signal_sent: str  # "SIGKILL", "SIGINT", "SIGINT+SIGKILL" (did not stop) or ""
 
 
 class NodeProcess:
@@ -134,9 +139,14 @@ class NodeProcess:
         err = self._log_dir / f"{self.name}.{self.starts}.err"
         self._logs.append((out, err))
         with open(out, "wb") as stdout, open(err, "wb") as stderr:
-            self.popen = subprocess.Popen(self.cmd, env=self._env, cwd=self._log_dir,
-                                          stdout=stdout, stderr=stderr,
-                                          stdin=subprocess.DEVNULL)
+            self.popen = subprocess.Popen(
+                self.cmd,
+                env=self._env,
+                cwd=self._log_dir,
+                stdout=stdout,
+                stderr=stderr,
+                stdin=subprocess.DEVNULL,
+            )
         self.started_wall.append(time.monotonic())
         self._signal_sent = ""
         return self
@@ -208,12 +218,13 @@ class NodeProcess:
         return [e for e in self.exits if e.returncode != 0 and e.signal_sent != "SIGKILL"]
 
     def log(self, start: int | None = None) -> str:
-        """stdout + stderr of one start (default: all of them, in order)."""
+        """The stdout + stderr of one start (default: all of them, in order)."""
         picked = self._logs if start is None else [self._logs[start - 1]]
         parts = []
         for k, (out, err) in enumerate(picked, start=1 if start is None else start):
-            text = (out.read_text(errors="replace") if out.exists() else "") + \
-                   (err.read_text(errors="replace") if err.exists() else "")
+            text = (out.read_text(errors="replace") if out.exists() else "") + (
+                err.read_text(errors="replace") if err.exists() else ""
+            )
             parts.append(f"--- {self.name} start {k} ---\n{text}")
         return "\n".join(parts)
 
@@ -230,8 +241,9 @@ class ProcessGraph:
     On exit every node still running gets SIGINT (SIGKILL after ``STOP_TIMEOUT_S``).
     """
 
-    def __init__(self, workdir: Path, source: NodeSource | None = None,
-                 env: Mapping[str, str] | None = None) -> None:
+    def __init__(
+        self, workdir: Path, source: NodeSource | None = None, env: Mapping[str, str] | None = None
+    ) -> None:
         self.workdir = Path(workdir)
         self.workdir.mkdir(parents=True, exist_ok=True)
         self.source = source or NodeSource.venv()
@@ -245,17 +257,22 @@ class ProcessGraph:
         base.update(env or {})
         self.env = base
         self.nodes: dict[str, NodeProcess] = {}
-        self.order: list[str] = []   # the start order (restarts not repeated)
+        self.order: list[str] = []  # the start order (restarts not repeated)
 
-    def command(self, name: str, params: Mapping[str, object] | None = None,
-                args: Sequence[str] = ()) -> list[str]:
+    def command(
+        self, name: str, params: Mapping[str, object] | None = None, args: Sequence[str] = ()
+    ) -> list[str]:
         """The command line of node ``name``: console script, its params file, sim time for the
         nodes on the simulator's clock, then ``params`` as ``-p`` overrides and ``args``."""
         node = name.split("#")[0]
         merged: dict[str, object] = {"use_sim_time": True} if node in SIM_TIME_NODES else {}
         merged.update(params or {})
-        cmd = [str(self.source.command(node)), "--ros-args",
-               "--params-file", str(self.source.params_file(node))]
+        cmd = [
+            str(self.source.command(node)),
+            "--ros-args",
+            "--params-file",
+            str(self.source.params_file(node)),
+        ]
         for key, value in merged.items():
             cmd += ["-p", f"{key}:={ros_value(value)}"]
         return cmd + list(args)
@@ -292,8 +309,10 @@ class ProcessGraph:
                     p.send(signal.SIGKILL, "SIGINT+SIGKILL")
                     p.wait(10.0)
                 p._collect()
-        return {name: (p.popen.returncode if p.popen is not None else None)
-                for name, p in self.nodes.items()}
+        return {
+            name: (p.popen.returncode if p.popen is not None else None)
+            for name, p in self.nodes.items()
+        }
 
     def deaths(self) -> dict[str, list[Exit]]:
         """Every node's unrequested ends (see :attr:`NodeProcess.deaths`)."""
@@ -364,19 +383,20 @@ class GraphProbe:
         self.namespace = namespace
         self.context = Context()
         rclpy.init(context=self.context, args=[])
-        self.node = rclpy.create_node("graph_probe", context=self.context, namespace=namespace,
-                                      start_parameter_services=False)
+        self.node = rclpy.create_node(
+            "graph_probe", context=self.context, namespace=namespace, start_parameter_services=False
+        )
         self._lock = threading.Lock()
         self.sim_time = math.nan
-        self.clock_wall = math.nan       # monotonic wall time of the last /clock
+        self.clock_wall = math.nan  # monotonic wall time of the last /clock
         self.report: Any = None
         self._diagnostics: dict[str, dict[str, str]] = {}
         self.received: dict[str, Received] = {}
         self.node.create_subscription(Clock, topics.CLOCK, self._on_clock, 10)
-        self.node.create_subscription(DockingReport, topics.DOCKING_REPORT, self._on_report,
-                                      topics.LATCHED)
-        self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics,
-                                      50)
+        self.node.create_subscription(
+            DockingReport, topics.DOCKING_REPORT, self._on_report, topics.LATCHED
+        )
+        self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics, 50)
         self._executor = SingleThreadedExecutor(context=self.context)
         self._executor.add_node(self.node)
         self._thread = threading.Thread(target=self._spin, name="graph_probe", daemon=True)

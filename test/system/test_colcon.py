@@ -37,23 +37,29 @@ SPINNING = {
 FINITE = {"auv-dock": "auv_dock_guidance", "mcap_replay": "auv_dock_sim"}
 #: the sub-commands of the installed auv-dock, in help order: both packages' entry points
 AUV_DOCK_COMMANDS = ["demo", "plan", "sitl", "compare", "campaign", "report", "replay", "recover"]
-HOLD_S = 2.0            # how long every node must stay up once it is in the ROS graph
+HOLD_S = 2.0  # how long every node must stay up once it is in the ROS graph
 STARTUP_TIMEOUT_S = 120.0  # imports (casadi, scipy) and the planner's solver builds, 2 busy cores
 
 
 def test_console_scripts_are_installed_where_ros2_run_finds_them(
-        colcon_install: ColconInstall) -> None:
-    installed = {(pkg, p.name) for pkg in PYTHON_PACKAGES
-                 for p in (colcon_install.install / pkg / "lib" / pkg).iterdir()}
-    tested = {(pkg, name) for name, (pkg, _) in SPINNING.items()} | \
-        {(pkg, name) for name, pkg in FINITE.items()}
+    colcon_install: ColconInstall,
+) -> None:
+    installed = {
+        (pkg, p.name)
+        for pkg in PYTHON_PACKAGES
+        for p in (colcon_install.install / pkg / "lib" / pkg).iterdir()
+    }
+    tested = {(pkg, name) for name, (pkg, _) in SPINNING.items()} | {
+        (pkg, name) for name, pkg in FINITE.items()
+    }
     assert installed == tested
 
 
 def test_every_config_file_is_installed(colcon_install: ColconInstall) -> None:
     share = colcon_install.install / "auv_dock_guidance" / "share" / "auv_dock_guidance" / "config"
-    repo_files = {p.relative_to(REPO / "config") for p in (REPO / "config").rglob("*")
-                  if p.is_file()}
+    repo_files = {
+        p.relative_to(REPO / "config") for p in (REPO / "config").rglob("*") if p.is_file()
+    }
     assert repo_files and {"nodes", "sim", "campaigns"} <= {p.parts[0] for p in repo_files}
     installed = {p.relative_to(share) for p in share.rglob("*") if p.is_file()}
     assert installed == repo_files
@@ -70,15 +76,24 @@ def _interpreter(script: Path) -> str:
 
 
 def test_installed_copies_are_imported_and_find_the_installed_config(
-        colcon_install: ColconInstall, tmp_path: Path) -> None:
-    code = ("import json, auv_dock_guidance, auv_dock_sim, auv_dock_msgs.msg\n"
-            "from auv_dock_guidance.core.config import default_config_dir\n"
-            "print(json.dumps({m.__name__: m.__file__ for m in "
-            "(auv_dock_guidance, auv_dock_sim, auv_dock_msgs.msg)} | "
-            "{'config': str(default_config_dir())}))\n")
+    colcon_install: ColconInstall, tmp_path: Path
+) -> None:
+    code = (
+        "import json, auv_dock_guidance, auv_dock_sim, auv_dock_msgs.msg\n"
+        "from auv_dock_guidance.core.config import default_config_dir\n"
+        "print(json.dumps({m.__name__: m.__file__ for m in "
+        "(auv_dock_guidance, auv_dock_sim, auv_dock_msgs.msg)} | "
+        "{'config': str(default_config_dir())}))\n"
+    )
     python = _interpreter(colcon_install.executable("auv_dock_guidance", "dock_estimator"))
-    done = subprocess.run([python, "-c", code], env=dict(colcon_install.env), cwd=tmp_path,
-                          capture_output=True, text=True, timeout=120)
+    done = subprocess.run(
+        [python, "-c", code],
+        env=dict(colcon_install.env),
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert done.returncode == 0, done.stderr
     found = json.loads(done.stdout)
     install = colcon_install.install.resolve()
@@ -86,8 +101,10 @@ def test_installed_copies_are_imported_and_find_the_installed_config(
         path = Path(found[module]).resolve()
         assert path.is_relative_to(install), (module, path)  # not the repository's editable copy
         assert "site-packages" in path.parts
-    assert Path(found["config"]) == \
-        colcon_install.install / "auv_dock_guidance" / "share" / "auv_dock_guidance" / "config"
+    assert (
+        Path(found["config"])
+        == colcon_install.install / "auv_dock_guidance" / "share" / "auv_dock_guidance" / "config"
+    )
 
 
 @dataclass
@@ -114,8 +131,9 @@ def _graph_namespaces(node: Any) -> set[str]:
 
 
 @pytest.fixture(scope="module")
-def spinning_nodes(colcon_install: ColconInstall,
-                   tmp_path_factory: pytest.TempPathFactory) -> Iterator[SpinningNodes]:
+def spinning_nodes(
+    colcon_install: ColconInstall, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[SpinningNodes]:
     """Every spinning console script started at once from install/ (own namespace each), watched
     in the ROS graph until all are up, held HOLD_S, then SIGINT."""
     import rclpy
@@ -132,18 +150,33 @@ def spinning_nodes(colcon_install: ColconInstall,
         start = time.monotonic()
         for name, (package, args) in SPINNING.items():
             extra = ["-p", f"output:={recording}"] if name == "mcap_recorder" else []
-            cmd = [str(colcon_install.executable(package, name)), "--ros-args",
-                   "-r", f"__ns:={namespaces[name]}", *args, *extra]
-            procs[name] = subprocess.Popen(cmd, cwd=cwd, env=dict(colcon_install.env), text=True,
-                                           stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                           stdin=subprocess.DEVNULL)
+            cmd = [
+                str(colcon_install.executable(package, name)),
+                "--ros-args",
+                "-r",
+                f"__ns:={namespaces[name]}",
+                *args,
+                *extra,
+            ]
+            procs[name] = subprocess.Popen(
+                cmd,
+                cwd=cwd,
+                env=dict(colcon_install.env),
+                text=True,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                stdin=subprocess.DEVNULL,
+            )
         seen: dict[str, float] = {}
         while len(seen) < len(procs) and time.monotonic() - start < STARTUP_TIMEOUT_S:
             if any(p.poll() is not None for n, p in procs.items() if n not in seen):
                 break  # one died before it was seen
             up = _graph_namespaces(probe)
-            seen |= {n: time.monotonic() - start for n, ns in namespaces.items()
-                     if ns in up and n not in seen}
+            seen |= {
+                n: time.monotonic() - start
+                for n, ns in namespaces.items()
+                if ns in up and n not in seen
+            }
             time.sleep(0.1)
         time.sleep(HOLD_S)
         alive = {name: p.poll() is None for name, p in procs.items()}
@@ -157,8 +190,9 @@ def spinning_nodes(colcon_install: ColconInstall,
             except subprocess.TimeoutExpired:
                 p.kill()
                 out, err = p.communicate()
-            runs[name] = NodeRun(name, namespaces[name], seen.get(name), alive[name],
-                                 p.returncode, out, err)
+            runs[name] = NodeRun(
+                name, namespaces[name], seen.get(name), alive[name], p.returncode, out, err
+            )
         yield SpinningNodes(runs, recording)
     finally:
         for p in procs.values():
@@ -171,7 +205,8 @@ def spinning_nodes(colcon_install: ColconInstall,
 
 @pytest.mark.parametrize("name", sorted(SPINNING))
 def test_node_starts_from_install_and_stops_cleanly_on_sigint(
-        spinning_nodes: SpinningNodes, name: str) -> None:
+    spinning_nodes: SpinningNodes, name: str
+) -> None:
     run = spinning_nodes.runs[name]
     logs = f"stdout:\n{run.stdout[-3000:]}\nstderr:\n{run.stderr[-3000:]}"
     assert run.seen_after_s is not None, f"{name} never joined the ROS graph\n{logs}"
@@ -182,25 +217,48 @@ def test_node_starts_from_install_and_stops_cleanly_on_sigint(
 
 
 def test_recorder_from_install_writes_a_file_replay_from_install_plays_it(
-        spinning_nodes: SpinningNodes, colcon_install: ColconInstall, tmp_path: Path) -> None:
+    spinning_nodes: SpinningNodes, colcon_install: ColconInstall, tmp_path: Path
+) -> None:
     recording = spinning_nodes.recording
     assert recording.is_file() and recording.stat().st_size > 0
     exe = colcon_install.executable("auv_dock_sim", "mcap_replay")
-    done = subprocess.run([str(exe), "--ros-args", "-r", "__ns:=/colcon_mcap_replay",
-                           "-p", f"input:={recording}", "-p", "wait_for_graph:=false"],
-                          cwd=tmp_path, env=dict(colcon_install.env), capture_output=True,
-                          text=True, timeout=120, stdin=subprocess.DEVNULL)
+    done = subprocess.run(
+        [
+            str(exe),
+            "--ros-args",
+            "-r",
+            "__ns:=/colcon_mcap_replay",
+            "-p",
+            f"input:={recording}",
+            "-p",
+            "wait_for_graph:=false",
+        ],
+        cwd=tmp_path,
+        env=dict(colcon_install.env),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        stdin=subprocess.DEVNULL,
+    )
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr and "replay finished" in done.stderr, done.stderr
 
 
-def test_auv_dock_from_install_has_both_packages_commands(colcon_install: ColconInstall,
-                                                          tmp_path: Path) -> None:
+def test_auv_dock_from_install_has_both_packages_commands(
+    colcon_install: ColconInstall, tmp_path: Path
+) -> None:
     """auv_dock_guidance's console script finds auv_dock_sim's sub-commands through the entry
     points of its install/ prefix (``auv_dock.commands``)."""
     exe = colcon_install.executable("auv_dock_guidance", "auv-dock")
-    done = subprocess.run([str(exe), "--help"], cwd=tmp_path, env=dict(colcon_install.env),
-                          capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+    done = subprocess.run(
+        [str(exe), "--help"],
+        cwd=tmp_path,
+        env=dict(colcon_install.env),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        stdin=subprocess.DEVNULL,
+    )
     assert done.returncode == 0, done.stderr
     listed = re.search(r"\{([a-z,-]+)\}", done.stdout)
     assert listed is not None, done.stdout
@@ -209,9 +267,15 @@ def test_auv_dock_from_install_has_both_packages_commands(colcon_install: Colcon
 
 def test_auv_dock_plan_from_install(colcon_install: ColconInstall, tmp_path: Path) -> None:
     exe = colcon_install.executable("auv_dock_guidance", "auv-dock")
-    done = subprocess.run([str(exe), "plan", "--scenario", "s1", "--json"], cwd=tmp_path,
-                          env=dict(colcon_install.env), capture_output=True, text=True,
-                          timeout=180, stdin=subprocess.DEVNULL)
+    done = subprocess.run(
+        [str(exe), "plan", "--scenario", "s1", "--json"],
+        cwd=tmp_path,
+        env=dict(colcon_install.env),
+        capture_output=True,
+        text=True,
+        timeout=180,
+        stdin=subprocess.DEVNULL,
+    )
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
     assert report["scenario"] == "s1" and report["success"] is True
@@ -219,28 +283,39 @@ def test_auv_dock_plan_from_install(colcon_install: ColconInstall, tmp_path: Pat
 
 
 # colcon test-result's counts ("1 failure", "2 failures": the plural follows the number)
-_SUMMARY = re.compile(r"^Summary: (\d+) tests?, (\d+) errors?, (\d+) failures?, (\d+) skipped$",
-                      re.M)
-_PER_FILE = re.compile(r"^build/(\w+)/pytest\.xml: (\d+) tests?, (\d+) errors?, (\d+) failures?",
-                       re.M)
+_SUMMARY = re.compile(
+    r"^Summary: (\d+) tests?, (\d+) errors?, (\d+) failures?, (\d+) skipped$", re.M
+)
+_PER_FILE = re.compile(
+    r"^build/(\w+)/pytest\.xml: (\d+) tests?, (\d+) errors?, (\d+) failures?", re.M
+)
 
 
 def test_colcon_test_runs_each_packages_share_of_the_suite(colcon_install: ColconInstall) -> None:
     start = time.monotonic()
-    test = colcon_install.colcon("test", "--packages-select", *PYTHON_PACKAGES, "--event-handlers",
-                                 "console_cohesion+", log_name="colcon_test.log")
+    test = colcon_install.colcon(
+        "test",
+        "--packages-select",
+        *PYTHON_PACKAGES,
+        "--event-handlers",
+        "console_cohesion+",
+        log_name="colcon_test.log",
+    )
     seconds = time.monotonic() - start
     assert test.returncode == 0, test.stdout[-6000:] + test.stderr[-3000:]
     # --all: a line per result file, also those without failures (--verbose: the failures' text)
-    result = colcon_install.colcon("test-result", "--all", "--verbose",
-                                   log_name="colcon_test_result.log")
+    result = colcon_install.colcon(
+        "test-result", "--all", "--verbose", log_name="colcon_test_result.log"
+    )
     out = result.stdout
     summary = _SUMMARY.search(out)
     assert summary is not None, out
     tests, errors, failures, _ = map(int, summary.groups())
     per_package = {m[0]: tuple(map(int, m[1:])) for m in _PER_FILE.findall(out)}
-    print(f"colcon build {colcon_install.build_seconds:.1f} s, colcon test {seconds:.1f} s: "
-          f"{per_package}")
+    print(
+        f"colcon build {colcon_install.build_seconds:.1f} s, colcon test {seconds:.1f} s: "
+        f"{per_package}"
+    )
     assert set(per_package) == set(PYTHON_PACKAGES), out
     assert all(n > 0 for n, _, _ in per_package.values()), out
     assert tests == sum(n for n, _, _ in per_package.values()) > 0

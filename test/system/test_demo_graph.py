@@ -50,22 +50,33 @@ def test_recording_lost_nothing_and_decodes_without_ros(demo: DemoRun) -> None:
         "for m in read_ros2_messages(sys.argv[1]):\n"
         "    counts[m.channel.topic] = counts.get(m.channel.topic, 0) + 1\n"
         "assert 'rclpy' not in sys.modules\n"
-        "print(json.dumps(counts))\n")
-    out = subprocess.run([sys.executable, "-c", code, str(demo.mcap_path)], check=True,
-                         capture_output=True, text=True, timeout=120)
+        "print(json.dumps(counts))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(demo.mcap_path)],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     # channels without messages (the lifecycle transition events before the recording began)
     # have nothing to decode
     assert json.loads(out.stdout) == {t: n for t, n in demo.recorded.items() if n}
 
 
 def test_recording_passes_mcap_doctor(demo: DemoRun) -> None:
-    result = subprocess.run([str(VENV_BIN / "pymcap-cli"), "doctor", str(demo.mcap_path)],
-                            capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [str(VENV_BIN / "pymcap-cli"), "doctor", str(demo.mcap_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 0, result.stdout + result.stderr
 
 
 def test_replay_into_fresh_estimator_and_planner_reproduces_the_plans(
-        demo: DemoRun, ros_context: Any, spin_until: Any) -> None:
+    demo: DemoRun, ros_context: Any, spin_until: Any
+) -> None:
     from rclpy.experimental import EventsExecutor
     from rclpy.parameter import Parameter
 
@@ -77,21 +88,35 @@ def test_replay_into_fresh_estimator_and_planner_reproduces_the_plans(
     sim_time = Parameter("use_sim_time", value=True)
     # replay runs on the wall clock: on a loaded machine a fix may be handled seconds (of sim
     # time) after its stamp, which the estimator would call stale; that is not what this tests
-    estimator = DockEstimatorNode(context=ros_context, parameter_overrides=[
-        sim_time, Parameter("max_fix_age_s", value=60.0)])
+    estimator = DockEstimatorNode(
+        context=ros_context, parameter_overrides=[sim_time, Parameter("max_fix_age_s", value=60.0)]
+    )
     # no controller here: a planner waits resume_timeout_s (wall) for one's active plan
-    planner = IdvdPlannerNode(context=ros_context, parameter_overrides=[
-        sim_time, Parameter("resume_timeout_s", value=0.0)])
-    replay = McapReplayNode(context=ros_context, parameter_overrides=[
-        Parameter("input", value=str(demo.mcap_path)), Parameter("rate", value=4.0),
-        Parameter("topics", value=[topics.ODOMETRY, topics.USBL_FIX, topics.THRUST_COMMAND]),
-        Parameter("start_paused", value=True)])
+    planner = IdvdPlannerNode(
+        context=ros_context,
+        parameter_overrides=[sim_time, Parameter("resume_timeout_s", value=0.0)],
+    )
+    replay = McapReplayNode(
+        context=ros_context,
+        parameter_overrides=[
+            Parameter("input", value=str(demo.mcap_path)),
+            Parameter("rate", value=4.0),
+            Parameter("topics", value=[topics.ODOMETRY, topics.USBL_FIX, topics.THRUST_COMMAND]),
+            Parameter("start_paused", value=True),
+        ],
+    )
     executor = EventsExecutor(context=ros_context)
     for node in (estimator, planner, replay):
         executor.add_node(node)
     try:
-        assert spin_until(executor, lambda: replay.count_subscribers(topics.ODOMETRY) >= 2
-                          and replay.count_subscribers(topics.USBL_FIX) >= 1, 20.0)
+        assert spin_until(
+            executor,
+            lambda: (
+                replay.count_subscribers(topics.ODOMETRY) >= 2
+                and replay.count_subscribers(topics.USBL_FIX) >= 1
+            ),
+            20.0,
+        )
         replay.start()
         assert spin_until(executor, lambda: replay.finished, 120.0)
         spin_until(executor, lambda: False, 1.0)
@@ -102,7 +127,8 @@ def test_replay_into_fresh_estimator_and_planner_reproduces_the_plans(
     recorded = load_run(demo.mcap_path).plans
     assert len(outcomes) == len(recorded), (
         [(o.plan_id, o.t0, o.accepted, o.reason) for o in planner.replanner.outcomes],
-        [(u.accepted, u.reason) for u in estimator.updates])
+        [(u.accepted, u.reason) for u in estimator.updates],
+    )
     for mine, theirs in zip(outcomes, recorded):
         # the same fixes and navigation give the same station estimate, hence the same target
         x, _ = mine.result.sample(np.array([mine.result.tf]))

@@ -16,10 +16,9 @@ import math
 from collections.abc import Iterator
 from pathlib import Path
 
+import fault_cases as fc
 import numpy as np
 import pytest
-
-import fault_cases as fc
 
 
 def assert_alive(outcome: fc.FaultOutcome) -> None:
@@ -38,17 +37,22 @@ def input_rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[fc.InputRig]
 
 class TestCorruptAndReplayedInputs:
     def test_zero_quaternion_odometry_is_counted_by_every_node(
-            self, input_rig: fc.InputRig) -> None:
+        self, input_rig: fc.InputRig
+    ) -> None:
         outcome = fc.case_zero_quaternion(input_rig)
         assert_alive(outcome)
         assert outcome.result == "alive"
         d = outcome.details
-        assert d["rejected_per_node"] == {"estimator": outcome.tried, "planner": outcome.tried,
-                                          "controller": outcome.tried}
+        assert d["rejected_per_node"] == {
+            "estimator": outcome.tried,
+            "planner": outcome.tried,
+            "controller": outcome.tried,
+        }
         assert outcome.rejections == 3 * outcome.tried
         # the same counts on /diagnostics, and the last good odometry is each node's state
-        assert all(v is not None and int(v) >= outcome.tried
-                   for v in d["diagnostics"].values()), d["diagnostics"]
+        assert all(v is not None and int(v) >= outcome.tried for v in d["diagnostics"].values()), d[
+            "diagnostics"
+        ]
         assert all(d["state_kept"].values()), d["state_kept"]
         assert "quaternion" in d["last_rejection"]
 
@@ -62,19 +66,25 @@ class TestCorruptAndReplayedInputs:
         assert all(d["state_kept"].values()), d["state_kept"]
 
     def test_duplicated_and_reordered_odometry_and_commands_change_nothing(
-            self, input_rig: fc.InputRig) -> None:
+        self, input_rig: fc.InputRig
+    ) -> None:
         outcome = fc.case_duplicates_reorders(input_rig)
         assert_alive(outcome)
         d = outcome.details
         # two odometry faults for three nodes, two command faults for two
-        assert d["rejected_per_node"] == {"estimator": 2, "planner": 4, "controller": 2,
-                                          "sim": 2}, d
+        assert d["rejected_per_node"] == {
+            "estimator": 2,
+            "planner": 4,
+            "controller": 2,
+            "sim": 2,
+        }, d
         assert all(d["odometry_kept"].values()), d["odometry_kept"]
         assert all(d["command_kept"].values()), d["command_kept"]
 
 
 def test_azimuth_100_rad_first_fix_is_rejected_and_does_not_spoil_the_estimate(
-        tmp_path: Path) -> None:
+    tmp_path: Path,
+) -> None:
     outcome = fc.case_azimuth_first_fix(tmp_path)
     assert_alive(outcome)
     d = outcome.details
@@ -90,7 +100,7 @@ def test_a_burst_of_1000_fixes_is_counted_fix_by_fix(tmp_path: Path) -> None:
     assert_alive(outcome)
     d = outcome.details
     assert d["accepted"] + d["held"] + d["rejected"] + d["lost"] + d["waiting"] == 1000, d
-    assert d["rejected"] >= 100           # every tenth fix is a 50 m outlier
+    assert d["rejected"] >= 100  # every tenth fix is a 50 m outlier
     assert d["recorded"] == 1000 and outcome.lost == 0
 
 
@@ -100,8 +110,7 @@ def test_a_failing_solve_keeps_the_previous_plan(tmp_path: Path) -> None:
     d = outcome.details
     assert d["first"]["accepted"], d
     assert not d["second"]["accepted"] and "solver" in d["second"]["reason"], d
-    assert d["second"]["fallback_in_use"] and d["second"]["active_plan_id"] == \
-        d["first"]["plan_id"]
+    assert d["second"]["fallback_in_use"] and d["second"]["active_plan_id"] == d["first"]["plan_id"]
     assert d["trajectories"] == [d["first"]["plan_id"]] and d["planner_fallback_in_use"]
     assert outcome.result == "held safely" and outcome.lost == 0
 
@@ -110,7 +119,7 @@ def test_usbl_dropout_of_60_s_the_vehicle_flies_its_plan_and_docks(tmp_path: Pat
     outcome = fc.case_usbl_dropout(tmp_path, start_s=10.0, duration_s=60.0)
     assert_alive(outcome)
     d = outcome.details
-    assert d["dropped"] == [pytest.approx(40.0)], d   # the one fix in [10 s, 70 s)
+    assert d["dropped"] == [pytest.approx(40.0)], d  # the one fix in [10 s, 70 s)
     assert d["plans_during_dropout"] == [], d["plans"]
     # docked on the t = 80 s fix's replan, as vehicle_sim judges it at the true station
     assert outcome.result == "docked", d

@@ -25,21 +25,25 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from graph_processes import GraphProbe, ProcessGraph, read_recording
 
 from auv_dock_guidance.nodes import topics
 from auv_dock_msgs.msg import ReferenceTrajectory
 from auv_dock_sim.recording import Recording, iter_decoded_messages
-from graph_processes import GraphProbe, ProcessGraph, read_recording
 
-MISSION_WALL_S = 120.0      # longest wall time to wait for a DockingReport
-FLUSH_PERIOD_S = 1.0        # mcap_recorder's flush_period_s (config/nodes/mcap_recorder.yaml)
+MISSION_WALL_S = 120.0  # longest wall time to wait for a DockingReport
+FLUSH_PERIOD_S = 1.0  # mcap_recorder's flush_period_s (config/nodes/mcap_recorder.yaml)
 ARRIVAL_DELAY_STEP_S = 5.0  # idvd_planner's arrival_delay_step_s
 #: estimator, planner, controller and the recorder subscribe to the odometry
 SIM_GRAPH = {"await_odometry_subscribers": 4}
 
 
-def start_in_order(graph: ProcessGraph, order: Sequence[str], delays_s: Sequence[float],
-                   sim_params: dict[str, object]) -> None:
+def start_in_order(
+    graph: ProcessGraph,
+    order: Sequence[str],
+    delays_s: Sequence[float],
+    sim_params: dict[str, object],
+) -> None:
     """The recorder first (it records the whole run), then ``order`` with ``delays_s`` between
     the starts."""
     graph.recorder(graph.workdir / "run.mcap")
@@ -81,8 +85,9 @@ def kill_at(graph: ProcessGraph, probe: GraphProbe, name: str, t_s: float) -> di
     return {"sim_t": sim_t, "killed_ns": killed_ns, "restarted_wall": time.monotonic()}
 
 
-def check_docked_and_clean(graph: ProcessGraph, probe: GraphProbe, run: Any,
-                           killed: Sequence[str] = ()) -> None:
+def check_docked_and_clean(
+    graph: ProcessGraph, probe: GraphProbe, run: Any, killed: Sequence[str] = ()
+) -> None:
     """The report docked (live and in the recording), the t = 0 fix and the first plan were not
     lost, and every process ended as asked: killed starts with -9, the rest cleanly (0)."""
     logs = graph.logs()
@@ -100,16 +105,21 @@ def check_docked_and_clean(graph: ProcessGraph, probe: GraphProbe, run: Any,
         want = [(-9, "SIGKILL")] * (process.starts - 1) if name in killed else []
         if name == "mcap_recorder" and "mcap_recorder" in killed:
             continue
-        assert ends[:len(want)] == want, (name, ends)
+        assert ends[: len(want)] == want, (name, ends)
         assert ends[-1][0] == 0, (name, ends, process.log()[-3000:])
 
 
 def test_sim_first_then_estimator_planner_controller_with_estimator_and_controller_restarts(
-        process_graph: ProcessGraph, graph_probe: GraphProbe) -> None:
+    process_graph: ProcessGraph, graph_probe: GraphProbe
+) -> None:
     """(a) in lockstep; (e) estimator SIGKILL at t = 45 s, (f) controller SIGKILL at t = 60 s."""
     start = time.monotonic()
-    start_in_order(process_graph, ["vehicle_sim", "dock_estimator", "idvd_planner",
-                                   "dock_controller"], [1.0, 2.0, 1.5], SIM_GRAPH)
+    start_in_order(
+        process_graph,
+        ["vehicle_sim", "dock_estimator", "idvd_planner", "dock_controller"],
+        [1.0, 2.0, 1.5],
+        SIM_GRAPH,
+    )
     active = graph_probe.follow(topics.ACTIVE_PLAN, ReferenceTrajectory, topics.LATCHED)
     estimator = kill_at(process_graph, graph_probe, "dock_estimator", 45.0)
     controller = kill_at(process_graph, graph_probe, "dock_controller", 60.0)
@@ -118,24 +128,25 @@ def test_sim_first_then_estimator_planner_controller_with_estimator_and_controll
     back = [(w, m) for w, m in active.items if w > controller["restarted_wall"] and m.plan_id]
     process_graph["mcap_recorder"].interrupt()
     run = read_recording(process_graph.workdir / "run.mcap")
-    check_docked_and_clean(process_graph, graph_probe, run,
-                           killed=("dock_estimator", "dock_controller"))
+    check_docked_and_clean(
+        process_graph, graph_probe, run, killed=("dock_estimator", "dock_controller")
+    )
 
     # (e) the restarted estimator published the next fix's estimate, and a plan was made on it
     kill_ns = estimator["killed_ns"]
     later = [(t, m) for t, m in logged(run.path, topics.DOCK_ESTIMATE) if t > kill_ns]
     assert later, "the restarted estimator published no estimate"
     new_estimate_ns, new_estimate = later[0]
-    assert stamp_s(new_estimate) == pytest.approx(80.0, abs=0.1), \
-        [stamp_s(m) for _, m in later]
+    assert stamp_s(new_estimate) == pytest.approx(80.0, abs=0.1), [stamp_s(m) for _, m in later]
     replans = [m for t, m in logged(run.path, topics.PLANNER_STATUS) if t > new_estimate_ns]
-    assert replans and replans[0].accepted and \
-        replans[0].reason.startswith("new station estimate"), \
-        [(m.plan_id, m.accepted, m.reason) for m in replans]
+    assert (
+        replans and replans[0].accepted and replans[0].reason.startswith("new station estimate")
+    ), [(m.plan_id, m.accepted, m.reason) for m in replans]
 
     # (f) the restarted controller took the latched plan the killed one was flying ...
-    flying_at_kill = [m.plan_id for w, m in active.items
-                      if w < controller["restarted_wall"] and m.plan_id][-1]
+    flying_at_kill = [
+        m.plan_id for w, m in active.items if w < controller["restarted_wall"] and m.plan_id
+    ][-1]
     assert back, "the restarted controller never latched a plan"
     assert back[0][1].plan_id == flying_at_kill
     echoes = [m for t, m in logged(run.path, topics.ACTIVE_PLAN) if t > controller["killed_ns"]]
@@ -146,29 +157,35 @@ def test_sim_first_then_estimator_planner_controller_with_estimator_and_controll
     up_ns = first_log_ns(process_graph["dock_controller"].log(2))
     without = clock_at(run.path, up_ns) - clock_at(run.path, controller["killed_ns"])
     assert 0.0 <= without < 0.5, (without, up_ns - controller["killed_ns"])
-    print(f"\n(a)+(e)+(f): docked, position error {run.report['errors']['position_m']:.3f} m; "
-          f"estimator killed at t = {estimator['sim_t']:.2f} s (its restart's first estimate: "
-          f"the t = {stamp_s(new_estimate):.1f} s fix, plan {replans[0].plan_id} on it); "
-          f"controller killed at t = {controller['sim_t']:.2f} s, {without:.2f} s of sim time "
-          f"without one; wall "
-          f"{time.monotonic() - start:.1f} s")
+    print(
+        f"\n(a)+(e)+(f): docked, position error {run.report['errors']['position_m']:.3f} m; "
+        f"estimator killed at t = {estimator['sim_t']:.2f} s (its restart's first estimate: "
+        f"the t = {stamp_s(new_estimate):.1f} s fix, plan {replans[0].plan_id} on it); "
+        f"controller killed at t = {controller['sim_t']:.2f} s, {without:.2f} s of sim time "
+        f"without one; wall "
+        f"{time.monotonic() - start:.1f} s"
+    )
 
 
 def test_reverse_order_docks_and_a_killed_recorder_keeps_the_report(
-        process_graph: ProcessGraph, graph_probe: GraphProbe) -> None:
+    process_graph: ProcessGraph, graph_probe: GraphProbe
+) -> None:
     """(b) controller, planner, estimator, sim at 8x real time; (g) the recorder SIGKILLed once
     the DockingReport is out, while the controller's watchdog and the diagnostics still flow."""
     start = time.monotonic()
-    start_in_order(process_graph, ["dock_controller", "idvd_planner", "dock_estimator",
-                                   "vehicle_sim"], [1.0, 1.0, 1.5],
-                   {**SIM_GRAPH, "real_time_factor": 8.0})
+    start_in_order(
+        process_graph,
+        ["dock_controller", "idvd_planner", "dock_estimator", "vehicle_sim"],
+        [1.0, 1.0, 1.5],
+        {**SIM_GRAPH, "real_time_factor": 8.0},
+    )
     report = graph_probe.wait_report(MISSION_WALL_S)
     assert report is not None, process_graph.logs()
-    time.sleep(2.0)    # the streams go on: /diagnostics (1 Hz per node), watchdog commands
+    time.sleep(2.0)  # the streams go on: /diagnostics (1 Hz per node), watchdog commands
     assert process_graph["mcap_recorder"].kill() == -9
     killed_ns = time.time_ns()
     path = process_graph.workdir / "run.mcap"
-    recording = Recording(path)       # scans: the file has no footer
+    recording = Recording(path)  # scans: the file has no footer
     scan = recording.scan
     assert not scan.finalised and not scan.damaged and scan.messages > 0, scan.describe()
     lost_s = 1e-9 * (killed_ns - scan.log_end_ns)
@@ -176,20 +193,26 @@ def test_reverse_order_docks_and_a_killed_recorder_keeps_the_report(
     run = read_recording(path)
     check_docked_and_clean(process_graph, graph_probe, run, killed=("mcap_recorder",))
     assert run.report["errors"]["position_m"] == pytest.approx(report.position_error_m)
-    print(f"\n(b)+(g): docked, position error {report.position_error_m:.3f} m; recorder "
-          f"SIGKILL: {scan.messages} messages recovered, the last {lost_s:.2f} s lost; wall "
-          f"{time.monotonic() - start:.1f} s")
+    print(
+        f"\n(b)+(g): docked, position error {report.position_error_m:.3f} m; recorder "
+        f"SIGKILL: {scan.messages} messages recovered, the last {lost_s:.2f} s lost; wall "
+        f"{time.monotonic() - start:.1f} s"
+    )
 
 
 def test_controller_sim_planner_estimator_and_a_planner_killed_mid_run(
-        process_graph: ProcessGraph, graph_probe: GraphProbe) -> None:
+    process_graph: ProcessGraph, graph_probe: GraphProbe
+) -> None:
     """(c) controller, sim, planner, estimator at 4x real time; (d) the planner SIGKILLed at
     t = 45 s and restarted: it resumes the mission from the controller's active plan (plan ids
     after it, its arrival time) and the vehicle docks."""
     start = time.monotonic()
-    start_in_order(process_graph, ["dock_controller", "vehicle_sim", "idvd_planner",
-                                   "dock_estimator"], [2.0, 1.0, 1.0],
-                   {**SIM_GRAPH, "real_time_factor": 4.0})
+    start_in_order(
+        process_graph,
+        ["dock_controller", "vehicle_sim", "idvd_planner", "dock_estimator"],
+        [2.0, 1.0, 1.0],
+        {**SIM_GRAPH, "real_time_factor": 4.0},
+    )
     planner = kill_at(process_graph, graph_probe, "idvd_planner", 45.0)
     report = graph_probe.wait_report(MISSION_WALL_S)
     assert report is not None, process_graph.logs()
@@ -207,8 +230,11 @@ def test_controller_sim_planner_estimator_and_a_planner_killed_mid_run(
     # the statuses say the same. planner/status is volatile, so the restarted planner's first
     # one can be published before discovery has matched the recorder to its new publisher
     # (the latched trajectory is delivered on matching): the recorded ones continue the ids
-    statuses = [m for t, m in logged(run.path, topics.PLANNER_STATUS)
-                if t > planner["killed_ns"] and m.accepted]
+    statuses = [
+        m
+        for t, m in logged(run.path, topics.PLANNER_STATUS)
+        if t > planner["killed_ns"] and m.accepted
+    ]
     assert statuses and statuses[0].plan_id >= first_restarted.plan_id
     assert all(m.plan_id > last_killed.plan_id for m in statuses)
     # it resumed the killed planner's mission: its arrival, or that delayed by whole steps
@@ -216,9 +242,12 @@ def test_controller_sim_planner_estimator_and_a_planner_killed_mid_run(
     delay = arrival(first_restarted) - arrival(last_killed)
     steps = delay / ARRIVAL_DELAY_STEP_S
     assert delay >= -1e-3 and abs(steps - round(steps)) < 1e-3, delay
-    assert f"resuming the mission of plan {last_killed.plan_id}" in \
-        process_graph["idvd_planner"].log(2)
-    print(f"\n(c)+(d): docked, position error {report.position_error_m:.3f} m; planner killed "
-          f"at t = {planner['sim_t']:.2f} s after plan {last_killed.plan_id}, restarted one's "
-          f"first plan {first_restarted.plan_id} at t = {stamp_s(first_restarted):.1f} s "
-          f"(arrival {arrival(first_restarted):.1f} s); wall {time.monotonic() - start:.1f} s")
+    assert f"resuming the mission of plan {last_killed.plan_id}" in process_graph[
+        "idvd_planner"
+    ].log(2)
+    print(
+        f"\n(c)+(d): docked, position error {report.position_error_m:.3f} m; planner killed "
+        f"at t = {planner['sim_t']:.2f} s after plan {last_killed.plan_id}, restarted one's "
+        f"first plan {first_restarted.plan_id} at t = {stamp_s(first_restarted):.1f} s "
+        f"(arrival {arrival(first_restarted):.1f} s); wall {time.monotonic() - start:.1f} s"
+    )

@@ -25,9 +25,20 @@ from auv_dock_guidance.cli import (
     ordered_commands,
 )
 
-REQUIRED_KEYS = {"scenario", "method", "success", "status", "J", "es_percent", "tf_s",
-                 "solve_time_s", "iterations", "n_decision_variables", "max_violation",
-                 "terminal_error"}
+REQUIRED_KEYS = {
+    "scenario",
+    "method",
+    "success",
+    "status",
+    "J",
+    "es_percent",
+    "tf_s",
+    "solve_time_s",
+    "iterations",
+    "n_decision_variables",
+    "max_violation",
+    "terminal_error",
+}
 
 
 def _run_json(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, dict]:
@@ -43,8 +54,13 @@ def test_plan_s1_json_contract(capsys: pytest.CaptureFixture[str]) -> None:
     assert report["scenario"] == "s1" and report["method"] == "idvd" and report["success"]
     assert report["n_decision_variables"] == 7
     assert set(report["max_violation"]) >= {"thrust_n", "yaw_rate_deg_s", "nfz_m"}
-    assert set(report["terminal_error"]) == {"position_m", "heading_deg", "surge_m_s",
-                                             "heave_m_s", "yaw_rate_deg_s"}
+    assert set(report["terminal_error"]) == {
+        "position_m",
+        "heading_deg",
+        "surge_m_s",
+        "heave_m_s",
+        "yaw_rate_deg_s",
+    }
     assert len(report["solve_times_s"]) == 2
     assert math.isclose(report["es_percent"], 100 * (1 - math.sqrt(report["J_energy"])))
     assert report["tf_s"] == pytest.approx(120.0)
@@ -68,8 +84,11 @@ def test_plan_table_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str])
 def test_user_scenario_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     root = Path(__file__).resolve().parents[2] / "config"
     data = yaml.safe_load((root / "scenarios" / "s1.yaml").read_text())
-    data.update(name="mine", vehicle=str(root / "vehicles" / "flinders_auv.yaml"),
-                station=str(root / "stations" / "funnel_default.yaml"))
+    data.update(
+        name="mine",
+        vehicle=str(root / "vehicles" / "flinders_auv.yaml"),
+        station=str(root / "stations" / "funnel_default.yaml"),
+    )
     data["start"]["north_m"] = 60.0
     path = tmp_path / "mine.yaml"
     path.write_text(yaml.safe_dump(data))
@@ -77,14 +96,22 @@ def test_user_scenario_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert code == 0 and report["scenario"] == "mine"
 
 
-@pytest.mark.parametrize("mutate, key", [
-    (lambda d: d["start"].update(heading_deg="north"), "start.heading_deg"),
-    (lambda d: d["no_fly_zones"].append({"north_m": 50, "east_m": 50, "depth_m": 5,
-                                         "radius_m": 2.0}), "no_fly_zones[0]"),
-    (lambda d: d.update(colour="red"), "colour"),
-])
-def test_bad_scenario_exit_2_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str],
-                                      mutate, key: str) -> None:
+@pytest.mark.parametrize(
+    "mutate, key",
+    [
+        (lambda d: d["start"].update(heading_deg="north"), "start.heading_deg"),
+        (
+            lambda d: d["no_fly_zones"].append(
+                {"north_m": 50, "east_m": 50, "depth_m": 5, "radius_m": 2.0}
+            ),
+            "no_fly_zones[0]",
+        ),
+        (lambda d: d.update(colour="red"), "colour"),
+    ],
+)
+def test_bad_scenario_exit_2_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], mutate, key: str
+) -> None:
     root = Path(__file__).resolve().parents[2] / "config"
     data = yaml.safe_load((root / "scenarios" / "s1.yaml").read_text())
     mutate(data)
@@ -104,9 +131,11 @@ def test_unknown_scenario_and_bad_arguments_exit_2(capsys: pytest.CaptureFixture
     assert main(["plan", "--scenario", "s99"]) == 2
     err = capsys.readouterr().err
     assert "s99" in err and "Traceback" not in err
-    for argv in (["plan", "--scenario", "s1", "--nodes", "0"],
-                 ["plan", "--scenario", "s1", "--method", "nope"],
-                 ["plan"]):
+    for argv in (
+        ["plan", "--scenario", "s1", "--nodes", "0"],
+        ["plan", "--scenario", "s1", "--method", "nope"],
+        ["plan"],
+    ):
         with pytest.raises(SystemExit) as exc:
             main(argv)
         assert exc.value.code == 2
@@ -127,8 +156,13 @@ def test_solver_failure_exit_1(capsys: pytest.CaptureFixture[str], tmp_path: Pat
 
 def test_console_script_prints_one_json_object() -> None:
     exe = Path(sys.executable).with_name("auv-dock")
-    proc = subprocess.run([str(exe), "plan", "--scenario", "s1", "--json"], capture_output=True,
-                          text=True, timeout=120, check=False)
+    proc = subprocess.run(
+        [str(exe), "plan", "--scenario", "s1", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["success"] is True
 
@@ -150,8 +184,10 @@ def _subcommands(parser: argparse.ArgumentParser) -> list[str]:
 
 
 def test_each_package_registers_its_own_commands() -> None:
-    for distribution, names in (("auv_dock_guidance", GUIDANCE_COMMANDS),
-                                ("auv_dock_sim", SIM_COMMANDS)):
+    for distribution, names in (
+        ("auv_dock_guidance", GUIDANCE_COMMANDS),
+        ("auv_dock_sim", SIM_COMMANDS),
+    ):
         registered = _registered(distribution)
         assert set(registered) == names, distribution
         for name, ep in registered.items():
@@ -176,7 +212,10 @@ def test_guidance_commands_alone_make_the_command() -> None:
 
 def test_unknown_commands_follow_by_name_and_a_clash_is_an_error() -> None:
     group = COMMAND_GROUP
-    extra = [EntryPoint("zeta", "pkg.z:register", group), EntryPoint("alpha", "pkg.a:register", group)]
+    extra = [
+        EntryPoint("zeta", "pkg.z:register", group),
+        EntryPoint("alpha", "pkg.a:register", group),
+    ]
     mine = list(_registered("auv_dock_guidance").values())
     names = [ep.name for ep in ordered_commands([*extra, *mine, *mine])]  # a duplicate is one
     assert names == ["plan", "compare", "alpha", "zeta"]
@@ -203,9 +242,11 @@ def test_plan_and_compare_run_without_the_simulator(tmp_path: Path) -> None:
         "assert run('compare', '--scenario', 's1', '--methods', 'idvd', 'lgl', '--nodes', '20',"
         " '--json') == 0\n"
         "print(json.dumps(sorted(name for name, module in sys.modules.items()\n"
-        "                        if name.startswith('auv_dock') and module is not None)))\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=300, check=False)
+        "                        if name.startswith('auv_dock') and module is not None)))\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=False
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     modules = json.loads(proc.stdout.strip().rsplit("\n", 1)[-1])
     assert {"auv_dock_guidance.commands.compare", "auv_dock_guidance.plots"} <= set(modules)

@@ -19,12 +19,23 @@ def _json(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, dict]:
 
 
 def test_plan_lgr_hp_json_keys(capsys: pytest.CaptureFixture[str]) -> None:
-    code, report = _json(capsys, "plan", "--scenario", "s1", "--method", "lgr-hp",
-                         "--tolerance", "1e-5", "--mesh-iterations", "6")
+    code, report = _json(
+        capsys,
+        "plan",
+        "--scenario",
+        "s1",
+        "--method",
+        "lgr-hp",
+        "--tolerance",
+        "1e-5",
+        "--mesh-iterations",
+        "6",
+    )
     assert code == 0 and report["success"] and report["method"] == "lgr-hp"
     assert PS_KEYS <= report.keys()
     assert {"spatial_costates", "hamiltonian", "control_law", "passed"} <= set(
-        report["costate_check"])
+        report["costate_check"]
+    )
     assert report["costate_check"]["hamiltonian"]["equation"] == "(3-50)"
     assert set(report["hamiltonian"]) >= {"mean", "max_dev"}
     mesh = report["mesh"]
@@ -35,12 +46,24 @@ def test_plan_lgr_hp_json_keys(capsys: pytest.CaptureFixture[str]) -> None:
     assert report["guess"] == "idvd"
 
 
-def test_plan_lgl_straight_guess_nodes_and_costate_plot(tmp_path: Path,
-                                                        capsys: pytest.CaptureFixture[str]
-                                                        ) -> None:
+def test_plan_lgl_straight_guess_nodes_and_costate_plot(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     png = tmp_path / "lgl.png"
-    code, report = _json(capsys, "plan", "--scenario", "s1", "--method", "lgl", "--nodes", "20",
-                         "--guess", "straight", "--plot", str(png))
+    code, report = _json(
+        capsys,
+        "plan",
+        "--scenario",
+        "s1",
+        "--method",
+        "lgl",
+        "--nodes",
+        "20",
+        "--guess",
+        "straight",
+        "--plot",
+        str(png),
+    )
     assert code == 0 and report["guess"] == "straight"
     assert report["n_nodes"] == 21 and report["mesh"]["intervals"] == 1
     costates = Path(report["plot_costates"])
@@ -49,14 +72,18 @@ def test_plan_lgl_straight_guess_nodes_and_costate_plot(tmp_path: Path,
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.mark.parametrize("argv", [
-    ["plan", "--scenario", "s1", "--method", "idvd", "--guess", "straight"],
-    ["plan", "--scenario", "s1", "--method", "lgl", "--tolerance", "1e-4"],
-    ["plan", "--scenario", "s1", "--method", "lgr-hp", "--nodes", "30"],
-    ["compare", "--scenario", "s1", "--methods", "idvd", "lgl", "--mesh-iterations", "3"],
-])
-def test_misplaced_options_exit_2_one_line(capsys: pytest.CaptureFixture[str],
-                                           argv: list[str]) -> None:
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plan", "--scenario", "s1", "--method", "idvd", "--guess", "straight"],
+        ["plan", "--scenario", "s1", "--method", "lgl", "--tolerance", "1e-4"],
+        ["plan", "--scenario", "s1", "--method", "lgr-hp", "--nodes", "30"],
+        ["compare", "--scenario", "s1", "--methods", "idvd", "lgl", "--mesh-iterations", "3"],
+    ],
+)
+def test_misplaced_options_exit_2_one_line(
+    capsys: pytest.CaptureFixture[str], argv: list[str]
+) -> None:
     assert main(argv) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and len(captured.err.strip().splitlines()) == 1
@@ -69,8 +96,9 @@ def test_bad_tolerance_is_an_argument_error() -> None:
 
 
 def test_compare_json_and_table(capsys: pytest.CaptureFixture[str]) -> None:
-    code, report = _json(capsys, "compare", "--scenario", "s1", "--methods", "idvd", "lgl",
-                         "cgl", "--nodes", "25")
+    code, report = _json(
+        capsys, "compare", "--scenario", "s1", "--methods", "idvd", "lgl", "cgl", "--nodes", "25"
+    )
     assert code == 0 and report["scenario"] == "s1"
     rows = {r["method"]: r for r in report["rows"]}
     assert set(rows) == {"idvd", "lgl", "cgl"}

@@ -26,18 +26,24 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     s1 = (CONFIG / "scenarios" / "s1.yaml").read_text(encoding="utf-8")
     vehicle = CONFIG / "vehicles" / "flinders_auv.yaml"
     out = {
-        "broken": root / "broken.yaml", "binary": root / "binary.yaml",
-        "huge_thrust": root / "huge_thrust.yaml", "huge_dock": root / "huge_dock.yaml",
-        "empty_mcap": root / "empty.mcap", "not_mcap": root / "not.mcap",
-        "campaign_file": root / "campaign.yaml", "dir": root,
+        "broken": root / "broken.yaml",
+        "binary": root / "binary.yaml",
+        "huge_thrust": root / "huge_thrust.yaml",
+        "huge_dock": root / "huge_dock.yaml",
+        "empty_mcap": root / "empty.mcap",
+        "not_mcap": root / "not.mcap",
+        "campaign_file": root / "campaign.yaml",
+        "dir": root,
     }
     out["broken"].write_text("name: s1\nstart: {north_m: [\n", encoding="utf-8")
     out["binary"].write_bytes(b"\x00\xff\xfe binary")
     own_vehicle = s1.replace("vehicle: flinders_auv", f"vehicle: {vehicle}")
     out["huge_thrust"].write_text(
-        own_vehicle.replace("surge_thrust_n: 20", "surge_thrust_n: 1.0e+308"), encoding="utf-8")
-    out["huge_dock"].write_text(own_vehicle.replace("north_m: 150", "north_m: 1.0e+308"),
-                                encoding="utf-8")
+        own_vehicle.replace("surge_thrust_n: 20", "surge_thrust_n: 1.0e+308"), encoding="utf-8"
+    )
+    out["huge_dock"].write_text(
+        own_vehicle.replace("north_m: 150", "north_m: 1.0e+308"), encoding="utf-8"
+    )
     assert all("1.0e+308" in out[k].read_text() for k in ("huge_thrust", "huge_dock"))
     with recording.McapWriter(out["empty_mcap"]):
         pass
@@ -57,23 +63,44 @@ CASES: list[tuple[str, list[str], tuple[str, ...]]] = [
     ("plan-directory", ["plan", "--scenario-file", "{dir}"], ("cannot read file",)),
     ("plan-binary", ["plan", "--scenario-file", "{binary}"], ("cannot read file",)),
     ("plan-broken-yaml", ["plan", "--scenario-file", "{broken}"], ("YAML syntax error", "line")),
-    ("plan-huge-thrust", ["plan", "--scenario-file", "{huge_thrust}"],
-     ("limits.surge_thrust_n", "1e+308", "(0, 10000] N")),
-    ("plan-huge-dock", ["plan", "--scenario-file", "{huge_dock}", "--method", "lgl"],
-     ("dock.north_m", "1e+308", "[-100000, 100000] m")),
+    (
+        "plan-huge-thrust",
+        ["plan", "--scenario-file", "{huge_thrust}"],
+        ("limits.surge_thrust_n", "1e+308", "(0, 10000] N"),
+    ),
+    (
+        "plan-huge-dock",
+        ["plan", "--scenario-file", "{huge_dock}", "--method", "lgl"],
+        ("dock.north_m", "1e+308", "[-100000, 100000] m"),
+    ),
     ("plan-nodes-word", ["plan", "--scenario", "s1", "--nodes", "many"], ("--nodes", "'many'")),
-    ("plan-nodes-huge", ["plan", "--scenario", "s1", "--nodes", "99999999"],
-     ("--nodes", "<= 5000")),
-    ("plan-lgl-nodes", ["plan", "--scenario", "s1", "--method", "lgl", "--nodes", "2"],
-     ("--nodes", ">= 3")),
-    ("plan-tolerance", ["plan", "--scenario", "s1", "--method", "lgr-hp", "--tolerance", "5"],
-     ("--tolerance", "< 1")),
-    ("plan-tolerance-nan", ["plan", "--scenario", "s1", "--method", "lgr-hp", "--tolerance",
-                            "nan"], ("--tolerance", "nan")),
+    (
+        "plan-nodes-huge",
+        ["plan", "--scenario", "s1", "--nodes", "99999999"],
+        ("--nodes", "<= 5000"),
+    ),
+    (
+        "plan-lgl-nodes",
+        ["plan", "--scenario", "s1", "--method", "lgl", "--nodes", "2"],
+        ("--nodes", ">= 3"),
+    ),
+    (
+        "plan-tolerance",
+        ["plan", "--scenario", "s1", "--method", "lgr-hp", "--tolerance", "5"],
+        ("--tolerance", "< 1"),
+    ),
+    (
+        "plan-tolerance-nan",
+        ["plan", "--scenario", "s1", "--method", "lgr-hp", "--tolerance", "nan"],
+        ("--tolerance", "nan"),
+    ),
     ("plan-method", ["plan", "--scenario", "s1", "--method", "magic"], ("--method", "magic")),
     ("plan-plot-format", ["plan", "--scenario", "s1", "--plot", "out.xyz"], ("--plot", ".png")),
-    ("plan-config-dir", ["plan", "--scenario", "s1", "--config-dir", "/nonexistent"],
-     ("/nonexistent",)),
+    (
+        "plan-config-dir",
+        ["plan", "--scenario", "s1", "--config-dir", "/nonexistent"],
+        ("/nonexistent",),
+    ),
     ("plan-unknown-option", ["plan", "--scenario", "s1", "--speed", "3"], ("--speed",)),
     ("sitl-uncertainty", ["sitl", "--scenario", "s1", "--uncertainty", "1.5"], ("[0, 1)",)),
     ("sitl-seed", ["sitl", "--scenario", "s1", "--seed", "-1"], ("--seed",)),
@@ -84,21 +111,42 @@ CASES: list[tuple[str, list[str], tuple[str, ...]]] = [
     ("compare-methods", ["compare", "--scenario", "s1", "--methods", "magic"], ("magic",)),
     ("campaign-test", ["campaign", "--test", "mc9", "--trials", "2"], ("mc9",)),
     ("campaign-trials", ["campaign", "--test", "mc1", "--trials", "zero"], ("--trials",)),
-    ("campaign-scheduler", ["campaign", "--test", "mc1", "--trials", "2", "--scheduler", "here"],
-     ("--scheduler",)),
-    ("campaign-file", ["campaign", "--test", "mc3", "--trials", "2", "--workers", "1",
-                       "--campaign-file", "{campaign_file}"],
-     ("campaign.mc3.current_m_s.east.high", "[-10, 10] m/s")),
-    ("campaign-out", ["campaign", "--test", "mc1", "--trials", "2", "--workers", "1", "--out",
-                      "/proc/not-here"], ("/proc/not-here",)),
+    (
+        "campaign-scheduler",
+        ["campaign", "--test", "mc1", "--trials", "2", "--scheduler", "here"],
+        ("--scheduler",),
+    ),
+    (
+        "campaign-file",
+        [
+            "campaign",
+            "--test",
+            "mc3",
+            "--trials",
+            "2",
+            "--workers",
+            "1",
+            "--campaign-file",
+            "{campaign_file}",
+        ],
+        ("campaign.mc3.current_m_s.east.high", "[-10, 10] m/s"),
+    ),
+    (
+        "campaign-out",
+        ["campaign", "--test", "mc1", "--trials", "2", "--workers", "1", "--out", "/proc/not-here"],
+        ("/proc/not-here",),
+    ),
     ("report-missing", ["report", "/nonexistent/run.mcap"], ("/nonexistent/run.mcap",)),
     ("report-not-mcap", ["report", "{not_mcap}"], ("not a readable MCAP file",)),
     ("report-out", ["report", "{empty_mcap}", "--out", "/proc/not-here"], ("/proc/not-here",)),
     ("replay-missing", ["replay", "/nonexistent/run.mcap"], ("/nonexistent/run.mcap",)),
     ("replay-not-mcap", ["replay", "{not_mcap}"], ("not a readable MCAP file",)),
     ("replay-rate", ["replay", "{empty_mcap}", "--rate", "-2"], ("--rate",)),
-    ("replay-rate-huge", ["replay", "{empty_mcap}", "--rate", "1e308", "--start-delay", "0"],
-     ("rate", "1e+308")),
+    (
+        "replay-rate-huge",
+        ["replay", "{empty_mcap}", "--rate", "1e308", "--start-delay", "0"],
+        ("rate", "1e+308"),
+    ),
     ("replay-delay", ["replay", "{empty_mcap}", "--start-delay", "nan"], ("--start-delay",)),
     ("demo-scenario", ["demo", "--scenario", "nonexistent"], ("nonexistent",)),
     ("demo-huge", ["demo", "--scenario", "{huge_dock}"], ("dock.north_m", "1e+308")),
@@ -109,8 +157,9 @@ CASES: list[tuple[str, list[str], tuple[str, ...]]] = [
 
 
 def _run(args: list[str]) -> subprocess.CompletedProcess:
-    return subprocess.run([str(AUV_DOCK), *args], capture_output=True, text=True, timeout=120,
-                          cwd=CONFIG.parent)
+    return subprocess.run(
+        [str(AUV_DOCK), *args], capture_output=True, text=True, timeout=120, cwd=CONFIG.parent
+    )
 
 
 @pytest.fixture(scope="module")
@@ -122,8 +171,9 @@ def runs(files: dict[str, Path]) -> dict[str, subprocess.CompletedProcess]:
 
 
 @pytest.mark.parametrize(("case", "words"), [pytest.param(i, w, id=i) for i, _, w in CASES])
-def test_garbage_arguments_exit_2_with_one_line(runs: dict[str, subprocess.CompletedProcess],
-                                                case: str, words: tuple[str, ...]) -> None:
+def test_garbage_arguments_exit_2_with_one_line(
+    runs: dict[str, subprocess.CompletedProcess], case: str, words: tuple[str, ...]
+) -> None:
     run = runs[case]
     lines = [line for line in run.stderr.splitlines() if line.strip()]
     assert run.returncode == 2, (run.returncode, run.stderr[-2000:])

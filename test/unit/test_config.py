@@ -46,7 +46,9 @@ def _write(tmp_path: Path, data: Any, name: str = "bad.yaml") -> Path:
     return path
 
 
-def _assert_error(err: pytest.ExceptionInfo[ConfigError], path: Path, key: str, *words: str) -> None:
+def _assert_error(
+    err: pytest.ExceptionInfo[ConfigError], path: Path, key: str, *words: str
+) -> None:
     message = str(err.value)
     assert "\n" not in message
     assert path.name in message, message
@@ -142,22 +144,27 @@ def test_vehicle_actuators_are_what_the_sim_thrusters_deliver() -> None:
     act = load_vehicle("flinders_auv").actuators
     data = _raw(VEHICLE_FILE)["actuators"]
     assert dataclasses.asdict(act) == data
-    np.testing.assert_array_equal(act.thrust_limits, [data["max_surge_thrust_n"],
-                                                      data["max_heave_thrust_n"],
-                                                      data["max_yaw_moment_nm"]])
+    np.testing.assert_array_equal(
+        act.thrust_limits,
+        [data["max_surge_thrust_n"], data["max_heave_thrust_n"], data["max_yaw_moment_nm"]],
+    )
     sim = load_sim_vehicle("flinders_auv")
     np.testing.assert_allclose(sim.generalised_thrust_limits, act.thrust_limits, rtol=1e-12)
     assert sim.thruster_time_constant_s == act.thruster_time_constant_s
 
 
-@pytest.mark.parametrize(("actuator", "sim_key", "words"), [
-    ("max_surge_thrust_n", "sim.thrusters.main_max_thrust_n", ("Tu limit",)),
-    ("max_heave_thrust_n", "sim.thrusters.vertical.max_thrust_n", ("Tw limit",)),
-    ("max_yaw_moment_nm", "sim.thrusters.lateral.max_thrust_n", ("Tr limit",)),
-    ("thruster_time_constant_s", "sim.thrusters.time_constant_s", ("time constant",)),
-])
+@pytest.mark.parametrize(
+    ("actuator", "sim_key", "words"),
+    [
+        ("max_surge_thrust_n", "sim.thrusters.main_max_thrust_n", ("Tu limit",)),
+        ("max_heave_thrust_n", "sim.thrusters.vertical.max_thrust_n", ("Tw limit",)),
+        ("max_yaw_moment_nm", "sim.thrusters.lateral.max_thrust_n", ("Tr limit",)),
+        ("thruster_time_constant_s", "sim.thrusters.time_constant_s", ("time constant",)),
+    ],
+)
 def test_sim_thrusters_that_disagree_with_the_actuators_are_rejected(
-        tmp_path: Path, actuator: str, sim_key: str, words: tuple[str, ...]) -> None:
+    tmp_path: Path, actuator: str, sim_key: str, words: tuple[str, ...]
+) -> None:
     data = _raw(VEHICLE_FILE)
     data["actuators"][actuator] *= 1.5
     path = _write(tmp_path, data, "vehicle.yaml")
@@ -201,7 +208,8 @@ def test_station_values() -> None:
 
 
 @pytest.mark.parametrize(
-    ("heading_deg", "arrival_deg"), [(225, 45), (180, 0), (0, 180), (90, -90), (-90, 90), (350, 170)]
+    ("heading_deg", "arrival_deg"),
+    [(225, 45), (180, 0), (0, 180), (90, -90), (-90, 90), (350, 170)],
 )
 def test_arrival_heading_wrapped(heading_deg: float, arrival_deg: float) -> None:
     dock = cfg.DockPose(0.0, 0.0, 0.0, math.radians(heading_deg))
@@ -264,25 +272,90 @@ BAD_SCENARIOS: list[tuple[str, Callable[[dict[str, Any]], None], str, tuple[str,
     ("missing top-level", lambda d: _del(d, "dock"), "dock", ("required key is missing",)),
     ("missing nested", lambda d: _del(d, "start.heading_deg"), "start.heading_deg", ("missing",)),
     ("missing current", lambda d: _del(d, "current_m_s.north"), "current_m_s.north", ("missing",)),
-    ("unknown top-level", lambda d: _set(d, "speed", 3), "speed", ("unknown key 'speed'", "allowed keys")),
-    ("unknown nested", lambda d: _set(d, "start.roll_deg", 0), "start.roll_deg", ("unknown", "heading_deg")),
-    ("string for number", lambda d: _set(d, "start.north_m", "50"), "start.north_m", ("finite number",)),
+    (
+        "unknown top-level",
+        lambda d: _set(d, "speed", 3),
+        "speed",
+        ("unknown key 'speed'", "allowed keys"),
+    ),
+    (
+        "unknown nested",
+        lambda d: _set(d, "start.roll_deg", 0),
+        "start.roll_deg",
+        ("unknown", "heading_deg"),
+    ),
+    (
+        "string for number",
+        lambda d: _set(d, "start.north_m", "50"),
+        "start.north_m",
+        ("finite number",),
+    ),
     ("bool for number", lambda d: _set(d, "dock.depth_m", True), "dock.depth_m", ("boolean",)),
-    ("nan", lambda d: _set(d, "start.heading_deg", float("nan")), "start.heading_deg", ("got nan",)),
-    ("inf", lambda d: _set(d, "current_m_s.north", float("inf")), "current_m_s.north", ("got inf",)),
-    ("-inf", lambda d: _set(d, "limits.surge_thrust_n", -math.inf), "limits.surge_thrust_n", ("-inf",)),
-    ("yaw-rate limit 0", lambda d: _set(d, "limits.yaw_rate_deg_s", 0), "limits.yaw_rate_deg_s", ("> 0",)),
-    ("negative limit", lambda d: _set(d, "limits.heave_thrust_n", -1), "limits.heave_thrust_n", ("> 0",)),
+    (
+        "nan",
+        lambda d: _set(d, "start.heading_deg", float("nan")),
+        "start.heading_deg",
+        ("got nan",),
+    ),
+    (
+        "inf",
+        lambda d: _set(d, "current_m_s.north", float("inf")),
+        "current_m_s.north",
+        ("got inf",),
+    ),
+    (
+        "-inf",
+        lambda d: _set(d, "limits.surge_thrust_n", -math.inf),
+        "limits.surge_thrust_n",
+        ("-inf",),
+    ),
+    (
+        "yaw-rate limit 0",
+        lambda d: _set(d, "limits.yaw_rate_deg_s", 0),
+        "limits.yaw_rate_deg_s",
+        ("> 0",),
+    ),
+    (
+        "negative limit",
+        lambda d: _set(d, "limits.heave_thrust_n", -1),
+        "limits.heave_thrust_n",
+        ("> 0",),
+    ),
     ("negative depth", lambda d: _set(d, "start.depth_m", -1.0), "start.depth_m", (">= 0",)),
     ("arrival surge 0", lambda d: _set(d, "arrival.surge_m_s", 0.0), "arrival.surge_m_s", ("> 0",)),
     ("arrival time < 0", lambda d: _set(d, "arrival.time_s", -5), "arrival.time_s", ("> 0",)),
     ("arrival word", lambda d: _set(d, "arrival.time_s", "later"), "arrival.time_s", ("free",)),
-    ("objective word", lambda d: _set(d, "objective", "fuel"), "objective", ("'fuel'", "energy, time")),
+    (
+        "objective word",
+        lambda d: _set(d, "objective", "fuel"),
+        "objective",
+        ("'fuel'", "energy, time"),
+    ),
     ("objective type", lambda d: _set(d, "objective", 3), "objective", ("energy, time",)),
-    ("objective key", lambda d: _set(d, "objective", {"energy": 1, "speed": 2}), "objective.speed", ("unknown",)),
-    ("objective zero", lambda d: _set(d, "objective", {"energy": 0, "time": 0}), "objective", ("> 0",)),
-    ("objective negative", lambda d: _set(d, "objective", {"energy": -1}), "objective.energy", (">= 0",)),
-    ("formulation", lambda d: _set(d, "formulation", "8-state"), "formulation", ("7-state, 10-state",)),
+    (
+        "objective key",
+        lambda d: _set(d, "objective", {"energy": 1, "speed": 2}),
+        "objective.speed",
+        ("unknown",),
+    ),
+    (
+        "objective zero",
+        lambda d: _set(d, "objective", {"energy": 0, "time": 0}),
+        "objective",
+        ("> 0",),
+    ),
+    (
+        "objective negative",
+        lambda d: _set(d, "objective", {"energy": -1}),
+        "objective.energy",
+        (">= 0",),
+    ),
+    (
+        "formulation",
+        lambda d: _set(d, "formulation", "8-state"),
+        "formulation",
+        ("7-state, 10-state",),
+    ),
     ("formulation int", lambda d: _set(d, "formulation", 7), "formulation", ("7-state",)),
     ("name type", lambda d: _set(d, "name", 5), "name", ("expected a string",)),
     ("section type", lambda d: _set(d, "start", [1, 2]), "start", ("expected a mapping", "list")),
@@ -319,24 +392,44 @@ BAD_SCENARIOS: list[tuple[str, Callable[[dict[str, Any]], None], str, tuple[str,
     ),
     (
         "start inside nfz",
-        lambda d: _set(d, "no_fly_zones", [S2_ZONES[0], {"north_m": 50.8, "east_m": 50, "depth_m": 5, "radius_m": 2.0}]),
+        lambda d: _set(
+            d,
+            "no_fly_zones",
+            [S2_ZONES[0], {"north_m": 50.8, "east_m": 50, "depth_m": 5, "radius_m": 2.0}],
+        ),
         "no_fly_zones[1]",
         ("start position lies inside", "distance 0.8 m < radius 2.0 m"),
     ),
     (
         "start on nfz surface",
-        lambda d: _set(d, "no_fly_zones", [{"north_m": 52, "east_m": 50, "depth_m": 5, "radius_m": 2.0}]),
+        lambda d: _set(
+            d, "no_fly_zones", [{"north_m": 52, "east_m": 50, "depth_m": 5, "radius_m": 2.0}]
+        ),
         "no_fly_zones[0]",
         ("start position", "= radius"),
     ),
     (
         "dock inside nfz",
-        lambda d: _set(d, "no_fly_zones", [*S2_ZONES, {"north_m": 149, "east_m": 75, "depth_m": 10, "radius_m": 3}]),
+        lambda d: _set(
+            d,
+            "no_fly_zones",
+            [*S2_ZONES, {"north_m": 149, "east_m": 75, "depth_m": 10, "radius_m": 3}],
+        ),
         "no_fly_zones[3]",
         ("dock position lies inside",),
     ),
-    ("missing vehicle", lambda d: _set(d, "vehicle", "no_such_auv"), "vehicle", ("no_such_auv", "not found")),
-    ("missing vehicle path", lambda d: _set(d, "vehicle", "nope/auv.yaml"), "vehicle", ("not found",)),
+    (
+        "missing vehicle",
+        lambda d: _set(d, "vehicle", "no_such_auv"),
+        "vehicle",
+        ("no_such_auv", "not found"),
+    ),
+    (
+        "missing vehicle path",
+        lambda d: _set(d, "vehicle", "nope/auv.yaml"),
+        "vehicle",
+        ("not found",),
+    ),
     ("missing station", lambda d: _set(d, "station", "no_such_ds"), "station", ("no_such_ds",)),
 ]
 
@@ -387,7 +480,9 @@ def test_vehicle_path_relative_to_scenario(tmp_path: Path) -> None:
     data = _raw(VEHICLE_FILE)
     data["name"] = "copy"
     _write(tmp_path / "v", data, "mine.yaml")
-    scenario = load_scenario(_write(tmp_path, _s1_with(lambda d: _set(d, "vehicle", "v/mine.yaml"))))
+    scenario = load_scenario(
+        _write(tmp_path, _s1_with(lambda d: _set(d, "vehicle", "v/mine.yaml")))
+    )
     assert scenario.vehicle.name == "copy"
 
 
@@ -406,13 +501,49 @@ def test_bad_vehicle_referenced_by_scenario_names_vehicle_file(tmp_path: Path) -
 # --------------------------------------------------------------------------------------------------
 
 BAD_VEHICLES: list[tuple[str, str, Any, str, tuple[str, ...]]] = [
-    ("negative mass", "reduced_model.mass_surge_kg", -31.43, "reduced_model.mass_surge_kg", ("> 0",)),
-    ("zero inertia", "reduced_model.inertia_yaw_kg_m2", 0, "reduced_model.inertia_yaw_kg_m2", ("> 0",)),
-    ("positive drag", "reduced_model.drag_surge_linear_kg_s", 4.5, "reduced_model.drag_surge_linear_kg_s", ("<= 0",)),
-    ("positive quad drag", "reduced_model.drag_yaw_quadratic_kg_m2", 1, "reduced_model.drag_yaw_quadratic_kg_m2", ("<= 0",)),
-    ("string", "reduced_model.drag_heave_linear_kg_s", "-17", "reduced_model.drag_heave_linear_kg_s", ("string",)),
+    (
+        "negative mass",
+        "reduced_model.mass_surge_kg",
+        -31.43,
+        "reduced_model.mass_surge_kg",
+        ("> 0",),
+    ),
+    (
+        "zero inertia",
+        "reduced_model.inertia_yaw_kg_m2",
+        0,
+        "reduced_model.inertia_yaw_kg_m2",
+        ("> 0",),
+    ),
+    (
+        "positive drag",
+        "reduced_model.drag_surge_linear_kg_s",
+        4.5,
+        "reduced_model.drag_surge_linear_kg_s",
+        ("<= 0",),
+    ),
+    (
+        "positive quad drag",
+        "reduced_model.drag_yaw_quadratic_kg_m2",
+        1,
+        "reduced_model.drag_yaw_quadratic_kg_m2",
+        ("<= 0",),
+    ),
+    (
+        "string",
+        "reduced_model.drag_heave_linear_kg_s",
+        "-17",
+        "reduced_model.drag_heave_linear_kg_s",
+        ("string",),
+    ),
     ("unknown top", "hull", {"length_m": 1.2}, "hull", ("unknown key 'hull'", "sim")),
-    ("unknown nested", "reduced_model.mass_sway_kg", 66.0, "reduced_model.mass_sway_kg", ("unknown",)),
+    (
+        "unknown nested",
+        "reduced_model.mass_sway_kg",
+        66.0,
+        "reduced_model.mass_sway_kg",
+        ("unknown",),
+    ),
     ("section type", "reduced_model", 3, "reduced_model", ("expected a mapping",)),
 ]
 
@@ -421,7 +552,9 @@ BAD_VEHICLES: list[tuple[str, str, Any, str, tuple[str, ...]]] = [
     ("dotted", "value", "key", "words"),
     [pytest.param(d, v, k, w, id=i) for i, d, v, k, w in BAD_VEHICLES],
 )
-def test_bad_vehicle(tmp_path: Path, dotted: str, value: Any, key: str, words: tuple[str, ...]) -> None:
+def test_bad_vehicle(
+    tmp_path: Path, dotted: str, value: Any, key: str, words: tuple[str, ...]
+) -> None:
     data = _raw(VEHICLE_FILE)
     _set(data, dotted, value)
     path = _write(tmp_path, data, "vehicle.yaml")
@@ -440,10 +573,22 @@ def test_vehicle_missing_required(tmp_path: Path) -> None:
 
 
 BAD_STATIONS: list[tuple[str, str, Any, str, tuple[str, ...]]] = [
-    ("throat >= mouth", "geometry.throat_radius_m", 0.6, "geometry.throat_radius_m", ("smaller than mouth",)),
+    (
+        "throat >= mouth",
+        "geometry.throat_radius_m",
+        0.6,
+        "geometry.throat_radius_m",
+        ("smaller than mouth",),
+    ),
     ("zero sector", "geometry.sector_length_m", 0.0, "geometry.sector_length_m", ("> 0",)),
     ("angle > 360", "geometry.entrance_angle_deg", 400, "geometry.entrance_angle_deg", ("<= 360",)),
-    ("fraction 0", "docking_enabling.heading_fraction_of_entrance_angle", 0, "docking_enabling.heading_fraction_of_entrance_angle", ("> 0",)),
+    (
+        "fraction 0",
+        "docking_enabling.heading_fraction_of_entrance_angle",
+        0,
+        "docking_enabling.heading_fraction_of_entrance_angle",
+        ("> 0",),
+    ),
     ("negative eps", "docking_enabling.surge_m_s", -0.02, "docking_enabling.surge_m_s", ("> 0",)),
     ("unknown", "docking_enabling.roll_deg", 1, "docking_enabling.roll_deg", ("unknown",)),
 ]
@@ -453,7 +598,9 @@ BAD_STATIONS: list[tuple[str, str, Any, str, tuple[str, ...]]] = [
     ("dotted", "value", "key", "words"),
     [pytest.param(d, v, k, w, id=i) for i, d, v, k, w in BAD_STATIONS],
 )
-def test_bad_station(tmp_path: Path, dotted: str, value: Any, key: str, words: tuple[str, ...]) -> None:
+def test_bad_station(
+    tmp_path: Path, dotted: str, value: Any, key: str, words: tuple[str, ...]
+) -> None:
     data = _raw(STATION_FILE)
     _set(data, dotted, value)
     path = _write(tmp_path, data, "station.yaml")
@@ -515,7 +662,9 @@ def test_error_is_one_line_and_value_error(tmp_path: Path) -> None:
 def test_error_path_relative_to_cwd(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(CONFIG_DIR.parent)
     err = ConfigError(S1_FILE, "start.heading_deg", "expected a finite number, got nan")
-    assert str(err) == "config/scenarios/s1.yaml: start.heading_deg: expected a finite number, got nan"
+    assert (
+        str(err) == "config/scenarios/s1.yaml: start.heading_deg: expected a finite number, got nan"
+    )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -564,10 +713,16 @@ def test_from_mapping_defaults_and_values() -> None:
         ({"rate_hz": 1, "gain": 0}, "planner.gain", ("> 0",)),
         ({"rate_hz": 1, "gain": float("nan")}, "planner.gain", ("nan",)),
         ({"rate_hz": 1, "verbose": "yes"}, "planner.verbose", ("true or false",)),
-        ({"rate_hz": 1, "extra": 1, "more": 2}, "planner.extra", ("'extra', 'more'", "rate_hz, mode")),
+        (
+            {"rate_hz": 1, "extra": 1, "more": 2},
+            "planner.extra",
+            ("'extra', 'more'", "rate_hz, mode"),
+        ),
     ],
 )
-def test_from_mapping_rejects(tmp_path: Path, data: dict[str, Any], key: str, words: tuple[str, ...]) -> None:
+def test_from_mapping_rejects(
+    tmp_path: Path, data: dict[str, Any], key: str, words: tuple[str, ...]
+) -> None:
     source = tmp_path / "params.yaml"
     with pytest.raises(ConfigError) as err:
         from_mapping(_Settings, data, source, "planner")
@@ -594,7 +749,11 @@ def test_from_mapping_programming_errors() -> None:
 def test_load_settings(tmp_path: Path) -> None:
     path = _write(
         tmp_path,
-        {"other": {"x": 1}, "planner": {"rate_hz": 5, "mode": "fast"}, "ctl": {"ros__parameters": {"rate_hz": 50}}},
+        {
+            "other": {"x": 1},
+            "planner": {"rate_hz": 5, "mode": "fast"},
+            "ctl": {"ros__parameters": {"rate_hz": 50}},
+        },
         "params.yaml",
     )
     assert load_settings(_Settings, path, "planner") == _Settings(rate_hz=5.0, mode="fast")
@@ -626,8 +785,9 @@ HUGE_VALUES: list[tuple[str, Any, str]] = [
 ]
 
 
-@pytest.mark.parametrize(("dotted", "value", "allowed"), HUGE_VALUES,
-                         ids=[d for d, _, _ in HUGE_VALUES])
+@pytest.mark.parametrize(
+    ("dotted", "value", "allowed"), HUGE_VALUES, ids=[d for d, _, _ in HUGE_VALUES]
+)
 def test_scenario_magnitude_bounds(tmp_path: Path, dotted: str, value: Any, allowed: str) -> None:
     path = _write(tmp_path, _s1_with(lambda d: _set(d, dotted, value)), "huge.yaml")
     with pytest.raises(ConfigError) as err:
@@ -683,17 +843,39 @@ def _settings_classes() -> list[type]:
     from auv_dock_sim.core.simulator import SimulatorSettings
     from auv_dock_sim.core.sitl import SitlSettings
 
-    schemas = [v for module in (cfg.model, sim_params) for k, v in vars(module).items()
-               if k.startswith("_") and k.endswith("Yaml") and isinstance(v, type)]
-    return [*schemas, cfg.Actuators, cfg.NoFlyZone, ControllerSettings, EstimatorSettings, IdvdSettings,
-            PseudospectralSettings, ReplannerSettings, Interval, PoseSpread, NavigationNoise,
-            SimulatorSettings, SitlSettings]
+    schemas = [
+        v
+        for module in (cfg.model, sim_params)
+        for k, v in vars(module).items()
+        if k.startswith("_") and k.endswith("Yaml") and isinstance(v, type)
+    ]
+    return [
+        *schemas,
+        cfg.Actuators,
+        cfg.NoFlyZone,
+        ControllerSettings,
+        EstimatorSettings,
+        IdvdSettings,
+        PseudospectralSettings,
+        ReplannerSettings,
+        Interval,
+        PoseSpread,
+        NavigationNoise,
+        SimulatorSettings,
+        SitlSettings,
+    ]
 
 
 #: Float fields that are not physical quantities: dimensionless tuning numbers of the solvers.
-_DIMENSIONLESS = {"guess_end_jerk", "free_time_max_fraction", "hp_max_curvature_ratio",
-                  "check_tolerance_global", "check_tolerance_hp", "dense_bound_tolerance",
-                  "smooth_abs_eps"}
+_DIMENSIONLESS = {
+    "guess_end_jerk",
+    "free_time_max_fraction",
+    "hp_max_curvature_ratio",
+    "check_tolerance_global",
+    "check_tolerance_hp",
+    "dense_bound_tolerance",
+    "smooth_abs_eps",
+}
 
 
 def test_every_physical_quantity_has_a_documented_range() -> None:
@@ -708,8 +890,15 @@ def test_every_physical_quantity_has_a_documented_range() -> None:
             meta = f.metadata
             if not ({"min", "gt"} & meta.keys() and {"max", "lt"} & meta.keys()):
                 unbounded.append(f"{cls.__name__}.{f.name}")
-            elif f.name.rsplit("_", 1)[-1] in {"m", "s", "hz", "n", "nm", "kg", "deg"} \
-                    and not meta.get("unit"):
+            elif f.name.rsplit("_", 1)[-1] in {
+                "m",
+                "s",
+                "hz",
+                "n",
+                "nm",
+                "kg",
+                "deg",
+            } and not meta.get("unit"):
                 unitless.append(f"{cls.__name__}.{f.name}")
     assert not unbounded, f"floats without a range: {unbounded}"
     assert not unitless, f"ranges without a unit: {unitless}"
@@ -759,28 +948,52 @@ def test_unknown_name_error_is_structured() -> None:
 # --------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(("text", "value"), [
-    ("1e5", 1.0e5), ("1.0e5", 1.0e5), ("1E-3", 1.0e-3), ("-2.5e+2", -250.0), (".5", 0.5),
-    ("-.5", -0.5), ("+.5e1", 5.0), ("1.", 1.0), ("1_000.5", 1000.5), (".inf", math.inf),
-])
+@pytest.mark.parametrize(
+    ("text", "value"),
+    [
+        ("1e5", 1.0e5),
+        ("1.0e5", 1.0e5),
+        ("1E-3", 1.0e-3),
+        ("-2.5e+2", -250.0),
+        (".5", 0.5),
+        ("-.5", -0.5),
+        ("+.5e1", 5.0),
+        ("1.", 1.0),
+        ("1_000.5", 1000.5),
+        (".inf", math.inf),
+    ],
+)
 def test_yaml12_floats(text: str, value: float) -> None:
     parsed = cfg.yaml_load(f"x: {text}")["x"]
     assert isinstance(parsed, float) and parsed == value
 
 
-@pytest.mark.parametrize(("text", "value"), [
-    ("1", 1), ("-3", -3), ("0x10", 16), ("1e", "1e"), ("e5", "e5"), ("1.2.3", "1.2.3"),
-    ("free", "free"), ("true", True), ("null", None),
-])
+@pytest.mark.parametrize(
+    ("text", "value"),
+    [
+        ("1", 1),
+        ("-3", -3),
+        ("0x10", 16),
+        ("1e", "1e"),
+        ("e5", "e5"),
+        ("1.2.3", "1.2.3"),
+        ("free", "free"),
+        ("true", True),
+        ("null", None),
+    ],
+)
 def test_yaml12_non_floats_unchanged(text: str, value: Any) -> None:
     parsed = cfg.yaml_load(f"x: {text}")["x"]
     assert parsed == value and type(parsed) is type(value)
 
 
 def test_yaml12_floats_in_a_scenario_and_a_node_file(tmp_path: Path) -> None:
-    text = (S1_FILE.read_text(encoding="utf-8")
-            .replace("north_m: 150,", "north_m: 1.5e2,").replace("surge_m_s: 0.4", "surge_m_s: .4")
-            .replace("time_s: 120", "time_s: 1.2E2"))
+    text = (
+        S1_FILE.read_text(encoding="utf-8")
+        .replace("north_m: 150,", "north_m: 1.5e2,")
+        .replace("surge_m_s: 0.4", "surge_m_s: .4")
+        .replace("time_s: 120", "time_s: 1.2E2")
+    )
     assert "1.5e2" in text and "surge_m_s: .4" in text and "1.2E2" in text
     path = tmp_path / "yaml12.yaml"
     path.write_text(text, encoding="utf-8")
@@ -791,8 +1004,9 @@ def test_yaml12_floats_in_a_scenario_and_a_node_file(tmp_path: Path) -> None:
     from auv_dock_guidance.nodes.parameters import load_node_settings
 
     node_file = tmp_path / "ctl.yaml"
-    node_file.write_text("ctl:\n  ros__parameters:\n    rate_hz: 2e1\n    lookahead_m: 1.5e0\n",
-                         encoding="utf-8")
+    node_file.write_text(
+        "ctl:\n  ros__parameters:\n    rate_hz: 2e1\n    lookahead_m: 1.5e0\n", encoding="utf-8"
+    )
     (settings,) = load_node_settings(node_file, "ctl.ros__parameters", (ControllerSettings,))
     assert (settings.rate_hz, settings.lookahead_m) == (20.0, 1.5)
 
@@ -805,11 +1019,14 @@ def test_no_config_reader_bypasses_the_loader() -> None:
     """Every read of configuration YAML in the packages goes through core.config's loader."""
     root = CONFIG_DIR.parent
     loader = Path(inspect.getsourcefile(cfg.yaml_load) or "").resolve()
-    offenders = [str(p.relative_to(root)) for pkg in ("auv_dock_guidance", "auv_dock_sim")
-                 for p in (root / pkg).rglob("*.py")
-                 if p.name not in _NOT_CONFIG_YAML and p.resolve() != loader
-                 and ("yaml.safe_load(" in (text := p.read_text(encoding="utf-8"))
-                      or "yaml.load(" in text)]
+    offenders = [
+        str(p.relative_to(root))
+        for pkg in ("auv_dock_guidance", "auv_dock_sim")
+        for p in (root / pkg).rglob("*.py")
+        if p.name not in _NOT_CONFIG_YAML
+        and p.resolve() != loader
+        and ("yaml.safe_load(" in (text := p.read_text(encoding="utf-8")) or "yaml.load(" in text)
+    ]
     assert not offenders, offenders
 
 

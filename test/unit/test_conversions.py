@@ -21,8 +21,13 @@ F = np.diag([1.0, -1.0, -1.0])
 
 
 def _angles(n: int = 200) -> np.ndarray:
-    return np.column_stack([RNG.uniform(-math.pi, math.pi, n), RNG.uniform(-1.5, 1.5, n),
-                            RNG.uniform(-math.pi, math.pi, n)])
+    return np.column_stack(
+        [
+            RNG.uniform(-math.pi, math.pi, n),
+            RNG.uniform(-1.5, 1.5, n),
+            RNG.uniform(-math.pi, math.pi, n),
+        ]
+    )
 
 
 def _quat_matrix(q) -> np.ndarray:
@@ -55,10 +60,11 @@ def test_vectors_are_involutions_with_the_right_axes() -> None:
 def test_quaternion_is_the_enu_flu_rotation_and_round_trips() -> None:
     for roll, pitch, yaw in _angles():
         q = cv.euler_to_quaternion_enu(roll, pitch, yaw)
-        assert q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2 == pytest.approx(1.0)
+        assert q.x**2 + q.y**2 + q.z**2 + q.w**2 == pytest.approx(1.0)
         # independent truth: R_enu_flu = T R_ned_frd F
-        np.testing.assert_allclose(_quat_matrix(q), T @ rotation_body_to_ned(roll, pitch, yaw) @ F,
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            _quat_matrix(q), T @ rotation_body_to_ned(roll, pitch, yaw) @ F, atol=1e-12
+        )
         back = cv.quaternion_enu_to_euler(q)
         np.testing.assert_allclose(back, (roll, pitch, yaw), atol=1e-9)
 
@@ -70,9 +76,12 @@ def test_euler_ned_enu_round_trip_and_matches_the_quaternion() -> None:
         q = cv.euler_to_quaternion_enu(roll, pitch, yaw)
         # scipy's intrinsic ZYX (yaw, pitch, roll) of the ENU quaternion
         yaw_e, pitch_e, roll_e = Rotation.from_quat([q.x, q.y, q.z, q.w]).as_euler("ZYX")
-        np.testing.assert_allclose(np.remainder(np.subtract((roll_e, pitch_e, yaw_e), enu)
-                                                + math.pi, 2 * math.pi) - math.pi, 0.0,
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            np.remainder(np.subtract((roll_e, pitch_e, yaw_e), enu) + math.pi, 2 * math.pi)
+            - math.pi,
+            0.0,
+            atol=1e-9,
+        )
 
 
 def test_heading_conventions() -> None:
@@ -95,11 +104,14 @@ def test_odometry_round_trip_and_body_twist() -> None:
         np.testing.assert_allclose(nu2, nu, atol=1e-12)
         assert cv.time_to_seconds(msg.header.stamp) == pytest.approx(t, abs=1e-9)
         # the ENU velocity of the FLU twist equals the NED velocity of the FRD one
-        v_enu = _quat_matrix(msg.pose.pose.orientation) @ [msg.twist.twist.linear.x,
-                                                           msg.twist.twist.linear.y,
-                                                           msg.twist.twist.linear.z]
-        np.testing.assert_allclose(cv.enu_to_ned(v_enu),
-                                   rotation_body_to_ned(*eta[3:6]) @ nu[0:3], atol=1e-9)
+        v_enu = _quat_matrix(msg.pose.pose.orientation) @ [
+            msg.twist.twist.linear.x,
+            msg.twist.twist.linear.y,
+            msg.twist.twist.linear.z,
+        ]
+        np.testing.assert_allclose(
+            cv.enu_to_ned(v_enu), rotation_body_to_ned(*eta[3:6]) @ nu[0:3], atol=1e-9
+        )
 
 
 def test_state7_removes_the_current() -> None:
@@ -172,15 +184,27 @@ def test_trajectory_round_trip() -> None:
 
 def test_trajectory_result_round_trip() -> None:
     t, x, u = _random_plan()
-    res = TrajectoryResult(success=True, status="ok", message="", method="idvd", t=t, x=x, u=u,
-                           cost=0.3, solve_time_s=0.01, iterations=5, n_decision_variables=7)
+    res = TrajectoryResult(
+        success=True,
+        status="ok",
+        message="",
+        method="idvd",
+        t=t,
+        x=x,
+        u=u,
+        cost=0.3,
+        solve_time_s=0.01,
+        iterations=5,
+        n_decision_variables=7,
+    )
     msg = cv.trajectory_result_to_msg(res, 5.0, plan_id=3)
     assert msg.status == ReferenceTrajectory.STATUS_OK and msg.method == "idvd"
     t0, back = cv.msg_to_trajectory_result(msg)
     assert t0 == 5.0 and back.success and back.cost == 0.3
     np.testing.assert_array_equal(back.x, x)
     failed = cv.trajectory_result_to_msg(
-        TrajectoryResult(False, "x", "", "idvd", t, x, u, 0.0, 0.0, 0, 0), 0.0, plan_id=4)
+        TrajectoryResult(False, "x", "", "idvd", t, x, u, 0.0, 0.0, 0, 0), 0.0, plan_id=4
+    )
     assert failed.status == ReferenceTrajectory.STATUS_SOLVER_FAILED
     assert not cv.msg_to_trajectory_result(failed)[1].success
 
@@ -193,13 +217,16 @@ def test_path_is_enu() -> None:
         p = pose.pose.position
         np.testing.assert_allclose(cv.enu_to_ned((p.x, p.y, p.z)), row[0:3])
         assert cv.quaternion_enu_to_euler(pose.pose.orientation)[2] == pytest.approx(
-            math.remainder(row[3], 2 * math.pi), abs=1e-9)
+            math.remainder(row[3], 2 * math.pi), abs=1e-9
+        )
         assert cv.time_to_seconds(pose.header.stamp) == pytest.approx(10.0 + tk, abs=1e-9)
 
 
 def test_no_fly_zones_round_trip() -> None:
-    zones = tuple(NoFlyZone(*RNG.uniform(-100, 100, 2), float(RNG.uniform(0, 20)),
-                            float(RNG.uniform(0.5, 5))) for _ in range(6))
+    zones = tuple(
+        NoFlyZone(*RNG.uniform(-100, 100, 2), float(RNG.uniform(0, 20)), float(RNG.uniform(0.5, 5)))
+        for _ in range(6)
+    )
     msg = cv.no_fly_zones_to_msg(zones, 1.0)
     assert msg.header.frame_id == "map_ned"
     assert cv.msg_to_no_fly_zones(msg) == zones

@@ -11,14 +11,21 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-CORE_DIRS = (REPO / "auv_dock_guidance" / "auv_dock_guidance" / "core",
-             REPO / "auv_dock_sim" / "auv_dock_sim" / "core")
+CORE_DIRS = (
+    REPO / "auv_dock_guidance" / "auv_dock_guidance" / "core",
+    REPO / "auv_dock_sim" / "auv_dock_sim" / "core",
+)
 
 
 def _is_ros(module: str) -> bool:
     top = module.split(".")[0]
-    return (top == "rclpy" or top == "builtin_interfaces" or top.startswith("rosidl")
-            or top.endswith("_msgs") or module.endswith("_msgs"))
+    return (
+        top == "rclpy"
+        or top == "builtin_interfaces"
+        or top.startswith("rosidl")
+        or top.endswith("_msgs")
+        or module.endswith("_msgs")
+    )
 
 
 def _imports(tree: ast.AST) -> list[tuple[int, str]]:
@@ -32,8 +39,12 @@ def _imports(tree: ast.AST) -> list[tuple[int, str]]:
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             found.append((node.lineno, node.module))
             found += [(node.lineno, f"{node.module}.{alias.name}") for alias in node.names]
-        elif (isinstance(node, ast.Call) and node.args
-              and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
+        elif (
+            isinstance(node, ast.Call)
+            and node.args
+            and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)
+        ):
             func = node.func
             name = func.attr if isinstance(func, ast.Attribute) else getattr(func, "id", "")
             if name in ("import_module", "__import__"):
@@ -51,18 +62,33 @@ def test_core_directories_exist() -> None:
     assert len(_core_sources()) >= 2
 
 
-@pytest.mark.parametrize("module", ["rclpy", "rclpy.node", "auv_dock_msgs.msg", "nav_msgs",
-                                    "geometry_msgs.msg", "builtin_interfaces.msg",
-                                    "rosidl_runtime_py", "rosidl_parser.definition"])
+@pytest.mark.parametrize(
+    "module",
+    [
+        "rclpy",
+        "rclpy.node",
+        "auv_dock_msgs.msg",
+        "nav_msgs",
+        "geometry_msgs.msg",
+        "builtin_interfaces.msg",
+        "rosidl_runtime_py",
+        "rosidl_parser.definition",
+    ],
+)
 def test_detector_flags_ros_imports(module: str) -> None:
     """The checker itself must fail on each kind of forbidden import."""
-    for src in (f"import {module}\n", f"from {module} import X\n",
-                f"import importlib\nimportlib.import_module('{module}')\n"):
+    for src in (
+        f"import {module}\n",
+        f"from {module} import X\n",
+        f"import importlib\nimportlib.import_module('{module}')\n",
+    ):
         assert any(_is_ros(m) for _, m in _imports(ast.parse(src))), src
 
 
-@pytest.mark.parametrize("module", ["numpy", "casadi", "scipy.integrate", "yaml",
-                                    "auv_dock_guidance.core.model", "dataclasses"])
+@pytest.mark.parametrize(
+    "module",
+    ["numpy", "casadi", "scipy.integrate", "yaml", "auv_dock_guidance.core.model", "dataclasses"],
+)
 def test_detector_allows_plain_imports(module: str) -> None:
     assert not any(_is_ros(m) for _, m in _imports(ast.parse(f"import {module}\n")))
 
@@ -71,8 +97,11 @@ def test_core_sources_import_no_ros() -> None:
     offenders = []
     for path in _core_sources():
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-        offenders += [f"{path.relative_to(REPO)}:{line}: {mod}"
-                      for line, mod in _imports(tree) if _is_ros(mod)]
+        offenders += [
+            f"{path.relative_to(REPO)}:{line}: {mod}"
+            for line, mod in _imports(tree)
+            if _is_ros(mod)
+        ]
     assert not offenders, "ROS imports in core:\n" + "\n".join(offenders)
 
 
@@ -101,7 +130,8 @@ def test_importing_core_loads_no_ros() -> None:
         "print(len(sys.modules))\n"
         "sys.exit('ROS modules loaded: ' + ', '.join(bad) if bad else 0)\n"
     )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=120, cwd=REPO)
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=REPO
+    )
     assert proc.returncode == 0, proc.stderr + proc.stdout
     assert "auv_dock_guidance.core.idvd" in modules

@@ -26,8 +26,9 @@ DOCS = REPO / "docs"
 PAGES = ("architecture.md", "design.md", "conventions.md")
 
 #: Directories that hold no project sources (virtual environment, build products, outputs).
-EXCLUDED_DIRS = frozenset({".git", ".venv", "build", "install", "log", "out", "__pycache__",
-                           ".pytest_cache"})
+EXCLUDED_DIRS = frozenset(
+    {".git", ".venv", "build", "install", "log", "out", "__pycache__", ".pytest_cache"}
+)
 #: This file spells out bad references on purpose (the checker's own tests below).
 SELF = Path(__file__).resolve()
 
@@ -72,8 +73,10 @@ def reference_errors(text: str, where: str, pages: dict[str, set[int]]) -> tuple
             continue
         for n in numbers:
             if n not in pages[page]:
-                errors.append(f"{at} §{n}: no section {n} (it has §{min(pages[page], default=0)}"
-                              f"-§{max(pages[page], default=0)})")
+                errors.append(
+                    f"{at} §{n}: no section {n} (it has §{min(pages[page], default=0)}"
+                    f"-§{max(pages[page], default=0)})"
+                )
     return found, errors
 
 
@@ -86,14 +89,19 @@ def page_link_errors(text: str, where: str, pages: dict[str, set[int]]) -> list[
         if target not in pages:
             errors.append(f"{at}: no such page")
             continue
-        errors += [f"{at}: no section {n} in {target}" for n in map(int, SECTION.findall(
-            match["text"])) if n not in pages[target]]
+        errors += [
+            f"{at}: no section {n} in {target}"
+            for n in map(int, SECTION.findall(match["text"]))
+            if n not in pages[target]
+        ]
     # what is left: bare section numbers of this page (links and docs/... references removed)
     rest = REFERENCE.sub(lambda m: " " * len(m[0]), LINK.sub(lambda m: " " * len(m[0]), text))
     for match in SECTION.finditer(rest):
         if int(match[1]) not in pages[where]:
-            errors.append(f"docs/{where}:{_line(text, match.start())}: §{match[1]}: no such "
-                          f"section of this page")
+            errors.append(
+                f"docs/{where}:{_line(text, match.start())}: §{match[1]}: no such "
+                f"section of this page"
+            )
     return errors
 
 
@@ -164,16 +172,19 @@ def test_nothing_cites_the_notes_outside_the_repository(tree: list[tuple[str, st
 FAKE_PAGES = {"design.md": {1, 2, 3}, "conventions.md": {1, 2}}
 
 
-@pytest.mark.parametrize(("text", "bad"), [
-    ("see docs/design.md §2", []),
-    ("see docs/design.md §2, §3 and §1; docs/conventions.md §2", []),
-    ("see docs/design.md", []),
-    ("see docs/design.md §4", ["no section 4"]),
-    ("see docs/manual.md §1", ["no such file"]),
-    ("(thesis 3.4; docs/design.md §1,\n§3, §9)", ["no section 9"]),
-    ("# docs/design.md §1,\n#   §7", ["no section 7"]),
-    ("docs/conventions.md §3 and docs/design.md §5", ["no section 3", "no section 5"]),
-])
+@pytest.mark.parametrize(
+    ("text", "bad"),
+    [
+        ("see docs/design.md §2", []),
+        ("see docs/design.md §2, §3 and §1; docs/conventions.md §2", []),
+        ("see docs/design.md", []),
+        ("see docs/design.md §4", ["no section 4"]),
+        ("see docs/manual.md §1", ["no such file"]),
+        ("(thesis 3.4; docs/design.md §1,\n§3, §9)", ["no section 9"]),
+        ("# docs/design.md §1,\n#   §7", ["no section 7"]),
+        ("docs/conventions.md §3 and docs/design.md §5", ["no section 3", "no section 5"]),
+    ],
+)
 def test_checker_finds_bad_references(text: str, bad: list[str]) -> None:
     found, errors = reference_errors(text, "x.py", FAKE_PAGES)
     assert found == text.count("docs/")
@@ -181,17 +192,25 @@ def test_checker_finds_bad_references(text: str, bad: list[str]) -> None:
 
 
 def test_checker_finds_bad_links_and_bare_sections() -> None:
-    text = ("## 1. A\nsee §2 and [conventions.md §2](conventions.md), [x](design.md)\n"
-            "## 2. B\nbut §5, [conventions §3](conventions.md) and [y §1](missing.md)\n")
+    text = (
+        "## 1. A\nsee §2 and [conventions.md §2](conventions.md), [x](design.md)\n"
+        "## 2. B\nbut §5, [conventions §3](conventions.md) and [y §1](missing.md)\n"
+    )
     errors = page_link_errors(text, "design.md", {**FAKE_PAGES, "design.md": {1, 2}})
     assert len(errors) == 3, errors
     assert "§5" in errors[2] and "no section 3" in errors[0] and "no such page" in errors[1]
 
 
-@pytest.mark.parametrize(("text", "hits"), [
-    ("DESIGN" + ".md §9", 1), ("STYLE" + ".md section 4", 1), ("(" + "DESIGN" + ".md 9)", 1),
-    ("docs/design.md §3", 0), ("a DESIGN note", 0),
-])
+@pytest.mark.parametrize(
+    ("text", "hits"),
+    [
+        ("DESIGN" + ".md §9", 1),
+        ("STYLE" + ".md section 4", 1),
+        ("(" + "DESIGN" + ".md 9)", 1),
+        ("docs/design.md §3", 0),
+        ("a DESIGN note", 0),
+    ],
+)
 def test_old_reference_detector(text: str, hits: int) -> None:
     assert len(OLD_REFERENCE.findall(text)) == hits
 

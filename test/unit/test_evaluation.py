@@ -19,16 +19,17 @@ def s1_evaluation(s1_problem: DockingProblem, s1_result: TrajectoryResult) -> Ev
     return evaluate(s1_problem, s1_result)
 
 
-def test_energy_index_agrees_with_the_generator_cost(s1_evaluation: Evaluation,
-                                                     s1_result: TrajectoryResult) -> None:
+def test_energy_index_agrees_with_the_generator_cost(
+    s1_evaluation: Evaluation, s1_result: TrajectoryResult
+) -> None:
     """Simpson on a dense grid vs the generator's Gauss-Legendre quadrature of (4-9)."""
     assert s1_evaluation.energy_index == pytest.approx(s1_result.cost, rel=1e-5)
     assert s1_evaluation.objective == pytest.approx(s1_evaluation.energy_index, rel=1e-15)
 
 
-def test_energy_index_by_independent_quadrature(s1_problem: DockingProblem,
-                                                s1_evaluation: Evaluation,
-                                                s1_result: TrajectoryResult) -> None:
+def test_energy_index_by_independent_quadrature(
+    s1_problem: DockingProblem, s1_evaluation: Evaluation, s1_result: TrajectoryResult
+) -> None:
     """(4-9) J = 1/(tf Tmax^2) * integral(Tu^2 + Tw^2 + Tr^2) dt by composite Gauss-Legendre."""
     edges = np.linspace(0.0, s1_result.tf, 121)
     gx, gw = np.polynomial.legendre.leggauss(8)
@@ -36,13 +37,14 @@ def test_energy_index_by_independent_quadrature(s1_problem: DockingProblem,
     t = (mid[:, None] + half[:, None] * gx[None, :]).ravel()
     w = (half[:, None] * gw[None, :]).ravel()
     _, u = s1_result.sample(t)
-    j = float(np.sum(w * np.sum(u ** 2, axis=1))) / (s1_result.tf * 20.0 ** 2)
+    j = float(np.sum(w * np.sum(u**2, axis=1))) / (s1_result.tf * 20.0**2)
     assert s1_evaluation.energy_index == pytest.approx(j, rel=1e-6)
 
 
 def test_energy_saving_definition(s1_evaluation: Evaluation) -> None:
     assert s1_evaluation.es_percent == pytest.approx(
-        100.0 * (1.0 - np.sqrt(s1_evaluation.energy_index)), rel=1e-12)
+        100.0 * (1.0 - np.sqrt(s1_evaluation.energy_index)), rel=1e-12
+    )
     # S1 optimum ES = 54.61 % (thesis Table 4.1): IDVD cannot save more
     assert 50.0 < s1_evaluation.es_percent < 54.61 + 0.05
 
@@ -63,8 +65,9 @@ def test_s1_has_no_constraint_violations(s1_evaluation: Evaluation) -> None:
     assert s1_evaluation.min_nfz_clearance_m == np.inf
 
 
-def test_corrupted_controls_are_caught(s1_problem: DockingProblem,
-                                       s1_result: TrajectoryResult) -> None:
+def test_corrupted_controls_are_caught(
+    s1_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     """10 % more surge thrust than planned: the re-integration must miss the dock by metres."""
     bad = dataclasses.replace(s1_result, sample=None, u=s1_result.u * 1.1)
     ev = evaluate(s1_problem, bad)
@@ -74,8 +77,9 @@ def test_corrupted_controls_are_caught(s1_problem: DockingProblem,
     assert ev.boundary_error.position_m < 1e-6
 
 
-def test_thrust_violation_is_measured(s1_problem: DockingProblem,
-                                      s1_result: TrajectoryResult) -> None:
+def test_thrust_violation_is_measured(
+    s1_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     """Against a 5 N surge bound the plan (peak Tu above 9 N) must show the excess."""
     peak = float(np.max(np.abs(s1_result.sample(np.linspace(0.0, s1_result.tf, 4001))[1][:, 0])))
     limits = dataclasses.replace(s1_problem.limits, surge_thrust_n=5.0)
@@ -83,15 +87,18 @@ def test_thrust_violation_is_measured(s1_problem: DockingProblem,
     assert ev.max_violation["thrust_n"] == pytest.approx(peak - 5.0, abs=1e-3)
 
 
-def test_s2_clearance_is_non_negative(s2_problem: DockingProblem,
-                                      s2_result: TrajectoryResult) -> None:
+def test_s2_clearance_is_non_negative(
+    s2_problem: DockingProblem, s2_result: TrajectoryResult
+) -> None:
     ev = evaluate(s2_problem, s2_result)
     assert ev.min_nfz_clearance_m >= 0.0
     assert ev.max_violation["nfz_m"] == 0.0
     # independent distance computation on the evaluation's default grid
     x, _ = s2_result.sample(np.linspace(0.0, s2_result.tf, 4001))
-    dist = min(float(np.min(np.linalg.norm(x[:, :3] - z.center, axis=1) - z.radius_m))
-               for z in s2_problem.no_fly_zones)
+    dist = min(
+        float(np.min(np.linalg.norm(x[:, :3] - z.center, axis=1) - z.radius_m))
+        for z in s2_problem.no_fly_zones
+    )
     assert ev.min_nfz_clearance_m == pytest.approx(dist, abs=1e-12)
 
 

@@ -24,8 +24,13 @@ def vehicle() -> VehicleParams:
     return load_vehicle("flinders_auv")
 
 
-def line_nodes(vehicle: VehicleParams, heading: float = 0.3, surge: float = 0.5,
-               tf: float = 40.0, dt: float = 2.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def line_nodes(
+    vehicle: VehicleParams,
+    heading: float = 0.3,
+    surge: float = 0.5,
+    tf: float = 40.0,
+    dt: float = 2.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Level straight run in still water, nodes every ``dt`` (multiples of STEP)."""
     t = np.arange(0.0, tf + 1e-9, dt)
     x = np.zeros((t.size, 7))
@@ -38,7 +43,7 @@ def line_nodes(vehicle: VehicleParams, heading: float = 0.3, surge: float = 0.5,
     return t, x, u
 
 
-HELIX = dict(surge=0.5, rate=0.1, heave=0.05, psi0=0.2)   # turn radius u / r = 5 m
+HELIX = dict(surge=0.5, rate=0.1, heave=0.05, psi0=0.2)  # turn radius u / r = 5 m
 
 
 def helix_state(t: np.ndarray) -> np.ndarray:
@@ -57,8 +62,9 @@ def helix_state(t: np.ndarray) -> np.ndarray:
 def helix_path(vehicle: VehicleParams, tf: float = 40.0) -> ReferencePath:
     t = np.arange(0.0, tf + 1e-9, 0.5)
     x = helix_state(t)
-    u = np.tile(equilibrium_thrust(HELIX["surge"], HELIX["heave"], HELIX["rate"], vehicle),
-                (t.size, 1))
+    u = np.tile(
+        equilibrium_thrust(HELIX["surge"], HELIX["heave"], HELIX["rate"], vehicle), (t.size, 1)
+    )
     return ReferencePath(t, x, u, vehicle=vehicle, current=Current(), step_s=STEP, extension_m=5.0)
 
 
@@ -74,9 +80,10 @@ def on_helix_distance(points: np.ndarray) -> np.ndarray:
 # Interpolation
 # -------------------------------------------------------------------------------------------------
 
+
 def test_interpolation_reproduces_the_nodes(vehicle: VehicleParams) -> None:
     rng = np.random.default_rng(3)
-    t = np.arange(0.0, 30.0 + 1e-9, 1.5)              # on the grid: every 30th row is a node
+    t = np.arange(0.0, 30.0 + 1e-9, 1.5)  # on the grid: every 30th row is a node
     x = rng.normal(size=(t.size, 7))
     u = rng.normal(size=(t.size, 3))
     path = ReferencePath(t, x, u, vehicle=vehicle, current=Current(), step_s=STEP, extension_m=0.0)
@@ -88,20 +95,23 @@ def test_interpolation_reproduces_the_nodes(vehicle: VehicleParams) -> None:
 
 
 def test_interpolation_between_nodes_is_smooth_and_thrust_stays_in_range(
-        vehicle: VehicleParams) -> None:
+    vehicle: VehicleParams,
+) -> None:
     t = np.arange(0.0, 40.0 + 1e-9, 0.5)
     x = helix_state(t)
-    u = np.column_stack([np.sin(t), np.sign(np.sin(0.3 * t)), np.cos(t)])  # kinks: spline would ring
+    u = np.column_stack(
+        [np.sin(t), np.sign(np.sin(0.3 * t)), np.cos(t)]
+    )  # kinks: spline would ring
     path = ReferencePath(t, x, u, vehicle=vehicle, current=Current(), step_s=STEP, extension_m=0.0)
     tau = np.arange(len(path)) * path.step_s
     # cubic spline of the exact helix states, nodes every 0.5 s: error << 1 mm
     np.testing.assert_allclose(path.states, helix_state(tau), atol=1e-5)
     assert path.thrusts.min(axis=0) == pytest.approx(u.min(axis=0), abs=1e-12)
-    assert np.all(path.thrusts.max(axis=0) <= u.max(axis=0) + 1e-12)     # PCHIP: no overshoot
+    assert np.all(path.thrusts.max(axis=0) <= u.max(axis=0) + 1e-12)  # PCHIP: no overshoot
 
 
 def test_sampler_is_used_when_given(vehicle: VehicleParams) -> None:
-    t = np.array([0.0, 20.0, 40.0])                    # too few nodes for a helix spline
+    t = np.array([0.0, 20.0, 40.0])  # too few nodes for a helix spline
     x = helix_state(t)
     u = np.zeros((3, 3))
 
@@ -109,8 +119,9 @@ def test_sampler_is_used_when_given(vehicle: VehicleParams) -> None:
         return helix_state(tt), np.zeros((np.size(tt), 3))
 
     result = TrajectoryResult(True, "ok", "", "test", t, x, u, 0.0, 0.0, 0, 0, sample=sample)
-    path = ReferencePath.from_result(result, vehicle=vehicle, current=Current(), step_s=STEP,
-                                     extension_m=0.0)
+    path = ReferencePath.from_result(
+        result, vehicle=vehicle, current=Current(), step_s=STEP, extension_m=0.0
+    )
     tau = np.arange(len(path)) * path.step_s
     np.testing.assert_allclose(path.states, helix_state(tau), atol=1e-12)
 
@@ -130,6 +141,7 @@ def test_bad_references_are_rejected(vehicle: VehicleParams) -> None:
 # Traveling waypoint
 # -------------------------------------------------------------------------------------------------
 
+
 def test_waypoint_on_a_straight_line(vehicle: VehicleParams) -> None:
     heading = 0.3
     t, x, u = line_nodes(vehicle, heading=heading)
@@ -140,15 +152,15 @@ def test_waypoint_on_a_straight_line(vehicle: VehicleParams) -> None:
     start = x[0, :3]
     previous = -1.0
     for s in np.linspace(0.0, 15.0, 61):
-        for d in (0.0, 0.3, 0.6):                      # cross-track offsets inside the sphere
+        for d in (0.0, 0.3, 0.6):  # cross-track offsets inside the sphere
             guide.reset()
             p = start + s * e + d * n
             fix = guide.update(p, s / 0.5)
             assert np.linalg.norm(fix.waypoint - p) == pytest.approx(L, abs=1e-9)
             assert fix.cross_track_m == pytest.approx(d, abs=1e-9)
             along = float(np.dot(fix.waypoint - start, e))
-            assert along == pytest.approx(s + math.sqrt(L * L - d * d), abs=1e-9)   # ahead
-            assert abs(float(np.dot(fix.waypoint - start, n))) < 1e-9                # on the line
+            assert along == pytest.approx(s + math.sqrt(L * L - d * d), abs=1e-9)  # ahead
+            assert abs(float(np.dot(fix.waypoint - start, n))) < 1e-9  # on the line
             assert fix.schedule_error_m == pytest.approx(0.0, abs=1e-9)
         assert along > previous
         previous = along
@@ -170,14 +182,14 @@ def test_waypoint_on_a_helix_is_on_the_sphere_ahead_and_monotone(vehicle: Vehicl
         assert fix.waypoint_index > fix.closest_index
         arcs.append(path.arc_at_index(fix.waypoint_index))
         waypoints.append(fix.waypoint)
-    assert np.all(np.diff(arcs) >= 0.0)                     # monotone progress
-    assert on_helix_distance(np.array(waypoints)).max() < 1e-4   # on the helix (polyline sagitta)
+    assert np.all(np.diff(arcs) >= 0.0)  # monotone progress
+    assert on_helix_distance(np.array(waypoints)).max() < 1e-4  # on the helix (polyline sagitta)
     # On the path: the waypoint is the helix point at turn angle th ahead, where the horizontal
     # chord 2 R sin(th / 2) and the depth change h R th make a 3-D chord of length L.
     guide.reset()
     fix = guide.update(helix_state(np.array([10.0]))[0, :3], 10.0)
     R = HELIX["surge"] / HELIX["rate"]
-    h = HELIX["heave"] / HELIX["surge"]                     # depth change per metre of arc
+    h = HELIX["heave"] / HELIX["surge"]  # depth change per metre of arc
     th = brentq(lambda a: (2 * R * math.sin(a / 2)) ** 2 + (h * R * a) ** 2 - L * L, 1e-6, 1.0)
     tau_wp = fix.waypoint_index * path.step_s
     assert tau_wp == pytest.approx(10.0 + th / HELIX["rate"], abs=2e-3)
@@ -187,8 +199,16 @@ def test_past_the_end_the_waypoint_runs_along_the_dock_axis(vehicle: VehiclePara
     heading = 0.3
     t, x, u = line_nodes(vehicle, heading=heading)
     for dock_heading in (None, 0.5):
-        path = ReferencePath(t, x, u, vehicle=vehicle, current=Current(0.1, -0.2), step_s=STEP,
-                             extension_m=4.0, dock_heading_rad=dock_heading)
+        path = ReferencePath(
+            t,
+            x,
+            u,
+            vehicle=vehicle,
+            current=Current(0.1, -0.2),
+            step_s=STEP,
+            extension_m=4.0,
+            dock_heading_rad=dock_heading,
+        )
         axis_heading = heading if dock_heading is None else dock_heading
         axis = np.array([math.cos(axis_heading), math.sin(axis_heading), 0.0])
         end = x[-1, :3]
@@ -210,7 +230,8 @@ def test_past_the_end_the_waypoint_runs_along_the_dock_axis(vehicle: VehiclePara
 
 
 def test_far_from_the_path_the_waypoint_is_closest_point_plus_lookahead(
-        vehicle: VehicleParams) -> None:
+    vehicle: VehicleParams,
+) -> None:
     heading = 0.3
     t, x, u = line_nodes(vehicle, heading=heading)
     path = ReferencePath(t, x, u, vehicle=vehicle, current=Current(), step_s=STEP, extension_m=0.0)
@@ -231,13 +252,13 @@ def test_waypoint_is_continuous_in_the_vehicle_position(vehicle: VehicleParams) 
     t, x, u = line_nodes(vehicle, heading=heading)
     path = ReferencePath(t, x, u, vehicle=vehicle, current=Current(), step_s=STEP, extension_m=0.0)
     n = np.array([-math.sin(heading), math.cos(heading), 0.0])
-    offsets = np.linspace(0.0, 1.5, 1501)               # 1 mm steps
+    offsets = np.linspace(0.0, 1.5, 1501)  # 1 mm steps
     wps = []
     for d in offsets:
         guide = TravelingWaypoint(path, L, 5.0)
         wps.append(guide.update(x[10, :3] + d * n, t[10]).waypoint)
     jumps = np.linalg.norm(np.diff(np.array(wps), axis=0), axis=1)
-    assert jumps.max() < 0.01                           # no jump: <= a few mm per mm of offset
+    assert jumps.max() < 0.01  # no jump: <= a few mm per mm of offset
 
 
 def test_progress_never_goes_back(vehicle: VehicleParams) -> None:
@@ -245,7 +266,7 @@ def test_progress_never_goes_back(vehicle: VehicleParams) -> None:
     path = ReferencePath(t, x, u, vehicle=vehicle, current=Current(), step_s=STEP, extension_m=0.0)
     guide = TravelingWaypoint(path, L, 5.0)
     ahead = guide.update(x[5, :3], t[5])
-    behind = guide.update(x[2, :3], t[2])              # the vehicle jumps back 3 m
+    behind = guide.update(x[2, :3], t[2])  # the vehicle jumps back 3 m
     assert behind.waypoint_index >= ahead.waypoint_index
     assert behind.closest_index >= ahead.closest_index
     with pytest.raises(ValueError):

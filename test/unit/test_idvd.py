@@ -56,7 +56,7 @@ def test_boundary_matrix_coefficients_reproduce_boundary_values(basis: str) -> N
     c = np.linalg.solve(a, b)
     for d in range(a.shape[0] // 2):
         ends = basis_matrix(np.array([0.0, 1.0]), d, basis) @ c
-        np.testing.assert_allclose(ends, b[2 * d: 2 * d + 2], rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(ends, b[2 * d : 2 * d + 2], rtol=1e-10, atol=1e-10)
 
 
 @pytest.mark.parametrize("basis", BASES)
@@ -82,14 +82,16 @@ def test_basis_matches_numpy_polynomials_and_trig_derivatives(basis: str, deriva
     for k in range(n + 1):
         monomial = np.zeros(k + 1)
         monomial[k] = 1.0
-        np.testing.assert_allclose(m[:, k], npoly.polyval(tb, npoly.polyder(monomial, derivative)),
-                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(
+            m[:, k], npoly.polyval(tb, npoly.polyder(monomial, derivative)), rtol=1e-12, atol=1e-12
+        )
     # d^d/dt^d sin(w t) cycles through sin, cos, -sin, -cos times w^d
     cycle = (np.sin, np.cos, lambda a: -np.sin(a), lambda a: -np.cos(a))
     for col, k in ((n + 1, 1), (n + 2, 2)):
         w = k * np.pi
-        np.testing.assert_allclose(m[:, col], w ** derivative * cycle[derivative % 4](w * tb),
-                                   rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(
+            m[:, col], w**derivative * cycle[derivative % 4](w * tb), rtol=1e-12, atol=1e-9
+        )
 
 
 def _time_of_virtual_arc(tb: float, tau_f: float, kappa: float) -> float:
@@ -98,11 +100,12 @@ def _time_of_virtual_arc(tb: float, tau_f: float, kappa: float) -> float:
     in idvd/speed.py)."""
     nodes, weights = np.polynomial.legendre.leggauss(5)
     s = 0.5 * tb * (nodes + 1.0)
-    return float(tau_f * 0.5 * tb * np.sum(weights * (1.0 + kappa * 16.0 * s ** 2 * (1.0 - s) ** 2)))
+    return float(tau_f * 0.5 * tb * np.sum(weights * (1.0 + kappa * 16.0 * s**2 * (1.0 - s) ** 2)))
 
 
-@pytest.mark.parametrize(("tau_f", "tf"), [(100.0, 120.0), (150.0, 120.0), (120.0, 120.0),
-                                           (30.0, 95.0)])
+@pytest.mark.parametrize(
+    ("tau_f", "tf"), [(100.0, 120.0), (150.0, 120.0), (120.0, 120.0), (30.0, 95.0)]
+)
 def test_speed_factor_maps_virtual_arc_onto_the_arrival_time(tau_f: float, tf: float) -> None:
     kappa = speed_factor_kappa(tau_f, tf)
     assert kappa > -1.0  # lambda stays positive
@@ -119,8 +122,9 @@ def test_speed_factor_maps_virtual_arc_onto_the_arrival_time(tau_f: float, tf: f
     np.testing.assert_allclose(back, times, rtol=0, atol=1e-9 * tf)
 
 
-def test_parameter_vector_blocks_hold_the_problems_data(idvd: IdvdGenerator,
-                                                        s2_problem: DockingProblem) -> None:
+def test_parameter_vector_blocks_hold_the_problems_data(
+    idvd: IdvdGenerator, s2_problem: DockingProblem
+) -> None:
     """The NLP reads its data by block name: each named block of the parameter vector holds the
     problem datum of that name, and the layout refuses values that do not fit it."""
     nlp = idvd.nlp_for(s2_problem)
@@ -133,8 +137,11 @@ def test_parameter_vector_blocks_hold_the_problems_data(idvd: IdvdGenerator,
     start, dock = s2_problem.start, s2_problem.dock_position
     np.testing.assert_array_equal(p[layout["p0"]], start[:3])
     # the path leaves with the start's ground velocity (5-4): surge along psi0 plus the current
-    ground = [start[4] * np.cos(start[3]) + s2_problem.current.north,
-              start[4] * np.sin(start[3]) + s2_problem.current.east, start[5]]
+    ground = [
+        start[4] * np.cos(start[3]) + s2_problem.current.north,
+        start[4] * np.sin(start[3]) + s2_problem.current.east,
+        start[5],
+    ]
     np.testing.assert_allclose(p[layout["v0"]], ground, rtol=0, atol=1e-15)
     np.testing.assert_array_equal(p[layout["pf"]], dock)
     assert p[layout.index("psi_f")] == s2_problem.arrival_heading_rad
@@ -142,8 +149,11 @@ def test_parameter_vector_blocks_hold_the_problems_data(idvd: IdvdGenerator,
     assert p[layout.index("tf")] == s2_problem.arrival_time_s
     assert p[layout.index("tau_scale")] == 33.0
     assert p[layout.index("jerk_scale")] == pytest.approx(s2_problem.straight_distance_m)
-    np.testing.assert_allclose(p[layout["limits"]], checks.bound_scale * np.append(
-        s2_problem.thrust_limits, s2_problem.limits.yaw_rate_rad_s), rtol=1e-15)
+    np.testing.assert_allclose(
+        p[layout["limits"]],
+        checks.bound_scale * np.append(s2_problem.thrust_limits, s2_problem.limits.yaw_rate_rad_s),
+        rtol=1e-15,
+    )
     for m, zone in enumerate(s2_problem.no_fly_zones):
         np.testing.assert_array_equal(p[layout.row("zones", m)][:3], zone.center)
         np.testing.assert_array_equal(p[layout.row("nfz_checks", m)], checks.nfz_tau[m])
@@ -159,8 +169,9 @@ def test_parameter_vector_blocks_hold_the_problems_data(idvd: IdvdGenerator,
 # ---------------------------------------------------------------------------------------------
 # Helpers on solved problems
 # ---------------------------------------------------------------------------------------------
-def _assert_boundary_conditions(problem: DockingProblem, result: TrajectoryResult,
-                                tol: float = BC_TOL) -> None:
+def _assert_boundary_conditions(
+    problem: DockingProblem, result: TrajectoryResult, tol: float = BC_TOL
+) -> None:
     """X(t0) = X0, X(tf) = final_state, and the thrusts Tu, Tw at both ends: the start thrust
     (smooth departure) and the arrival thrust (4-8) (zero acceleration at arrival)."""
     x0, xf = result.x[0], result.x[-1]
@@ -190,9 +201,9 @@ def _assert_within_limits_at_nodes(problem: DockingProblem, result: TrajectoryRe
 # ---------------------------------------------------------------------------------------------
 # S1: minimum energy, tf = 120 s, u_f = 0.4 m/s
 # ---------------------------------------------------------------------------------------------
-def test_s1_solves_with_seven_decision_variables(s1_problem: DockingProblem,
-                                                 s1_result: TrajectoryResult,
-                                                 idvd: IdvdGenerator) -> None:
+def test_s1_solves_with_seven_decision_variables(
+    s1_problem: DockingProblem, s1_result: TrajectoryResult, idvd: IdvdGenerator
+) -> None:
     assert s1_result.success, s1_result.message
     assert s1_result.n_decision_variables == 7
     assert idvd.n_decision_variables(s1_problem) == 7
@@ -206,8 +217,9 @@ def test_s1_boundary_conditions(s1_problem: DockingProblem, s1_result: Trajector
     assert s1_result.tf == pytest.approx(120.0, abs=1e-9)
 
 
-def test_s1_forward_integration_reproduces_the_plan(s1_problem: DockingProblem,
-                                                    s1_result: TrajectoryResult) -> None:
+def test_s1_forward_integration_reproduces_the_plan(
+    s1_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     """Inverse dynamics (5-20)-(5-22) are the inverse of (3-18)-(3-21): integrating the planned
     thrusts from X0 must fly the planned path."""
     pb, res = s1_problem, s1_result
@@ -217,8 +229,9 @@ def test_s1_forward_integration_reproduces_the_plan(s1_problem: DockingProblem,
         return reduced_dynamics(x, u[0], pb.vehicle, pb.current)
 
     times = np.linspace(0.0, res.tf, 241)
-    sol = solve_ivp(rhs, (0.0, res.tf), pb.start, method="DOP853", t_eval=times,
-                    rtol=1e-10, atol=1e-10)
+    sol = solve_ivp(
+        rhs, (0.0, res.tf), pb.start, method="DOP853", t_eval=times, rtol=1e-10, atol=1e-10
+    )
     assert sol.success
     planned, _ = res.sample(times)
     flown = sol.y.T
@@ -227,8 +240,9 @@ def test_s1_forward_integration_reproduces_the_plan(s1_problem: DockingProblem,
     assert np.max(np.abs(flown[:, 4:] - planned[:, 4:])) < 1e-4
 
 
-def test_s1_inverse_dynamics_velocities_match_path_derivatives(s1_problem: DockingProblem,
-                                                               s1_result: TrajectoryResult) -> None:
+def test_s1_inverse_dynamics_velocities_match_path_derivatives(
+    s1_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     """Central differences of the sampled path against the kinematics (3-18) and the dynamics
     (3-19)-(3-21) evaluated on the sampled states and thrusts."""
     pb, res = s1_problem, s1_result
@@ -248,18 +262,19 @@ def test_s1_inverse_dynamics_velocities_match_path_derivatives(s1_problem: Docki
     np.testing.assert_allclose(numeric[:, 4:], model[:, 4:], rtol=0, atol=1e-5)
 
 
-def test_s1_penalty_vanishes_and_bounds_hold_at_nodes(idvd: IdvdGenerator,
-                                                      s1_problem: DockingProblem,
-                                                      s1_result: TrajectoryResult) -> None:
+def test_s1_penalty_vanishes_and_bounds_hold_at_nodes(
+    idvd: IdvdGenerator, s1_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     # zero up to the solver's constraint tolerance: k * tol^2 of (5-24)
-    tol = idvd.settings.penalty_weight * idvd.settings.sqp_tolerance ** 2
+    tol = idvd.settings.penalty_weight * idvd.settings.sqp_tolerance**2
     assert idvd.penalty(s1_problem, s1_result) <= tol
     _assert_within_limits_at_nodes(s1_problem, s1_result)
     assert np.all(s1_result.x[:, 4] > 0.0)
 
 
-def test_s1_penalty_detects_a_violation(idvd: IdvdGenerator, s1_problem: DockingProblem,
-                                        s1_result: TrajectoryResult) -> None:
+def test_s1_penalty_detects_a_violation(
+    idvd: IdvdGenerator, s1_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     """The (5-24) penalty is not trivially zero: the same plan against a 2 N surge bound."""
     limits = dataclasses.replace(s1_problem.limits, surge_thrust_n=2.0)
     tight = dataclasses.replace(s1_problem, limits=limits)
@@ -274,8 +289,9 @@ def test_s1_cost_is_bounded_below_by_the_true_optimum(s1_result: TrajectoryResul
 # ---------------------------------------------------------------------------------------------
 # S2 (no-fly zones) and S3 (minimum time, free tf and u_f)
 # ---------------------------------------------------------------------------------------------
-def test_s2_clears_every_no_fly_zone_on_a_dense_sample(s2_problem: DockingProblem,
-                                                       s2_result: TrajectoryResult) -> None:
+def test_s2_clears_every_no_fly_zone_on_a_dense_sample(
+    s2_problem: DockingProblem, s2_result: TrajectoryResult
+) -> None:
     assert s2_result.success, s2_result.message
     _assert_boundary_conditions(s2_problem, s2_result)
     _assert_within_limits_at_nodes(s2_problem, s2_result)
@@ -287,15 +303,20 @@ def test_s2_clears_every_no_fly_zone_on_a_dense_sample(s2_problem: DockingProble
         assert np.min(clearance) >= 0.0, zone
 
 
-def test_s2_costs_at_least_as_much_as_s1(s1_result: TrajectoryResult,
-                                         s2_result: TrajectoryResult) -> None:
+def test_s2_costs_at_least_as_much_as_s1(
+    s1_result: TrajectoryResult, s2_result: TrajectoryResult
+) -> None:
     """S2 adds constraints to S1: its optimum cannot be cheaper (same generator, same basis)."""
     assert s2_result.cost >= s1_result.cost - 1e-6
 
 
-def test_s3_minimum_time(idvd: IdvdGenerator, idvd_settings: IdvdSettings,
-                         s1_result: TrajectoryResult, s3_problem: DockingProblem,
-                         s3_result: TrajectoryResult) -> None:
+def test_s3_minimum_time(
+    idvd: IdvdGenerator,
+    idvd_settings: IdvdSettings,
+    s1_result: TrajectoryResult,
+    s3_problem: DockingProblem,
+    s3_result: TrajectoryResult,
+) -> None:
     res = s3_result
     assert res.success, res.message
     assert res.n_decision_variables == 8
@@ -318,13 +339,14 @@ def test_s3_minimum_time(idvd: IdvdGenerator, idvd_settings: IdvdSettings,
 def moved_problem(s1_problem: DockingProblem, s1_result: TrajectoryResult) -> DockingProblem:
     """10 s along the S1 plan, with the dock estimate moved 1 m north."""
     x, u = s1_result.sample(np.array([10.0]))
-    return (s1_problem.with_start(x[0], thrust=u[0], arrival_time_s=110.0)
-            .with_dock(s1_problem.dock_position + np.array([1.0, 0.0, 0.0])))
+    return s1_problem.with_start(x[0], thrust=u[0], arrival_time_s=110.0).with_dock(
+        s1_problem.dock_position + np.array([1.0, 0.0, 0.0])
+    )
 
 
-def test_warm_resolve_meets_the_new_boundary_conditions(idvd: IdvdGenerator,
-                                                        moved_problem: DockingProblem,
-                                                        s1_result: TrajectoryResult) -> None:
+def test_warm_resolve_meets_the_new_boundary_conditions(
+    idvd: IdvdGenerator, moved_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     warm = idvd.solve(moved_problem, warm_start=s1_result)
     assert warm.success, warm.message
     _assert_boundary_conditions(moved_problem, warm)
@@ -337,7 +359,8 @@ def test_warm_resolve_meets_the_new_boundary_conditions(idvd: IdvdGenerator,
 
 
 def test_warm_start_is_carried_over_in_the_new_problems_scaling(
-        idvd: IdvdGenerator, moved_problem: DockingProblem, s1_result: TrajectoryResult) -> None:
+    idvd: IdvdGenerator, moved_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     """The guess for a replan keeps tau_f / tf and the physical end jerks P''' of the old plan
     (the variables are P''' tau_f^3 / L, with L the start-dock distance)."""
     old = s1_result.decision
@@ -346,15 +369,15 @@ def test_warm_start_is_carried_over_in_the_new_problems_scaling(
     z = carried_over(ws, moved_problem, idvd.nlp_for(moved_problem), tf_new)
     assert z[0] == pytest.approx(ws.z[0], rel=1e-15)  # same fraction of tf
     tau_f_new = z[0] * tf_new
-    scale_new = max(moved_problem.straight_distance_m, 1.0) / tau_f_new ** 3
+    scale_new = max(moved_problem.straight_distance_m, 1.0) / tau_f_new**3
     for k, axis in enumerate("xyz"):
         assert z[4 + k] * scale_new == pytest.approx(old[f"jerkf_{axis}"], rel=1e-12)
         assert z[1 + k] * scale_new == pytest.approx(old[f"jerk0_{axis}"], rel=1e-12)
 
 
-def test_warm_resolve_needs_no_more_iterations_than_cold(idvd: IdvdGenerator,
-                                                         moved_problem: DockingProblem,
-                                                         s1_result: TrajectoryResult) -> None:
+def test_warm_resolve_needs_no_more_iterations_than_cold(
+    idvd: IdvdGenerator, moved_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     warm = idvd.solve(moved_problem, warm_start=s1_result)
     cold = idvd.solve(moved_problem)
     assert warm.success and cold.success
@@ -365,8 +388,9 @@ def test_warm_resolve_needs_no_more_iterations_than_cold(idvd: IdvdGenerator,
 # ---------------------------------------------------------------------------------------------
 # Variants: (5-2) cubic-trig basis, penalty handling (5-24)
 # ---------------------------------------------------------------------------------------------
-def test_cubic_trig_variant_solves_s1(idvd_cubic: IdvdGenerator, s1_problem: DockingProblem,
-                                      s1_result: TrajectoryResult) -> None:
+def test_cubic_trig_variant_solves_s1(
+    idvd_cubic: IdvdGenerator, s1_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     res = idvd_cubic.solve(s1_problem)
     assert res.success, res.message
     assert res.n_decision_variables == 1
@@ -379,13 +403,14 @@ def test_cubic_trig_variant_solves_s1(idvd_cubic: IdvdGenerator, s1_problem: Doc
 
 
 def test_cubic_trig_with_free_surge_has_two_decision_variables(
-        idvd_cubic: IdvdGenerator, s3_problem: DockingProblem) -> None:
+    idvd_cubic: IdvdGenerator, s3_problem: DockingProblem
+) -> None:
     assert idvd_cubic.n_decision_variables(s3_problem) == 2
 
 
-def test_penalty_mode_matches_constraint_mode_on_s1(idvd_settings: IdvdSettings,
-                                                    s1_problem: DockingProblem,
-                                                    s1_result: TrajectoryResult) -> None:
+def test_penalty_mode_matches_constraint_mode_on_s1(
+    idvd_settings: IdvdSettings, s1_problem: DockingProblem, s1_result: TrajectoryResult
+) -> None:
     gen = IdvdGenerator(dataclasses.replace(idvd_settings, constraint_handling="penalty"))
     res = gen.solve(s1_problem)
     assert res.success, res.message
@@ -397,9 +422,9 @@ def test_penalty_mode_matches_constraint_mode_on_s1(idvd_settings: IdvdSettings,
 # ---------------------------------------------------------------------------------------------
 # Solvers: sqpmethod (default) against IPOPT, the fallback, a structure that survives replanning
 # ---------------------------------------------------------------------------------------------
-def test_ipopt_reaches_the_sqp_optimum_on_s2(idvd_settings: IdvdSettings,
-                                             s2_problem: DockingProblem,
-                                             s2_result: TrajectoryResult) -> None:
+def test_ipopt_reaches_the_sqp_optimum_on_s2(
+    idvd_settings: IdvdSettings, s2_problem: DockingProblem, s2_result: TrajectoryResult
+) -> None:
     """Two unrelated NLP solvers on the same NLP land on the same optimum."""
     assert "(sqp)" in s2_result.message
     gen = IdvdGenerator(dataclasses.replace(idvd_settings, solver="ipopt", fallback_solver=None))
@@ -409,22 +434,26 @@ def test_ipopt_reaches_the_sqp_optimum_on_s2(idvd_settings: IdvdSettings,
     assert res.cost == pytest.approx(s2_result.cost, rel=1e-6)
 
 
-def test_failed_sqp_falls_back_to_ipopt(idvd_settings: IdvdSettings,
-                                        s1_problem: DockingProblem) -> None:
+def test_failed_sqp_falls_back_to_ipopt(
+    idvd_settings: IdvdSettings, s1_problem: DockingProblem
+) -> None:
     """One SQP iteration cannot converge from the default guess; IPOPT takes over from the same
     start (one pass, so the message is that solve's)."""
-    gen = IdvdGenerator(dataclasses.replace(idvd_settings, sqp_max_iterations=1,
-                                            check_passes=0))
+    gen = IdvdGenerator(dataclasses.replace(idvd_settings, sqp_max_iterations=1, check_passes=0))
     res = gen.solve(s1_problem)
     assert res.status == "Solve_Succeeded", res.message
     assert "(ipopt; sqp returned Maximum_Iterations_Exceeded)" in res.message
-    alone = IdvdGenerator(dataclasses.replace(idvd_settings, sqp_max_iterations=1, check_passes=0,
-                                              fallback_solver=None)).solve(s1_problem)
+    alone = IdvdGenerator(
+        dataclasses.replace(
+            idvd_settings, sqp_max_iterations=1, check_passes=0, fallback_solver=None
+        )
+    ).solve(s1_problem)
     assert not alone.success and "Maximum_Iterations_Exceeded" in alone.message
 
 
 def test_prepare_builds_the_fallback_solvers_before_the_first_solve(
-        idvd_settings: IdvdSettings, s1_problem: DockingProblem) -> None:
+    idvd_settings: IdvdSettings, s1_problem: DockingProblem
+) -> None:
     """nlp_for builds the configured solver only; prepare (what an online planner calls at
     configure) also builds the fallback for cold and warm starts, so a failed SQP does not wait
     for IPOPT's build, and the solve then builds nothing."""
@@ -441,15 +470,16 @@ def test_prepare_builds_the_fallback_solvers_before_the_first_solve(
     assert not none.nlp_for(s1_problem).has_solver("ipopt", warm=False)
 
 
-def test_replanning_reuses_the_nlp_of_a_problem_with_zones(idvd: IdvdGenerator,
-                                                          s2_problem: DockingProblem,
-                                                          s2_result: TrajectoryResult) -> None:
+def test_replanning_reuses_the_nlp_of_a_problem_with_zones(
+    idvd: IdvdGenerator, s2_problem: DockingProblem, s2_result: TrajectoryResult
+) -> None:
     """A new start and dock (the receding horizon) must not rebuild the NLP: the zone check
     points are parameters, not a count that depends on the geometry."""
     nlp = idvd.nlp_for(s2_problem)
     x, u = s2_result.sample(np.array([30.0]))
     moved = s2_problem.with_start(x[0], u[0], arrival_time_s=90.0).with_dock(
-        s2_problem.dock_position + np.array([-3.0, 2.0, 0.5]))
+        s2_problem.dock_position + np.array([-3.0, 2.0, 0.5])
+    )
     assert idvd.nlp_for(moved) is nlp
     res = idvd.solve(moved, warm_start=s2_result)
     assert res.success, res.message
@@ -459,7 +489,8 @@ def test_replanning_reuses_the_nlp_of_a_problem_with_zones(idvd: IdvdGenerator,
 
 
 def test_start_thrust_beyond_the_bound_fails_with_a_reason(
-        idvd: IdvdGenerator, s1_problem: DockingProblem) -> None:
+    idvd: IdvdGenerator, s1_problem: DockingProblem
+) -> None:
     """U0 is data (a last command can be saturated at the actuators' larger limit); a start the
     bounds cannot be met from is a clean failure naming both solvers, never an exception."""
     over = s1_problem.with_start(s1_problem.start, np.array([25.0, 0.0, 0.0]))

@@ -50,7 +50,7 @@ def test_constant_spatial_costates_pass_and_a_drift_fails() -> None:
 def test_costate_jumps_at_active_path_constraints_are_allowed() -> None:
     """(3-43): lambda_xyz may jump where a no-fly constraint is active; each arc is checked."""
     lam = _costates()
-    lam[20:, 1] += 5e-4                       # jump at the active point 20
+    lam[20:, 1] += 5e-4  # jump at the active point 20
     active = np.zeros(lam.shape[0], bool)
     active[20] = True
     assert check_spatial_costates(lam, 1e-9, active).deviation < 1e-12
@@ -60,34 +60,44 @@ def test_costate_jumps_at_active_path_constraints_are_allowed() -> None:
 def test_hamiltonian_matches_its_definition(s1: DockingProblem) -> None:
     """H = L + lambda^T f (4-10) at random states, against a hand-written (4-10)."""
     n = 5
-    x = np.column_stack([RNG.normal(size=(n, 3)) * 10, RNG.uniform(-1, 1, n),
-                         RNG.uniform(0.2, 1.0, n), RNG.uniform(-0.2, 0.2, n),
-                         RNG.uniform(-0.1, 0.1, n)])
+    x = np.column_stack(
+        [
+            RNG.normal(size=(n, 3)) * 10,
+            RNG.uniform(-1, 1, n),
+            RNG.uniform(0.2, 1.0, n),
+            RNG.uniform(-0.2, 0.2, n),
+            RNG.uniform(-0.1, 0.1, n),
+        ]
+    )
     u = RNG.normal(size=(n, 3)) * 5
     lam = RNG.normal(size=(n, 7))
     tf = 120.0
     v = s1.vehicle
     c = s1.current
     psi, su, sw, sr = x[:, 3], x[:, 4], x[:, 5], x[:, 6]
-    expected = (np.sum(u ** 2, axis=1) / (tf * 20.0 ** 2)
-                + lam[:, 0] * (su * np.cos(psi) + c.north) + lam[:, 1] * (su * np.sin(psi) + c.east)
-                + lam[:, 2] * sw + lam[:, 3] * sr
-                + lam[:, 4] / v.mass_surge_kg * (v.x_u * su + v.x_uu * np.abs(su) * su + u[:, 0])
-                + lam[:, 5] / v.mass_heave_kg * (v.z_w * sw + v.z_ww * np.abs(sw) * sw + u[:, 1])
-                + lam[:, 6] / v.inertia_yaw_kg_m2 * (v.n_r * sr + v.n_rr * np.abs(sr) * sr
-                                                     + u[:, 2]))
+    expected = (
+        np.sum(u**2, axis=1) / (tf * 20.0**2)
+        + lam[:, 0] * (su * np.cos(psi) + c.north)
+        + lam[:, 1] * (su * np.sin(psi) + c.east)
+        + lam[:, 2] * sw
+        + lam[:, 3] * sr
+        + lam[:, 4] / v.mass_surge_kg * (v.x_u * su + v.x_uu * np.abs(su) * su + u[:, 0])
+        + lam[:, 5] / v.mass_heave_kg * (v.z_w * sw + v.z_ww * np.abs(sw) * sw + u[:, 1])
+        + lam[:, 6] / v.inertia_yaw_kg_m2 * (v.n_r * sr + v.n_rr * np.abs(sr) * sr + u[:, 2])
+    )
     np.testing.assert_allclose(hamiltonian(s1, x, u, lam, tf), expected, rtol=1e-12)
-    np.testing.assert_allclose(running_cost(s1, u.T, tf), np.sum(u ** 2, axis=1) / (tf * 400.0))
+    np.testing.assert_allclose(running_cost(s1, u.T, tf), np.sum(u**2, axis=1) / (tf * 400.0))
 
 
 def test_hamiltonian_check_fixed_and_free_time() -> None:
     h = np.full(30, -6.4e-3)
     running = np.full(30, 2e-4)
-    assert check_hamiltonian(h, running, None, 1e-9).passed                   # (3-50)
+    assert check_hamiltonian(h, running, None, 1e-9).passed  # (3-50)
     wiggle = h + 1e-5 * np.sin(np.arange(30))
     assert check_hamiltonian(wiggle, running, None, 1e-3).deviation == pytest.approx(
-        np.max(np.abs(wiggle - wiggle.mean())) / abs(wiggle.mean()))
-    assert not check_hamiltonian(h, running, 0.0, 1e-3).passed                 # (3-51): H = 0
+        np.max(np.abs(wiggle - wiggle.mean())) / abs(wiggle.mean())
+    )
+    assert not check_hamiltonian(h, running, 0.0, 1e-3).passed  # (3-51): H = 0
     assert check_hamiltonian(np.zeros(30), np.ones(30), 0.0, 1e-9).passed
 
 
@@ -95,14 +105,16 @@ def test_control_law_3_41_recovers_the_thrust_from_the_costates(s1: DockingProbl
     """Costates built from thrusts by inverting (3-41) pass; thrusts at a bound are skipped."""
     tf, n = 120.0, 25
     thrust = RNG.uniform(-15, 15, size=(n, 3))
-    thrust[3, 0] = 20.0                                     # at the bound: excluded
-    inertia = np.array([s1.vehicle.mass_surge_kg, s1.vehicle.mass_heave_kg,
-                        s1.vehicle.inertia_yaw_kg_m2])
+    thrust[3, 0] = 20.0  # at the bound: excluded
+    inertia = np.array(
+        [s1.vehicle.mass_surge_kg, s1.vehicle.mass_heave_kg, s1.vehicle.inertia_yaw_kg_m2]
+    )
     lam = np.zeros((n, 7))
-    lam[:, 4:7] = -2.0 * inertia * thrust / (tf * 20.0 ** 2)
-    lam[3, 4] = 0.0                                          # wrong, but the bound is active
-    np.testing.assert_allclose(control_law_thrust(s1, lam, tf)[np.arange(n) != 3],
-                               thrust[np.arange(n) != 3], rtol=1e-12)
+    lam[:, 4:7] = -2.0 * inertia * thrust / (tf * 20.0**2)
+    lam[3, 4] = 0.0  # wrong, but the bound is active
+    np.testing.assert_allclose(
+        control_law_thrust(s1, lam, tf)[np.arange(n) != 3], thrust[np.arange(n) != 3], rtol=1e-12
+    )
     check = check_control_law(s1, thrust, lam, tf, 1e-9)
     assert check.passed and check.points == 3 * n - 1
     lam[5, 5] *= 1.1
@@ -116,19 +128,24 @@ def test_10_state_law_on_singular_arcs_only_not_at_a_lone_switching_node() -> No
     problem = DockingProblem.from_scenario(load_scenario("s4"))
     tf, n = 120.0, 20
     thrust = RNG.uniform(-15, 15, size=(n, 3))
-    inertia = np.array([problem.vehicle.mass_surge_kg, problem.vehicle.mass_heave_kg,
-                        problem.vehicle.inertia_yaw_kg_m2])
+    inertia = np.array(
+        [
+            problem.vehicle.mass_surge_kg,
+            problem.vehicle.mass_heave_kg,
+            problem.vehicle.inertia_yaw_kg_m2,
+        ]
+    )
     lam = np.zeros((n, 10))
-    lam[:, 4:7] = -2.0 * inertia * thrust / (tf * problem.limits.surge_thrust_n ** 2)
+    lam[:, 4:7] = -2.0 * inertia * thrust / (tf * problem.limits.surge_thrust_n**2)
     vmax = problem.thrust_rate_limits
     rates = np.zeros((n, 3))
-    rates[:8] = vmax                     # bang arc, a switching node at 8, bang arc 9..11
+    rates[:8] = vmax  # bang arc, a switching node at 8, bang arc 9..11
     rates[8] = 0.01 * vmax
-    rates[9:12] = -vmax                  # singular arc 12..19
-    lam[8, 4:7] *= 3.0                   # the switching node's costate is off the law
+    rates[9:12] = -vmax  # singular arc 12..19
+    lam[8, 4:7] *= 3.0  # the switching node's costate is off the law
     check = check_control_law(problem, thrust, lam, tf, 1e-9, rates)
     assert check.passed and check.points == 3 * 8
-    lam[15, 6] *= 1.1                    # on the singular arc
+    lam[15, 6] *= 1.1  # on the singular arc
     assert not check_control_law(problem, thrust, lam, tf, 1e-3, rates).passed
 
 
@@ -149,8 +166,16 @@ def test_post_optimality_free_time_target_is_w_e_j_over_tf(s1: DockingProblem) -
     x = np.tile(problem.start, (n, 1))
     u = np.tile(problem.start_thrust, (n, 1))
     lam = np.zeros((n, 7))
-    report = post_optimality(problem, np.linspace(0, 100, n), x, u, lam, 100.0, 0.21,
-                             {"spatial_costates": 1.0, "hamiltonian": 1.0, "control_law": 1.0})
+    report = post_optimality(
+        problem,
+        np.linspace(0, 100, n),
+        x,
+        u,
+        lam,
+        100.0,
+        0.21,
+        {"spatial_costates": 1.0, "hamiltonian": 1.0, "control_law": 1.0},
+    )
     assert report.hamiltonian_target == pytest.approx(0.21 / 100.0)
     f = reduced_dynamics(x.T, u.T, problem.vehicle, problem.current)
     assert f.shape == (7, n)

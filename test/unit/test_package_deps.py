@@ -80,12 +80,13 @@ TOOL_KEYS: dict[str, str] = {
     "pip:pymcap-cli": "`pymcap-cli doctor` checks MCAP files in the recording tests (a program)",
 }
 
+
 @dataclass(frozen=True)
 class Manifest:
     """The dependency keys of one package.xml."""
 
-    run: frozenset[str]    # depend, exec_depend, <export><pip_depend> (as "pip:<dist>")
-    test: frozenset[str]   # depend, test_depend, <export><pip_test_depend> (as "pip:<dist>")
+    run: frozenset[str]  # depend, exec_depend, <export><pip_depend> (as "pip:<dist>")
+    test: frozenset[str]  # depend, test_depend, <export><pip_test_depend> (as "pip:<dist>")
     build: frozenset[str]  # depend, build_depend, buildtool_depend, build_export_depend, ...
 
     @property
@@ -106,8 +107,15 @@ def read_manifest(path: Path) -> Manifest:
     return Manifest(
         run=frozenset(keys("depend", "exec_depend") | pip("pip_depend")),
         test=frozenset(keys("depend", "test_depend") | pip("pip_test_depend")),
-        build=frozenset(keys("depend", "build_depend", "buildtool_depend", "build_export_depend",
-                             "buildtool_export_depend")),
+        build=frozenset(
+            keys(
+                "depend",
+                "build_depend",
+                "buildtool_depend",
+                "build_export_depend",
+                "buildtool_export_depend",
+            )
+        ),
     )
 
 
@@ -121,8 +129,9 @@ def keys_for(module: str) -> tuple[str, ...] | None:
     return None
 
 
-def imported_keys(sources: Iterable[tuple[str, str]], own: str,
-                  local: frozenset[str] = frozenset()) -> tuple[dict[str, list[str]], list[str]]:
+def imported_keys(
+    sources: Iterable[tuple[str, str]], own: str, local: frozenset[str] = frozenset()
+) -> tuple[dict[str, list[str]], list[str]]:
     """Keys needed by ``(name, text)`` sources: ``({key: ["file:line module", ...]}, unknown)``.
 
     The standard library, the package ``own`` and the ``local`` modules (tests importing test
@@ -146,8 +155,12 @@ def imported_keys(sources: Iterable[tuple[str, str]], own: str,
     return needed, unknown
 
 
-def dependency_problems(package: str, manifest: Manifest, run_sources: Iterable[tuple[str, str]],
-                        test_sources: Iterable[tuple[str, str]]) -> list[str]:
+def dependency_problems(
+    package: str,
+    manifest: Manifest,
+    run_sources: Iterable[tuple[str, str]],
+    test_sources: Iterable[tuple[str, str]],
+) -> list[str]:
     """Every mismatch between a package's imports and its manifest (empty when they agree)."""
     problems: list[str] = []
     run, run_unknown = imported_keys(run_sources, package)
@@ -155,19 +168,27 @@ def dependency_problems(package: str, manifest: Manifest, run_sources: Iterable[
     problems += [f"{package}: import not in IMPORT_KEYS: {w}" for w in run_unknown + test_unknown]
     for key, where in sorted(run.items()):
         if key not in manifest.run:
-            problems.append(f"{package}: {key} is imported but not an exec_depend/depend/pip_depend "
-                            f"({where[0]})")
+            problems.append(
+                f"{package}: {key} is imported but not an exec_depend/depend/pip_depend "
+                f"({where[0]})"
+            )
     for key, where in sorted(test.items()):
         if key not in manifest.run and key not in manifest.test:
-            hint = (f"; a test that needs {key} belongs in {key}/setup.cfg python_files"
-                    if key in PYTHON_PACKAGES else "")
-            problems.append(f"{package}: {key} is imported by its colcon tests but not a test_depend "
-                            f"({where[0]}){hint}")
+            hint = (
+                f"; a test that needs {key} belongs in {key}/setup.cfg python_files"
+                if key in PYTHON_PACKAGES
+                else ""
+            )
+            problems.append(
+                f"{package}: {key} is imported by its colcon tests but not a test_depend "
+                f"({where[0]}){hint}"
+            )
     for key in sorted(manifest.run - run.keys() - TOOL_KEYS.keys()):
         problems.append(f"{package}: exec dependency {key} is declared but not imported")
     for key in sorted(manifest.test - manifest.run - test.keys() - TOOL_KEYS.keys()):
-        problems.append(f"{package}: test_depend {key} is declared but its colcon tests do not "
-                        "import it")
+        problems.append(
+            f"{package}: test_depend {key} is declared but its colcon tests do not import it"
+        )
     for key in sorted(manifest.build - TOOL_KEYS.keys() - manifest.run - manifest.test):
         problems.append(f"{package}: build dependency {key} is declared but is no named tool")
     return problems
@@ -189,23 +210,27 @@ def colcon_test_files(package: str) -> list[Path]:
     them (their directories up to the repository's test/)."""
     parser = configparser.ConfigParser()
     parser.read(REPO / package / "setup.cfg", encoding="utf-8")
-    dirs = [(REPO / package / d).resolve()
-            for d in parser.get("tool:pytest", "testpaths", fallback="").split()]
+    dirs = [
+        (REPO / package / d).resolve()
+        for d in parser.get("tool:pytest", "testpaths", fallback="").split()
+    ]
     names = parser.get("tool:pytest", "python_files", fallback="").split()
     assert dirs and names, f"{package}/setup.cfg: no [tool:pytest] testpaths / python_files"
     files = [d / n for d in dirs for n in names if (d / n).is_file()]
     missing = sorted(set(names) - {f.name for f in files})
     assert not missing, f"{package}/setup.cfg python_files not in {dirs}: {missing}"
-    conftests = {d / "conftest.py" for f in files for d in f.parents
-                 if d.is_relative_to(REPO / "test")}
+    conftests = {
+        d / "conftest.py" for f in files for d in f.parents if d.is_relative_to(REPO / "test")
+    }
     return files + sorted(c for c in conftests if c.is_file())
 
 
 @pytest.mark.parametrize("package", PYTHON_PACKAGES)
 def test_package_xml_matches_imports(package: str) -> None:
     manifest = read_manifest(REPO / package / "package.xml")
-    problems = dependency_problems(package, manifest, _read(run_source_files(package)),
-                                   _read(colcon_test_files(package)))
+    problems = dependency_problems(
+        package, manifest, _read(run_source_files(package)), _read(colcon_test_files(package))
+    )
     assert not problems, "\n".join(problems)
 
 
@@ -217,30 +242,46 @@ def test_package_xml_is_ament_python(package: str) -> None:
     assert root.findtext("export/build_type") == "ament_python"
 
 
-_MANIFEST = Manifest(run=frozenset({"rclpy", "python3-numpy", "pip:mcap"}),
-                     test=frozenset({"python3-pytest"}), build=frozenset())
+_MANIFEST = Manifest(
+    run=frozenset({"rclpy", "python3-numpy", "pip:mcap"}),
+    test=frozenset({"python3-pytest"}),
+    build=frozenset(),
+)
 
 
 def test_checker_fails_on_an_undeclared_or_unknown_import() -> None:
-    ok = [("pkg/a.py", "import os\nimport numpy as np\nfrom rclpy.node import Node\n"
-                       "from mcap.writer import Writer\nfrom pkg.core import x\n")]
+    ok = [
+        (
+            "pkg/a.py",
+            "import os\nimport numpy as np\nfrom rclpy.node import Node\n"
+            "from mcap.writer import Writer\nfrom pkg.core import x\n",
+        )
+    ]
     tests = [("test/t.py", "import pytest\n")]
     assert dependency_problems("pkg", _MANIFEST, ok, tests) == []
-    for src in ("import foo\n", "import scipy.linalg\n", "from casadi import SX\n",
-                "import importlib\nimportlib.import_module('yaml')\n",
-                "from rclpy.lifecycle import LifecycleNode\n"):
+    for src in (
+        "import foo\n",
+        "import scipy.linalg\n",
+        "from casadi import SX\n",
+        "import importlib\nimportlib.import_module('yaml')\n",
+        "from rclpy.lifecycle import LifecycleNode\n",
+    ):
         problems = dependency_problems("pkg", _MANIFEST, ok + [("pkg/b.py", src)], tests)
         assert len(problems) == 1 and "pkg/b.py:" in problems[0], (src, problems)
     problems = dependency_problems("pkg", _MANIFEST, ok, tests + [("test/u.py", "import yaml\n")])
-    assert problems == ["pkg: python3-yaml is imported by its colcon tests but not a test_depend "
-                        "(test/u.py:1 yaml)"]
+    assert problems == [
+        "pkg: python3-yaml is imported by its colcon tests but not a test_depend (test/u.py:1 yaml)"
+    ]
 
 
 def test_checker_fails_on_an_unused_declaration() -> None:
     ok = [("pkg/a.py", "import numpy\nimport rclpy\nimport mcap\n")]
     tests = [("test/t.py", "import pytest\n")]
-    extra = Manifest(run=_MANIFEST.run | {"nav_msgs"}, test=_MANIFEST.test | {"python3-rosbags-pip"},
-                     build=frozenset({"ament_cmake_pytest"}))
+    extra = Manifest(
+        run=_MANIFEST.run | {"nav_msgs"},
+        test=_MANIFEST.test | {"python3-rosbags-pip"},
+        build=frozenset({"ament_cmake_pytest"}),
+    )
     problems = dependency_problems("pkg", extra, ok, tests)
     assert len(problems) == 3, problems
     assert "exec dependency nav_msgs is declared" in problems[0]
@@ -256,8 +297,23 @@ def test_every_import_key_maps_to_keys() -> None:
     assert keys_for("foo") is None
 
 
-_PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
-               "int32", "uint32", "int64", "uint64", "string", "wstring"}
+_PRIMITIVES = {
+    "bool",
+    "byte",
+    "char",
+    "float32",
+    "float64",
+    "int8",
+    "uint8",
+    "int16",
+    "uint16",
+    "int32",
+    "uint32",
+    "int64",
+    "uint64",
+    "string",
+    "wstring",
+}
 
 
 def msg_packages(msg_dir: Path) -> set[str]:

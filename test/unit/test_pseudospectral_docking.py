@@ -16,8 +16,11 @@ from auv_dock_guidance.core.config import load_scenario
 from auv_dock_guidance.core.evaluation import Evaluation, evaluate
 from auv_dock_guidance.core.generators import make_generator
 from auv_dock_guidance.core.problem import DockingProblem
-from auv_dock_guidance.core.pseudospectral import PseudospectralGenerator, PseudospectralSettings
-from auv_dock_guidance.core.pseudospectral import nodes
+from auv_dock_guidance.core.pseudospectral import (
+    PseudospectralGenerator,
+    PseudospectralSettings,
+    nodes,
+)
 from auv_dock_guidance.core.pseudospectral.grid import Grid
 from auv_dock_guidance.core.pseudospectral.mesh import interval_errors
 from auv_dock_guidance.core.pseudospectral.transcription import PsNlp, dynamics
@@ -51,8 +54,9 @@ def s1() -> DockingProblem:
 
 
 @pytest.fixture(scope="module")
-def s1_plans(generators: dict[str, PseudospectralGenerator], s1: DockingProblem
-             ) -> dict[str, tuple[TrajectoryResult, Evaluation]]:
+def s1_plans(
+    generators: dict[str, PseudospectralGenerator], s1: DockingProblem
+) -> dict[str, tuple[TrajectoryResult, Evaluation]]:
     out = {}
     for method, gen in generators.items():
         result = gen.solve(s1)
@@ -94,7 +98,7 @@ def test_s1_ps_optimum_is_below_idvd(s1_plans: dict, s1_idvd: Evaluation) -> Non
 
 
 def test_s1_boundary_conditions_hold_after_reintegration(s1_plans: dict) -> None:
-    for method, (result, ev) in s1_plans.items():
+    for method, (_result, ev) in s1_plans.items():
         assert ev.boundary_error.position_m < 1e-6, method
         assert ev.terminal_error.position_m < 0.05, (method, ev.terminal_error)
         assert np.degrees(ev.terminal_error.heading_rad) < 0.5, method
@@ -104,8 +108,9 @@ def test_s1_boundary_conditions_hold_after_reintegration(s1_plans: dict) -> None
     assert s1_plans["lgr-hp"][1].terminal_error.position_m < 1e-3
 
 
-def test_s1_hp_mesh_converges_with_history(s1_plans: dict, settings: PseudospectralSettings
-                                           ) -> None:
+def test_s1_hp_mesh_converges_with_history(
+    s1_plans: dict, settings: PseudospectralSettings
+) -> None:
     result, _ = s1_plans["lgr-hp"]
     mesh = result.diagnostics["mesh"]
     assert mesh["converged"] and 2 <= mesh["iterations"] <= settings.hp_max_mesh_iterations
@@ -137,8 +142,9 @@ def test_global_methods_costates_oscillate_more_than_hp(s1_plans: dict) -> None:
         assert checks["spatial_costates"].deviation > 10 * hp["spatial_costates"].deviation
 
 
-def test_warm_resolve_builds_nothing_and_is_faster(generators: dict, s1: DockingProblem,
-                                                   s1_plans: dict) -> None:
+def test_warm_resolve_builds_nothing_and_is_faster(
+    generators: dict, s1: DockingProblem, s1_plans: dict
+) -> None:
     for method in ("lgl", "lgr-hp"):
         cold, _ = s1_plans[method]
         again = generators[method].solve(s1, warm_start=cold)
@@ -148,8 +154,9 @@ def test_warm_resolve_builds_nothing_and_is_faster(generators: dict, s1: Docking
         assert again.cost == pytest.approx(cold.cost, rel=1e-6)
 
 
-def test_straight_guess_is_recorded_and_reaches_the_optimum(settings: PseudospectralSettings,
-                                                            s1: DockingProblem) -> None:
+def test_straight_guess_is_recorded_and_reaches_the_optimum(
+    settings: PseudospectralSettings, s1: DockingProblem
+) -> None:
     gen = PseudospectralGenerator("lgl", settings, guess="straight")
     result = gen.solve(s1)
     assert result.diagnostics["guess"] == "straight"
@@ -170,7 +177,7 @@ def s4_plan(settings: PseudospectralSettings) -> tuple[DockingProblem, Trajector
 def test_s4_thrust_boundary_conditions_4_7_4_8(s4_plan: tuple) -> None:
     problem, result = s4_plan
     assert result.success, result.message
-    np.testing.assert_allclose(result.u[0], problem.start_thrust, atol=1e-3)    # (4-7)
+    np.testing.assert_allclose(result.u[0], problem.start_thrust, atol=1e-3)  # (4-7)
     np.testing.assert_allclose(result.u[-1], problem.final_thrust(), atol=1e-3)  # (4-8)
     x, u = result.sample(np.array([0.0, result.tf]))
     np.testing.assert_allclose(u, [problem.start_thrust, problem.final_thrust()], atol=1e-3)
@@ -192,9 +199,9 @@ def s4_hp(settings: PseudospectralSettings) -> tuple[DockingProblem, TrajectoryR
     return problem, PseudospectralGenerator("lgr-hp", settings).solve(problem)
 
 
-def test_s4_hp_reaches_its_mesh_tolerance_and_thrust_bcs(s4_hp: tuple,
-                                                         settings: PseudospectralSettings
-                                                         ) -> None:
+def test_s4_hp_reaches_its_mesh_tolerance_and_thrust_bcs(
+    s4_hp: tuple, settings: PseudospectralSettings
+) -> None:
     """hp-LGR on the 10-state problem: the mesh meets eps_d within the iteration limit (the
     literal residual (4-46) stalled above it), and the thrusts meet (4-7)/(4-8) to 1e-3 N."""
     problem, result = s4_hp
@@ -203,7 +210,7 @@ def test_s4_hp_reaches_its_mesh_tolerance_and_thrust_bcs(s4_hp: tuple,
     assert mesh["converged"], result.message
     assert mesh["history"][-1]["max_error"] <= settings.hp_tolerance
     assert mesh["iterations"] <= settings.hp_max_mesh_iterations
-    np.testing.assert_allclose(result.u[0], problem.start_thrust, atol=1e-3)    # (4-7)
+    np.testing.assert_allclose(result.u[0], problem.start_thrust, atol=1e-3)  # (4-7)
     np.testing.assert_allclose(result.u[-1], problem.final_thrust(), atol=1e-3)  # (4-8)
     _, u = result.sample(np.array([0.0, result.tf]))
     np.testing.assert_allclose(u, [problem.start_thrust, problem.final_thrust()], atol=1e-3)
@@ -211,9 +218,9 @@ def test_s4_hp_reaches_its_mesh_tolerance_and_thrust_bcs(s4_hp: tuple,
     assert np.all(np.abs(rates) <= problem.thrust_rate_limits + 1e-7)
 
 
-def test_s4_hp_integrated_error_is_the_local_integration_error(s4_hp: tuple,
-                                                               settings: PseudospectralSettings
-                                                               ) -> None:
+def test_s4_hp_integrated_error_is_the_local_integration_error(
+    s4_hp: tuple, settings: PseudospectralSettings
+) -> None:
     """The mesh error (4-46) in its integrated form equals the error of the state polynomial
     against the model integrated by solve_ivp from the interval start with the interpolated
     controls (checked on the intervals with the largest estimates)."""
@@ -226,20 +233,22 @@ def test_s4_hp_integrated_error_is_the_local_integration_error(s4_hp: tuple,
     worst = np.argsort([e.dynamics_error for e in errors])[-4:]
     for k in worst:
         seg = grid.segments[k]
-        xs = sol.x[:, seg.offset: seg.offset + seg.support.size]
+        xs = sol.x[:, seg.offset : seg.offset + seg.support.size]
         row0 = sum(s.n_colloc for s in grid.segments[:k])
-        us = sol.u[:, row0: row0 + seg.n_colloc]
+        us = sol.u[:, row0 : row0 + seg.n_colloc]
         pts = seg.support[: seg.n_colloc]
 
-        def rhs(tau: float, y: np.ndarray, us: np.ndarray = us, pts: np.ndarray = pts,
-                seg: object = seg) -> np.ndarray:
+        def rhs(
+            tau: float, y: np.ndarray, us: np.ndarray = us, pts: np.ndarray = pts, seg: object = seg
+        ) -> np.ndarray:
             uu = us @ nodes.interpolation_matrix(pts, np.array([tau])).T
             f = dynamics(structure, y[:, None], uu, problem.current)
             return seg.half * sol.tf * np.asarray(f).ravel()
 
         check = np.append(nodes.lgr(seg.n_colloc + 1)[0], 1.0)
-        out = solve_ivp(rhs, (-1.0, 1.0), xs[:, 0], t_eval=check, method="DOP853",
-                        rtol=1e-12, atol=1e-13)
+        out = solve_ivp(
+            rhs, (-1.0, 1.0), xs[:, 0], t_eval=check, method="DOP853", rtol=1e-12, atol=1e-13
+        )
         xh = xs @ nodes.interpolation_matrix(seg.support, check).T
         true = float(np.max(np.abs(out.y - xh) / (1.0 + np.max(np.abs(xs), axis=1))[:, None]))
         assert errors[k].dynamics_error == pytest.approx(true, rel=0.2, abs=1e-9), k
@@ -250,7 +259,7 @@ def test_dense_bound_excess_is_reported(s1_plans: dict, settings: Pseudospectral
     the diagnostics and the message. S1 (no bound active): none. S3 (minimum time, bang-bang
     thrust, yaw rate on its bound): the LGL polynomial overshoots near the arc corners (Gibbs),
     by the amount evaluate() measures on its own denser samples."""
-    for method, (result, ev) in s1_plans.items():
+    for method, (result, _ev) in s1_plans.items():
         excess = result.diagnostics["dense_bound_excess"]
         assert excess["thrust_n"] == 0.0 and excess["yaw_rate_deg_s"] == 0.0, method
         assert result.message == "converged"
@@ -300,8 +309,7 @@ def test_min_time_regularisation_only_on_hp_min_time(settings: PseudospectralSet
                 assert changed.size == 0
 
 
-def test_s3_hp_min_time_mesh_stays_small_and_cost_is_tf(settings: PseudospectralSettings
-                                                         ) -> None:
+def test_s3_hp_min_time_mesh_stays_small_and_cost_is_tf(settings: PseudospectralSettings) -> None:
     """S3 (minimum time, free tf, bang-bang surge thrust): without the regularisation the heave
     controls tf leaves free ring at the grid scale and the mesh grew to 6264 points with an error
     of 5.9e-5 after 10 meshes; with it the mesh error falls well below that on a few hundred

@@ -42,8 +42,9 @@ def test_lgl_nodes_are_ends_and_roots_of_legendre_derivative(n: int) -> None:
     assert t.size == n + 1 and t[0] == -1.0 and t[-1] == 1.0
     assert np.all(np.diff(t) > 0)
     deriv = L.legder(np.eye(n + 1)[n])
-    np.testing.assert_allclose(L.legval(t[1:-1], deriv), 0.0,
-                               atol=1e-10 * np.max(np.abs(L.legval(t, deriv))))
+    np.testing.assert_allclose(
+        L.legval(t[1:-1], deriv), 0.0, atol=1e-10 * np.max(np.abs(L.legval(t, deriv)))
+    )
 
 
 @pytest.mark.parametrize("n", ORDERS)
@@ -51,7 +52,7 @@ def test_lgr_nodes_are_roots_of_p_n_minus_1_plus_p_n(n: int) -> None:
     t, _ = nodes.lgr(n)
     assert t.size == n and t[0] == -1.0 and t[-1] < 1.0
     coef = np.zeros(n + 1)
-    coef[n - 1] = coef[n] = 1.0   # (4-43): g = (1 + t)(P_N - P_{N-1}) has the same free roots
+    coef[n - 1] = coef[n] = 1.0  # (4-43): g = (1 + t)(P_N - P_{N-1}) has the same free roots
     np.testing.assert_allclose(L.legval(t, coef), 0.0, atol=1e-11 * n)
 
 
@@ -66,9 +67,11 @@ def test_cgl_nodes_are_chebyshev_extrema(n: int) -> None:
 # ---------------------------------------------------------------------------------------------
 # quadrature: exact up to the stated degree, not one beyond it
 # ---------------------------------------------------------------------------------------------
-RULES = {"lgl": (nodes.lgl, lambda n: 2 * n - 1, lambda n: n + 1),
-         "lgr": (nodes.lgr, lambda n: 2 * n - 2, lambda n: n),
-         "cgl": (nodes.cgl, lambda n: n, lambda n: n + 1)}
+RULES = {
+    "lgl": (nodes.lgl, lambda n: 2 * n - 1, lambda n: n + 1),
+    "lgr": (nodes.lgr, lambda n: 2 * n - 2, lambda n: n),
+    "cgl": (nodes.cgl, lambda n: n, lambda n: n + 1),
+}
 
 
 @pytest.mark.parametrize("rule", sorted(RULES))
@@ -126,8 +129,9 @@ def test_differentiation_exact_on_polynomials_of_degree_n(rule: str, n: int) -> 
     d = nodes.differentiation_matrix(t)
     coef = _random_poly(n)
     exact = L.legval(t, L.legder(coef))
-    np.testing.assert_allclose(d @ L.legval(t, coef), exact, rtol=0,
-                               atol=1e-12 * n * n * np.max(np.abs(exact)))
+    np.testing.assert_allclose(
+        d @ L.legval(t, coef), exact, rtol=0, atol=1e-12 * n * n * np.max(np.abs(exact))
+    )
 
 
 @pytest.mark.parametrize("n", ORDERS)
@@ -139,8 +143,9 @@ def test_radau_differentiation_4_42_exact_at_collocation_points(n: int) -> None:
     d = nodes.differentiation_matrix(support)[:n]
     coef = _random_poly(n)
     exact = L.legval(t, L.legder(coef))
-    np.testing.assert_allclose(d @ L.legval(support, coef), exact, rtol=0,
-                               atol=1e-12 * n * n * np.max(np.abs(exact)))
+    np.testing.assert_allclose(
+        d @ L.legval(support, coef), exact, rtol=0, atol=1e-12 * n * n * np.max(np.abs(exact))
+    )
 
 
 @pytest.mark.parametrize("n", (4, 9, 15, 30))
@@ -162,7 +167,7 @@ def test_cgl_differentiation_matches_4_35(n: int) -> None:
     """(4-35) with the thesis's ordering t_i = -cos(pi i / n): the sign of the classical
     Chebyshev matrix (t_i = +cos) flips, so D = -D_classical(reversed)."""
     t, _ = nodes.cgl(n)
-    x = np.cos(np.pi * np.arange(n + 1) / n)          # classical ordering, 1 ... -1
+    x = np.cos(np.pi * np.arange(n + 1) / n)  # classical ordering, 1 ... -1
     c = np.ones(n + 1)
     c[0] = c[-1] = 2.0
     dc = np.zeros((n + 1, n + 1))
@@ -196,9 +201,9 @@ def test_radau_grid_layout_shares_interval_ends() -> None:
     assert grid.quadrature.sum() == pytest.approx(1.0, abs=1e-14)
     # dX/ds exact on a polynomial of degree 4 across both intervals
     s = grid.s_state
-    np.testing.assert_allclose(grid.differentiation @ s ** 4, 4 * grid.s_colloc ** 3, atol=1e-11)
+    np.testing.assert_allclose(grid.differentiation @ s**4, 4 * grid.s_colloc**3, atol=1e-11)
     e = grid.state_interpolation(np.linspace(0, 1, 23))
-    np.testing.assert_allclose(e @ s ** 3, np.linspace(0, 1, 23) ** 3, atol=1e-12)
+    np.testing.assert_allclose(e @ s**3, np.linspace(0, 1, 23) ** 3, atol=1e-12)
 
 
 @pytest.mark.parametrize("keep", [True, False])
@@ -209,8 +214,10 @@ def test_hp_split_keeps_the_points_the_degree_rule_asked_for(keep: bool) -> None
     interval that meets eps_d is kept."""
     grid = Grid.radau(np.array([0.0, 0.5, 1.0]), (12, 6))
     eps = 1e-6
-    errors = [IntervalError(20 * eps, 20 * eps, 0.0, 0, 1.0), IntervalError(eps / 2, eps / 2, 0.0,
-                                                                           0, 1.0)]
+    errors = [
+        IntervalError(20 * eps, 20 * eps, 0.0, 0, 1.0),
+        IntervalError(eps / 2, eps / 2, 0.0, 0, 1.0),
+    ]
     x = np.tile(np.sin(3.0 * grid.s_state), (2, 1))
     settings = MeshSettings(eps, 10, 4, 12, 1, 1, 2.0, 8, keep)
     new = refine(grid, errors, x, settings)

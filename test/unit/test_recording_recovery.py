@@ -4,6 +4,7 @@ before close, what reading recovers, `auv-dock report` / `auv-dock recover` on s
 Truths: the messages the test wrote (bytes and times), the original file's own chunk index (which
 chunk a damaged byte is in), ``pymcap-cli doctor`` on recovered files, rosbags on a recovered bag.
 """
+
 from __future__ import annotations
 
 import json
@@ -79,14 +80,17 @@ def test_publish_time_is_never_after_log_time(tmp_path: Path) -> None:
         writer.write("/odom", serialize_message(Odometry()), 5_000, 9_000)  # clamped
         writer.write("/odom", serialize_message(Odometry()), 6_000, 4_000)  # kept
     assert [(m.log_time_ns, m.publish_time_ns) for m in recording.iter_raw_messages(path)] == [
-        (5_000, 5_000), (6_000, 4_000)]
+        (5_000, 5_000),
+        (6_000, 4_000),
+    ]
     summary = doctor(path)
     assert summary["errors"] == 0 and summary["warnings"] == 0
 
 
 @pytest.mark.parametrize("fraction", [0.3, 0.75])
-def test_truncated_file_gives_a_prefix(demo: tuple[Path, dict[str, Any]], tmp_path: Path,
-                                       fraction: float) -> None:
+def test_truncated_file_gives_a_prefix(
+    demo: tuple[Path, dict[str, Any]], tmp_path: Path, fraction: float
+) -> None:
     source, expected = demo
     data = source.read_bytes()
     chunks = _chunk_ranges(source)
@@ -111,18 +115,19 @@ def _chunk_ranges(path: Path) -> list[tuple[int, int, int, int]]:
     from mcap.reader import make_reader
 
     with open(path, "rb") as stream:
-        return [(c.chunk_start_offset, c.chunk_length, c.message_start_time, c.message_end_time)
-                for c in make_reader(stream).get_summary().chunk_indexes]
+        return [
+            (c.chunk_start_offset, c.chunk_length, c.message_start_time, c.message_end_time)
+            for c in make_reader(stream).get_summary().chunk_indexes
+        ]
 
 
-def test_flipped_bytes_lose_one_chunk(demo: tuple[Path, dict[str, Any]],
-                                      tmp_path: Path) -> None:
+def test_flipped_bytes_lose_one_chunk(demo: tuple[Path, dict[str, Any]], tmp_path: Path) -> None:
     source, expected = demo
     chunks = _chunk_ranges(source)
     start, length, t0, t1 = chunks[len(chunks) // 2]
     data = bytearray(source.read_bytes())
     middle = start + length // 2
-    data[middle:middle + 16] = bytes(b ^ 0xFF for b in data[middle:middle + 16])
+    data[middle : middle + 16] = bytes(b ^ 0xFF for b in data[middle : middle + 16])
     path = tmp_path / "flipped.mcap"
     path.write_bytes(bytes(data))
     rec = recording.Recording(path)
@@ -133,9 +138,12 @@ def test_flipped_bytes_lose_one_chunk(demo: tuple[Path, dict[str, Any]],
     assert all(t0 <= t <= t1 for _, t, _ in lost)  # only messages of the damaged chunk
     assert rec.scan.bytes_ignored == length and "skipped" in rec.scan.problems[0]
     # the report of such a file: a partial read with one warning line, no traceback
-    done = subprocess.run([str(AUV_DOCK), "report", str(path), "--json", "--out",
-                           str(tmp_path / "plots")], capture_output=True, text=True,
-                          timeout=300)
+    done = subprocess.run(
+        [str(AUV_DOCK), "report", str(path), "--json", "--out", str(tmp_path / "plots")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert "Traceback" not in done.stderr
     warning = [line for line in done.stderr.splitlines() if "auv-dock report" in line]
     assert len(warning) == 1 and "damaged" in warning[0] and "skipped" in warning[0]
@@ -144,8 +152,9 @@ def test_flipped_bytes_lose_one_chunk(demo: tuple[Path, dict[str, Any]],
     assert out["mcap"]["complete"] is False and out["mcap"]["messages"] == len(got)
 
 
-def test_report_of_a_truncated_file(demo: tuple[Path, dict[str, Any]], tmp_path: Path,
-                                    capsys: pytest.CaptureFixture[str]) -> None:
+def test_report_of_a_truncated_file(
+    demo: tuple[Path, dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     source, expected = demo
     data = source.read_bytes()
     chunks = _chunk_ranges(source)
@@ -161,15 +170,18 @@ def test_report_of_a_truncated_file(demo: tuple[Path, dict[str, Any]], tmp_path:
     assert 0 < out["mcap"]["messages"] < sum(len(v) for v in expected["sent"].values())
 
 
-def test_recover_a_file_and_a_bag(demo: tuple[Path, dict[str, Any]], tmp_path: Path,
-                                  capsys: pytest.CaptureFixture[str]) -> None:
+def test_recover_a_file_and_a_bag(
+    demo: tuple[Path, dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     source, expected = demo
     data = source.read_bytes()
     chunks = _chunk_ranges(source)
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(data[: int((chunks[-1][0] + chunks[-1][1]) * 0.6)])
-    readable = [(m.topic, m.log_time_ns, m.publish_time_ns, m.sequence, m.data)
-                for m in recording.iter_raw_messages(cut)]
+    readable = [
+        (m.topic, m.log_time_ns, m.publish_time_ns, m.sequence, m.data)
+        for m in recording.iter_raw_messages(cut)
+    ]
     assert cli.main(["recover", str(cut)]) == 0
     out = capsys.readouterr().out
     fixed = tmp_path / "cut.recovered.mcap"
@@ -178,8 +190,10 @@ def test_recover_a_file_and_a_bag(demo: tuple[Path, dict[str, Any]], tmp_path: P
     summary = doctor(fixed)
     assert (summary["errors"], summary["warnings"], summary["messages"]) == (0, 0, len(readable))
     assert recording.Recording(fixed).scan.complete
-    assert [(m.topic, m.log_time_ns, m.publish_time_ns, m.sequence, m.data)
-            for m in recording.iter_raw_messages(fixed)] == readable
+    assert [
+        (m.topic, m.log_time_ns, m.publish_time_ns, m.sequence, m.data)
+        for m in recording.iter_raw_messages(fixed)
+    ] == readable
     kept = recording.read_channels(fixed)
     assert kept[names.DOCK_ESTIMATE].latched  # the channel metadata is carried over
 
@@ -202,8 +216,9 @@ def test_recover_a_file_and_a_bag(demo: tuple[Path, dict[str, Any]], tmp_path: P
         recording.recover(cut, cut)
 
 
-def test_a_cut_anywhere_is_a_truncation_never_damage(demo: tuple[Path, dict[str, Any]],
-                                                     tmp_path: Path) -> None:
+def test_a_cut_anywhere_is_a_truncation_never_damage(
+    demo: tuple[Path, dict[str, Any]], tmp_path: Path
+) -> None:
     source, expected = demo
     data = source.read_bytes()
     sent, path, kept = _sent(expected), tmp_path / "cut.mcap", []

@@ -16,25 +16,53 @@ from scipy.integrate import solve_ivp
 
 from auv_dock_guidance.core.config import ConfigError, load_vehicle
 from auv_dock_guidance.core.model import Current, reduced_dynamics
-from auv_dock_sim.core.environment import (ConstantCurrent, NavigationNoise, navigation_noise,
-                                           perturb_hydrodynamics)
+from auv_dock_sim.core.environment import (
+    ConstantCurrent,
+    NavigationNoise,
+    navigation_noise,
+    perturb_hydrodynamics,
+)
 from auv_dock_sim.core.integrators import rk4_integrate, rk4_step
 from auv_dock_sim.core.sim_params import SimVehicleParams, load_sim_vehicle
-from auv_dock_sim.core.six_dof import (SixDofCoefficients, coriolis_matrix, damping_matrix,
-                                       kinematics_matrix, kinetic_energy, lift_forces,
-                                       mass_matrix, potential_energy, restoring_forces,
-                                       six_dof_dynamics, six_dof_rhs)
+from auv_dock_sim.core.six_dof import (
+    SixDofCoefficients,
+    coriolis_matrix,
+    damping_matrix,
+    kinematics_matrix,
+    kinetic_energy,
+    lift_forces,
+    mass_matrix,
+    potential_energy,
+    restoring_forces,
+    six_dof_dynamics,
+    six_dof_rhs,
+)
 from auv_dock_sim.core.thrusters import ThrusterLayout
 from auv_dock_sim.core.vehicle import SimulatedVehicle, initial_plant_state
 
 VEHICLE_FILE = Path(__file__).resolve().parents[2] / "config" / "vehicles" / "flinders_auv.yaml"
 
 #: The off-diagonal hydrodynamic terms that the reduction (thesis 3.1.2) drops.
-OFF_DIAGONAL = ("y_rdot", "n_vdot", "z_qdot", "m_wdot", "y_uv", "z_uw", "m_uw", "n_uv", "y_ur",
-                "z_uq", "m_uq", "n_ur", "y_rr", "z_qq", "m_ww", "n_vv")
+OFF_DIAGONAL = (
+    "y_rdot",
+    "n_vdot",
+    "z_qdot",
+    "m_wdot",
+    "y_uv",
+    "z_uw",
+    "m_uw",
+    "n_uv",
+    "y_ur",
+    "z_uq",
+    "m_uq",
+    "n_ur",
+    "y_rr",
+    "z_qq",
+    "m_ww",
+    "n_vv",
+)
 LIFT = OFF_DIAGONAL[4:]
-DAMPING = ("x_u", "x_uu", "y_v", "y_vv", "z_w", "z_ww", "k_p", "k_pp", "m_q", "m_qq", "n_r",
-           "n_rr")
+DAMPING = ("x_u", "x_uu", "y_v", "y_vv", "z_w", "z_ww", "k_p", "k_pp", "m_q", "m_qq", "n_r", "n_rr")
 
 
 @pytest.fixture(scope="module")
@@ -47,9 +75,15 @@ def _zeroed(p: SimVehicleParams, names: tuple[str, ...]) -> SimVehicleParams:
 
 
 def _random_state(rng: np.random.Generator) -> np.ndarray:
-    return np.concatenate([rng.uniform(-50, 50, 3), rng.uniform(-0.6, 0.6, 2),
-                           rng.uniform(-3, 3, 1), rng.uniform(-1.0, 1.0, 3),
-                           rng.uniform(-0.5, 0.5, 3)])
+    return np.concatenate(
+        [
+            rng.uniform(-50, 50, 3),
+            rng.uniform(-0.6, 0.6, 2),
+            rng.uniform(-3, 3, 1),
+            rng.uniform(-1.0, 1.0, 3),
+            rng.uniform(-0.5, 0.5, 3),
+        ]
+    )
 
 
 # -- structure ---------------------------------------------------------------------------------
@@ -64,14 +98,16 @@ def test_coriolis_is_skew_symmetric_and_does_no_work(sim: SimVehicleParams) -> N
         assert abs(nu @ c @ nu) < 1e-10
 
 
-def test_mass_matrix_symmetric_positive_definite_and_reduced_diagonal(sim: SimVehicleParams
-                                                                      ) -> None:
+def test_mass_matrix_symmetric_positive_definite_and_reduced_diagonal(
+    sim: SimVehicleParams,
+) -> None:
     m = mass_matrix(sim)
     np.testing.assert_allclose(m, m.T)
     assert np.all(np.linalg.eigvalsh(m) > 0)
     red = sim.reduced
     assert (m[0, 0], m[2, 2], m[5, 5]) == pytest.approx(
-        (red.mass_surge_kg, red.mass_heave_kg, red.inertia_yaw_kg_m2), rel=1e-12)
+        (red.mass_surge_kg, red.mass_heave_kg, red.inertia_yaw_kg_m2), rel=1e-12
+    )
 
 
 def test_kinematics_matrix_rotation_is_orthonormal() -> None:
@@ -87,21 +123,23 @@ def test_scalar_rhs_matches_matrix_form(sim: SimVehicleParams) -> None:
     """The fast scalar right-hand side is the matrix form (3-17), term by term, for perturbed
     coefficients too (every coefficient distinct from its mirror)."""
     rng = np.random.default_rng(5)
-    params = [sim, perturb_hydrodynamics(sim, 0.3, rng),
-              dataclasses.replace(sim, buoyancy_n=sim.weight_n + 7.0)]
+    params = [
+        sim,
+        perturb_hydrodynamics(sim, 0.3, rng),
+        dataclasses.replace(sim, buoyancy_n=sim.weight_n + 7.0),
+    ]
     for p in params:
         k = SixDofCoefficients.from_params(p)
         for _ in range(30):
             s, tau, c = _random_state(rng), rng.uniform(-30, 30, 6), rng.uniform(-0.5, 0.5, 3)
             fast = six_dof_rhs(s.tolist(), tau.tolist(), k, *c)
-            np.testing.assert_allclose(fast, six_dof_dynamics(s, tau, p, c), rtol=1e-11,
-                                       atol=1e-11)
+            np.testing.assert_allclose(fast, six_dof_dynamics(s, tau, p, c), rtol=1e-11, atol=1e-11)
 
 
 def test_restoring_forces_upright_zero_and_righting(sim: SimVehicleParams) -> None:
     assert np.allclose(restoring_forces(np.zeros(6), sim), 0.0)
     g = restoring_forces(np.array([0, 0, 0, 0.1, 0.2, 0.0]), sim)
-    assert g[3] > 0 and g[4] > 0      # tau = -g: righting moments oppose roll and pitch
+    assert g[3] > 0 and g[4] > 0  # tau = -g: righting moments oppose roll and pitch
     buoyant = dataclasses.replace(sim, buoyancy_n=sim.weight_n + 7.0)
     assert restoring_forces(np.zeros(6), buoyant)[2] == pytest.approx(7.0)  # -g: 7 N upwards
 
@@ -114,9 +152,16 @@ def _energy(s: np.ndarray, p: SimVehicleParams) -> float:
 
 
 def _free_motion(p: SimVehicleParams, s0: np.ndarray, t_end: float) -> np.ndarray:
-    sol = solve_ivp(lambda t, s: six_dof_dynamics(s, np.zeros(6), p), (0.0, t_end), s0,
-                    method="DOP853", rtol=1e-11, atol=1e-12, dense_output=False,
-                    t_eval=np.linspace(0.0, t_end, 201))
+    sol = solve_ivp(
+        lambda t, s: six_dof_dynamics(s, np.zeros(6), p),
+        (0.0, t_end),
+        s0,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-12,
+        dense_output=False,
+        t_eval=np.linspace(0.0, t_end, 201),
+    )
     assert sol.success
     return sol.y.T
 
@@ -129,7 +174,7 @@ def test_energy_conserved_without_damping_and_lift(sim: SimVehicleParams) -> Non
     traj = _free_motion(p, s0, 30.0)
     energies = np.array([_energy(s, p) for s in traj])
     assert np.ptp(energies) < 1e-7 * energies[0]
-    assert np.ptp(traj[:, 9]) > 0.1    # it did move (roll rate oscillates)
+    assert np.ptp(traj[:, 9]) > 0.1  # it did move (roll rate oscillates)
 
 
 def test_energy_decays_with_damping(sim: SimVehicleParams) -> None:
@@ -152,7 +197,7 @@ def test_energy_rate_is_minus_damping_power(sim: SimVehicleParams) -> None:
         sdot = six_dof_dynamics(s, tau, sim)
         nu, eta = s[6:], s[:6]
         grad_v = np.zeros(6)
-        for j in (2, 3, 4):                  # V depends on z, phi, theta
+        for j in (2, 3, 4):  # V depends on z, phi, theta
             d = np.zeros(6)
             d[j] = 1e-6
             grad_v[j] = (potential_energy(eta + d, sim) - potential_energy(eta - d, sim)) / 2e-6
@@ -174,11 +219,26 @@ def _suppressed_rhs(p: SimVehicleParams, thrust, current: Current):
         nu = s[6:]
         tu, tw, tr = thrust(t)
         tau = np.array([tu, 0.0, tw, 0.0, 0.0, tr])
-        force = (tau + lift_forces(nu, p) - coriolis_matrix(nu, p) @ nu
-                 - damping_matrix(nu, p) @ nu - restoring_forces(s[:6], p))
+        force = (
+            tau
+            + lift_forces(nu, p)
+            - coriolis_matrix(nu, p) @ nu
+            - damping_matrix(nu, p) @ nu
+            - restoring_forces(s[:6], p)
+        )
         eta_dot = kinematics_matrix(s[:6]) @ nu
-        return np.array([eta_dot[0] + current.north, eta_dot[1] + current.east, eta_dot[2],
-                         eta_dot[5], force[0] / m[0, 0], force[2] / m[2, 2], force[5] / m[5, 5]])
+        return np.array(
+            [
+                eta_dot[0] + current.north,
+                eta_dot[1] + current.east,
+                eta_dot[2],
+                eta_dot[5],
+                force[0] / m[0, 0],
+                force[2] / m[2, 2],
+                force[5] / m[5, 5],
+            ]
+        )
+
     return f
 
 
@@ -191,21 +251,36 @@ def _compare_with_reduced(p: SimVehicleParams) -> tuple[np.ndarray, np.ndarray]:
     current = Current(0.25, 0.25)
     x0 = np.array([50.0, 50.0, 5.0, math.radians(10), 0.3, 0.0, 0.0])
     t = np.linspace(0.0, 60.0, 301)
-    six = solve_ivp(_suppressed_rhs(p, _thrust, current), (0, 60), x0, t_eval=t,
-                    method="DOP853", rtol=1e-11, atol=1e-11)
-    red = solve_ivp(lambda tt, x: reduced_dynamics(x, np.array(_thrust(tt)), p.reduced, current),
-                    (0, 60), x0, t_eval=t, method="DOP853", rtol=1e-11, atol=1e-11)
+    six = solve_ivp(
+        _suppressed_rhs(p, _thrust, current),
+        (0, 60),
+        x0,
+        t_eval=t,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-11,
+    )
+    red = solve_ivp(
+        lambda tt, x: reduced_dynamics(x, np.array(_thrust(tt)), p.reduced, current),
+        (0, 60),
+        x0,
+        t_eval=t,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-11,
+    )
     assert six.success and red.success
     return six.y.T, red.y.T
 
 
-def test_suppressed_model_without_off_diagonal_terms_is_the_reduced_model(sim: SimVehicleParams
-                                                                          ) -> None:
+def test_suppressed_model_without_off_diagonal_terms_is_the_reduced_model(
+    sim: SimVehicleParams,
+) -> None:
     """Roll, pitch and sway suppressed and the off-diagonal terms dropped (the assumptions of
     thesis 3.1.2): the 6-DoF surge/heave/yaw response is (3-18)-(3-21) to integration accuracy."""
     six, red = _compare_with_reduced(_zeroed(sim, OFF_DIAGONAL))
     np.testing.assert_allclose(six, red, atol=1e-7)
-    assert np.ptp(red[:, 6]) > 0.2 and np.ptp(red[:, 5]) > 0.05   # the manoeuvre excites yaw, heave
+    assert np.ptp(red[:, 6]) > 0.2 and np.ptp(red[:, 5]) > 0.05  # the manoeuvre excites yaw, heave
 
 
 def test_suppressed_full_model_stays_close_to_the_reduced_model(sim: SimVehicleParams) -> None:
@@ -241,8 +316,9 @@ def test_rk4_at_the_control_period_agrees_with_solve_ivp(sim: SimVehicleParams) 
     vehicle = SimulatedVehicle(sim)
     layout = vehicle.layout
     current = (0.25, 0.25, 0.0)
-    x0 = initial_plant_state(np.array([50.0, 50.0, 5.0, 0.2, 0.4, 0.0, 0.0]),
-                             layout.command([8.0, 0.0, 0.0]))
+    x0 = initial_plant_state(
+        np.array([50.0, 50.0, 5.0, 0.2, 0.4, 0.0, 0.0]), layout.command([8.0, 0.0, 0.0])
+    )
     h, steps = 0.05, 400
 
     def f(t: float, s) -> list[float]:
@@ -316,11 +392,17 @@ def test_uncertainty_scales_each_hydrodynamic_coefficient(sim: SimVehicleParams)
     p1 = perturb_hydrodynamics(sim, 0.1, np.random.default_rng(11))
     p2 = perturb_hydrodynamics(sim, 0.1, np.random.default_rng(11))
     assert p1 == p2
-    ratios = [getattr(p1, n) / getattr(sim, n) for n in SimVehicleParams.HYDRODYNAMIC_FIELDS
-              if getattr(sim, n) != 0.0]
+    ratios = [
+        getattr(p1, n) / getattr(sim, n)
+        for n in SimVehicleParams.HYDRODYNAMIC_FIELDS
+        if getattr(sim, n) != 0.0
+    ]
     assert all(0.9 <= r <= 1.1 for r in ratios) and np.std(ratios) > 0.02
-    assert (p1.mass_kg, p1.inertia_zz_kg_m2, p1.buoyancy_n) == (sim.mass_kg, sim.inertia_zz_kg_m2,
-                                                               sim.buoyancy_n)
+    assert (p1.mass_kg, p1.inertia_zz_kg_m2, p1.buoyancy_n) == (
+        sim.mass_kg,
+        sim.inertia_zz_kg_m2,
+        sim.buoyancy_n,
+    )
     assert p1.y_rdot / sim.y_rdot == pytest.approx(p1.n_vdot / sim.n_vdot)
     np.testing.assert_allclose(mass_matrix(p1), mass_matrix(p1).T)
     assert perturb_hydrodynamics(sim, 0.0, np.random.default_rng(1)) == sim
@@ -329,23 +411,30 @@ def test_uncertainty_scales_each_hydrodynamic_coefficient(sim: SimVehicleParams)
 
 
 def test_navigation_noise_is_seeded_with_the_configured_statistics() -> None:
-    noise = NavigationNoise(position_m=0.1, depth_m=0.05, heading_deg=1.0, surge_m_s=0.01, heave_m_s=0.02,
-                            yaw_rate_deg_s=0.5, correlation_time_s=2.0)
+    noise = NavigationNoise(
+        position_m=0.1,
+        depth_m=0.05,
+        heading_deg=1.0,
+        surge_m_s=0.01,
+        heave_m_s=0.02,
+        yaw_rate_deg_s=0.5,
+        correlation_time_s=2.0,
+    )
     a = navigation_noise(noise, 40000, 0.05, np.random.default_rng(2))
     b = navigation_noise(noise, 40000, 0.05, np.random.default_rng(2))
     np.testing.assert_array_equal(a, b)
     np.testing.assert_allclose(a.std(axis=0), noise.sigmas, rtol=0.15)
     lag1 = np.corrcoef(a[:-1, 0], a[1:, 0])[0, 1]
     assert lag1 == pytest.approx(math.exp(-0.05 / 2.0), abs=0.01)
-    white = navigation_noise(dataclasses.replace(noise, correlation_time_s=0.0), 40000, 0.05,
-                             np.random.default_rng(2))
+    white = navigation_noise(
+        dataclasses.replace(noise, correlation_time_s=0.0), 40000, 0.05, np.random.default_rng(2)
+    )
     assert abs(np.corrcoef(white[:-1, 0], white[1:, 0])[0, 1]) < 0.03
     assert np.all(navigation_noise(NavigationNoise(), 10, 0.05, np.random.default_rng(0)) == 0)
 
 
 def test_constant_current() -> None:
-    np.testing.assert_array_equal(ConstantCurrent(0.25, -0.1)(np.zeros(3), 5.0),
-                                  [0.25, -0.1, 0.0])
+    np.testing.assert_array_equal(ConstantCurrent(0.25, -0.1)(np.zeros(3), 5.0), [0.25, -0.1, 0.0])
 
 
 # -- configuration -----------------------------------------------------------------------------
@@ -355,7 +444,13 @@ def test_sim_section_values_and_reduction(sim: SimVehicleParams) -> None:
     red = load_vehicle("flinders_auv")
     assert sim.reduced == red
     assert (sim.x_u, sim.x_uu, sim.z_w, sim.z_ww, sim.n_r, sim.n_rr) == (
-        red.x_u, red.x_uu, red.z_w, red.z_ww, red.n_r, red.n_rr)
+        red.x_u,
+        red.x_uu,
+        red.z_w,
+        red.z_ww,
+        red.n_r,
+        red.n_rr,
+    )
     assert (sim.y_v, sim.y_vv, sim.m_q, sim.m_qq) == (red.z_w, red.z_ww, red.n_r, red.n_rr)
     assert sim.y_vdot == sim.z_wdot and sim.m_qdot == sim.n_rdot
     assert sim.y_rdot == -sim.z_qdot and sim.y_uv == sim.z_uw and sim.m_uw == -sim.n_uv

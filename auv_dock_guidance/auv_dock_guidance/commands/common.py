@@ -41,19 +41,28 @@ def figure_file(text: str) -> Path:
     suffix = Path(text).suffix.lstrip(".").lower()
     if suffix not in formats:
         raise argparse.ArgumentTypeError(
-            f"{text!r}: the file name must end in one of .{', .'.join(sorted(formats))}")
+            f"{text!r}: the file name must end in one of .{', .'.join(sorted(formats))}"
+        )
     return Path(text)
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
     """``--scenario NAME | --scenario-file PATH`` (one required) and ``--config-dir DIR``."""
     where = parser.add_mutually_exclusive_group(required=True)
-    where.add_argument("--scenario", metavar="NAME",
-                       help="a scenario of config/scenarios (s1, s2, ..., case-insensitive)")
-    where.add_argument("--scenario-file", metavar="PATH", type=Path,
-                       help="a scenario YAML file of your own")
-    parser.add_argument("--config-dir", type=Path, metavar="DIR",
-                        help="configuration directory (default: the repository's config/)")
+    where.add_argument(
+        "--scenario",
+        metavar="NAME",
+        help="a scenario of config/scenarios (s1, s2, ..., case-insensitive)",
+    )
+    where.add_argument(
+        "--scenario-file", metavar="PATH", type=Path, help="a scenario YAML file of your own"
+    )
+    parser.add_argument(
+        "--config-dir",
+        type=Path,
+        metavar="DIR",
+        help="configuration directory (default: the repository's config/)",
+    )
 
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:

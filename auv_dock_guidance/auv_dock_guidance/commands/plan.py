@@ -36,36 +36,62 @@ PS_METHODS = ("lgl", "cgl", "lgr-hp")
 
 
 def register(sub: Any) -> None:
-    plan = sub.add_parser("plan", help="plan a docking trajectory for a scenario",
-                          description="Plan, verify and report a docking trajectory.")
+    plan = sub.add_parser(
+        "plan",
+        help="plan a docking trajectory for a scenario",
+        description="Plan, verify and report a docking trajectory.",
+    )
     add_scenario_arguments(plan)
     plan.add_argument("--method", choices=METHODS, default="idvd", help="trajectory generator")
-    plan.add_argument("--nodes", type=positive_int, metavar="N",
-                      help="node count of idvd, lgl, cgl (default: config/generators/*.yaml)")
+    plan.add_argument(
+        "--nodes",
+        type=positive_int,
+        metavar="N",
+        help="node count of idvd, lgl, cgl (default: config/generators/*.yaml)",
+    )
     add_pseudospectral_arguments(plan)
-    plan.add_argument("--repeat", type=positive_int, default=1, metavar="K",
-                      help="solve K times and report the median solve time")
+    plan.add_argument(
+        "--repeat",
+        type=positive_int,
+        default=1,
+        metavar="K",
+        help="solve K times and report the median solve time",
+    )
     plan.add_argument("--json", action="store_true", help="print exactly one JSON object")
-    plan.add_argument("--plot", type=figure_file, metavar="FILE.png",
-                      help="write a figure of the plan")
+    plan.add_argument(
+        "--plot", type=figure_file, metavar="FILE.png", help="write a figure of the plan"
+    )
     plan.set_defaults(handler=run)
 
 
 def add_pseudospectral_arguments(parser: argparse.ArgumentParser) -> None:
     """``--tolerance``, ``--mesh-iterations`` (lgr-hp) and ``--guess`` (lgl, cgl, lgr-hp)."""
-    parser.add_argument("--tolerance", type=positive_float, metavar="EPS",
-                        help="lgr-hp mesh accuracy tolerance eps_d of (4-46)/(4-47)")
-    parser.add_argument("--mesh-iterations", type=positive_int, metavar="K",
-                        help="lgr-hp maximum number of mesh iterations")
-    parser.add_argument("--guess", choices=("idvd", "straight"),
-                        help="initial guess of lgl, cgl, lgr-hp (default: config, idvd)")
+    parser.add_argument(
+        "--tolerance",
+        type=positive_float,
+        metavar="EPS",
+        help="lgr-hp mesh accuracy tolerance eps_d of (4-46)/(4-47)",
+    )
+    parser.add_argument(
+        "--mesh-iterations",
+        type=positive_int,
+        metavar="K",
+        help="lgr-hp maximum number of mesh iterations",
+    )
+    parser.add_argument(
+        "--guess",
+        choices=("idvd", "straight"),
+        help="initial guess of lgl, cgl, lgr-hp (default: config, idvd)",
+    )
 
 
 def generator_options(args: argparse.Namespace, method: str) -> dict[str, Any] | str:
     """make_generator options from the arguments, or a one-line error for a misplaced option."""
-    given = {"tolerance": getattr(args, "tolerance", None),
-             "mesh_iterations": getattr(args, "mesh_iterations", None),
-             "guess": getattr(args, "guess", None)}
+    given = {
+        "tolerance": getattr(args, "tolerance", None),
+        "mesh_iterations": getattr(args, "mesh_iterations", None),
+        "guess": getattr(args, "guess", None),
+    }
     given = {k: v for k, v in given.items() if v is not None}
     if method != "lgr-hp" and ({"tolerance", "mesh_iterations"} & given.keys()):
         return "--tolerance and --mesh-iterations apply to --method lgr-hp only"
@@ -85,11 +111,18 @@ def pseudospectral_report(result: TrajectoryResult) -> dict[str, Any]:
     mesh = diag["mesh"]
     return {
         "costate_check": {**report.as_dict(), "passed": report.passed},
-        "hamiltonian": {"mean": report.hamiltonian_mean, "max_dev": report.hamiltonian_max_dev,
-                        "target": report.hamiltonian_target},
-        "mesh": {"intervals": mesh["intervals"], "degrees": mesh["degrees"],
-                 "iterations": mesh["iterations"], "converged": mesh["converged"],
-                 "n_collocation": diag["n_collocation"]},
+        "hamiltonian": {
+            "mean": report.hamiltonian_mean,
+            "max_dev": report.hamiltonian_max_dev,
+            "target": report.hamiltonian_target,
+        },
+        "mesh": {
+            "intervals": mesh["intervals"],
+            "degrees": mesh["degrees"],
+            "iterations": mesh["iterations"],
+            "converged": mesh["converged"],
+            "n_collocation": diag["n_collocation"],
+        },
         "n_nlp_variables": diag["n_nlp_variables"],
         "guess": diag["guess"],
         "guess_time_s": diag["guess_time_s"],
@@ -97,8 +130,14 @@ def pseudospectral_report(result: TrajectoryResult) -> dict[str, Any]:
     }
 
 
-def plan_report(scenario: str, problem: DockingProblem, result: TrajectoryResult,
-                ev: Evaluation, solve_times: list[float], build_time_s: float) -> dict[str, Any]:
+def plan_report(
+    scenario: str,
+    problem: DockingProblem,
+    result: TrajectoryResult,
+    ev: Evaluation,
+    solve_times: list[float],
+    build_time_s: float,
+) -> dict[str, Any]:
     """The JSON report of ``auv-dock plan`` (angles in degrees, SI otherwise)."""
     return {
         "scenario": scenario,
@@ -133,27 +172,50 @@ def _table(report: dict[str, Any]) -> str:
     clearance = report["min_nfz_clearance_m"]
     rows = [
         ("scenario", report["scenario"]),
-        ("method", f"{report['method']} ({report['n_decision_variables']} decision variables, "
-                   f"N = {report['n_nodes']})"),
+        (
+            "method",
+            f"{report['method']} ({report['n_decision_variables']} decision variables, "
+            f"N = {report['n_nodes']})",
+        ),
         ("status", f"{report['status']} ({'success' if report['success'] else 'FAILED'})"),
         ("J (objective)", f"{report['J']:.5f}"),
         ("J energy (4-9)", f"{report['J_energy']:.5f}"),
         ("ES", f"{report['es_percent']:.2f} %"),
         ("arrival time tf", f"{report['tf_s']:.2f} s"),
         ("arrival surge", f"{report['arrival_surge_m_s']:.3f} m/s"),
-        ("solve time", f"{1e3 * report['solve_time_s']:.1f} ms median of "
-                       f"{len(report['solve_times_s'])} ({report['iterations']} iterations; "
-                       f"NLP built in {1e3 * report['build_time_s']:.0f} ms)"),
-        ("max violation", f"thrust {mv['thrust_n']:.2e} N, yaw rate {mv['yaw_rate_deg_s']:.2e} "
-                          f"deg/s, NFZ {mv['nfz_m']:.2e} m"),
+        (
+            "solve time",
+            f"{1e3 * report['solve_time_s']:.1f} ms median of "
+            f"{len(report['solve_times_s'])} ({report['iterations']} iterations; "
+            f"NLP built in {1e3 * report['build_time_s']:.0f} ms)",
+        ),
+        (
+            "max violation",
+            f"thrust {mv['thrust_n']:.2e} N, yaw rate {mv['yaw_rate_deg_s']:.2e} "
+            f"deg/s, NFZ {mv['nfz_m']:.2e} m",
+        ),
         ("NFZ clearance", "no zones" if clearance is None else f"{clearance:.3f} m"),
-        *([("thrust rate", f"exceeds (4-17) by {mv['thrust_rate']:.3f} N/s"
-                           + (" (not enforced by IDVD)" if report["method"] == "idvd" else
-                              " (dense check; enforced at the nodes)"))]
-          if "thrust_rate" in mv else []),
-        ("terminal error", f"{te['position_m']:.2e} m, {te['heading_deg']:.2e} deg, "
-                           f"du {te['surge_m_s']:.1e} m/s, dw {te['heave_m_s']:.1e} m/s, "
-                           f"dr {te['yaw_rate_deg_s']:.1e} deg/s (re-integrated)"),
+        *(
+            [
+                (
+                    "thrust rate",
+                    f"exceeds (4-17) by {mv['thrust_rate']:.3f} N/s"
+                    + (
+                        " (not enforced by IDVD)"
+                        if report["method"] == "idvd"
+                        else " (dense check; enforced at the nodes)"
+                    ),
+                )
+            ]
+            if "thrust_rate" in mv
+            else []
+        ),
+        (
+            "terminal error",
+            f"{te['position_m']:.2e} m, {te['heading_deg']:.2e} deg, "
+            f"du {te['surge_m_s']:.1e} m/s, dw {te['heave_m_s']:.1e} m/s, "
+            f"dr {te['yaw_rate_deg_s']:.1e} deg/s (re-integrated)",
+        ),
         *_ps_rows(report),
     ]
     width = max(len(k) for k, _ in rows)
@@ -164,19 +226,31 @@ def _ps_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
     if "costate_check" not in report:
         return []
     mesh, ham = report["mesh"], report["hamiltonian"]
-    rows = [("initial guess", f"{report['guess']} ({1e3 * report['guess_time_s']:.0f} ms, not in "
-                              "the solve time)"),
-            ("mesh", f"{mesh['intervals']} interval(s), {mesh['n_collocation']} collocation "
-                     f"points, {mesh['iterations']} mesh iteration(s)"
-                     + ("" if mesh["converged"] else " (tolerance NOT met)")),
-            ("Hamiltonian", f"mean {ham['mean']:.4e}, max deviation {ham['max_dev']:.2e}")]
+    rows = [
+        (
+            "initial guess",
+            f"{report['guess']} ({1e3 * report['guess_time_s']:.0f} ms, not in the solve time)",
+        ),
+        (
+            "mesh",
+            f"{mesh['intervals']} interval(s), {mesh['n_collocation']} collocation "
+            f"points, {mesh['iterations']} mesh iteration(s)"
+            + ("" if mesh["converged"] else " (tolerance NOT met)"),
+        ),
+        ("Hamiltonian", f"mean {ham['mean']:.4e}, max deviation {ham['max_dev']:.2e}"),
+    ]
     for name, check in report["costate_check"].items():
         if isinstance(check, dict):
             dev = "n/a" if check["deviation"] is None else f"{check['deviation']:.2e}"
             verdict = "pass" if check["passed"] else "FAIL"
-            rows.append((f"check {name}", f"{check['equation']} deviation {dev} (tol "
-                                          f"{check['tolerance']:.0e}): {verdict}"
-                                          + (f"; {check['note']}" if check["note"] else "")))
+            rows.append(
+                (
+                    f"check {name}",
+                    f"{check['equation']} deviation {dev} (tol "
+                    f"{check['tolerance']:.0e}): {verdict}"
+                    + (f"; {check['note']}" if check["note"] else ""),
+                )
+            )
     return rows
 
 
@@ -194,8 +268,9 @@ def run(args: argparse.Namespace) -> int:
     results = [generator.solve(problem) for _ in range(args.repeat)]
     result = results[-1]
     evaluation = evaluate(problem, result)
-    report = plan_report(scenario.name, problem, result, evaluation,
-                         [r.solve_time_s for r in results], build_time)
+    report = plan_report(
+        scenario.name, problem, result, evaluation, [r.solve_time_s for r in results], build_time
+    )
     if args.plot is not None:
         from ..plots import plot_costates, plot_plan  # matplotlib only when asked for
 

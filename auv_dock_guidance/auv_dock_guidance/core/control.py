@@ -56,8 +56,18 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .config import (ANGLE_DEG, DISTANCE_M, DURATION_S, FREQUENCY_HZ, GAIN, RATE_DEG_S, SPEED_M_S,
-                     VehicleParams, default_config_dir, load_settings)
+from .config import (
+    ANGLE_DEG,
+    DISTANCE_M,
+    DURATION_S,
+    FREQUENCY_HZ,
+    GAIN,
+    RATE_DEG_S,
+    SPEED_M_S,
+    VehicleParams,
+    default_config_dir,
+    load_settings,
+)
 from .guidance import ReferencePath, TravelingWaypoint
 from .model import Current, hydrodynamic_forces
 from .result import TrajectoryResult
@@ -116,8 +126,11 @@ class ControllerSettings:
         """Settings from ``<config_dir>/nodes/dock_controller.yaml`` (section
         ``dock_controller.ros__parameters``); :func:`.config.default_config_dir` if None."""
         directory = config_dir if config_dir is not None else default_config_dir()
-        return load_settings(cls, Path(directory) / "nodes" / "dock_controller.yaml",
-                             "dock_controller.ros__parameters")
+        return load_settings(
+            cls,
+            Path(directory) / "nodes" / "dock_controller.yaml",
+            "dock_controller.ros__parameters",
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,8 +156,17 @@ class _Axis:
 
     __slots__ = ("lam", "kappa", "gain", "phi", "corr_max", "inertia", "limit", "i_max", "integral")
 
-    def __init__(self, lam: float, kappa: float, gain: float, phi: float, corr_max: float,
-                 inertia: float, limit: float, integral_fraction: float) -> None:
+    def __init__(
+        self,
+        lam: float,
+        kappa: float,
+        gain: float,
+        phi: float,
+        corr_max: float,
+        inertia: float,
+        limit: float,
+        integral_fraction: float,
+    ) -> None:
         self.lam, self.kappa, self.gain, self.phi = lam, kappa, gain, phi
         self.corr_max, self.inertia, self.limit = corr_max, inertia, limit
         # the integral's share of the correction is bounded too (anti-windup clamp)
@@ -183,11 +205,18 @@ class DockingController:
     current : the current the plan assumed (for station keeping).
     """
 
-    def __init__(self, settings: ControllerSettings, vehicle: VehicleParams,
-                 thrust_limits: NDArray[np.float64], current: Current) -> None:
+    def __init__(
+        self,
+        settings: ControllerSettings,
+        vehicle: VehicleParams,
+        thrust_limits: NDArray[np.float64],
+        current: Current,
+    ) -> None:
         limits = np.asarray(thrust_limits, dtype=float).ravel()
         if limits.shape != (3,) or not np.all(limits > 0.0) or not np.all(np.isfinite(limits)):
-            raise ValueError(f"thrust_limits must be 3 positive finite numbers, got {thrust_limits!r}")
+            raise ValueError(
+                f"thrust_limits must be 3 positive finite numbers, got {thrust_limits!r}"
+            )
         if settings.search_window_m <= settings.lookahead_m:
             raise ValueError("search_window_m must exceed lookahead_m")
         self.settings = settings
@@ -198,8 +227,11 @@ class DockingController:
         self._waypoint: TravelingWaypoint | None = None
         self._t0 = 0.0
         self._max_intercept = math.radians(settings.los_max_intercept_deg)
-        self._eq = (settings.surge_damping_compensation, settings.heave_damping_compensation,
-                    settings.yaw_damping_compensation)
+        self._eq = (
+            settings.surge_damping_compensation,
+            settings.heave_damping_compensation,
+            settings.yaw_damping_compensation,
+        )
         self.reset()
 
     # ------------------------------------------------------------------------------------------
@@ -215,16 +247,36 @@ class DockingController:
     def _make_axes(self) -> None:
         s, v, lim = self.settings, self.vehicle, self.thrust_limits
         f = s.integral_limit_fraction
-        self._surge = _Axis(s.surge_lambda_1_s, s.surge_integral_1_s2, s.surge_gain_m_s2,
-                            s.surge_boundary_layer_m_s, s.surge_max_correction_m_s,
-                            v.mass_surge_kg, float(lim[0]), f)
-        self._heave = _Axis(s.heave_lambda_1_s, s.heave_integral_1_s2, s.heave_gain_m_s2,
-                            s.heave_boundary_layer_m_s, s.heave_max_correction_m_s,
-                            v.mass_heave_kg, float(lim[1]), f)
-        self._yaw = _Axis(s.yaw_lambda_1_s, s.yaw_integral_1_s2, math.radians(s.yaw_gain_deg_s2),
-                          math.radians(s.yaw_boundary_layer_deg_s),
-                          math.radians(s.yaw_max_correction_deg_s), v.inertia_yaw_kg_m2,
-                          float(lim[2]), f)
+        self._surge = _Axis(
+            s.surge_lambda_1_s,
+            s.surge_integral_1_s2,
+            s.surge_gain_m_s2,
+            s.surge_boundary_layer_m_s,
+            s.surge_max_correction_m_s,
+            v.mass_surge_kg,
+            float(lim[0]),
+            f,
+        )
+        self._heave = _Axis(
+            s.heave_lambda_1_s,
+            s.heave_integral_1_s2,
+            s.heave_gain_m_s2,
+            s.heave_boundary_layer_m_s,
+            s.heave_max_correction_m_s,
+            v.mass_heave_kg,
+            float(lim[1]),
+            f,
+        )
+        self._yaw = _Axis(
+            s.yaw_lambda_1_s,
+            s.yaw_integral_1_s2,
+            math.radians(s.yaw_gain_deg_s2),
+            math.radians(s.yaw_boundary_layer_deg_s),
+            math.radians(s.yaw_max_correction_deg_s),
+            v.inertia_yaw_kg_m2,
+            float(lim[2]),
+            f,
+        )
 
     @property
     def has_reference(self) -> bool:
@@ -236,9 +288,14 @@ class DockingController:
         """The interpolated reference in use."""
         return self._path
 
-    def set_reference(self, t: NDArray[np.float64], x: NDArray[np.float64],
-                      u: NDArray[np.float64], t0: float = 0.0,
-                      dock_heading_rad: float | None = None) -> None:
+    def set_reference(
+        self,
+        t: NDArray[np.float64],
+        x: NDArray[np.float64],
+        u: NDArray[np.float64],
+        t0: float = 0.0,
+        dock_heading_rad: float | None = None,
+    ) -> None:
         """Fly a new reference: node times ``t`` (K,) in s relative to ``t0`` (the absolute time of
         the plan's start), states ``x`` (K, 7), thrusts ``u`` (K, 3).
 
@@ -253,23 +310,39 @@ class DockingController:
         ValueError
             Bad shapes, non-finite values or non-increasing times.
         """
-        self._install(ReferencePath(t, x, u, vehicle=self.vehicle, current=self.current,
-                                    step_s=self.settings.reference_step_s,
-                                    extension_m=self.settings.final_leg_extension_m,
-                                    dock_heading_rad=dock_heading_rad), t0)
+        self._install(
+            ReferencePath(
+                t,
+                x,
+                u,
+                vehicle=self.vehicle,
+                current=self.current,
+                step_s=self.settings.reference_step_s,
+                extension_m=self.settings.final_leg_extension_m,
+                dock_heading_rad=dock_heading_rad,
+            ),
+            t0,
+        )
 
     def set_reference_from_result(self, result: TrajectoryResult, t0: float = 0.0) -> None:
         """:meth:`set_reference` from a generator's result, sampled with its own ``sample`` (when it
         has one) rather than a spline of its nodes."""
-        self._install(ReferencePath.from_result(result, vehicle=self.vehicle, current=self.current,
-                                                step_s=self.settings.reference_step_s,
-                                                extension_m=self.settings.final_leg_extension_m),
-                      t0)
+        self._install(
+            ReferencePath.from_result(
+                result,
+                vehicle=self.vehicle,
+                current=self.current,
+                step_s=self.settings.reference_step_s,
+                extension_m=self.settings.final_leg_extension_m,
+            ),
+            t0,
+        )
 
     def _install(self, path: ReferencePath, t0: float) -> None:
         self._path = path
-        self._waypoint = TravelingWaypoint(path, self.settings.lookahead_m,
-                                           self.settings.search_window_m)
+        self._waypoint = TravelingWaypoint(
+            path, self.settings.lookahead_m, self.settings.search_window_m
+        )
         self._t0 = float(t0) + path.time_offset_s  # absolute time of row 0
         lead = self.settings.actuator_lag_s + 0.5 / self.settings.rate_hz
         self._lead_rows = lead / path.step_s
@@ -300,9 +373,9 @@ class DockingController:
         dt = self._step(t)
         tau = t - self._t0
         fix = guide.update(state[0:3], tau)
-        ref = path.row_values(fix.closest_index)    # [x..r, Tu, Tw, Tr, Du, Dw, Dr]
-        if self._lead_rows > 0.0:     # feed-forward ahead: actuator lag + half a period (hold),
-            end = max(fix.closest_index, float(path.plan_end_index))   # not past the plan's end
+        ref = path.row_values(fix.closest_index)  # [x..r, Tu, Tw, Tr, Du, Dw, Dr]
+        if self._lead_rows > 0.0:  # feed-forward ahead: actuator lag + half a period (hold),
+            end = max(fix.closest_index, float(path.plan_end_index))  # not past the plan's end
             ref[7:10] = path.row_values(min(fix.closest_index + self._lead_rows, end))[7:10]
 
         # LOS correction of the reference heading (horizontal plane).
@@ -311,11 +384,13 @@ class DockingController:
         los = 0.0
         if (wx - cx) ** 2 + (wy - cy) ** 2 > 1e-8:
             los = math.remainder(math.atan2(wy - y, wx - x) - math.atan2(wy - cy, wx - cx), _TWO_PI)
-            if abs(los) > self._max_intercept:      # approach a distant path at a bounded angle
+            if abs(los) > self._max_intercept:  # approach a distant path at a bounded angle
                 los = math.copysign(self._max_intercept, los)
         st = self.settings
         f = self._terminal_fraction(fix.closest_index)
-        psi_d = ref[3] + (st.terminal_los_weight + f * (st.los_weight - st.terminal_los_weight)) * los
+        psi_d = (
+            ref[3] + (st.terminal_los_weight + f * (st.los_weight - st.terminal_los_weight)) * los
+        )
         e_psi = math.remainder(psi - psi_d, _TWO_PI)
         # no hurrying to catch up the schedule while pointing away from where the path goes
         schedule = fix.schedule_error_m
@@ -325,14 +400,19 @@ class DockingController:
 
         du, dw, dr = hydrodynamic_forces(u, w, r, self.vehicle)
         c = self._eq
-        thrust = np.array([
-            self._surge.thrust(u - ref[4], schedule, ref[7] + c[0] * (ref[10] - du), dt),
-            self._heave.thrust(w - ref[5], z - ref[2], ref[8] + c[1] * (ref[11] - dw), dt),
-            self._yaw.thrust(r - ref[6], e_psi, ref[9] + c[2] * (ref[12] - dr), dt),
-        ])
-        return ControlCommand(thrust=thrust, waypoint=fix.waypoint,
-                              reference_state=np.array(path.row_values(fix.waypoint_index)[0:7]),
-                              cross_track_m=fix.cross_track_m)
+        thrust = np.array(
+            [
+                self._surge.thrust(u - ref[4], schedule, ref[7] + c[0] * (ref[10] - du), dt),
+                self._heave.thrust(w - ref[5], z - ref[2], ref[8] + c[1] * (ref[11] - dw), dt),
+                self._yaw.thrust(r - ref[6], e_psi, ref[9] + c[2] * (ref[12] - dr), dt),
+            ]
+        )
+        return ControlCommand(
+            thrust=thrust,
+            waypoint=fix.waypoint,
+            reference_state=np.array(path.row_values(fix.waypoint_index)[0:7]),
+            cross_track_m=fix.cross_track_m,
+        )
 
     def _terminal_fraction(self, closest_index: float) -> float:
         """1 until the last ``terminal_blend_m`` of the plan, then falling linearly to 0 at its
@@ -359,8 +439,12 @@ class DockingController:
         if self.settings.safe_command == "zero":
             self._t_prev = None
             hold_state = np.array([x, y, z, psi, 0.0, 0.0, 0.0])
-            return ControlCommand(thrust=np.zeros(3), waypoint=hold_state[0:3],
-                                  reference_state=hold_state, cross_track_m=0.0)
+            return ControlCommand(
+                thrust=np.zeros(3),
+                waypoint=hold_state[0:3],
+                reference_state=hold_state,
+                cross_track_m=0.0,
+            )
         if not math.isfinite(x + y + z + psi + u + w + r + t):
             raise ValueError(f"non-finite time or state: t = {t}, state = {state}")
         dt = self._step(t)
@@ -381,14 +465,20 @@ class DockingController:
         u_d = water * max(math.cos(e_psi), 0.0) if water > _STATION_MIN_SPEED_M_S else 0.0
         du, dw, dr = hydrodynamic_forces(u, w, r, self.vehicle)
         # the equilibrium feed-forward -D(v_d) plus the equivalent control D(v_d) - D(v) is -D(v)
-        thrust = np.array([
-            self._surge.thrust(u - u_d, 0.0, -du, dt),
-            self._heave.thrust(w, z - hz, -dw, dt),
-            self._yaw.thrust(r, e_psi, -dr, dt),
-        ])
+        thrust = np.array(
+            [
+                self._surge.thrust(u - u_d, 0.0, -du, dt),
+                self._heave.thrust(w, z - hz, -dw, dt),
+                self._yaw.thrust(r, e_psi, -dr, dt),
+            ]
+        )
         ref = np.array([hx, hy, hz, heading, u_d, 0.0, 0.0])
-        return ControlCommand(thrust=thrust, waypoint=ref[0:3], reference_state=ref,
-                              cross_track_m=math.hypot(hx - x, hy - y, hz - z))
+        return ControlCommand(
+            thrust=thrust,
+            waypoint=ref[0:3],
+            reference_state=ref,
+            cross_track_m=math.hypot(hx - x, hy - y, hz - z),
+        )
 
     def _step(self, t: float) -> float:
         """Time since the previous call (0 on the first call or if time went back)."""

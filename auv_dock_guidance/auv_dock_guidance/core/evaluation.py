@@ -39,9 +39,13 @@ class StateErrors:
 
     def as_dict(self) -> dict[str, float]:
         """Report form: degrees for angles (the CLI's units)."""
-        return {"position_m": self.position_m, "heading_deg": float(np.degrees(self.heading_rad)),
-                "surge_m_s": self.surge_m_s, "heave_m_s": self.heave_m_s,
-                "yaw_rate_deg_s": float(np.degrees(self.yaw_rate_rad_s))}
+        return {
+            "position_m": self.position_m,
+            "heading_deg": float(np.degrees(self.heading_rad)),
+            "surge_m_s": self.surge_m_s,
+            "heave_m_s": self.heave_m_s,
+            "yaw_rate_deg_s": float(np.degrees(self.yaw_rate_rad_s)),
+        }
 
 
 @dataclass(frozen=True)
@@ -86,15 +90,17 @@ def dense_samples(result: TrajectoryResult, n: int) -> tuple[NDArray, NDArray, N
     return t, x, u
 
 
-def constraint_violations(problem: DockingProblem, t: NDArray, x: NDArray, u: NDArray
-                          ) -> tuple[dict[str, float], float]:
+def constraint_violations(
+    problem: DockingProblem, t: NDArray, x: NDArray, u: NDArray
+) -> tuple[dict[str, float], float]:
     """How much samples (t, x, u) of a plan exceed each bound at worst (``Evaluation.max_violation``)
     and their smallest clearance to a no-fly sphere (inf without zones)."""
     limits = problem.thrust_limits
     violation = {
         "thrust_n": float(max(0.0, np.max(np.abs(u) - limits))),
-        "yaw_rate_deg_s": float(np.degrees(max(0.0, np.max(np.abs(x[:, 6]))
-                                               - problem.limits.yaw_rate_rad_s))),
+        "yaw_rate_deg_s": float(
+            np.degrees(max(0.0, np.max(np.abs(x[:, 6])) - problem.limits.yaw_rate_rad_s))
+        ),
     }
     clearance = np.inf
     for zone in problem.no_fly_zones:
@@ -103,8 +109,9 @@ def constraint_violations(problem: DockingProblem, t: NDArray, x: NDArray, u: ND
     violation["nfz_m"] = float(max(0.0, -clearance)) if np.isfinite(clearance) else 0.0
     if problem.formulation == "10-state":
         rates = np.gradient(u, t, axis=0)
-        violation["thrust_rate"] = float(max(0.0, np.max(np.abs(rates)
-                                                         - problem.thrust_rate_limits)))
+        violation["thrust_rate"] = float(
+            max(0.0, np.max(np.abs(rates) - problem.thrust_rate_limits))
+        )
     return violation, clearance
 
 
@@ -123,18 +130,28 @@ class QuickCheck:
     boundary_error: StateErrors
 
 
-def quick_check(problem: DockingProblem, result: TrajectoryResult, n_dense: int = 2001
-                ) -> QuickCheck:
+def quick_check(
+    problem: DockingProblem, result: TrajectoryResult, n_dense: int = 2001
+) -> QuickCheck:
     """Bounds and no-fly zones on a dense grid, and the plan's own start and end states against
     X0 and X(tf)."""
     t, x, u = dense_samples(result, n_dense)
     violation, clearance = constraint_violations(problem, t, x, u)
-    return QuickCheck(violation, clearance, StateErrors.between(x[0], problem.start),
-                      StateErrors.between(x[-1], _target(problem, x)))
+    return QuickCheck(
+        violation,
+        clearance,
+        StateErrors.between(x[0], problem.start),
+        StateErrors.between(x[-1], _target(problem, x)),
+    )
 
 
-def evaluate(problem: DockingProblem, result: TrajectoryResult, n_dense: int = 4001,
-             rtol: float = 1e-10, atol: float = 1e-10) -> Evaluation:
+def evaluate(
+    problem: DockingProblem,
+    result: TrajectoryResult,
+    n_dense: int = 4001,
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+) -> Evaluation:
     """Verify ``result`` against ``problem`` independently of the generator.
 
     Parameters
@@ -150,14 +167,20 @@ def evaluate(problem: DockingProblem, result: TrajectoryResult, n_dense: int = 4
     """
     t, x, u = dense_samples(result, n_dense)
     tf = result.tf
-    thrust_sq = np.sum(u ** 2, axis=1)
+    thrust_sq = np.sum(u**2, axis=1)
     energy = problem.energy_index(tf, float(simpson(thrust_sq, x=t)))
     violation, clearance = constraint_violations(problem, t, x, u)
     target = _target(problem, x)
     control = CubicSpline(t, u, axis=0)
-    sol = solve_ivp(lambda tt, xx: reduced_dynamics(xx, control(tt), problem.vehicle,
-                                                    problem.current),
-                    (0.0, tf), problem.start, method="DOP853", t_eval=t, rtol=rtol, atol=atol)
+    sol = solve_ivp(
+        lambda tt, xx: reduced_dynamics(xx, control(tt), problem.vehicle, problem.current),
+        (0.0, tf),
+        problem.start,
+        method="DOP853",
+        t_eval=t,
+        rtol=rtol,
+        atol=atol,
+    )
     if not sol.success:
         raise RuntimeError(f"re-integration failed: {sol.message}")
     reached = sol.y[:, -1]

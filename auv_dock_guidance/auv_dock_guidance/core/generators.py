@@ -28,8 +28,9 @@ class Generator(Protocol):
         failed plan's retry wait for no build."""
         ...
 
-    def solve(self, problem: DockingProblem,
-              warm_start: TrajectoryResult | None = None) -> TrajectoryResult: ...
+    def solve(
+        self, problem: DockingProblem, warm_start: TrajectoryResult | None = None
+    ) -> TrajectoryResult: ...
 
 
 #: A ``--method`` word (settings fields of this type are validated against it).
@@ -37,8 +38,9 @@ MethodName = Literal["idvd", "lgl", "cgl", "lgr-hp"]
 METHODS: tuple[str, ...] = get_args(MethodName)
 
 
-def make_generator(method: str, config_dir: Path | None = None, *, nodes: int | None = None,
-                   **options: Any) -> Generator:
+def make_generator(
+    method: str, config_dir: Path | None = None, *, nodes: int | None = None, **options: Any
+) -> Generator:
     """The generator called ``method`` with settings from ``config_dir`` (default config/).
 
     ``nodes`` overrides the configured node count; ``options`` are method-specific overrides
@@ -66,8 +68,17 @@ def make_generator(method: str, config_dir: Path | None = None, *, nodes: int | 
             overridden["nodes"] = f"{method}_nodes"
         for option, value in {**options, "nodes": nodes}.items():
             if value is not None and option in overridden:
-                check_value(PseudospectralSettings, overridden[option], value,
-                            key="--" + option.replace("_", "-"))
-        return PseudospectralGenerator(method, PseudospectralSettings.load(config_dir),
-                                       nodes=nodes, config_dir=config_dir, **options)
+                check_value(
+                    PseudospectralSettings,
+                    overridden[option],
+                    value,
+                    key="--" + option.replace("_", "-"),
+                )
+        return PseudospectralGenerator(
+            method,
+            PseudospectralSettings.load(config_dir),
+            nodes=nodes,
+            config_dir=config_dir,
+            **options,
+        )
     raise ValueError(f"unknown method {method!r}; known: {', '.join(METHODS)}")

@@ -68,15 +68,27 @@ class ReferencePath:
         Bad shapes, non-finite values, fewer than 2 nodes, or non-increasing times.
     """
 
-    def __init__(self, t: NDArray[np.float64], x: NDArray[np.float64], u: NDArray[np.float64], *,
-                 vehicle: VehicleParams, current: Current, step_s: float, extension_m: float,
-                 dock_heading_rad: float | None = None, sampler: Sampler | None = None) -> None:
+    def __init__(
+        self,
+        t: NDArray[np.float64],
+        x: NDArray[np.float64],
+        u: NDArray[np.float64],
+        *,
+        vehicle: VehicleParams,
+        current: Current,
+        step_s: float,
+        extension_m: float,
+        dock_heading_rad: float | None = None,
+        sampler: Sampler | None = None,
+    ) -> None:
         t = np.asarray(t, dtype=float).ravel()
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
         if t.size < 2 or x.shape != (t.size, 7) or u.shape != (t.size, 3):
-            raise ValueError(f"reference needs t (N,), x (N, 7), u (N, 3) with N >= 2; got "
-                             f"{t.shape}, {x.shape}, {u.shape}")
+            raise ValueError(
+                f"reference needs t (N,), x (N, 7), u (N, 3) with N >= 2; got "
+                f"{t.shape}, {x.shape}, {u.shape}"
+            )
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
             raise ValueError("reference contains non-finite values")
         if np.any(np.diff(t) <= 0.0):
@@ -100,8 +112,14 @@ class ReferencePath:
             us = PchipInterpolator(t, u, axis=0)(tau)
 
         final = xs[-1]
-        heading = float(final[3]) if dock_heading_rad is None else (
-            float(final[3]) + math.remainder(float(dock_heading_rad) - float(final[3]), 2 * math.pi))
+        heading = (
+            float(final[3])
+            if dock_heading_rad is None
+            else (
+                float(final[3])
+                + math.remainder(float(dock_heading_rad) - float(final[3]), 2 * math.pi)
+            )
+        )
         axis = np.array([math.cos(heading), math.sin(heading), 0.0])
         surge_f = float(final[4])
         ground = surge_f + current.north * axis[0] + current.east * axis[1]
@@ -127,8 +145,9 @@ class ReferencePath:
         self.positions: NDArray[np.float64] = np.ascontiguousarray(self.states[:, 0:3])
         seg = np.linalg.norm(np.diff(self.positions, axis=0), axis=1)
         self.arc_m: NDArray[np.float64] = np.concatenate([[0.0], np.cumsum(seg)])
-        fx, fz, fn = hydrodynamic_forces(self.states[:, 4], self.states[:, 5], self.states[:, 6],
-                                         vehicle)
+        fx, fz, fn = hydrodynamic_forces(
+            self.states[:, 4], self.states[:, 5], self.states[:, 6], vehicle
+        )
         #: (K, 3) damping forces (3-19)/(3-21) at the reference velocities (N, N, N m).
         self.damping: NDArray[np.float64] = np.column_stack([fx, fz, fn])
         #: (K, 13) [states, thrusts, damping] for one-shot row interpolation.
@@ -139,13 +158,28 @@ class ReferencePath:
         self._rows: list[list[float]] = self.table.tolist()
 
     @classmethod
-    def from_result(cls, result: TrajectoryResult, *, vehicle: VehicleParams, current: Current,
-                    step_s: float, extension_m: float, dock_heading_rad: float | None = None
-                    ) -> ReferencePath:
+    def from_result(
+        cls,
+        result: TrajectoryResult,
+        *,
+        vehicle: VehicleParams,
+        current: Current,
+        step_s: float,
+        extension_m: float,
+        dock_heading_rad: float | None = None,
+    ) -> ReferencePath:
         """The path of a generator's result, sampled with its own ``sample`` when it has one."""
-        return cls(result.t, result.x, result.u, vehicle=vehicle, current=current, step_s=step_s,
-                   extension_m=extension_m, dock_heading_rad=dock_heading_rad,
-                   sampler=result.sample)
+        return cls(
+            result.t,
+            result.x,
+            result.u,
+            vehicle=vehicle,
+            current=current,
+            step_s=step_s,
+            extension_m=extension_m,
+            dock_heading_rad=dock_heading_rad,
+            sampler=result.sample,
+        )
 
     def __len__(self) -> int:
         return self._n
@@ -254,8 +288,9 @@ class TravelingWaypoint:
 
     def __init__(self, path: ReferencePath, lookahead_m: float, search_window_m: float) -> None:
         if not lookahead_m > 0.0 or not search_window_m > lookahead_m:
-            raise ValueError(f"need 0 < lookahead_m < search_window_m, got {lookahead_m}, "
-                             f"{search_window_m}")
+            raise ValueError(
+                f"need 0 < lookahead_m < search_window_m, got {lookahead_m}, {search_window_m}"
+            )
         self.path = path
         self.lookahead_m = float(lookahead_m)
         self.search_window_m = float(search_window_m)
@@ -267,8 +302,8 @@ class TravelingWaypoint:
     def reset(self) -> None:
         """Forget the progress: the next update searches around the plan-time point again."""
         self._base: int | None = None  # first row of the segment of the last closest point
-        self._exit = 1                  # last row of the segment of the last sphere exit
-        self._closest = 0.0             # fractional row of the last closest point
+        self._exit = 1  # last row of the segment of the last sphere exit
+        self._closest = 0.0  # fractional row of the last closest point
         self._waypoint_arc = 0.0
 
     # -- helpers on plain floats (numpy per-element access is slower than lists here) ---------
@@ -296,8 +331,9 @@ class TravelingWaypoint:
             k, dk = k + 1, dn
         return k
 
-    def _project(self, j: int, first: int, px: float, py: float, pz: float
-                 ) -> tuple[float, int, float, float, float, float]:
+    def _project(
+        self, j: int, first: int, px: float, py: float, pz: float
+    ) -> tuple[float, int, float, float, float, float]:
         """(d^2, a, alpha, closest x, y, z) on segments (j-1, j) and (j, j+1), none before ``first``."""
         best = (math.inf, first, 0.0, px, py, pz)
         pts = self._pts
@@ -321,7 +357,7 @@ class TravelingWaypoint:
         """Fractional row where the path first leaves the sphere at or after row ``start`` (whose
         predecessor must be inside), or -1 if it does not within the search window."""
         pts, arc = self._pts, self._arc
-        L2 = self.lookahead_m ** 2
+        L2 = self.lookahead_m**2
         limit = s_c + self.search_window_m
         m = max(start, 1)
         if self._d2(m - 1, px, py, pz) >= L2:
@@ -338,7 +374,7 @@ class TravelingWaypoint:
         dx, dy, dz = bx - ax, by - ay, bz - az
         qa = dx * dx + dy * dy + dz * dz
         qb = 2.0 * (fx * dx + fy * dy + fz * dz)
-        qc = fx * fx + fy * fy + fz * fz - L2      # < 0: row m - 1 is inside
+        qc = fx * fx + fy * fy + fz * fz - L2  # < 0: row m - 1 is inside
         root = (-qb + math.sqrt(max(qb * qb - 4.0 * qa * qc, 0.0))) / (2.0 * qa) if qa > 0 else 0.0
         self._exit = m
         return m - 1 + min(max(root, 0.0), 1.0)
@@ -356,12 +392,12 @@ class TravelingWaypoint:
         else:
             first = self._base
             best = self._project(self._descend(first, px, py, pz), first, px, py, pz)
-            if best[0] >= L * L:                   # far from the path: search the window at once
+            if best[0] >= L * L:  # far from the path: search the window at once
                 wide = self._project(self._window_nearest(first, position), first, px, py, pz)
                 if wide[0] < best[0]:
                     best = wide
         dist2, a, al, cx, cy, cz = best
-        if a + al < self._closest:                  # monotone: stay at the previous closest point
+        if a + al < self._closest:  # monotone: stay at the previous closest point
             a = min(int(self._closest), self._n - 2)
             al = self._closest - a
             (ax, ay, az), (bx, by, bz) = self._pts[a], self._pts[a + 1]
@@ -382,17 +418,22 @@ class TravelingWaypoint:
         s_wp = path.arc_at_index(wp_index) if wp_index >= 0.0 else -math.inf
         if s_wp < target:
             s_wp, wp_index = target, -1.0
-        if s_wp < self._waypoint_arc:              # monotone progress
+        if s_wp < self._waypoint_arc:  # monotone progress
             s_wp, wp_index = self._waypoint_arc, -1.0
         if wp_index < 0.0:
             wp_index = path.index_at_arc(s_wp)
-            s_wp = path.arc_at_index(wp_index)     # clamped at the end of the table
+            s_wp = path.arc_at_index(wp_index)  # clamped at the end of the table
             self._exit = max(self._exit, min(int(wp_index) + 1, self._n - 1))
         self._waypoint_arc = s_wp
         k = min(int(wp_index), self._n - 2)
         f = wp_index - k
         (ax, ay, az), (bx, by, bz) = self._pts[k], self._pts[k + 1]
         waypoint = np.array([ax + f * (bx - ax), ay + f * (by - ay), az + f * (bz - az)])
-        return WaypointFix(waypoint=waypoint, waypoint_index=wp_index,
-                           closest=np.array([cx, cy, cz]), closest_index=a + al,
-                           cross_track_m=d, schedule_error_m=s_c - s_now)
+        return WaypointFix(
+            waypoint=waypoint,
+            waypoint_index=wp_index,
+            closest=np.array([cx, cy, cz]),
+            closest_index=a + al,
+            cross_track_m=d,
+            schedule_error_m=s_c - s_now,
+        )

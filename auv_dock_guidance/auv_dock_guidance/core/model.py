@@ -118,19 +118,25 @@ def ten_state_dynamics(
     return np.concatenate([head, tail.reshape((3,) + np.shape(head)[1:])], axis=0)
 
 
-def equilibrium_thrust(surge_m_s: float, heave_m_s: float, yaw_rate_rad_s: float,
-                       vehicle: VehicleParams) -> NDArray[np.float64]:
+def equilibrium_thrust(
+    surge_m_s: float, heave_m_s: float, yaw_rate_rad_s: float, vehicle: VehicleParams
+) -> NDArray[np.float64]:
     """Thrusts that hold the given body velocities constant (zero acceleration in (3-19), (3-21)),
     as used by (4-8) at arrival: T = -(damping force)."""
     fx, fz, fn = hydrodynamic_forces(surge_m_s, heave_m_s, yaw_rate_rad_s, vehicle)
     return -np.array([fx, fz, fn], dtype=float)
 
 
-def body_accelerations(state7: NDArray[np.float64], thrust: NDArray[np.float64],
-                       vehicle: VehicleParams, current: Current) -> NDArray[np.float64]:
+def body_accelerations(
+    state7: NDArray[np.float64],
+    thrust: NDArray[np.float64],
+    vehicle: VehicleParams,
+    current: Current,
+) -> NDArray[np.float64]:
     """[udot, wdot, rdot] implied by a state and a thrust through (3-19), (3-21)."""
-    return np.asarray(reduced_dynamics(np.asarray(state7, float), np.asarray(thrust, float),
-                                       vehicle, current))[4:7]
+    return np.asarray(
+        reduced_dynamics(np.asarray(state7, float), np.asarray(thrust, float), vehicle, current)
+    )[4:7]
 
 
 def wrap_angle(a: Any) -> Any:

@@ -51,16 +51,18 @@ class ParameterLayout:
     def of(cls, **blocks: int | tuple[int, int]) -> ParameterLayout:
         """A layout from keyword blocks in order: ``name=n`` (n entries) or
         ``name=(rows, width)``."""
-        return cls(tuple((name, *((1, n) if isinstance(n, int) else n))
-                         for name, n in blocks.items()))
+        return cls(
+            tuple((name, *((1, n) if isinstance(n, int) else n)) for name, n in blocks.items())
+        )
 
     def __getitem__(self, name: str) -> slice:
         """The slice of block ``name`` in the parameter vector."""
         try:
             return self._slices[name]
         except KeyError:
-            raise KeyError(f"no parameter block {name!r}; blocks: "
-                           f"{', '.join(self._slices)}") from None
+            raise KeyError(
+                f"no parameter block {name!r}; blocks: {', '.join(self._slices)}"
+            ) from None
 
     def slices(self) -> dict[str, slice]:
         """{name: slice} of every block, in order."""
@@ -71,8 +73,9 @@ class ParameterLayout:
         default)."""
         block = self[name]
         if not 0 <= k < block.stop - block.start:
-            raise IndexError(f"parameter block {name!r} has {block.stop - block.start} entries, "
-                             f"not an entry {k}")
+            raise IndexError(
+                f"parameter block {name!r} has {block.stop - block.start} entries, not an entry {k}"
+            )
         return block.start + k
 
     def row(self, name: str, i: int) -> slice:
@@ -95,7 +98,8 @@ class ParameterLayout:
         for name, rows, width in self.blocks:
             part = np.asarray(values[name], dtype=float).ravel()
             if part.size != rows * width:
-                raise ValueError(f"parameter block {name!r}: {part.size} values for "
-                                 f"{rows * width} entries")
+                raise ValueError(
+                    f"parameter block {name!r}: {part.size} values for {rows * width} entries"
+                )
             parts.append(part)
         return np.concatenate(parts) if parts else np.zeros(0)

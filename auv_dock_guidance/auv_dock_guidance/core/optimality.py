@@ -58,9 +58,14 @@ class Check:
         return bool(np.isfinite(self.deviation) and self.deviation <= self.tolerance)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"equation": self.equation, "deviation": _finite(self.deviation),
-                "tolerance": self.tolerance, "passed": self.passed, "points": self.points,
-                "note": self.note}
+        return {
+            "equation": self.equation,
+            "deviation": _finite(self.deviation),
+            "tolerance": self.tolerance,
+            "passed": self.passed,
+            "points": self.points,
+            "note": self.note,
+        }
 
 
 @dataclass(frozen=True)
@@ -88,7 +93,7 @@ class OptimalityReport:
 
     @property
     def hamiltonian_max_dev(self) -> float:
-        """max |H - mean H| (fixed tf) or max |H - target| (free tf)."""
+        """Max |H - mean H| (fixed tf) or max |H - target| (free tf)."""
         ref = self.hamiltonian_mean if self.hamiltonian_target is None else self.hamiltonian_target
         return float(np.max(np.abs(self.hamiltonian - ref)))
 
@@ -104,13 +109,17 @@ def _finite(value: float) -> float | None:
     return float(value) if np.isfinite(value) else None
 
 
-def hamiltonian(problem: DockingProblem, x: FloatArray, u: FloatArray, costates: FloatArray,
-                tf: float) -> FloatArray:
+def hamiltonian(
+    problem: DockingProblem, x: FloatArray, u: FloatArray, costates: FloatArray, tf: float
+) -> FloatArray:
     """H = L + lambda^T f at points with states x (n, nx), controls u (n, 3) ((4-10), (4-18))."""
     ten = problem.formulation == "10-state"
     xt, ut = np.asarray(x, float).T, np.asarray(u, float).T
-    f = (ten_state_dynamics(xt, ut, problem.vehicle, problem.current) if ten else
-         reduced_dynamics(xt, ut, problem.vehicle, problem.current))
+    f = (
+        ten_state_dynamics(xt, ut, problem.vehicle, problem.current)
+        if ten
+        else reduced_dynamics(xt, ut, problem.vehicle, problem.current)
+    )
     thrust = xt[7:10] if ten else ut
     return running_cost(problem, thrust, tf) + np.sum(np.asarray(costates).T * f, axis=0)
 
@@ -118,8 +127,12 @@ def hamiltonian(problem: DockingProblem, x: FloatArray, u: FloatArray, costates:
 def running_cost(problem: DockingProblem, thrust: FloatArray, tf: float) -> FloatArray:
     """L = w_E |T|^2 / (tf T_max^2) + w_T for thrusts (3, n)."""
     obj = problem.objective
-    return (obj.energy_weight * np.sum(np.asarray(thrust) ** 2, axis=0)
-            / (tf * problem.limits.surge_thrust_n ** 2) + obj.time_weight)
+    return (
+        obj.energy_weight
+        * np.sum(np.asarray(thrust) ** 2, axis=0)
+        / (tf * problem.limits.surge_thrust_n**2)
+        + obj.time_weight
+    )
 
 
 def _arcs(active: NDArray[np.bool_]) -> list[NDArray[np.int64]]:
@@ -141,29 +154,41 @@ def _runs_of(mask: NDArray[np.bool_], min_points: int) -> NDArray[np.bool_]:
     return out
 
 
-def check_spatial_costates(costates: FloatArray, tolerance: float,
-                           path_active: NDArray[np.bool_] | None = None) -> Check:
+def check_spatial_costates(
+    costates: FloatArray, tolerance: float, path_active: NDArray[np.bool_] | None = None
+) -> Check:
     """(3-38): lambda_x, lambda_y, lambda_z constant (per arc between active path constraints)."""
     lam = np.asarray(costates, float)[:, :3]
     active = np.zeros(lam.shape[0], bool) if path_active is None else np.asarray(path_active)
     arcs = _arcs(active)
     scale = max(float(np.max(np.abs(lam))), 1e-300)
-    dev = max((float(np.max(np.abs(lam[a] - np.median(lam[a], axis=0)))) for a in arcs),
-              default=np.nan) / scale
+    dev = (
+        max(
+            (float(np.max(np.abs(lam[a] - np.median(lam[a], axis=0)))) for a in arcs),
+            default=np.nan,
+        )
+        / scale
+    )
     note = f"{len(arcs)} arcs between active no-fly constraints" if np.any(active) else ""
-    return Check("spatial_costates", "(3-38)", dev, tolerance, int(sum(a.size for a in arcs)),
-                 note)
+    return Check("spatial_costates", "(3-38)", dev, tolerance, int(sum(a.size for a in arcs)), note)
 
 
-def check_hamiltonian(h: FloatArray, running: FloatArray, target: float | None,
-                      tolerance: float) -> Check:
+def check_hamiltonian(
+    h: FloatArray, running: FloatArray, target: float | None, tolerance: float
+) -> Check:
     """(3-50) H constant (target None) or (3-51) H = target for free tf."""
     h = np.asarray(h, float)
     ref = float(np.mean(h)) if target is None else target
     scale = max(abs(ref), float(np.max(np.abs(running))), 1e-300)
     eq = "(3-50)" if target is None else "(3-51)"
-    return Check("hamiltonian", eq, float(np.max(np.abs(h - ref))) / scale, tolerance, h.size,
-                 "H constant" if target is None else f"H = {ref:.3g}")
+    return Check(
+        "hamiltonian",
+        eq,
+        float(np.max(np.abs(h - ref))) / scale,
+        tolerance,
+        h.size,
+        "H constant" if target is None else f"H = {ref:.3g}",
+    )
 
 
 def control_law_thrust(problem: DockingProblem, costates: FloatArray, tf: float) -> FloatArray:
@@ -171,12 +196,22 @@ def control_law_thrust(problem: DockingProblem, costates: FloatArray, tf: float)
     veh = problem.vehicle
     inertia = np.array([veh.mass_surge_kg, veh.mass_heave_kg, veh.inertia_yaw_kg_m2])
     lam = np.asarray(costates, float)[:, 4:7]
-    return (-tf * problem.limits.surge_thrust_n ** 2 * lam
-            / (2.0 * inertia[None, :] * problem.objective.energy_weight))
+    return (
+        -tf
+        * problem.limits.surge_thrust_n**2
+        * lam
+        / (2.0 * inertia[None, :] * problem.objective.energy_weight)
+    )
 
 
-def check_control_law(problem: DockingProblem, thrust: FloatArray, costates: FloatArray,
-                      tf: float, tolerance: float, rates: FloatArray | None = None) -> Check:
+def check_control_law(
+    problem: DockingProblem,
+    thrust: FloatArray,
+    costates: FloatArray,
+    tf: float,
+    tolerance: float,
+    rates: FloatArray | None = None,
+) -> Check:
     """The control law where no bound is active: (3-41)/(3-44) for energy objectives (on the
     singular arcs of (4-20) in the 10-state form, i.e. where |v| < 10 % of its bound), and the
     bang-bang law (3-48) T = -T_max sign(lambda) for minimum time (where |lambda| > 1e-3 max)."""
@@ -188,23 +223,46 @@ def check_control_law(problem: DockingProblem, thrust: FloatArray, costates: Flo
         law = -tmax[None, :] * np.sign(lam)
         n = int(np.sum(big))
         dev = float(np.max(np.abs(thrust - law)[big] / np.broadcast_to(tmax, lam.shape)[big]))
-        return Check("control_law", "(3-48)", dev if n else np.nan, tolerance, n,
-                     "bang-bang points (|lambda| > 1e-3 max)")
+        return Check(
+            "control_law",
+            "(3-48)",
+            dev if n else np.nan,
+            tolerance,
+            n,
+            "bang-bang points (|lambda| > 1e-3 max)",
+        )
     free = np.abs(thrust) < (1.0 - ACTIVE_MARGIN) * tmax[None, :]
     if rates is not None:
-        free &= _runs_of(np.abs(rates) < SINGULAR_RATE_FRACTION
-                         * problem.thrust_rate_limits[None, :], SINGULAR_ARC_MIN_POINTS)
+        free &= _runs_of(
+            np.abs(rates) < SINGULAR_RATE_FRACTION * problem.thrust_rate_limits[None, :],
+            SINGULAR_ARC_MIN_POINTS,
+        )
     err = np.abs(thrust - control_law_thrust(problem, costates, tf)) / tmax[None, :]
     n = int(np.sum(free))
     dev = float(np.max(err[free])) if n else np.nan
-    return Check("control_law", "(3-41)/(3-44)", dev, tolerance, n,
-                 "singular-arc points of (4-20)" if rates is not None else
-                 "points with no thrust bound active")
+    return Check(
+        "control_law",
+        "(3-41)/(3-44)",
+        dev,
+        tolerance,
+        n,
+        "singular-arc points of (4-20)"
+        if rates is not None
+        else "points with no thrust bound active",
+    )
 
 
-def post_optimality(problem: DockingProblem, t: FloatArray, x: FloatArray, u: FloatArray,
-                    costates: FloatArray, tf: float, energy_index: float, tolerances: dict[str, float],
-                    path_active: NDArray[np.bool_] | None = None) -> OptimalityReport:
+def post_optimality(
+    problem: DockingProblem,
+    t: FloatArray,
+    x: FloatArray,
+    u: FloatArray,
+    costates: FloatArray,
+    tf: float,
+    energy_index: float,
+    tolerances: dict[str, float],
+    path_active: NDArray[np.bool_] | None = None,
+) -> OptimalityReport:
     """All checks for a solution at its collocation points.
 
     Parameters
@@ -224,11 +282,12 @@ def post_optimality(problem: DockingProblem, t: FloatArray, x: FloatArray, u: Fl
     running = running_cost(problem, thrust.T, tf)
     target = problem.objective.energy_weight * energy_index / tf if problem.free_time else None
     checks = {
-        "spatial_costates": check_spatial_costates(costates, tolerances["spatial_costates"],
-                                                   path_active),
+        "spatial_costates": check_spatial_costates(
+            costates, tolerances["spatial_costates"], path_active
+        ),
         "hamiltonian": check_hamiltonian(h, running, target, tolerances["hamiltonian"]),
-        "control_law": check_control_law(problem, thrust, costates, tf,
-                                         tolerances["control_law"], u if ten else None),
+        "control_law": check_control_law(
+            problem, thrust, costates, tf, tolerances["control_law"], u if ten else None
+        ),
     }
     return OptimalityReport(np.asarray(t, float), np.asarray(costates, float), h, target, checks)
-

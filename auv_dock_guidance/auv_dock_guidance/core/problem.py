@@ -1,4 +1,5 @@
-"""The docking optimal-control problem (3-22)-(3-25), independent of any generator (docs/conventions.md §6)."""
+"""The docking optimal-control problem (3-22)-(3-25), independent of any generator
+(docs/conventions.md §6)."""
 
 from __future__ import annotations
 
@@ -69,23 +70,32 @@ class DockingProblem:
         )
 
     # -- re-targeting (receding horizon) ---------------------------------------------------------
-    def with_start(self, state: NDArray[np.float64], thrust: NDArray[np.float64] | None = None,
-                   arrival_time_s: float | None = None) -> DockingProblem:
+    def with_start(
+        self,
+        state: NDArray[np.float64],
+        thrust: NDArray[np.float64] | None = None,
+        arrival_time_s: float | None = None,
+    ) -> DockingProblem:
         """A copy starting from ``state`` with ``thrust`` (default: equilibrium thrust), optionally
         with a new remaining arrival time."""
         state = np.asarray(state, dtype=float).copy()
         if thrust is None:
             thrust = equilibrium_thrust(state[4], state[5], state[6], self.vehicle)
         tf = self.arrival_time_s if arrival_time_s is None else float(arrival_time_s)
-        return dataclasses.replace(self, start=state, start_thrust=np.asarray(thrust, float).copy(),
-                                   arrival_time_s=tf)
+        return dataclasses.replace(
+            self, start=state, start_thrust=np.asarray(thrust, float).copy(), arrival_time_s=tf
+        )
 
-    def with_dock(self, position: NDArray[np.float64], arrival_heading_rad: float | None = None
-                  ) -> DockingProblem:
+    def with_dock(
+        self, position: NDArray[np.float64], arrival_heading_rad: float | None = None
+    ) -> DockingProblem:
         """A copy with a new dock estimate."""
         heading = self.arrival_heading_rad if arrival_heading_rad is None else arrival_heading_rad
-        return dataclasses.replace(self, dock_position=np.asarray(position, float).copy(),
-                                   arrival_heading_rad=float(heading))
+        return dataclasses.replace(
+            self,
+            dock_position=np.asarray(position, float).copy(),
+            arrival_heading_rad=float(heading),
+        )
 
     # -- boundary conditions ----------------------------------------------------------------------
     @property
@@ -131,7 +141,7 @@ class DockingProblem:
     # -- costs --------------------------------------------------------------------------------------
     def energy_index(self, tf: float, thrust_square_integral: float) -> float:
         """Normalised energy (4-9): J = 1/(tf Tu_max^2) * integral(Tu^2 + Tw^2 + Tr^2) dt."""
-        return thrust_square_integral / (tf * self.limits.surge_thrust_n ** 2)
+        return thrust_square_integral / (tf * self.limits.surge_thrust_n**2)
 
     def objective_value(self, energy_index: float, tf: float) -> float:
         """Weighted time-energy objective: w_E * J (4-9) + w_T * tf / (1 s) ((3-35), (3-36))."""

@@ -33,8 +33,12 @@ from typing import Any, TypeVar
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.lifecycle import (LifecycleNode, LifecyclePublisher, LifecycleState,
-                             TransitionCallbackReturn)
+from rclpy.lifecycle import (
+    LifecycleNode,
+    LifecyclePublisher,
+    LifecycleState,
+    TransitionCallbackReturn,
+)
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 from rclpy.timer import Timer
@@ -47,8 +51,10 @@ __all__ = ["CallbackHealth", "ManagedNode", "NodeStartupError", "StampOrder"]
 F = TypeVar("F", bound=Callable[..., Any])
 
 #: diagnostic_msgs/DiagnosticStatus levels as ints (the message stores them as a byte)
-OK, WARN, ERROR = (int.from_bytes(v, "little") for v in
-                   (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR))
+OK, WARN, ERROR = (
+    int.from_bytes(v, "little")
+    for v in (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
+)
 _NUMBER = re.compile(r"[-+]?\d[\d.eE+-]*")
 
 
@@ -100,8 +106,10 @@ class StampOrder:
             if stamp_s == last:
                 raise ValueError(f"{self.name}: duplicate stamp {stamp_s:.3f} s")
             if stamp_s < last - self.tolerance_s:
-                raise ValueError(f"{self.name}: stamp {stamp_s:.3f} s is older than the last "
-                                 f"one ({last:.3f} s): out of order")
+                raise ValueError(
+                    f"{self.name}: stamp {stamp_s:.3f} s is older than the last "
+                    f"one ({last:.3f} s): out of order"
+                )
         self.last_s = stamp_s if last is None else max(stamp_s, last)
         return restarted
 
@@ -115,19 +123,37 @@ class ManagedNode(LifecycleNode):
     ``namespace``, ``cli_args``, ...).
     """
 
-    def __init__(self, node_name: str, *, log_period_s: float = 5.0,
-                 diagnostics_period_s: float = 1.0, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        node_name: str,
+        *,
+        log_period_s: float = 5.0,
+        diagnostics_period_s: float = 1.0,
+        **kwargs: Any,
+    ) -> None:
         super().__init__(node_name, **kwargs)
-        self.autostart: bool = self.declare_parameter("autostart", True, ParameterDescriptor(
-            description="configure and activate at start (false: wait for ~/change_state)",
-            read_only=True)).value
-        self.frames = topics.Frames(*(
-            self.declare_parameter(f"{key}_frame_id", default, ParameterDescriptor(
-                description=f"frame id of {what}", read_only=True)).value
-            for key, default, what in (
-                ("map", topics.MAP_FRAME, "the world frame (ENU, REP-103)"),
-                ("map_ned", topics.MAP_NED_FRAME, "the world frame in NED (REP-156)"),
-                ("body", topics.BODY_FRAME, "the vehicle body (FLU, REP-103)"))))
+        self.autostart: bool = self.declare_parameter(
+            "autostart",
+            True,
+            ParameterDescriptor(
+                description="configure and activate at start (false: wait for ~/change_state)",
+                read_only=True,
+            ),
+        ).value
+        self.frames = topics.Frames(
+            *(
+                self.declare_parameter(
+                    f"{key}_frame_id",
+                    default,
+                    ParameterDescriptor(description=f"frame id of {what}", read_only=True),
+                ).value
+                for key, default, what in (
+                    ("map", topics.MAP_FRAME, "the world frame (ENU, REP-103)"),
+                    ("map_ned", topics.MAP_NED_FRAME, "the world frame in NED (REP-156)"),
+                    ("body", topics.BODY_FRAME, "the vehicle body (FLU, REP-103)"),
+                )
+            )
+        )
         self.health = CallbackHealth()
         self._log_period_s = log_period_s
         self._last_log: dict[tuple[str, str], tuple[float, int]] = {}
@@ -138,9 +164,11 @@ class ManagedNode(LifecycleNode):
         self._starting = False
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(diagnostics_period_s,
-                          self.guarded("diagnostics", self.publish_diagnostics, always=True),
-                          clock=self._steady)
+        self.create_timer(
+            diagnostics_period_s,
+            self.guarded("diagnostics", self.publish_diagnostics, always=True),
+            clock=self._steady,
+        )
 
     # -- lifecycle -------------------------------------------------------------------------------
     @property
@@ -159,18 +187,20 @@ class ManagedNode(LifecycleNode):
         if not self.autostart:
             self.get_logger().info("autostart is false: waiting for ~/change_state")
             return
-        for name, trigger in (("configure", self.trigger_configure),
-                              ("activate", self.trigger_activate)):
-            self._starting = True   # start() raises the failure: the console entry reports it
+        for name, trigger in (
+            ("configure", self.trigger_configure),
+            ("activate", self.trigger_activate),
+        ):
+            self._starting = True  # start() raises the failure: the console entry reports it
             try:
                 result = trigger()
             finally:
                 self._starting = False
             if result != TransitionCallbackReturn.SUCCESS:
                 # from the transition's exception: the console entry maps bad input to exit 2
-                raise NodeStartupError(f"{self.get_name()}: {name} failed: "
-                                       f"{self.transition_error or 'see the log'}"
-                                       ) from self.transition_exception
+                raise NodeStartupError(
+                    f"{self.get_name()}: {name} failed: {self.transition_error or 'see the log'}"
+                ) from self.transition_exception
 
     def configure(self) -> None:
         """Build solvers and create the topic endpoints (raise to fail the transition)."""
@@ -200,15 +230,19 @@ class ManagedNode(LifecycleNode):
                 raise TypeError(f"cannot release {endpoint!r}")
         endpoints.clear()
 
-    def _transition(self, name: str, body: Callable[[], None],
-                    parent: Callable[[LifecycleState], TransitionCallbackReturn],
-                    state: LifecycleState) -> TransitionCallbackReturn:
+    def _transition(
+        self,
+        name: str,
+        body: Callable[[], None],
+        parent: Callable[[LifecycleState], TransitionCallbackReturn],
+        state: LifecycleState,
+    ) -> TransitionCallbackReturn:
         try:
             body()
-        except Exception as err:  # the transition fails; rclpy would swallow it silently
+        except Exception as err:  # noqa: BLE001 - the transition fails; rclpy would swallow it silently
             self.transition_exception = err
             self.transition_error = f"{type(err).__name__}: {err}"
-            if not self._starting:    # driven by ~/change_state: the log is where it shows
+            if not self._starting:  # driven by ~/change_state: the log is where it shows
                 self.get_logger().error(f"{name} failed: {self.transition_error}")
             return TransitionCallbackReturn.FAILURE
         return parent(state)
@@ -217,17 +251,19 @@ class ManagedNode(LifecycleNode):
         return self._transition("configure", self.configure, super().on_configure, state)
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        result = super().on_activate(state)   # enables the lifecycle publishers first
+        result = super().on_activate(state)  # enables the lifecycle publishers first
 
         def body() -> None:
             self._active = True
             self.activate()
+
         return self._transition("activate", body, lambda _: result, state)
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         def body() -> None:
             self._active = False
             self.deactivate()
+
         return self._transition("deactivate", body, super().on_deactivate, state)
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -273,9 +309,14 @@ class ManagedNode(LifecycleNode):
                 health.errors[source] += 1
                 health.last_error = f"{source}: {type(err).__name__}: {err}"
                 first = health.errors[source] == 1
-                self._log("error", source, "error", f"unexpected error in {source}: "
-                          f"{type(err).__name__}: {err}"
-                          + ("\n" + traceback.format_exc() if first else ""))
+                self._log(
+                    "error",
+                    source,
+                    "error",
+                    f"unexpected error in {source}: "
+                    f"{type(err).__name__}: {err}"
+                    + ("\n" + traceback.format_exc() if first else ""),
+                )
                 return None
             health.handled[source] += 1
             return result
@@ -318,12 +359,21 @@ class ManagedNode(LifecycleNode):
             level, message = max(level, WARN), message or f"lifecycle state {state}"
         if h.total_errors:
             level = max(level, WARN)
-        common = {"lifecycle_state": state, "rejected": h.total_rejected,
-                  "callback_errors": h.total_errors,
-                  **{f"rejected.{k}": v for k, v in sorted(h.rejected.items())},
-                  **{f"errors.{k}": v for k, v in sorted(h.errors.items())},
-                  "last_rejection": h.last_rejection, "last_error": h.last_error}
-        status = diagnostic_status(self.get_fully_qualified_name(), self.get_fully_qualified_name(),
-                                   level, message or "ok", {**values, **common})
+        common = {
+            "lifecycle_state": state,
+            "rejected": h.total_rejected,
+            "callback_errors": h.total_errors,
+            **{f"rejected.{k}": v for k, v in sorted(h.rejected.items())},
+            **{f"errors.{k}": v for k, v in sorted(h.errors.items())},
+            "last_rejection": h.last_rejection,
+            "last_error": h.last_error,
+        }
+        status = diagnostic_status(
+            self.get_fully_qualified_name(),
+            self.get_fully_qualified_name(),
+            level,
+            message or "ok",
+            {**values, **common},
+        )
         now = self.get_clock().now().nanoseconds * 1e-9
         self._diagnostics_pub.publish(diagnostic_array(now, [status]))

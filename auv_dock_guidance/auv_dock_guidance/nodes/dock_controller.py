@@ -54,23 +54,38 @@ SECTION = f"{NODE_NAME}.ros__parameters"
 class DockControllerNodeSettings:
     """Node-level parameters of ``dock_controller``."""
 
-    scenario: str = field(default="s5", metadata={
-        "description": "scenario name or path: vehicle model, actuator limits and the current the "
-                       "plans assume (the controller removes it from the odometry's velocity)"})
-    lead_from_vehicle: bool = field(default=True, metadata={
-        "description": "actuator_lag_s := the scenario vehicle's thruster time constant (its "
-                       "file's actuators: section; as the SITL's controller_knows_thruster_lag)"})
+    scenario: str = field(
+        default="s5",
+        metadata={
+            "description": "scenario name or path: vehicle model, actuator limits and the current the "
+            "plans assume (the controller removes it from the odometry's velocity)"
+        },
+    )
+    lead_from_vehicle: bool = field(
+        default=True,
+        metadata={
+            "description": "actuator_lag_s := the scenario vehicle's thruster time constant (its "
+            "file's actuators: section; as the SITL's controller_knows_thruster_lag)"
+        },
+    )
     sensor_qos: topics.SensorQos = topics.sensor_qos_field()
-    watchdog_timeout_s: float = field(default=1.0, metadata={
-        **DURATION_S("positive", max=60.0),
-        "description": "wall time without odometry or without a clock tick after which the safe "
-                       "command is published (s)"})
+    watchdog_timeout_s: float = field(
+        default=1.0,
+        metadata={
+            **DURATION_S("positive", max=60.0),
+            "description": "wall time without odometry or without a clock tick after which the safe "
+            "command is published (s)",
+        },
+    )
 
 
 def config_file(config_dir: Path | None = None) -> Path:
     """``<config_dir>/nodes/dock_controller.yaml``."""
-    return Path(config_dir if config_dir is not None else default_config_dir()) / "nodes" / \
-        f"{NODE_NAME}.yaml"
+    return (
+        Path(config_dir if config_dir is not None else default_config_dir())
+        / "nodes"
+        / f"{NODE_NAME}.yaml"
+    )
 
 
 class DockControllerNode(ManagedNode):
@@ -90,13 +105,16 @@ class DockControllerNode(ManagedNode):
         super().__init__(NODE_NAME, **kwargs)
         source = config_file(config_dir)
         self.node_settings: DockControllerNodeSettings = declare_settings(
-            self, DockControllerNodeSettings(), source, SECTION)
+            self, DockControllerNodeSettings(), source, SECTION
+        )
         settings: ControllerSettings = declare_settings(
-            self, ControllerSettings.load(config_dir), source, SECTION)
+            self, ControllerSettings.load(config_dir), source, SECTION
+        )
         scenario = load_scenario(self.node_settings.scenario, config_dir)
         if self.node_settings.lead_from_vehicle:
             settings = dataclasses.replace(
-                settings, actuator_lag_s=scenario.vehicle.actuators.thruster_time_constant_s)
+                settings, actuator_lag_s=scenario.vehicle.actuators.thruster_time_constant_s
+            )
         self.settings = settings
         self._scenario = scenario
         self._current = np.array([scenario.current_north_m_s, scenario.current_east_m_s, 0.0])
@@ -112,33 +130,49 @@ class DockControllerNode(ManagedNode):
         self._odometry_order = StampOrder("odometry")
         self._endpoints: list = []
         # the thrust command is published in every lifecycle state: inactive, it is the safe one
-        self._thrust_pub = self.create_publisher(WrenchStamped, topics.THRUST_COMMAND,
-                                                 topics.RELIABLE)
+        self._thrust_pub = self.create_publisher(
+            WrenchStamped, topics.THRUST_COMMAND, topics.RELIABLE
+        )
         self.start()
 
     # -- lifecycle --------------------------------------------------------------------------------
     def configure(self) -> None:
         scenario = self._scenario
         self.controller = DockingController(
-            self.settings, scenario.vehicle, scenario.vehicle.actuators.thrust_limits,
-            Current(scenario.current_north_m_s, scenario.current_east_m_s))
+            self.settings,
+            scenario.vehicle,
+            scenario.vehicle.actuators.thrust_limits,
+            Current(scenario.current_north_m_s, scenario.current_east_m_s),
+        )
         self.plan_id = None
-        self._waypoint_pub = self.create_lifecycle_publisher(PointStamped, topics.WAYPOINT,
-                                                             topics.RELIABLE)
+        self._waypoint_pub = self.create_lifecycle_publisher(
+            PointStamped, topics.WAYPOINT, topics.RELIABLE
+        )
         self._active_plan_pub = self.create_lifecycle_publisher(
-            ReferenceTrajectory, topics.ACTIVE_PLAN, topics.LATCHED)
+            ReferenceTrajectory, topics.ACTIVE_PLAN, topics.LATCHED
+        )
         self._endpoints = [
-            self._waypoint_pub, self._active_plan_pub,
-            self.create_subscription(ReferenceTrajectory, topics.TRAJECTORY,
-                                     self.guarded("trajectory", self._on_trajectory),
-                                     topics.LATCHED),
-            self.create_subscription(Odometry, topics.ODOMETRY,
-                                     self.guarded("odometry", self._on_odometry, always=True),
-                                     topics.sensor_qos(self.node_settings.sensor_qos)),
-            self.create_timer(1.0 / self.settings.rate_hz,
-                              self.guarded("control", self._on_timer, always=True)),
-            self.create_timer(0.2, self.guarded("watchdog", self._on_watchdog, always=True),
-                              clock=self._steady)]
+            self._waypoint_pub,
+            self._active_plan_pub,
+            self.create_subscription(
+                ReferenceTrajectory,
+                topics.TRAJECTORY,
+                self.guarded("trajectory", self._on_trajectory),
+                topics.LATCHED,
+            ),
+            self.create_subscription(
+                Odometry,
+                topics.ODOMETRY,
+                self.guarded("odometry", self._on_odometry, always=True),
+                topics.sensor_qos(self.node_settings.sensor_qos),
+            ),
+            self.create_timer(
+                1.0 / self.settings.rate_hz, self.guarded("control", self._on_timer, always=True)
+            ),
+            self.create_timer(
+                0.2, self.guarded("watchdog", self._on_watchdog, always=True), clock=self._steady
+            ),
+        ]
 
     def activate(self) -> None:
         # latch "no plan flown" (plan_id 0, no points): a planner that starts now knows at once
@@ -161,16 +195,19 @@ class DockControllerNode(ManagedNode):
 
     def _on_trajectory(self, msg: ReferenceTrajectory) -> None:
         if msg.status != ReferenceTrajectory.STATUS_OK or msg.plan_id == self.plan_id:
-            self.get_logger().info(f"trajectory {msg.plan_id} ignored (status {msg.status}, "
-                                   f"flying {self.plan_id})")
+            self.get_logger().info(
+                f"trajectory {msg.plan_id} ignored (status {msg.status}, flying {self.plan_id})"
+            )
             return
         t0, t, x, u = conv.msg_to_trajectory(msg)
-        self.controller.set_reference(t, x, u, t0=t0)   # ValueError: rejected, plan kept
+        self.controller.set_reference(t, x, u, t0=t0)  # ValueError: rejected, plan kept
         self.plan_id = int(msg.plan_id)
         self._flying = msg
         self._active_plan_pub.publish(msg)
-        self.get_logger().info(f"flying plan {msg.plan_id} ({msg.method}, {len(t)} points, "
-                               f"start {t0:.2f} s, arrival {t0 + t[-1]:.2f} s)")
+        self.get_logger().info(
+            f"flying plan {msg.plan_id} ({msg.method}, {len(t)} points, "
+            f"start {t0:.2f} s, arrival {t0 + t[-1]:.2f} s)"
+        )
 
     def _on_odometry(self, msg: Odometry) -> None:
         state = conv.odometry_to_state7(msg, self._current)
@@ -194,11 +231,14 @@ class DockControllerNode(ManagedNode):
     def _on_watchdog(self) -> None:
         """The wall-clock watchdog: the sim clock or the odometry stopped."""
         if not self._endpoints or self._state is None:
-            return                        # the mission has not started: nothing has stopped
+            return  # the mission has not started: nothing has stopped
         now = time.monotonic()
         timeout = self.node_settings.watchdog_timeout_s
-        silent = [what for what, last in (("odometry", self._odometry_wall),
-                                          ("clock", self._tick_wall)) if now - last > timeout]
+        silent = [
+            what
+            for what, last in (("odometry", self._odometry_wall), ("clock", self._tick_wall))
+            if now - last > timeout
+        ]
         if not silent:
             return
         reason = f"no {' and no '.join(silent)} for > {timeout:g} s of wall time"
@@ -206,22 +246,31 @@ class DockControllerNode(ManagedNode):
         # stamped with the latest clock: before this node's first tick the last tick time is 0,
         # and a command stamped 0 mid-mission is an out-of-order one to its receivers
         t = max(self._last_t, self._now())
-        command = (self.controller.safe_command(t, state)
-                   if state is not None and np.all(np.isfinite(state)) else _zero_command())
+        command = (
+            self.controller.safe_command(t, state)
+            if state is not None and np.all(np.isfinite(state))
+            else _zero_command()
+        )
         self.watchdog_commands += 1
         self._publish_command(t, command, reason)
 
     def _publish_command(self, t: float, command: ControlCommand, reason: str) -> None:
         self.safe_reason = reason
-        self._thrust_pub.publish(conv.thrust_to_wrench(command.thrust, t,
-                                                       frame_id=self.frames.body))
+        self._thrust_pub.publish(
+            conv.thrust_to_wrench(command.thrust, t, frame_id=self.frames.body)
+        )
         if self.active:
-            self._waypoint_pub.publish(conv.point_stamped_ned(command.waypoint, t,
-                                                              frame_id=self.frames.map))
+            self._waypoint_pub.publish(
+                conv.point_stamped_ned(command.waypoint, t, frame_id=self.frames.map)
+            )
         self.commands_published += 1
         if reason:
-            self._log("warning", "control", "safe",
-                      f"safe command ({self.settings.safe_command}): {reason}")
+            self._log(
+                "warning",
+                "control",
+                "safe",
+                f"safe command ({self.settings.safe_command}): {reason}",
+            )
 
     def compute(self, t: float) -> tuple[ControlCommand, str]:
         """The command at ROS time ``t`` (s) and why it is the safe command ("" if it is not)."""
@@ -234,8 +283,10 @@ class DockControllerNode(ManagedNode):
         if not self.active:
             return self.controller.safe_command(t, state), f"node {self.lifecycle_state}"
         if age > self.settings.odometry_timeout_s:
-            return (self.controller.safe_command(t, state),
-                    f"odometry {age:.2f} s old > {self.settings.odometry_timeout_s:g} s")
+            return (
+                self.controller.safe_command(t, state),
+                f"odometry {age:.2f} s old > {self.settings.odometry_timeout_s:g} s",
+            )
         if not self.controller.has_reference:
             return self.controller.safe_command(t, state), "no plan"
         return self.controller.command(t, state), ""
@@ -243,10 +294,13 @@ class DockControllerNode(ManagedNode):
     # -- diagnostics ------------------------------------------------------------------------------
     def diagnostic_values(self) -> tuple[int, str, dict[str, object]]:
         mode = "tracking" if not self.safe_reason else "safe"
-        values = {"mode": mode, "safe_reason": self.safe_reason,
-                  "plan_id": self.plan_id if self.plan_id is not None else 0,
-                  "commands_published": self.commands_published,
-                  "watchdog_commands": self.watchdog_commands}
+        values = {
+            "mode": mode,
+            "safe_reason": self.safe_reason,
+            "plan_id": self.plan_id if self.plan_id is not None else 0,
+            "commands_published": self.commands_published,
+            "watchdog_commands": self.watchdog_commands,
+        }
         if mode == "safe":
             return WARN, f"safe command: {self.safe_reason}", values
         return OK, "tracking plan", values
@@ -254,8 +308,9 @@ class DockControllerNode(ManagedNode):
 
 def _zero_command(state: np.ndarray | None = None) -> ControlCommand:
     hold = np.zeros(7) if state is None or not np.all(np.isfinite(state)) else state
-    return ControlCommand(thrust=np.zeros(3), waypoint=hold[0:3].copy(), reference_state=hold,
-                          cross_track_m=0.0)
+    return ControlCommand(
+        thrust=np.zeros(3), waypoint=hold[0:3].copy(), reference_state=hold, cross_track_m=0.0
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -38,30 +38,49 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
-from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
-                              ParameterException)
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterException,
+)
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from ..core.config import ConfigError, UnknownNameError, display_path
 
-__all__ = ["EXIT_BAD_INPUT", "StartupFailure", "init_rclpy", "run_node_main", "spin_node",
-           "startup_error_message", "startup_errors"]
+__all__ = [
+    "EXIT_BAD_INPUT",
+    "StartupFailure",
+    "init_rclpy",
+    "run_node_main",
+    "spin_node",
+    "startup_error_message",
+    "startup_errors",
+]
 
 #: Exit status of a node that cannot start because of its input.
 EXIT_BAD_INPUT = 2
 
-_RCL_PARSE = re.compile(r"Couldn't parse (?P<what>[\w ]+?): '(?P<arg>.*?)'\.(?: Error: "
-                        r"(?P<error>.*?))?(?:, at /.*)?$")
+_RCL_PARSE = re.compile(
+    r"Couldn't parse (?P<what>[\w ]+?): '(?P<arg>.*?)'\.(?: Error: "
+    r"(?P<error>.*?))?(?:, at /.*)?$"
+)
 _RCL_LOCATION = re.compile(r", at /\S+:\d+")
-_HINTS = {"parameter override rule": "-p NAME:=VALUE", "remap rule": "-r FROM:=TO",
-          "log level": "--log-level [LOGGER:=]LEVEL"}
-_VALUE = re.compile(r"Invalid parameter value \((?P<value>.*)\) for parameter\. "
-                    r"Reason: (?P<reason>.*): (?P<name>[^:]+)$")
+_HINTS = {
+    "parameter override rule": "-p NAME:=VALUE",
+    "remap rule": "-r FROM:=TO",
+    "log level": "--log-level [LOGGER:=]LEVEL",
+}
+_VALUE = re.compile(
+    r"Invalid parameter value \((?P<value>.*)\) for parameter\. "
+    r"Reason: (?P<reason>.*): (?P<name>[^:]+)$"
+)
 _RANGE = re.compile(r"out of range Min: (?P<lo>\S+), Max: (?P<hi>\S+), value")
-_TYPE = re.compile(r"Trying to set parameter '(?P<name>.*)' to '(?P<value>.*)' of type "
-                   r"'(?P<got>\w+)', expecting type '(?P<want>\w+)'")
+_TYPE = re.compile(
+    r"Trying to set parameter '(?P<name>.*)' to '(?P<value>.*)' of type "
+    r"'(?P<got>\w+)', expecting type '(?P<want>\w+)'"
+)
 
 
 class StartupFailure(RuntimeError):
@@ -84,7 +103,7 @@ def _causes(err: BaseException) -> Iterator[BaseException]:
 
 
 def _rcl_message(text: str) -> str | None:
-    """rcl's argument-parsing failure (``failed to initialize rcl: Couldn't parse ...``) as one
+    """An rcl argument-parsing failure (``failed to initialize rcl: Couldn't parse ...``) as one
     line without its C source locations; None for other rcl errors."""
     text = _one_line(text).removeprefix("failed to initialize rcl: ")
     match = _RCL_PARSE.search(text)
@@ -101,8 +120,9 @@ def _rcl_message(text: str) -> str | None:
     return f"invalid ROS argument {arg!r} ({what}" + (f"; expected {hint}" if hint else "") + ")"
 
 
-def startup_error_message(err: BaseException,
-                          extra: tuple[type[BaseException], ...] = ()) -> str | None:
+def startup_error_message(
+    err: BaseException, extra: tuple[type[BaseException], ...] = ()
+) -> str | None:
     """The one-line message for a node start-up error, or None if ``err`` is not one.
 
     Recognised (in ``err`` or its chain of causes): :class:`ConfigError` (with
@@ -113,9 +133,11 @@ def startup_error_message(err: BaseException,
     """
     for cause in _causes(err):
         if isinstance(cause, UnknownNameError):
-            return (f"parameter {cause.kind} = {cause.name!r} names no {cause.kind} in "
-                    f"{display_path(cause.directory)} (available: "
-                    f"{', '.join(cause.available) or 'none'})")
+            return (
+                f"parameter {cause.kind} = {cause.name!r} names no {cause.kind} in "
+                f"{display_path(cause.directory)} (available: "
+                f"{', '.join(cause.available) or 'none'})"
+            )
         if isinstance(cause, ConfigError):
             return _one_line(str(cause))
         if isinstance(cause, InvalidParameterValueException):
@@ -125,15 +147,18 @@ def startup_error_message(err: BaseException,
             name, value, reason = match["name"], match["value"], match["reason"]
             limits = _RANGE.search(reason)
             if limits:
-                return (f"parameter {name} = {value} is out of range "
-                        f"[{limits['lo']}, {limits['hi']}]")
+                return (
+                    f"parameter {name} = {value} is out of range [{limits['lo']}, {limits['hi']}]"
+                )
             return f"parameter {name} = {value} is invalid: {reason}"
         if isinstance(cause, InvalidParameterTypeException):
             match = _TYPE.search(_one_line(str(cause)))
             if match is None:
                 return _one_line(str(cause))
-            return (f"parameter {match['name']} = {match['value']!r} has type {match['got']}, "
-                    f"expected {match['want']}")
+            return (
+                f"parameter {match['name']} = {match['value']!r} has type {match['got']}, "
+                f"expected {match['want']}"
+            )
         if isinstance(cause, ParameterException):
             return _one_line(str(cause))
         if isinstance(cause, _rclpy.UnknownROSArgsError):
@@ -158,8 +183,9 @@ def _program(argv: Sequence[str] | None) -> str:
 
 
 @contextmanager
-def startup_errors(program: str | None = None,
-                   extra: tuple[type[BaseException], ...] = ()) -> Iterator[None]:
+def startup_errors(
+    program: str | None = None, extra: tuple[type[BaseException], ...] = ()
+) -> Iterator[None]:
     """Map start-up errors raised in the block to one stderr line and ``SystemExit(2)``.
 
     ``program`` (default: the script name, ``sys.argv[0]``) starts the line; ``extra`` adds
@@ -226,6 +252,7 @@ def _recording_transitions(node: Node) -> list[BaseException]:
             except Exception as err:
                 raised.append(err)
                 raise
+
         return run
 
     for state_id, callback in list(callbacks.items()):
@@ -243,11 +270,16 @@ def _transition(node: Node, name: str, raised: list[BaseException]) -> None:
         raise StartupFailure(f"{node.get_name()}: {name} failed") from cause
 
 
-def run_node_main(make_node: Callable[[], Node], argv: Sequence[str] | None = None, *,
-                  executor: Callable[[], Executor] = SingleThreadedExecutor,
-                  transitions: Sequence[str] = (), program: str | None = None,
-                  run: Callable[[Node, Executor], None] | None = None,
-                  extra_errors: tuple[type[BaseException], ...] = ()) -> int:
+def run_node_main(
+    make_node: Callable[[], Node],
+    argv: Sequence[str] | None = None,
+    *,
+    executor: Callable[[], Executor] = SingleThreadedExecutor,
+    transitions: Sequence[str] = (),
+    program: str | None = None,
+    run: Callable[[Node, Executor], None] | None = None,
+    extra_errors: tuple[type[BaseException], ...] = (),
+) -> int:
     """The main of a node console script.
 
     ``rclpy.init`` from ``argv`` (default ``sys.argv``); ``node = make_node()``; the lifecycle
@@ -298,8 +330,11 @@ def run_node_main(make_node: Callable[[], Node], argv: Sequence[str] | None = No
     return 0
 
 
-def spin_node(make_node: Callable[[], Node], argv: Sequence[str] | None = None,
-              executor: Callable[[], Executor] = SingleThreadedExecutor) -> int:
+def spin_node(
+    make_node: Callable[[], Node],
+    argv: Sequence[str] | None = None,
+    executor: Callable[[], Executor] = SingleThreadedExecutor,
+) -> int:
     """Run the node ``make_node()`` builds on ``executor()`` (see :func:`run_node_main`);
     returns 0, or 2 after a one-line start-up error."""
     return run_node_main(make_node, argv, executor=executor)

@@ -38,10 +38,9 @@ import numbers
 from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
-
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Vector3
+from numpy.typing import ArrayLike, NDArray
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -80,12 +79,21 @@ DELETE_ALL_ID = -1
 FUNNEL_RING_SEGMENTS = 32
 FUNNEL_GENERATORS = 8
 
-_LEVELS = {int.from_bytes(v, "little") for v in (DiagnosticStatus.OK, DiagnosticStatus.WARN,
-                                                 DiagnosticStatus.ERROR, DiagnosticStatus.STALE)}
-_COLORS = {NS_FUNNEL: ColorRGBA(r=1.0, g=0.55, b=0.0, a=1.0),
-           NS_FUNNEL_AXIS: ColorRGBA(r=1.0, g=0.85, b=0.0, a=1.0),
-           NS_NO_FLY_ZONES: ColorRGBA(r=0.9, g=0.1, b=0.1, a=0.35),
-           NS_PLAN: ColorRGBA(r=0.1, g=0.8, b=0.2, a=1.0)}
+_LEVELS = {
+    int.from_bytes(v, "little")
+    for v in (
+        DiagnosticStatus.OK,
+        DiagnosticStatus.WARN,
+        DiagnosticStatus.ERROR,
+        DiagnosticStatus.STALE,
+    )
+}
+_COLORS = {
+    NS_FUNNEL: ColorRGBA(r=1.0, g=0.55, b=0.0, a=1.0),
+    NS_FUNNEL_AXIS: ColorRGBA(r=1.0, g=0.85, b=0.0, a=1.0),
+    NS_NO_FLY_ZONES: ColorRGBA(r=0.9, g=0.1, b=0.1, a=0.35),
+    NS_PLAN: ColorRGBA(r=0.1, g=0.8, b=0.2, a=1.0),
+}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -110,8 +118,9 @@ def format_value(value: object) -> str:
     return str(value)
 
 
-def diagnostic_status(name: str, hardware_id: str, level: int, message: str,
-                      values: Mapping[str, object]) -> DiagnosticStatus:
+def diagnostic_status(
+    name: str, hardware_id: str, level: int, message: str, values: Mapping[str, object]
+) -> DiagnosticStatus:
     """``diagnostic_msgs/DiagnosticStatus`` with ``values`` as KeyValue pairs in their order,
     formatted by :func:`format_value`.
 
@@ -123,10 +132,13 @@ def diagnostic_status(name: str, hardware_id: str, level: int, message: str,
     code = int.from_bytes(level, "little") if isinstance(level, bytes) else int(level)
     if code not in _LEVELS:
         raise ValueError(f"diagnostic level must be one of {sorted(_LEVELS)}, got {level!r}")
-    return DiagnosticStatus(level=bytes([code]), name=name, hardware_id=hardware_id,
-                            message=message,
-                            values=[KeyValue(key=str(k), value=format_value(v))
-                                    for k, v in values.items()])
+    return DiagnosticStatus(
+        level=bytes([code]),
+        name=name,
+        hardware_id=hardware_id,
+        message=message,
+        values=[KeyValue(key=str(k), value=format_value(v)) for k, v in values.items()],
+    )
 
 
 def diagnostic_array(stamp_s: float, statuses: Iterable[DiagnosticStatus]) -> DiagnosticArray:
@@ -167,25 +179,33 @@ def _funnel_points(position: Array, heading_rad: float, station: StationParams) 
         ends = ring(centre, radius, segments)
         pairs.extend(p for k in range(FUNNEL_RING_SEGMENTS) for p in (ends[k], ends[k + 1]))
     spokes = np.linspace(0.0, 2.0 * math.pi, FUNNEL_GENERATORS, endpoint=False)
-    for a, b in zip(ring(position, station.mouth_radius_m, spokes),
-                    ring(throat, station.throat_radius_m, spokes)):
+    for a, b in zip(
+        ring(position, station.mouth_radius_m, spokes),
+        ring(throat, station.throat_radius_m, spokes),
+    ):
         pairs.extend((a, b))
     return [_point(p) for p in pairs]
 
 
 def _marker(header: Header, ns: str, marker_id: int, kind: int) -> Marker:
-    return Marker(header=header, ns=ns, id=marker_id, type=kind, action=Marker.ADD,
-                  color=_COLORS[ns])
+    return Marker(
+        header=header, ns=ns, id=marker_id, type=kind, action=Marker.ADD, color=_COLORS[ns]
+    )
 
 
-def scene_markers(stamp_s: float, frame_id: str, *,
-                  station: StationParams | None = None,
-                  station_position_ned: Sequence[float] | None = None,
-                  station_heading_rad: float | None = None,
-                  no_fly_zones: Sequence[NoFlyZone] = (),
-                  plan_positions_ned: ArrayLike | None = None,
-                  previous: MarkerArray | None = None,
-                  axis_length_m: float = 3.0, line_width_m: float = 0.1) -> MarkerArray:
+def scene_markers(
+    stamp_s: float,
+    frame_id: str,
+    *,
+    station: StationParams | None = None,
+    station_position_ned: Sequence[float] | None = None,
+    station_heading_rad: float | None = None,
+    no_fly_zones: Sequence[NoFlyZone] = (),
+    plan_positions_ned: ArrayLike | None = None,
+    previous: MarkerArray | None = None,
+    axis_length_m: float = 3.0,
+    line_width_m: float = 0.1,
+) -> MarkerArray:
     """The docking scene as a MarkerArray in ``frame_id`` (the map frame, ENU) stamped
     ``stamp_s`` (s) (module docstring).
 
@@ -210,13 +230,13 @@ def scene_markers(stamp_s: float, frame_id: str, *,
         Non-finite inputs, or a non-positive axis length or line width.
     """
     if not (axis_length_m > 0.0 and line_width_m > 0.0):
-        raise ValueError(f"need axis_length_m > 0 and line_width_m > 0, got {axis_length_m}, "
-                         f"{line_width_m}")
+        raise ValueError(
+            f"need axis_length_m > 0 and line_width_m > 0, got {axis_length_m}, {line_width_m}"
+        )
     header = Header(stamp=seconds_to_time(stamp_s), frame_id=frame_id)
     drawn: dict[str, list[Marker]] = {ns: [] for ns in SCENE_NAMESPACES}
 
-    if station is not None and station_position_ned is not None and \
-            station_heading_rad is not None:
+    if station is not None and station_position_ned is not None and station_heading_rad is not None:
         position = _finite("station position", station_position_ned).reshape(3)
         heading = float(_finite("station heading", station_heading_rad))
         funnel = _marker(header, NS_FUNNEL, 0, Marker.LINE_LIST)
@@ -253,8 +273,7 @@ def scene_markers(stamp_s: float, frame_id: str, *,
     for ns in SCENE_NAMESPACES:
         ids = [m.id for m in drawn[ns]]
         if before is None or before.get(ns, []) != ids:
-            markers.append(Marker(header=header, ns=ns, id=DELETE_ALL_ID,
-                                  action=Marker.DELETEALL))
+            markers.append(Marker(header=header, ns=ns, id=DELETE_ALL_ID, action=Marker.DELETEALL))
         markers.extend(drawn[ns])
     return MarkerArray(markers=markers)
 

@@ -18,14 +18,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from rclpy.qos import (QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile,
-                       QoSReliabilityPolicy)
+from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 #: Reliable and latched: a subscriber that joins (or re-joins) late still gets the last message
 #: (plans, zones, the station estimate, the docking report). Publishers and subscribers of these
 #: topics both use it, so the latching holds end to end.
-LATCHED = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
-                     durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED = QoSProfile(
+    depth=1,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
 #: Reliable, volatile: the streams this project publishes (odometry, commands, fixes, status).
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
 
@@ -42,47 +44,69 @@ def sensor_qos(reliability: SensorQos = "best_effort", depth: int = 50) -> QoSPr
     dropped by the queue. With a depth N, DDS overwrites the oldest of a full queue without
     telling the node.
     """
-    policy = {"best_effort": QoSReliabilityPolicy.BEST_EFFORT,
-              "reliable": QoSReliabilityPolicy.RELIABLE}[reliability]
+    policy = {
+        "best_effort": QoSReliabilityPolicy.BEST_EFFORT,
+        "reliable": QoSReliabilityPolicy.RELIABLE,
+    }[reliability]
     if depth == 0:
-        return QoSProfile(history=QoSHistoryPolicy.KEEP_ALL, reliability=policy,
-                          durability=QoSDurabilityPolicy.VOLATILE)
-    return QoSProfile(history=QoSHistoryPolicy.KEEP_LAST, depth=depth, reliability=policy,
-                      durability=QoSDurabilityPolicy.VOLATILE)
+        return QoSProfile(
+            history=QoSHistoryPolicy.KEEP_ALL,
+            reliability=policy,
+            durability=QoSDurabilityPolicy.VOLATILE,
+        )
+    return QoSProfile(
+        history=QoSHistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=policy,
+        durability=QoSDurabilityPolicy.VOLATILE,
+    )
 
 
 def sensor_qos_field() -> Any:
     """The ``sensor_qos`` field of a node's settings dataclass (default ``best_effort``)."""
-    return field(default="best_effort", metadata={
-        "description": "odometry and USBL subscriptions: best_effort (matches reliable and "
-                       "best-effort drivers) or reliable (reliable publishers only)"})
+    return field(
+        default="best_effort",
+        metadata={
+            "description": "odometry and USBL subscriptions: best_effort (matches reliable and "
+            "best-effort drivers) or reliable (reliable publishers only)"
+        },
+    )
 
 
-CLOCK = "/clock"                                 # rosgraph_msgs/Clock (vehicle_sim)
-DIAGNOSTICS = "/diagnostics"                     # diagnostic_msgs/DiagnosticArray (every node;
-                                                 #   absolute, as diagnostic aggregators expect)
-ODOMETRY = "auv/odometry"                        # nav_msgs/Odometry, navigation estimate (noisy)
-ODOMETRY_TRUTH = "auv/odometry/ground_truth"     # nav_msgs/Odometry (vehicle_sim only)
-USBL_FIX = "auv/usbl_fix"                        # auv_dock_msgs/UsblFix
-THRUST_COMMAND = "auv/thrust_command"            # geometry_msgs/WrenchStamped, body FLU
-DOCK_ESTIMATE = "dock/pose_estimate"             # geometry_msgs/PoseWithCovarianceStamped, map
-TRAJECTORY = "planner/trajectory"                # auv_dock_msgs/ReferenceTrajectory (NED)
-PLANNED_PATH = "planner/path"                    # nav_msgs/Path, map (for viewers)
-PLANNER_STATUS = "planner/status"                # auv_dock_msgs/PlannerStatus
-NO_FLY_ZONES = "planner/no_fly_zones"            # auv_dock_msgs/NoFlyZoneArray (NED)
-SCENE_MARKERS = "planner/markers"                # visualization_msgs/MarkerArray, map (viewers)
-ACTIVE_PLAN = "controller/active_plan"           # auv_dock_msgs/ReferenceTrajectory: the plan
-                                                 #   flown (latched; a restarted planner resumes)
-WAYPOINT = "controller/waypoint"                 # geometry_msgs/PointStamped, map
-DOCKING_REPORT = "auv/docking_report"            # auv_dock_msgs/DockingReport
+CLOCK = "/clock"  # rosgraph_msgs/Clock (vehicle_sim)
+DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray (every node;
+#   absolute, as diagnostic aggregators expect)
+ODOMETRY = "auv/odometry"  # nav_msgs/Odometry, navigation estimate (noisy)
+ODOMETRY_TRUTH = "auv/odometry/ground_truth"  # nav_msgs/Odometry (vehicle_sim only)
+USBL_FIX = "auv/usbl_fix"  # auv_dock_msgs/UsblFix
+THRUST_COMMAND = "auv/thrust_command"  # geometry_msgs/WrenchStamped, body FLU
+DOCK_ESTIMATE = "dock/pose_estimate"  # geometry_msgs/PoseWithCovarianceStamped, map
+TRAJECTORY = "planner/trajectory"  # auv_dock_msgs/ReferenceTrajectory (NED)
+PLANNED_PATH = "planner/path"  # nav_msgs/Path, map (for viewers)
+PLANNER_STATUS = "planner/status"  # auv_dock_msgs/PlannerStatus
+NO_FLY_ZONES = "planner/no_fly_zones"  # auv_dock_msgs/NoFlyZoneArray (NED)
+SCENE_MARKERS = "planner/markers"  # visualization_msgs/MarkerArray, map (viewers)
+ACTIVE_PLAN = "controller/active_plan"  # auv_dock_msgs/ReferenceTrajectory: the plan
+#   flown (latched; a restarted planner resumes)
+WAYPOINT = "controller/waypoint"  # geometry_msgs/PointStamped, map
+DOCKING_REPORT = "auv/docking_report"  # auv_dock_msgs/DockingReport
 
 #: The topics whose publishers latch (TRANSIENT_LOCAL).
-LATCHED_TOPICS = frozenset({DOCK_ESTIMATE, TRAJECTORY, PLANNED_PATH, NO_FLY_ZONES, SCENE_MARKERS,
-                            ACTIVE_PLAN, DOCKING_REPORT})
+LATCHED_TOPICS = frozenset(
+    {
+        DOCK_ESTIMATE,
+        TRAJECTORY,
+        PLANNED_PATH,
+        NO_FLY_ZONES,
+        SCENE_MARKERS,
+        ACTIVE_PLAN,
+        DOCKING_REPORT,
+    }
+)
 
-MAP_FRAME = "map"            # ENU
-MAP_NED_FRAME = "map_ned"    # NED (REP-156)
-BODY_FRAME = "base_link"     # FLU
+MAP_FRAME = "map"  # ENU
+MAP_NED_FRAME = "map_ned"  # NED (REP-156)
+BODY_FRAME = "base_link"  # FLU
 
 
 @dataclass(frozen=True)

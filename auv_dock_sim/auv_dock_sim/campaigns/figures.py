@@ -23,10 +23,12 @@ import numpy as np  # noqa: E402
 
 __all__ = ["plot_summary", "plot_trials"]
 
-_PANELS = (("position_error_m", "(a) final position error [m]", "position_m"),
-           ("heading_error_deg", "(b) final heading error [deg]", "heading_deg"),
-           ("es_percent", "(c) energy saving ES [%]", None),
-           ("solve_time_s", "(d) solve time [s]", None))
+_PANELS = (
+    ("position_error_m", "(a) final position error [m]", "position_m"),
+    ("heading_error_deg", "(b) final heading error [deg]", "heading_deg"),
+    ("es_percent", "(c) energy saving ES [%]", None),
+    ("solve_time_s", "(d) solve time [s]", None),
+)
 _OK, _FAIL = "tab:blue", "tab:red"
 
 
@@ -47,8 +49,9 @@ def plot_summary(summaries: Sequence[dict[str, Any]], path: Path) -> Path:
         for j, method in enumerate(methods):
             xs, means, stds = [], [], []
             for i, test in enumerate(tests):
-                s = next((s for s in summaries if s["test"] == test and s["method"] == method),
-                         None)
+                s = next(
+                    (s for s in summaries if s["test"] == test and s["method"] == method), None
+                )
                 if s is None:
                     continue
                 m = s[_metric(s, key)]
@@ -66,15 +69,19 @@ def plot_summary(summaries: Sequence[dict[str, Any]], path: Path) -> Path:
             if tol is not None:
                 ax.axhline(tol, color=_FAIL, linestyle="--", linewidth=1, label="tolerance")
         spread = [s[key]["mean"] for s in summaries if key == "solve_time_s" and s[key]["mean"]]
-        if spread and max(spread) > 30.0 * min(spread):   # methods orders of magnitude apart
+        if spread and max(spread) > 30.0 * min(spread):  # methods orders of magnitude apart
             ax.set_yscale("log")
         ax.set_xticks(range(len(tests)), tests)
         ax.set_title(label, fontsize=10)
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.suptitle("Monte Carlo campaigns: mean (bars) and standard deviation (lines); "
-                 + ", ".join(f"{s['test']}/{s['method']}: {s['docked']}/{s['trials']} docked"
-                             for s in summaries), fontsize=9)
+    fig.suptitle(
+        "Monte Carlo campaigns: mean (bars) and standard deviation (lines); "
+        + ", ".join(
+            f"{s['test']}/{s['method']}: {s['docked']}/{s['trials']} docked" for s in summaries
+        ),
+        fontsize=9,
+    )
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
@@ -91,16 +98,25 @@ def plot_trials(records: Sequence[dict[str, Any]], summary: dict[str, Any], path
     flat = axes.ravel()
     tol = summary.get("tolerances") or {}
     es_key = _metric(summary, "es_percent")
-    panels = [_PANELS[0], _PANELS[1],
-              (es_key, _PANELS[2][1] if es_key == "es_percent" else "(c) cost J", None),
-              _PANELS[3],
-              ("J", "(e) cost J", None) if es_key != "J"
-              else ("trial_wall_time_s", "(e) trial wall time [s]", None)]
+    panels = [
+        _PANELS[0],
+        _PANELS[1],
+        (es_key, _PANELS[2][1] if es_key == "es_percent" else "(c) cost J", None),
+        _PANELS[3],
+        ("J", "(e) cost J", None)
+        if es_key != "J"
+        else ("trial_wall_time_s", "(e) trial wall time [s]", None),
+    ]
     for ax, (key, title, tol_key) in zip(flat, panels):
         ok, bad = _values(records, key, True), _values(records, key, False)
         if ok or bad:
-            ax.hist([ok, bad], bins=25, stacked=True, color=[_OK, _FAIL],
-                    label=[f"docked ({len(ok)})", f"not docked ({len(bad)})"])
+            ax.hist(
+                [ok, bad],
+                bins=25,
+                stacked=True,
+                color=[_OK, _FAIL],
+                label=[f"docked ({len(ok)})", f"not docked ({len(bad)})"],
+            )
         if tol_key is not None and tol_key in tol:
             ax.axvline(tol[tol_key], color=_FAIL, linestyle="--", linewidth=1, label="tolerance")
         ax.set_title(title, fontsize=10)
@@ -108,26 +124,46 @@ def plot_trials(records: Sequence[dict[str, Any]], summary: dict[str, Any], path
         ax.grid(alpha=0.3)
     flat[0].legend(fontsize=8)
     ax = flat[5]
-    for docked, colour, marker, name in ((True, _OK, "o", "docked"),
-                                          (False, _FAIL, "x", "not docked")):
-        pts = [(r["position_error_m"], r["heading_error_deg"]) for r in records
-               if bool(r.get("docked")) == docked and r.get("position_error_m") is not None]
+    for docked, colour, marker, name in (
+        (True, _OK, "o", "docked"),
+        (False, _FAIL, "x", "not docked"),
+    ):
+        pts = [
+            (r["position_error_m"], r["heading_error_deg"])
+            for r in records
+            if bool(r.get("docked")) == docked and r.get("position_error_m") is not None
+        ]
         if pts:
             p = np.array(pts)
-            ax.scatter(p[:, 0], p[:, 1], s=14 if docked else 40, c=colour, marker=marker,
-                       label=f"{name} ({len(pts)})")
+            ax.scatter(
+                p[:, 0],
+                p[:, 1],
+                s=14 if docked else 40,
+                c=colour,
+                marker=marker,
+                label=f"{name} ({len(pts)})",
+            )
     if "position_m" in tol and "heading_deg" in tol:
-        ax.plot([0, tol["position_m"], tol["position_m"]], [tol["heading_deg"]] * 2 + [0],
-                color=_FAIL, linestyle="--", linewidth=1, label="tolerance (3-52)")
+        ax.plot(
+            [0, tol["position_m"], tol["position_m"]],
+            [tol["heading_deg"]] * 2 + [0],
+            color=_FAIL,
+            linestyle="--",
+            linewidth=1,
+            label="tolerance (3-52)",
+        )
     ax.set_xlabel("position error [m]")
     ax.set_ylabel("heading error [deg]")
     ax.set_title("(f) arrival errors per trial", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     raised = summary.get("errors", 0)
-    fig.suptitle(f"{summary['test']} / {summary['method']} on {summary['scenario']}: "
-                 f"{summary['docked']}/{summary['trials']} docked"
-                 + (f", {raised} raised (no errors to plot)" if raised else ""), fontsize=11)
+    fig.suptitle(
+        f"{summary['test']} / {summary['method']} on {summary['scenario']}: "
+        f"{summary['docked']}/{summary['trials']} docked"
+        + (f", {raised} raised (no errors to plot)" if raised else ""),
+        fontsize=11,
+    )
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)

@@ -42,8 +42,10 @@ def load_campaign(directory: Path) -> tuple[dict[str, Any], list[dict[str, Any]]
 def stats(values: Sequence[float | None], with_max: bool = False) -> dict[str, Any]:
     """``{mean, std[, max], n}`` of the finite values (None entries and NaN skipped)."""
     v = np.array([x for x in values if x is not None and math.isfinite(x)], dtype=float)
-    out: dict[str, Any] = {"mean": float(v.mean()) if v.size else None,
-                           "std": float(v.std(ddof=1)) if v.size > 1 else None}
+    out: dict[str, Any] = {
+        "mean": float(v.mean()) if v.size else None,
+        "std": float(v.std(ddof=1)) if v.size > 1 else None,
+    }
     if with_max:
         out["max"] = float(v.max()) if v.size else None
     out["n"] = int(v.size)
@@ -52,13 +54,20 @@ def stats(values: Sequence[float | None], with_max: bool = False) -> dict[str, A
 
 def _failure(r: dict[str, Any]) -> dict[str, Any]:
     reason = r.get("message", "")
-    return {"id": r["id"], "index": r["index"], "status": r.get("status"), "reason": reason,
-            "position_error_m": r.get("position_error_m"),
-            "heading_error_deg": r.get("heading_error_deg"), "draw": r.get("draw")}
+    return {
+        "id": r["id"],
+        "index": r["index"],
+        "status": r.get("status"),
+        "reason": reason,
+        "position_error_m": r.get("position_error_m"),
+        "heading_error_deg": r.get("heading_error_deg"),
+        "draw": r.get("draw"),
+    }
 
 
-def summarize(records: Sequence[dict[str, Any]], meta: dict[str, Any] | None = None,
-              **extra: Any) -> dict[str, Any]:
+def summarize(
+    records: Sequence[dict[str, Any]], meta: dict[str, Any] | None = None, **extra: Any
+) -> dict[str, Any]:
     """The JSON summary of one campaign's records.
 
     Keys: ``test, method, scenario, seed, trials, docked, success_rate, errors`` (trials that
@@ -98,8 +107,9 @@ def summarize(records: Sequence[dict[str, Any]], meta: dict[str, Any] | None = N
     return out
 
 
-def render_report(path: Path, out_dir: Path | None = None,
-                  figures: bool = True) -> tuple[dict[str, Any], list[Path]]:
+def render_report(
+    path: Path, out_dir: Path | None = None, figures: bool = True
+) -> tuple[dict[str, Any], list[Path]]:
     """Summaries and figures of the campaign(s) under ``path`` (:func:`campaign_dirs`).
 
     Returns the JSON report -- the summary itself for one campaign, else

@@ -19,15 +19,34 @@ from typing import Any
 
 import numpy as np
 
-from auv_dock_guidance.core.config import ANGLE_DEG, DISTANCE_M, SPEED_M_S, ConfigError, Scenario, \
-    default_config_dir, load_settings
+from auv_dock_guidance.core.config import (
+    ANGLE_DEG,
+    DISTANCE_M,
+    SPEED_M_S,
+    ConfigError,
+    Scenario,
+    default_config_dir,
+    load_settings,
+)
 
-__all__ = ["TESTS", "CampaignConfig", "CurrentRange", "Interval", "PerturbationSpec", "PoseSpread",
-           "TrialDraw", "apply_draw", "campaign_config_path", "draw_trial", "load_campaign_config",
-           "trial_seed_sequence"]
+__all__ = [
+    "TESTS",
+    "CampaignConfig",
+    "CurrentRange",
+    "Interval",
+    "PerturbationSpec",
+    "PoseSpread",
+    "TrialDraw",
+    "apply_draw",
+    "campaign_config_path",
+    "draw_trial",
+    "load_campaign_config",
+    "trial_seed_sequence",
+]
 
 #: The campaign tests of thesis 4.8 / 5.5, in order.
 TESTS: tuple[str, ...] = ("mc1", "mc2", "mc3")
+
 
 @dataclass(frozen=True)
 class PoseSpread:
@@ -96,8 +115,9 @@ def campaign_config_path(config_dir: Path | None = None) -> Path:
     return root / "campaigns" / "mc.yaml"
 
 
-def load_campaign_config(path: Path | None = None,
-                         config_dir: Path | None = None) -> CampaignConfig:
+def load_campaign_config(
+    path: Path | None = None, config_dir: Path | None = None
+) -> CampaignConfig:
     """Read and validate a campaign file (default ``<config_dir>/campaigns/mc.yaml``).
 
     Raises
@@ -114,8 +134,11 @@ def load_campaign_config(path: Path | None = None,
         for axis in ("north", "east"):
             iv: Interval = getattr(current, axis)
             if iv.low > iv.high:
-                raise ConfigError(path, f"campaign.{name}.current_m_s.{axis}",
-                                  f"low ({iv.low}) must be <= high ({iv.high})")
+                raise ConfigError(
+                    path,
+                    f"campaign.{name}.current_m_s.{axis}",
+                    f"low ({iv.low}) must be <= high ({iv.high})",
+                )
     return config
 
 
@@ -154,8 +177,9 @@ def trial_seed_sequence(seed: int, test: str, index: int) -> np.random.SeedSeque
     return np.random.SeedSequence(int(seed), spawn_key=(zlib.crc32(test.encode()), int(index)))
 
 
-def _pose_offset(rng: np.random.Generator,
-                 spread: PoseSpread | None) -> tuple[float, float, float, float]:
+def _pose_offset(
+    rng: np.random.Generator, spread: PoseSpread | None
+) -> tuple[float, float, float, float]:
     if spread is None:
         return (0.0, 0.0, 0.0, 0.0)
     h = np.array([spread.north_m, spread.east_m, spread.depth_m, math.radians(spread.heading_deg)])
@@ -163,8 +187,9 @@ def _pose_offset(rng: np.random.Generator,
     return (float(d[0]), float(d[1]), float(d[2]), float(d[3]))
 
 
-def draw_trial(config: CampaignConfig, test: str, seed: int, index: int,
-               uncertainty: float | None = None) -> TrialDraw:
+def draw_trial(
+    config: CampaignConfig, test: str, seed: int, index: int, uncertainty: float | None = None
+) -> TrialDraw:
     """Draw trial ``index`` of ``test`` (module docstring: independent of any other trial).
 
     Parameters
@@ -184,13 +209,20 @@ def draw_trial(config: CampaignConfig, test: str, seed: int, index: int,
     current = None
     if spec.current_m_s is not None:
         c = spec.current_m_s
-        current = (float(rng.uniform(c.north.low, c.north.high)),
-                   float(rng.uniform(c.east.low, c.east.high)))
-    sim_seed = int(rng.integers(0, 2 ** 31 - 1))
-    return TrialDraw(test=test, index=int(index), start_offset=start, dock_offset=dock,
-                     current=current,
-                     uncertainty=config.uncertainty if uncertainty is None else float(uncertainty),
-                     sim_seed=sim_seed)
+        current = (
+            float(rng.uniform(c.north.low, c.north.high)),
+            float(rng.uniform(c.east.low, c.east.high)),
+        )
+    sim_seed = int(rng.integers(0, 2**31 - 1))
+    return TrialDraw(
+        test=test,
+        index=int(index),
+        start_offset=start,
+        dock_offset=dock,
+        current=current,
+        uncertainty=config.uncertainty if uncertainty is None else float(uncertainty),
+        sim_seed=sim_seed,
+    )
 
 
 def apply_draw(scenario: Scenario, draw: TrialDraw) -> Scenario:
@@ -203,14 +235,30 @@ def apply_draw(scenario: Scenario, draw: TrialDraw) -> Scenario:
     """
     s, d = scenario.start, scenario.dock
     so, do = draw.start_offset, draw.dock_offset
-    start = dataclasses.replace(s, north_m=s.north_m + so[0], east_m=s.east_m + so[1],
-                                depth_m=s.depth_m + so[2], heading_rad=s.heading_rad + so[3])
-    dock = dataclasses.replace(d, north_m=d.north_m + do[0], east_m=d.east_m + do[1],
-                               depth_m=d.depth_m + do[2], heading_rad=d.heading_rad + do[3])
+    start = dataclasses.replace(
+        s,
+        north_m=s.north_m + so[0],
+        east_m=s.east_m + so[1],
+        depth_m=s.depth_m + so[2],
+        heading_rad=s.heading_rad + so[3],
+    )
+    dock = dataclasses.replace(
+        d,
+        north_m=d.north_m + do[0],
+        east_m=d.east_m + do[1],
+        depth_m=d.depth_m + do[2],
+        heading_rad=d.heading_rad + do[3],
+    )
     if start.depth_m < 0.0 or dock.depth_m < 0.0:
-        raise ValueError(f"trial {draw.index}: a perturbed depth is above the surface "
-                         f"(start {start.depth_m:.2f} m, dock {dock.depth_m:.2f} m)")
-    cx, cy = draw.current if draw.current is not None else (scenario.current_north_m_s,
-                                                            scenario.current_east_m_s)
-    return dataclasses.replace(scenario, start=start, dock=dock, current_north_m_s=cx,
-                               current_east_m_s=cy)
+        raise ValueError(
+            f"trial {draw.index}: a perturbed depth is above the surface "
+            f"(start {start.depth_m:.2f} m, dock {dock.depth_m:.2f} m)"
+        )
+    cx, cy = (
+        draw.current
+        if draw.current is not None
+        else (scenario.current_north_m_s, scenario.current_east_m_s)
+    )
+    return dataclasses.replace(
+        scenario, start=start, dock=dock, current_north_m_s=cx, current_east_m_s=cy
+    )

@@ -29,48 +29,91 @@ _SCHEDULER = re.compile(r"^(tcp|tls|inproc|ucx|ws|wss)://\S+$")
 
 def _scheduler(text: str) -> str:
     if not _SCHEDULER.match(text):
-        raise argparse.ArgumentTypeError(f"expected a scheduler address like "
-                                         f"tcp://HOST:PORT, got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected a scheduler address like tcp://HOST:PORT, got {text!r}"
+        )
     return text
 
 
 def register(sub: Any) -> None:
     from ..campaigns.sampling import TESTS
 
-    p = sub.add_parser("campaign", help="Monte Carlo robustness campaign (MC1-MC3) on dask",
-                       description="Run MC1 (start pose), MC2 (dock pose) or MC3 (cross current) "
-                                   "trials, each a plan plus a 6-DoF SITL flight with "
-                                   "hydrodynamic uncertainty, on a dask cluster.")
+    p = sub.add_parser(
+        "campaign",
+        help="Monte Carlo robustness campaign (MC1-MC3) on dask",
+        description="Run MC1 (start pose), MC2 (dock pose) or MC3 (cross current) "
+        "trials, each a plan plus a 6-DoF SITL flight with "
+        "hydrodynamic uncertainty, on a dask cluster.",
+    )
     p.add_argument("--test", required=True, choices=(*TESTS, "all"), help="which campaign")
-    p.add_argument("--scenario", metavar="NAME|PATH",
-                   help="nominal scenario (default: the campaign file's, s1)")
-    p.add_argument("--trials", type=positive_int, metavar="N",
-                   help="trials per test (default: the campaign file's, 200)")
-    p.add_argument("--seed", type=seed, default=0, metavar="K",
-                   help="campaign seed: trial i of a test always draws the same values")
+    p.add_argument(
+        "--scenario",
+        metavar="NAME|PATH",
+        help="nominal scenario (default: the campaign file's, s1)",
+    )
+    p.add_argument(
+        "--trials",
+        type=positive_int,
+        metavar="N",
+        help="trials per test (default: the campaign file's, 200)",
+    )
+    p.add_argument(
+        "--seed",
+        type=seed,
+        default=0,
+        metavar="K",
+        help="campaign seed: trial i of a test always draws the same values",
+    )
     p.add_argument("--method", choices=METHODS, default="idvd", help="trajectory generator")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=positive_int, metavar="W",
-                       help="local worker processes, one thread each (default: the cores)")
-    where.add_argument("--scheduler", type=_scheduler, metavar="tcp://HOST:PORT",
-                       help="run on an existing dask scheduler instead of a local cluster")
-    p.add_argument("--out", type=Path, metavar="DIR",
-                   help="campaign directory (default: out/campaigns/<scenario>-<method>-seed<K>/"
-                        "<test>); --test all writes DIR/mc1, DIR/mc2, DIR/mc3")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the campaign stored in DIR (skips the trials already there)")
-    p.add_argument("--campaign-file", type=Path, metavar="PATH",
-                   help="campaign ranges (default: <config-dir>/campaigns/mc.yaml)")
-    p.add_argument("--config-dir", type=Path, metavar="DIR",
-                   help="configuration directory (default: the repository's config/)")
+    where.add_argument(
+        "--workers",
+        type=positive_int,
+        metavar="W",
+        help="local worker processes, one thread each (default: the cores)",
+    )
+    where.add_argument(
+        "--scheduler",
+        type=_scheduler,
+        metavar="tcp://HOST:PORT",
+        help="run on an existing dask scheduler instead of a local cluster",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="campaign directory (default: out/campaigns/<scenario>-<method>-seed<K>/"
+        "<test>); --test all writes DIR/mc1, DIR/mc2, DIR/mc3",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the campaign stored in DIR (skips the trials already there)",
+    )
+    p.add_argument(
+        "--campaign-file",
+        type=Path,
+        metavar="PATH",
+        help="campaign ranges (default: <config-dir>/campaigns/mc.yaml)",
+    )
+    p.add_argument(
+        "--config-dir",
+        type=Path,
+        metavar="DIR",
+        help="configuration directory (default: the repository's config/)",
+    )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    p.add_argument("--json", action="store_true",
-                   help="print exactly one JSON object (progress and logs go to stderr)")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print exactly one JSON object (progress and logs go to stderr)",
+    )
     p.set_defaults(handler=run)
 
 
 def summary_line(s: dict[str, Any]) -> str:
     """One line of a campaign summary (:func:`auv_dock_sim.campaigns.report.summarize`)."""
+
     def ms(key: str, spec: str) -> str:
         m = s[key]
         if m["mean"] is None:
@@ -78,20 +121,31 @@ def summary_line(s: dict[str, Any]) -> str:
         std = "n/a" if m["std"] is None else format(m["std"], spec)
         return f"{format(m['mean'], spec)} +- {std}"
 
-    return (f"{s['test']} {s['method']} on {s['scenario']}: {s['docked']}/{s['trials']} docked "
-            f"({100.0 * (s['success_rate'] or 0.0):.1f} %), {s['errors']} raised; "
-            f"J {ms('J', '.4f')}, ES {ms('es_percent', '.1f')} %, "
-            f"solve {ms('solve_time_s', '.3f')} s, position error {ms('position_error_m', '.3f')} "
-            f"m (max {s['position_error_m']['max'] or float('nan'):.3f}), heading error "
-            f"{ms('heading_error_deg', '.2f')} deg (max "
-            f"{s['heading_error_deg']['max'] or float('nan'):.2f}); "
-            + ("wall time n/a" if s["wall_time_s"] is None
-               else f"{s['wall_time_s']:.1f} s on {s['workers']} worker"
-               + ("" if s["workers"] == 1 else "s")))
+    return (
+        f"{s['test']} {s['method']} on {s['scenario']}: {s['docked']}/{s['trials']} docked "
+        f"({100.0 * (s['success_rate'] or 0.0):.1f} %), {s['errors']} raised; "
+        f"J {ms('J', '.4f')}, ES {ms('es_percent', '.1f')} %, "
+        f"solve {ms('solve_time_s', '.3f')} s, position error {ms('position_error_m', '.3f')} "
+        f"m (max {s['position_error_m']['max'] or float('nan'):.3f}), heading error "
+        f"{ms('heading_error_deg', '.2f')} deg (max "
+        f"{s['heading_error_deg']['max'] or float('nan'):.2f}); "
+        + (
+            "wall time n/a"
+            if s["wall_time_s"] is None
+            else f"{s['wall_time_s']:.1f} s on {s['workers']} worker"
+            + ("" if s["workers"] == 1 else "s")
+        )
+    )
 
 
-def _run_tests(args: argparse.Namespace, config: Any, tests: tuple[str, ...], scenario: str,
-               trials: int, root: Path) -> tuple[dict[str, dict[str, Any]], int, float]:
+def _run_tests(
+    args: argparse.Namespace,
+    config: Any,
+    tests: tuple[str, ...],
+    scenario: str,
+    trials: int,
+    root: Path,
+) -> tuple[dict[str, dict[str, Any]], int, float]:
     """Run each test on one client; the summaries, the worker count and the cluster start time."""
     from ..campaigns.report import render_report, summarize
     from ..campaigns.runner import CampaignSpec, campaign_client, run_campaign, worker_threads
@@ -104,13 +158,24 @@ def _run_tests(args: argparse.Namespace, config: Any, tests: tuple[str, ...], sc
         cluster_start = time.perf_counter() - start
         for test in tests:
             directory = root / test if args.test == "all" or args.out is None else root
-            spec = CampaignSpec(test=test, scenario=scenario, method=args.method, seed=args.seed,
-                                trials=trials, uncertainty=config.uncertainty,
-                                config_dir=config_dir)
+            spec = CampaignSpec(
+                test=test,
+                scenario=scenario,
+                method=args.method,
+                seed=args.seed,
+                trials=trials,
+                uncertainty=config.uncertainty,
+                config_dir=config_dir,
+            )
             outcome = run_campaign(spec, config, directory, client=client, resume=args.resume)
-            summary = summarize(outcome.records, {"spec": spec.identity()},
-                                wall_time_s=outcome.wall_time_s, workers=workers,
-                                ran=outcome.ran, out=str(directory))
+            summary = summarize(
+                outcome.records,
+                {"spec": spec.identity()},
+                wall_time_s=outcome.wall_time_s,
+                workers=workers,
+                ran=outcome.ran,
+                out=str(directory),
+            )
             if not args.no_figures:
                 summary["figures"] = render_report(directory)[0]["figures"]
             summaries[test] = summary
@@ -128,9 +193,9 @@ def run(args: argparse.Namespace) -> int:
 
     config = load_campaign_config(args.campaign_file, args.config_dir)
     scenario = args.scenario or config.scenario
-    nominal = load_scenario(scenario, args.config_dir)   # bad input fails before any cluster
+    nominal = load_scenario(scenario, args.config_dir)  # bad input fails before any cluster
     if nominal.source is not None and (Path(scenario).suffix or "/" in scenario):
-        scenario = str(nominal.source.resolve())   # workers may run in another directory
+        scenario = str(nominal.source.resolve())  # workers may run in another directory
     trials = args.trials or config.trials
     tests = TESTS if args.test == "all" else (args.test,)
     stem = Path(scenario).stem if Path(scenario).suffix else scenario
@@ -138,25 +203,36 @@ def run(args: argparse.Namespace) -> int:
 
     start = time.perf_counter()
     try:
-        summaries, workers, cluster_start = _run_tests(args, config, tests, scenario, trials,
-                                                       root)
+        summaries, workers, cluster_start = _run_tests(args, config, tests, scenario, trials, root)
     except KeyboardInterrupt:
-        print(f"auv-dock: interrupted; the finished trials are stored under {root}: rerun the "
-              "same command with --resume to continue", file=sys.stderr)
+        print(
+            f"auv-dock: interrupted; the finished trials are stored under {root}: rerun the "
+            "same command with --resume to continue",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
     wall = time.perf_counter() - start
     if args.test == "all":
-        report: dict[str, Any] = {"tests": summaries, "method": args.method,
-                                  "scenario": scenario, "seed": args.seed, "trials": trials,
-                                  "workers": workers, "wall_time_s": wall,
-                                  "cluster_start_s": cluster_start, "out": str(root)}
+        report: dict[str, Any] = {
+            "tests": summaries,
+            "method": args.method,
+            "scenario": scenario,
+            "seed": args.seed,
+            "trials": trials,
+            "workers": workers,
+            "wall_time_s": wall,
+            "cluster_start_s": cluster_start,
+            "out": str(root),
+        }
     else:
         report = summaries[args.test]
         report["cluster_start_s"] = cluster_start
     if args.json:
         print(json.dumps(report, indent=2))
     elif args.test == "all":
-        print(f"all tests: {wall:.1f} s on {workers} workers (cluster start included); "
-              f"trials under {root}")
+        print(
+            f"all tests: {wall:.1f} s on {workers} workers (cluster start included); "
+            f"trials under {root}"
+        )
     raised = sum(s["errors"] for s in summaries.values())
     return EXIT_SOLVER_FAILED if raised else EXIT_OK

@@ -20,15 +20,27 @@ from auv_dock_guidance.commands.common import EXIT_BAD_INPUT, EXIT_OK
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser("recover", help="finalise a copy of an unfinalised or damaged recording",
-                       description="Rewrite the readable part of an MCAP recording (file or "
-                                   "bag directory) as a finalised, indexed copy.")
+    p = sub.add_parser(
+        "recover",
+        help="finalise a copy of an unfinalised or damaged recording",
+        description="Rewrite the readable part of an MCAP recording (file or "
+        "bag directory) as a finalised, indexed copy.",
+    )
     p.add_argument("path", type=Path, metavar="IN", help="a *.mcap file or a bag directory")
-    p.add_argument("-o", "--output", type=Path, metavar="OUT",
-                   help="output: *.mcap for one file, else a bag directory (default: "
-                        "IN.recovered.mcap, or IN_recovered for a bag directory)")
-    p.add_argument("--compression", choices=("zstd", "lz4", "none"), default="zstd",
-                   help="chunk compression of the copy (default zstd)")
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        metavar="OUT",
+        help="output: *.mcap for one file, else a bag directory (default: "
+        "IN.recovered.mcap, or IN_recovered for a bag directory)",
+    )
+    p.add_argument(
+        "--compression",
+        choices=("zstd", "lz4", "none"),
+        default="zstd",
+        help="chunk compression of the copy (default zstd)",
+    )
     p.add_argument("--json", action="store_true", help="print exactly one JSON object")
     p.set_defaults(handler=run)
 
@@ -45,11 +57,22 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     counts = {topic: info.count for topic, info in kept.items()}
     if args.json:
-        print(json.dumps({
-            "input": str(args.path), "output": str(output), "input_complete": scan.complete,
-            "messages": scan.messages, "topics": counts, "bytes_ignored": scan.bytes_ignored,
-            "log_start_ns": scan.log_start_ns, "log_end_ns": scan.log_end_ns,
-            "problems": list(scan.problems)}, indent=2))
+        print(
+            json.dumps(
+                {
+                    "input": str(args.path),
+                    "output": str(output),
+                    "input_complete": scan.complete,
+                    "messages": scan.messages,
+                    "topics": counts,
+                    "bytes_ignored": scan.bytes_ignored,
+                    "log_start_ns": scan.log_start_ns,
+                    "log_end_ns": scan.log_end_ns,
+                    "problems": list(scan.problems),
+                },
+                indent=2,
+            )
+        )
         return EXIT_OK
     print(f"kept {scan.describe()}")
     for topic, count in counts.items():

@@ -32,20 +32,34 @@ def _uncertainty(text: str) -> float:
 
 
 def register(sub: Any) -> None:
-    sitl = sub.add_parser("sitl", help="plan and fly a docking mission on the 6-DoF simulator",
-                          description="Plan, fly in closed loop (6-DoF model, thruster lag, "
-                                      "navigation noise) and judge the arrival by (3-52).")
+    sitl = sub.add_parser(
+        "sitl",
+        help="plan and fly a docking mission on the 6-DoF simulator",
+        description="Plan, fly in closed loop (6-DoF model, thruster lag, "
+        "navigation noise) and judge the arrival by (3-52).",
+    )
     add_scenario_arguments(sitl)
     sitl.add_argument("--method", choices=METHODS, default="idvd", help="trajectory generator")
-    sitl.add_argument("--seed", type=seed, metavar="N",
-                      help="seed of the navigation noise and uncertainty draw "
-                           "(default: config/sim/sitl.yaml)")
-    sitl.add_argument("--uncertainty", type=_uncertainty, metavar="X",
-                      help="scale every hydrodynamic coefficient by U(1-X, 1+X), e.g. 0.1 "
-                           "(default: config/sim/sitl.yaml)")
+    sitl.add_argument(
+        "--seed",
+        type=seed,
+        metavar="N",
+        help="seed of the navigation noise and uncertainty draw (default: config/sim/sitl.yaml)",
+    )
+    sitl.add_argument(
+        "--uncertainty",
+        type=_uncertainty,
+        metavar="X",
+        help="scale every hydrodynamic coefficient by U(1-X, 1+X), e.g. 0.1 "
+        "(default: config/sim/sitl.yaml)",
+    )
     sitl.add_argument("--json", action="store_true", help="print exactly one JSON object")
-    sitl.add_argument("--plot", type=figure_file, metavar="FILE.png",
-                      help="write planned vs flown path, states and thrusts")
+    sitl.add_argument(
+        "--plot",
+        type=figure_file,
+        metavar="FILE.png",
+        help="write planned vs flown path, states and thrusts",
+    )
     sitl.set_defaults(handler=run)
 
 
@@ -66,27 +80,46 @@ def _table(report: dict[str, Any]) -> str:
     rows = [
         ("scenario", f"{report['scenario']} ({report['method']})"),
         ("result", f"{'DOCKED' if report['docked'] else 'NOT DOCKED'}: {report['message']}"),
-        ("plan", f"{report['plan']['status']}, tf = {report['plan']['tf_s']:.2f} s, solved in "
-                 f"{report['plan']['solve_time_s']:.3f} s"),
+        (
+            "plan",
+            f"{report['plan']['status']}, tf = {report['plan']['tf_s']:.2f} s, solved in "
+            f"{report['plan']['solve_time_s']:.3f} s",
+        ),
         ("arrival time", f"{_fmt(report['arrival_time_s'], '.2f')} s"),
         ("position error", err("position_m", "m", ".3f")),
         ("heading error", err("heading_deg", "deg", ".2f")),
         ("surge error", err("surge_m_s", "m/s", ".4f")),
         ("heave error", err("heave_m_s", "m/s", ".4f")),
         ("yaw-rate error", err("yaw_rate_deg_s", "deg/s", ".2f")),
-        ("capture", f"nose {_fmt(cap['radial_m'], '.3f')} m off axis (R_d "
-                    f"{tol['mouth_radius_m']:g}), approach {_fmt(cap['approach_deg'], '.2f')} deg "
-                    f"(<= {tol['approach_deg']:g}): "
-                    f"{'captured' if cap['inside_mouth'] and cap['aligned'] else 'MISSED'}"),
-        ("tracking", f"max cross-track {_fmt(trk.get('max_cross_track_m'), '.3f')} m, RMS "
-                     f"{_fmt(trk.get('rms_m'), '.3f')} m"),
-        ("no-fly zones", "none" if nfz["min_clearance_m"] is None else
-         f"min clearance {nfz['min_clearance_m']:.2f} m"
-         + (" (ENTERED)" if nfz["entered"] else "")),
-        ("energy J (4-9)", f"{_fmt(report['energy_J_actual'], '.4f')} flown, "
-                           f"{_fmt(report['energy_J_planned'], '.4f')} planned"),
-        ("speed", f"{report['sim_time_s']:.1f} s simulated in {report['wall_time_s']:.3f} s "
-                  f"(x{_fmt(report['real_time_factor'], '.0f')} real time)"),
+        (
+            "capture",
+            f"nose {_fmt(cap['radial_m'], '.3f')} m off axis (R_d "
+            f"{tol['mouth_radius_m']:g}), approach {_fmt(cap['approach_deg'], '.2f')} deg "
+            f"(<= {tol['approach_deg']:g}): "
+            f"{'captured' if cap['inside_mouth'] and cap['aligned'] else 'MISSED'}",
+        ),
+        (
+            "tracking",
+            f"max cross-track {_fmt(trk.get('max_cross_track_m'), '.3f')} m, RMS "
+            f"{_fmt(trk.get('rms_m'), '.3f')} m",
+        ),
+        (
+            "no-fly zones",
+            "none"
+            if nfz["min_clearance_m"] is None
+            else f"min clearance {nfz['min_clearance_m']:.2f} m"
+            + (" (ENTERED)" if nfz["entered"] else ""),
+        ),
+        (
+            "energy J (4-9)",
+            f"{_fmt(report['energy_J_actual'], '.4f')} flown, "
+            f"{_fmt(report['energy_J_planned'], '.4f')} planned",
+        ),
+        (
+            "speed",
+            f"{report['sim_time_s']:.1f} s simulated in {report['wall_time_s']:.3f} s "
+            f"(x{_fmt(report['real_time_factor'], '.0f')} real time)",
+        ),
     ]
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
@@ -97,8 +130,14 @@ def run(args: argparse.Namespace) -> int:
 
     scenario = scenario_from_args(args)
     settings = SitlSettings.load(args.config_dir)
-    result = run_sitl(scenario, args.method, config_dir=args.config_dir, settings=settings,
-                      seed=args.seed, uncertainty=args.uncertainty)
+    result = run_sitl(
+        scenario,
+        args.method,
+        config_dir=args.config_dir,
+        settings=settings,
+        seed=args.seed,
+        uncertainty=args.uncertainty,
+    )
     report = result.as_dict()
     if args.plot is not None and result.histories:
         from ..plots_sitl import plot_sitl  # matplotlib only when asked for

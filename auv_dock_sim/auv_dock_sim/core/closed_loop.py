@@ -35,8 +35,14 @@ class PlantStepper:
 
     __slots__ = ("vehicle", "dt", "substeps", "detector", "x", "k", "arrival", "diverged")
 
-    def __init__(self, vehicle: SimulatedVehicle, x0: list[float], dt: float, substeps: int,
-                 detector: ArrivalDetector) -> None:
+    def __init__(
+        self,
+        vehicle: SimulatedVehicle,
+        x0: list[float],
+        dt: float,
+        substeps: int,
+        detector: ArrivalDetector,
+    ) -> None:
         self.vehicle, self.dt, self.substeps, self.detector = vehicle, dt, substeps, detector
         self.x = x0
         self.k = 0

@@ -27,9 +27,19 @@ from auv_dock_guidance.core.evaluation import StateErrors
 
 from .vehicle import nose_position
 
-__all__ = ["REDUCED_STATE_INDICES", "Arrival", "ArrivalDetector", "Capture", "DockingVerdict",
-           "capture_check", "enabling_conditions", "judge_docking", "nfz_min_clearance",
-           "reduced_state", "tolerances_of"]
+__all__ = [
+    "REDUCED_STATE_INDICES",
+    "Arrival",
+    "ArrivalDetector",
+    "Capture",
+    "DockingVerdict",
+    "capture_check",
+    "enabling_conditions",
+    "judge_docking",
+    "nfz_min_clearance",
+    "reduced_state",
+    "tolerances_of",
+]
 
 Array = NDArray[np.float64]
 
@@ -74,11 +84,14 @@ class ArrivalDetector:
     def reached(self, x: Sequence[float]) -> bool:
         """True when the state ``x`` (position first) is on/past the plane inside the radius."""
         ex, ey = x[0] - self._dx, x[1] - self._dy
-        return (ex * self._ax + ey * self._ay >= 0.0
-                and ex * ex + ey * ey + (x[2] - self._dz) ** 2 <= self._r2)
+        return (
+            ex * self._ax + ey * self._ay >= 0.0
+            and ex * ex + ey * ey + (x[2] - self._dz) ** 2 <= self._r2
+        )
 
-    def crossing(self, x_prev: Sequence[float], x: Sequence[float], t_prev: float,
-                 dt: float) -> tuple[float, Array]:
+    def crossing(
+        self, x_prev: Sequence[float], x: Sequence[float], t_prev: float, dt: float
+    ) -> tuple[float, Array]:
         """Time and (12,) state where the straight line from ``x_prev`` (at ``t_prev``) to ``x``
         (``dt`` later, :meth:`reached`) meets the mouth plane; ``x`` itself when ``x_prev`` was
         already on/past the plane (it came inside the radius from the side)."""
@@ -118,23 +131,27 @@ NO_CAPTURE = Capture(False, math.nan, math.nan, math.nan, math.nan, False, False
 def enabling_conditions(errors: StateErrors, station: StationParams) -> dict[str, bool]:
     """Each docking-enabling condition (3-52) of the arrival ``errors`` against the station's
     tolerances (keys as :attr:`DockingVerdict.within`; a NaN error fails its condition)."""
-    return {"position_m": errors.position_m <= station.position_tolerance_m,
-            "heading_deg": errors.heading_rad <= station.heading_tolerance_rad,
-            "surge_m_s": errors.surge_m_s <= station.surge_tolerance_m_s,
-            "heave_m_s": errors.heave_m_s <= station.heave_tolerance_m_s,
-            "yaw_rate_deg_s": errors.yaw_rate_rad_s <= station.yaw_rate_tolerance_rad_s}
+    return {
+        "position_m": errors.position_m <= station.position_tolerance_m,
+        "heading_deg": errors.heading_rad <= station.heading_tolerance_rad,
+        "surge_m_s": errors.surge_m_s <= station.surge_tolerance_m_s,
+        "heave_m_s": errors.heave_m_s <= station.heave_tolerance_m_s,
+        "yaw_rate_deg_s": errors.yaw_rate_rad_s <= station.yaw_rate_tolerance_rad_s,
+    }
 
 
 def tolerances_of(station: StationParams) -> dict[str, float]:
     """The station's tolerances in report form (degrees in the ``*_deg`` keys): those of (3-52)
     and the capture's ``mouth_radius_m`` (R_d) and ``approach_deg`` (alpha_d / 2)."""
-    return {"position_m": station.position_tolerance_m,
-            "heading_deg": math.degrees(station.heading_tolerance_rad),
-            "surge_m_s": station.surge_tolerance_m_s,
-            "heave_m_s": station.heave_tolerance_m_s,
-            "yaw_rate_deg_s": math.degrees(station.yaw_rate_tolerance_rad_s),
-            "mouth_radius_m": station.mouth_radius_m,
-            "approach_deg": math.degrees(0.5 * station.entrance_angle_rad)}
+    return {
+        "position_m": station.position_tolerance_m,
+        "heading_deg": math.degrees(station.heading_tolerance_rad),
+        "surge_m_s": station.surge_tolerance_m_s,
+        "heave_m_s": station.heave_tolerance_m_s,
+        "yaw_rate_deg_s": math.degrees(station.yaw_rate_tolerance_rad_s),
+        "mouth_radius_m": station.mouth_radius_m,
+        "approach_deg": math.degrees(0.5 * station.entrance_angle_rad),
+    }
 
 
 def _axis_signed(points: Array, dock: Array, axis: Array) -> Array:
@@ -144,12 +161,21 @@ def _axis_signed(points: Array, dock: Array, axis: Array) -> Array:
 def _interpolate(t: Array, values: Array, k: int, s: Array) -> tuple[float, Array]:
     """Time and values where the signed distance s (zero-crossing between k-1 and k) is zero."""
     frac = float(-s[k - 1] / (s[k] - s[k - 1])) if s[k] != s[k - 1] else 1.0
-    return (float(t[k - 1] + frac * (t[k] - t[k - 1])),
-            values[k - 1] + frac * (values[k] - values[k - 1]))
+    return (
+        float(t[k - 1] + frac * (t[k] - t[k - 1])),
+        values[k - 1] + frac * (values[k] - values[k - 1]),
+    )
 
 
-def capture_check(states: Array, t: Array, dock: Array, axis: Array, nose_x: float,
-                  mouth_radius: float, half_angle: float) -> Capture:
+def capture_check(
+    states: Array,
+    t: Array,
+    dock: Array,
+    axis: Array,
+    nose_x: float,
+    mouth_radius: float,
+    half_angle: float,
+) -> Capture:
     """Geometric capture (docs/design.md §5) from a state history: the first crossing of the mouth
     plane (through ``dock``, normal to the unit funnel ``axis``) by the nose, ``nose_x`` ahead of
     the origin, within 5 mouth radii of the axis; judged against ``mouth_radius`` (R_d) and
@@ -171,18 +197,25 @@ def capture_check(states: Array, t: Array, dock: Array, axis: Array, nose_x: flo
             continue
         _, st = _interpolate(t, states, k, s)
         theta, psi = st[4], st[5]
-        body = np.array([math.cos(theta) * math.cos(psi), math.cos(theta) * math.sin(psi),
-                         -math.sin(theta)])
+        body = np.array(
+            [math.cos(theta) * math.cos(psi), math.cos(theta) * math.sin(psi), -math.sin(theta)]
+        )
         course = noses[k] - noses[k - 1]
 
         def angle(v: Array) -> float:
-            return math.degrees(math.acos(max(-1.0, min(1.0, float(v @ axis)
-                                                        / np.linalg.norm(v)))))
+            return math.degrees(math.acos(max(-1.0, min(1.0, float(v @ axis) / np.linalg.norm(v)))))
 
         axis_deg, course_deg = angle(body), angle(course)
         approach = max(axis_deg, course_deg)
-        return Capture(True, radial, axis_deg, course_deg, approach, radial <= mouth_radius,
-                       approach <= math.degrees(half_angle))
+        return Capture(
+            True,
+            radial,
+            axis_deg,
+            course_deg,
+            approach,
+            radial <= mouth_radius,
+            approach <= math.degrees(half_angle),
+        )
     return NO_CAPTURE
 
 
@@ -237,15 +270,33 @@ class DockingVerdict:
     @classmethod
     def not_flown(cls, station: StationParams, message: str) -> DockingVerdict:
         """The verdict of an approach that never started (e.g. the planner failed)."""
-        return cls(arrived=False, t_s=math.nan, state=np.full(12, math.nan), errors=None,
-                   station=station, within={}, capture=NO_CAPTURE,
-                   nfz_min_clearance_m=math.nan, docked=False, message=message)
+        return cls(
+            arrived=False,
+            t_s=math.nan,
+            state=np.full(12, math.nan),
+            errors=None,
+            station=station,
+            within={},
+            capture=NO_CAPTURE,
+            nfz_min_clearance_m=math.nan,
+            docked=False,
+            message=message,
+        )
 
 
-def judge_docking(t: Array, states: Array, arrival: Arrival | None, target: Array, *,
-                  station: StationParams, dock: Array, arrival_heading_rad: float,
-                  nose_x_m: float, no_fly_zones: Sequence[NoFlyZone] = (),
-                  reason: str = "") -> DockingVerdict:
+def judge_docking(
+    t: Array,
+    states: Array,
+    arrival: Arrival | None,
+    target: Array,
+    *,
+    station: StationParams,
+    dock: Array,
+    arrival_heading_rad: float,
+    nose_x_m: float,
+    no_fly_zones: Sequence[NoFlyZone] = (),
+    reason: str = "",
+) -> DockingVerdict:
     """The :class:`DockingVerdict` of a flown state history.
 
     Parameters
@@ -269,8 +320,9 @@ def judge_docking(t: Array, states: Array, arrival: Arrival | None, target: Arra
     errors = StateErrors.between(reduced_state(state), target)
     within = enabling_conditions(errors, station)
     axis = np.array([math.cos(arrival_heading_rad), math.sin(arrival_heading_rad), 0.0])
-    capture = capture_check(states, t, dock, axis, nose_x_m, station.mouth_radius_m,
-                            0.5 * station.entrance_angle_rad)
+    capture = capture_check(
+        states, t, dock, axis, nose_x_m, station.mouth_radius_m, 0.5 * station.entrance_angle_rad
+    )
     clearance = nfz_min_clearance(states[:, :3], no_fly_zones)
     arrived = arrival is not None
     docked = arrived and all(within.values()) and capture.captured and clearance >= 0.0
@@ -284,6 +336,15 @@ def judge_docking(t: Array, states: Array, arrival: Arrival | None, target: Arra
         message = "docked" if docked else "not docked: " + ", ".join(failed)
         if math.isnan(target[4]):
             message += " (free arrival surge and no plan received: surge not judged)"
-    return DockingVerdict(arrived=arrived, t_s=t_s, state=np.asarray(state, dtype=float),
-                          errors=errors, station=station, within=within, capture=capture,
-                          nfz_min_clearance_m=clearance, docked=docked, message=message)
+    return DockingVerdict(
+        arrived=arrived,
+        t_s=t_s,
+        state=np.asarray(state, dtype=float),
+        errors=errors,
+        station=station,
+        within=within,
+        capture=capture,
+        nfz_min_clearance_m=clearance,
+        docked=docked,
+        message=message,
+    )

@@ -18,8 +18,13 @@ from auv_dock_guidance.core.config import ANGLE_DEG, DISTANCE_M, DURATION_S, RAT
 
 from .sim_params import SimVehicleParams
 
-__all__ = ["ConstantCurrent", "CurrentField", "NavigationNoise", "navigation_noise",
-           "perturb_hydrodynamics"]
+__all__ = [
+    "ConstantCurrent",
+    "CurrentField",
+    "NavigationNoise",
+    "navigation_noise",
+    "perturb_hydrodynamics",
+]
 
 
 class CurrentField(Protocol):
@@ -66,13 +71,22 @@ class NavigationNoise:
     @property
     def sigmas(self) -> NDArray[np.float64]:
         """(7,) sigmas of [x, y, z, psi, u, w, r] in SI units (m, rad, m/s, rad/s)."""
-        return np.array([self.position_m, self.position_m, self.depth_m,
-                         math.radians(self.heading_deg), self.surge_m_s, self.heave_m_s,
-                         math.radians(self.yaw_rate_deg_s)])
+        return np.array(
+            [
+                self.position_m,
+                self.position_m,
+                self.depth_m,
+                math.radians(self.heading_deg),
+                self.surge_m_s,
+                self.heave_m_s,
+                math.radians(self.yaw_rate_deg_s),
+            ]
+        )
 
 
-def navigation_noise(noise: NavigationNoise, steps: int, dt: float,
-                     rng: np.random.Generator) -> NDArray[np.float64]:
+def navigation_noise(
+    noise: NavigationNoise, steps: int, dt: float, rng: np.random.Generator
+) -> NDArray[np.float64]:
     """(steps, 7) navigation errors at ``steps`` control steps ``dt`` apart (s), drawn from ``rng``
     (stationary from the first step)."""
     white = rng.standard_normal((steps, 7)) * noise.sigmas
@@ -82,8 +96,9 @@ def navigation_noise(noise: NavigationNoise, steps: int, dt: float,
     out = np.empty_like(white)
     out[0] = white[0]
     if steps > 1:
-        out[1:], _ = lfilter([math.sqrt(1.0 - a * a)], [1.0, -a], white[1:], axis=0,
-                             zi=a * white[0][None, :])
+        out[1:], _ = lfilter(
+            [math.sqrt(1.0 - a * a)], [1.0, -a], white[1:], axis=0, zi=a * white[0][None, :]
+        )
     return out
 
 
@@ -92,8 +107,9 @@ def navigation_noise(noise: NavigationNoise, steps: int, dt: float,
 _SYMMETRIC_PAIRS = {"n_vdot": "y_rdot", "m_wdot": "z_qdot"}
 
 
-def perturb_hydrodynamics(params: SimVehicleParams, uncertainty: float,
-                          rng: np.random.Generator) -> SimVehicleParams:
+def perturb_hydrodynamics(
+    params: SimVehicleParams, uncertainty: float, rng: np.random.Generator
+) -> SimVehicleParams:
     """A copy of ``params`` with every hydrodynamic coefficient (added mass, damping, lift; not
     the rigid-body mass, inertia or restoring terms) scaled by its own factor drawn uniformly from
     [1 - uncertainty, 1 + uncertainty] (the symmetric added-mass couplings share one factor).
@@ -115,5 +131,6 @@ def perturb_hydrodynamics(params: SimVehicleParams, uncertainty: float,
     factors = dict(zip(names, rng.uniform(1.0 - uncertainty, 1.0 + uncertainty, len(names))))
     for twin, name in _SYMMETRIC_PAIRS.items():
         factors[twin] = factors[name]
-    return dataclasses.replace(params, **{n: getattr(params, n) * float(f)
-                                          for n, f in factors.items()})
+    return dataclasses.replace(
+        params, **{n: getattr(params, n) * float(f) for n, f in factors.items()}
+    )

@@ -38,8 +38,9 @@ def rk4_step(f: Rhs, t: float, x: Sequence[float], h: float) -> list[float]:
     return [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
 
 
-def rk4_integrate(f: Rhs, t0: float, x0: Sequence[float], h: float, steps: int,
-                  substeps: int = 1) -> list[list[float]]:
+def rk4_integrate(
+    f: Rhs, t0: float, x0: Sequence[float], h: float, steps: int, substeps: int = 1
+) -> list[list[float]]:
     """``steps`` RK4 intervals of length ``h``, each split into ``substeps`` RK4 steps.
 
     Returns the states at t0, t0 + h, ..., t0 + steps h (``steps + 1`` lists).

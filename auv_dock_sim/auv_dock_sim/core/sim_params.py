@@ -127,7 +127,7 @@ class _SimYaml:
 class _SimVehicleYaml:
     name: str
     reduced_model: Any  # validated by load_vehicle
-    actuators: Any      # validated by load_vehicle
+    actuators: Any  # validated by load_vehicle
     sim: _SimYaml
     description: str = ""
 
@@ -231,10 +231,40 @@ class SimVehicleParams:
     #: Names of the hydrodynamic coefficients (added mass, damping, lift) that the uncertainty
     #: knob of the simulator scales.
     HYDRODYNAMIC_FIELDS: typing.ClassVar[tuple[str, ...]] = (
-        "x_udot", "y_vdot", "z_wdot", "k_pdot", "m_qdot", "n_rdot", "y_rdot", "z_qdot", "m_wdot",
-        "n_vdot", "x_u", "x_uu", "y_v", "y_vv", "z_w", "z_ww", "k_p", "k_pp", "m_q", "m_qq",
-        "n_r", "n_rr", "y_uv", "z_uw", "m_uw", "n_uv", "y_ur", "z_uq", "m_uq", "n_ur", "y_rr",
-        "z_qq", "m_ww", "n_vv",
+        "x_udot",
+        "y_vdot",
+        "z_wdot",
+        "k_pdot",
+        "m_qdot",
+        "n_rdot",
+        "y_rdot",
+        "z_qdot",
+        "m_wdot",
+        "n_vdot",
+        "x_u",
+        "x_uu",
+        "y_v",
+        "y_vv",
+        "z_w",
+        "z_ww",
+        "k_p",
+        "k_pp",
+        "m_q",
+        "m_qq",
+        "n_r",
+        "n_rr",
+        "y_uv",
+        "z_uw",
+        "m_uw",
+        "n_uv",
+        "y_ur",
+        "z_uq",
+        "m_uq",
+        "n_ur",
+        "y_rr",
+        "z_qq",
+        "m_ww",
+        "n_vv",
     )
 
     @property
@@ -242,22 +272,38 @@ class SimVehicleParams:
         """[Tu, Tw, Tr] the thrusters can deliver at most (N, N, N m): main saturation, both
         vertical thrusters at saturation, the lateral pair at saturation times its lever arm."""
         lever = self.lateral_fore_x_m - self.lateral_aft_x_m
-        return np.array([self.main_max_thrust_n, 2.0 * self.vertical_max_thrust_n,
-                         lever * self.lateral_max_thrust_n])
+        return np.array(
+            [
+                self.main_max_thrust_n,
+                2.0 * self.vertical_max_thrust_n,
+                lever * self.lateral_max_thrust_n,
+            ]
+        )
 
 
-def _check_equal(path: Path, key: str, got: float, want: float, what: str, theirs: str,
-                 why: str) -> None:
+def _check_equal(
+    path: Path, key: str, got: float, want: float, what: str, theirs: str, why: str
+) -> None:
     """A value implied by the sim section must equal the guidance model's ``theirs`` (to 1e-6)."""
     if abs(got - want) > 1e-6 * max(1.0, abs(want)):
-        raise ConfigError(path, key, f"{what} = {format_number(got)} differs from {theirs} "
-                          f"{format_number(want)}; {why}")
+        raise ConfigError(
+            path,
+            key,
+            f"{what} = {format_number(got)} differs from {theirs} {format_number(want)}; {why}",
+        )
 
 
 def _check_reduction(path: Path, key: str, got: float, want: float, what: str) -> None:
     """The 6-DoF value implied by the sim section must equal the reduced model's (to 1e-6)."""
-    _check_equal(path, key, got, want, what, "the reduced model's",
-                 "the 6-DoF model must reduce to (3-18)-(3-21)")
+    _check_equal(
+        path,
+        key,
+        got,
+        want,
+        what,
+        "the reduced model's",
+        "the 6-DoF model must reduce to (3-18)-(3-21)",
+    )
 
 
 def _check_actuators(params: SimVehicleParams, path: Path) -> None:
@@ -267,13 +313,25 @@ def _check_actuators(params: SimVehicleParams, path: Path) -> None:
     limits = params.generalised_thrust_limits
     why = "the simulated thrusters must be the vehicle's actuators"
     for got, key, what, name in (
-            (limits[0], "main_max_thrust_n", "Tu limit", "max_surge_thrust_n"),
-            (limits[1], "vertical.max_thrust_n", "Tw limit (2 x vertical)", "max_heave_thrust_n"),
-            (limits[2], "lateral.max_thrust_n", "Tr limit (lever x lateral)", "max_yaw_moment_nm"),
-            (params.thruster_time_constant_s, "time_constant_s", "thruster time constant",
-             "thruster_time_constant_s")):
-        _check_equal(path, f"sim.thrusters.{key}", float(got), getattr(actuators, name), what,
-                     f"actuators.{name}", why)
+        (limits[0], "main_max_thrust_n", "Tu limit", "max_surge_thrust_n"),
+        (limits[1], "vertical.max_thrust_n", "Tw limit (2 x vertical)", "max_heave_thrust_n"),
+        (limits[2], "lateral.max_thrust_n", "Tr limit (lever x lateral)", "max_yaw_moment_nm"),
+        (
+            params.thruster_time_constant_s,
+            "time_constant_s",
+            "thruster time constant",
+            "thruster_time_constant_s",
+        ),
+    ):
+        _check_equal(
+            path,
+            f"sim.thrusters.{key}",
+            float(got),
+            getattr(actuators, name),
+            what,
+            f"actuators.{name}",
+            why,
+        )
 
 
 def load_sim_vehicle(name_or_path: str | Path, config_dir: Path | None = None) -> SimVehicleParams:
@@ -306,16 +364,31 @@ def load_sim_vehicle(name_or_path: str | Path, config_dir: Path | None = None) -
         to the reduced model or whose thrusters are not the vehicle's ``actuators``.
     """
     reduced = load_vehicle(name_or_path, config_dir)
-    path = typing.cast(Path, reduced.source)    # load_vehicle sets the file it read
+    path = typing.cast(Path, reduced.source)  # load_vehicle sets the file it read
     raw = from_mapping(_SimVehicleYaml, read_yaml(path), path, "")
     s = raw.sim
     rb, am, d, lift, th = s.rigid_body, s.added_mass, s.damping, s.lift, s.thrusters
-    _check_reduction(path, "sim.added_mass.x_udot_kg", rb.mass_kg - am.x_udot_kg,
-                     reduced.mass_surge_kg, "m - X_udot")
-    _check_reduction(path, "sim.added_mass.z_wdot_kg", rb.mass_kg - am.z_wdot_kg,
-                     reduced.mass_heave_kg, "m - Z_wdot")
-    _check_reduction(path, "sim.added_mass.n_rdot_kg_m2", rb.inertia_zz_kg_m2 - am.n_rdot_kg_m2,
-                     reduced.inertia_yaw_kg_m2, "I_z - N_rdot")
+    _check_reduction(
+        path,
+        "sim.added_mass.x_udot_kg",
+        rb.mass_kg - am.x_udot_kg,
+        reduced.mass_surge_kg,
+        "m - X_udot",
+    )
+    _check_reduction(
+        path,
+        "sim.added_mass.z_wdot_kg",
+        rb.mass_kg - am.z_wdot_kg,
+        reduced.mass_heave_kg,
+        "m - Z_wdot",
+    )
+    _check_reduction(
+        path,
+        "sim.added_mass.n_rdot_kg_m2",
+        rb.inertia_zz_kg_m2 - am.n_rdot_kg_m2,
+        reduced.inertia_yaw_kg_m2,
+        "I_z - N_rdot",
+    )
     weight = rb.mass_kg * rb.gravity_m_s2
     params = SimVehicleParams(
         reduced=reduced,
@@ -327,23 +400,47 @@ def load_sim_vehicle(name_or_path: str | Path, config_dir: Path | None = None) -
         buoyancy_n=weight + rb.net_buoyancy_n,
         metacentric_height_m=rb.metacentric_height_m,
         nose_x_m=rb.nose_x_m,
-        x_udot=am.x_udot_kg, y_vdot=am.y_vdot_kg, z_wdot=am.z_wdot_kg, k_pdot=am.k_pdot_kg_m2,
-        m_qdot=am.m_qdot_kg_m2, n_rdot=am.n_rdot_kg_m2, y_rdot=am.y_rdot_kg_m,
-        z_qdot=am.z_qdot_kg_m, m_wdot=am.m_wdot_kg_m, n_vdot=am.n_vdot_kg_m,
-        x_u=reduced.x_u, x_uu=reduced.x_uu,
-        y_v=d.sway_linear_kg_s, y_vv=d.sway_quadratic_kg_m,
-        z_w=reduced.z_w, z_ww=reduced.z_ww,
-        k_p=d.roll_linear_kg_m2_s, k_pp=d.roll_quadratic_kg_m2,
-        m_q=d.pitch_linear_kg_m2_s, m_qq=d.pitch_quadratic_kg_m2,
-        n_r=reduced.n_r, n_rr=reduced.n_rr,
-        y_uv=lift.y_uv_kg_m, z_uw=lift.z_uw_kg_m, m_uw=lift.m_uw_kg, n_uv=lift.n_uv_kg,
-        y_ur=lift.y_ur_kg, z_uq=lift.z_uq_kg, m_uq=lift.m_uq_kg_m, n_ur=lift.n_ur_kg_m,
-        y_rr=lift.y_rr_kg_m, z_qq=lift.z_qq_kg_m, m_ww=lift.m_ww_kg, n_vv=lift.n_vv_kg,
+        x_udot=am.x_udot_kg,
+        y_vdot=am.y_vdot_kg,
+        z_wdot=am.z_wdot_kg,
+        k_pdot=am.k_pdot_kg_m2,
+        m_qdot=am.m_qdot_kg_m2,
+        n_rdot=am.n_rdot_kg_m2,
+        y_rdot=am.y_rdot_kg_m,
+        z_qdot=am.z_qdot_kg_m,
+        m_wdot=am.m_wdot_kg_m,
+        n_vdot=am.n_vdot_kg_m,
+        x_u=reduced.x_u,
+        x_uu=reduced.x_uu,
+        y_v=d.sway_linear_kg_s,
+        y_vv=d.sway_quadratic_kg_m,
+        z_w=reduced.z_w,
+        z_ww=reduced.z_ww,
+        k_p=d.roll_linear_kg_m2_s,
+        k_pp=d.roll_quadratic_kg_m2,
+        m_q=d.pitch_linear_kg_m2_s,
+        m_qq=d.pitch_quadratic_kg_m2,
+        n_r=reduced.n_r,
+        n_rr=reduced.n_rr,
+        y_uv=lift.y_uv_kg_m,
+        z_uw=lift.z_uw_kg_m,
+        m_uw=lift.m_uw_kg,
+        n_uv=lift.n_uv_kg,
+        y_ur=lift.y_ur_kg,
+        z_uq=lift.z_uq_kg,
+        m_uq=lift.m_uq_kg_m,
+        n_ur=lift.n_ur_kg_m,
+        y_rr=lift.y_rr_kg_m,
+        z_qq=lift.z_qq_kg_m,
+        m_ww=lift.m_ww_kg,
+        n_vv=lift.n_vv_kg,
         thruster_time_constant_s=th.time_constant_s,
         main_max_thrust_n=th.main_max_thrust_n,
-        lateral_fore_x_m=th.lateral.fore_x_m, lateral_aft_x_m=th.lateral.aft_x_m,
+        lateral_fore_x_m=th.lateral.fore_x_m,
+        lateral_aft_x_m=th.lateral.aft_x_m,
         lateral_max_thrust_n=th.lateral.max_thrust_n,
-        vertical_fore_x_m=th.vertical.fore_x_m, vertical_aft_x_m=th.vertical.aft_x_m,
+        vertical_fore_x_m=th.vertical.fore_x_m,
+        vertical_aft_x_m=th.vertical.aft_x_m,
         vertical_max_thrust_n=th.vertical.max_thrust_n,
         pitch_hold_stiffness_nm_rad=th.pitch_hold.stiffness_nm_rad,
         pitch_hold_damping_nm_s_rad=th.pitch_hold.damping_nm_s_rad,

@@ -29,8 +29,14 @@ from numpy.typing import NDArray
 from scipy.integrate import simpson
 from scipy.spatial import cKDTree
 
-from auv_dock_guidance.core.config import (DISTANCE_M, DURATION_S, FREQUENCY_HZ, Scenario,
-                                           default_config_dir, load_settings)
+from auv_dock_guidance.core.config import (
+    DISTANCE_M,
+    DURATION_S,
+    FREQUENCY_HZ,
+    Scenario,
+    default_config_dir,
+    load_settings,
+)
 from auv_dock_guidance.core.control import ControllerSettings, DockingController
 from auv_dock_guidance.core.evaluation import StateErrors, dense_samples
 from auv_dock_guidance.core.generators import Generator, make_generator
@@ -38,10 +44,14 @@ from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.result import TrajectoryResult
 
 from .closed_loop import PlantStepper
-from .docking import Arrival, ArrivalDetector, Capture, DockingVerdict, judge_docking, \
-    reduced_state
-from .environment import ConstantCurrent, CurrentField, NavigationNoise, navigation_noise, \
-    perturb_hydrodynamics
+from .docking import Arrival, ArrivalDetector, Capture, DockingVerdict, judge_docking, reduced_state
+from .environment import (
+    ConstantCurrent,
+    CurrentField,
+    NavigationNoise,
+    navigation_noise,
+    perturb_hydrodynamics,
+)
 from .sim_params import SimVehicleParams, load_sim_vehicle
 from .vehicle import PLANT_STATES, SimulatedVehicle, initial_plant_state
 
@@ -66,9 +76,17 @@ class SitlSettings:
     arrival_margin_s: float = field(default=30.0, metadata=DURATION_S())
     arrival_radius_m: float = field(default=5.0, metadata=DISTANCE_M("positive"))
     controller_knows_thruster_lag: bool = True
-    navigation_noise: NavigationNoise = field(default_factory=lambda: NavigationNoise(  # sitl.yaml's
-        position_m=0.02, depth_m=0.01, heading_deg=0.2, surge_m_s=0.002, heave_m_s=0.002,
-        yaw_rate_deg_s=0.05, correlation_time_s=2.0))
+    navigation_noise: NavigationNoise = field(
+        default_factory=lambda: NavigationNoise(  # sitl.yaml's
+            position_m=0.02,
+            depth_m=0.01,
+            heading_deg=0.2,
+            surge_m_s=0.002,
+            heave_m_s=0.002,
+            yaw_rate_deg_s=0.05,
+            correlation_time_s=2.0,
+        )
+    )
 
     @classmethod
     def load(cls, config_dir: Path | None = None) -> SitlSettings:
@@ -184,22 +202,40 @@ class SitlResult:
             "success": self.success,
             "docked": self.docked,
             "message": self.message,
-            "plan": {"success": self.plan.success, "status": self.plan.status,
-                     "tf_s": self.plan.tf, "solve_time_s": self.plan_solve_time_s},
+            "plan": {
+                "success": self.plan.success,
+                "status": self.plan.status,
+                "tf_s": self.plan.tf,
+                "solve_time_s": self.plan_solve_time_s,
+            },
             "arrived": self.arrived,
             "arrival_time_s": num(self.arrival_time_s),
             "errors": self.errors.as_dict() if self.errors else None,
             "errors_at_tf": self.errors_at_tf.as_dict() if self.errors_at_tf else None,
             "tolerances": dict(self.tolerances),
             "within_tolerances": dict(self.within),
-            "capture": {"crossed": c.crossed, "inside_mouth": c.inside_mouth,
-                        "aligned": c.aligned, "radial_m": num(c.radial_m),
-                        "approach_deg": num(c.approach_deg), "axis_deg": num(c.axis_deg),
-                        "course_deg": num(c.course_deg)},
-            "tracking": ({"max_cross_track_m": tr.max_cross_track_m, "rms_m": tr.rms_m,
-                          "max_time_sync_m": tr.max_time_sync_m} if tr else None),
-            "nfz": {"min_clearance_m": num(self.nfz_min_clearance_m),
-                    "entered": self.nfz_min_clearance_m < 0.0},
+            "capture": {
+                "crossed": c.crossed,
+                "inside_mouth": c.inside_mouth,
+                "aligned": c.aligned,
+                "radial_m": num(c.radial_m),
+                "approach_deg": num(c.approach_deg),
+                "axis_deg": num(c.axis_deg),
+                "course_deg": num(c.course_deg),
+            },
+            "tracking": (
+                {
+                    "max_cross_track_m": tr.max_cross_track_m,
+                    "rms_m": tr.rms_m,
+                    "max_time_sync_m": tr.max_time_sync_m,
+                }
+                if tr
+                else None
+            ),
+            "nfz": {
+                "min_clearance_m": num(self.nfz_min_clearance_m),
+                "entered": self.nfz_min_clearance_m < 0.0,
+            },
             "energy_J_actual": num(self.energy_J_actual),
             "energy_J_planned": num(self.energy_J_planned),
             "sim_time_s": self.sim_time_s,
@@ -217,11 +253,18 @@ class SitlResult:
 # --------------------------------------------------------------------------------------------------
 
 
-def run_sitl(scenario: Scenario, method: str = "idvd", *, config_dir: Path | None = None,
-             settings: SitlSettings | None = None, seed: int | None = None,
-             uncertainty: float | None = None, generator: Generator | None = None,
-             controller_settings: ControllerSettings | None = None,
-             sim_vehicle: SimVehicleParams | None = None) -> SitlResult:
+def run_sitl(
+    scenario: Scenario,
+    method: str = "idvd",
+    *,
+    config_dir: Path | None = None,
+    settings: SitlSettings | None = None,
+    seed: int | None = None,
+    uncertainty: float | None = None,
+    generator: Generator | None = None,
+    controller_settings: ControllerSettings | None = None,
+    sim_vehicle: SimVehicleParams | None = None,
+) -> SitlResult:
     """Plan ``scenario`` with ``method`` and fly the plan (:func:`simulate_plan`).
 
     The generator's NLP is built before the clock starts (``generator.nlp_for``); ``wall_time_s``
@@ -245,22 +288,42 @@ def run_sitl(scenario: Scenario, method: str = "idvd", *, config_dir: Path | Non
     plan = gen.solve(problem)
     solve_time = time.perf_counter() - start
     if sim_vehicle is None:
-        source = scenario.vehicle.source if scenario.vehicle.source is not None \
+        source = (
+            scenario.vehicle.source
+            if scenario.vehicle.source is not None
             else scenario.vehicle.name
+        )
         sim_vehicle = load_sim_vehicle(source, config_dir)
-    return simulate_plan(problem, plan, sim_vehicle, scenario=scenario, config_dir=config_dir,
-                         settings=settings, seed=seed, uncertainty=uncertainty,
-                         controller_settings=controller_settings, plan_solve_time_s=solve_time,
-                         method=method)
+    return simulate_plan(
+        problem,
+        plan,
+        sim_vehicle,
+        scenario=scenario,
+        config_dir=config_dir,
+        settings=settings,
+        seed=seed,
+        uncertainty=uncertainty,
+        controller_settings=controller_settings,
+        plan_solve_time_s=solve_time,
+        method=method,
+    )
 
 
-def simulate_plan(problem: DockingProblem, plan: TrajectoryResult, sim_vehicle: SimVehicleParams,
-                  *, scenario: Scenario, config_dir: Path | None = None,
-                  settings: SitlSettings | None = None, seed: int | None = None,
-                  uncertainty: float | None = None,
-                  controller_settings: ControllerSettings | None = None,
-                  current_field: CurrentField | None = None, plan_solve_time_s: float = 0.0,
-                  method: str | None = None) -> SitlResult:
+def simulate_plan(
+    problem: DockingProblem,
+    plan: TrajectoryResult,
+    sim_vehicle: SimVehicleParams,
+    *,
+    scenario: Scenario,
+    config_dir: Path | None = None,
+    settings: SitlSettings | None = None,
+    seed: int | None = None,
+    uncertainty: float | None = None,
+    controller_settings: ControllerSettings | None = None,
+    current_field: CurrentField | None = None,
+    plan_solve_time_s: float = 0.0,
+    method: str | None = None,
+) -> SitlResult:
     """Fly ``plan`` in closed loop on the 6-DoF model and report the arrival (module docstring).
 
     Parameters
@@ -277,29 +340,49 @@ def simulate_plan(problem: DockingProblem, plan: TrajectoryResult, sim_vehicle: 
     method = method or plan.method
     if not plan.success:
         return SitlResult(
-            scenario=scenario.name, method=method, plan=plan,
+            scenario=scenario.name,
+            method=method,
+            plan=plan,
             verdict=DockingVerdict.not_flown(scenario.station, f"planner failed: {plan.message}"),
-            errors_at_tf=None, tracking=None, energy_J_actual=math.nan,
-            energy_J_planned=math.nan, sim_time_s=0.0, plan_solve_time_s=plan_solve_time_s,
-            loop_wall_time_s=0.0, wall_time_s=plan_solve_time_s, seed=seed,
-            uncertainty=uncertainty)
+            errors_at_tf=None,
+            tracking=None,
+            energy_J_actual=math.nan,
+            energy_J_planned=math.nan,
+            sim_time_s=0.0,
+            plan_solve_time_s=plan_solve_time_s,
+            loop_wall_time_s=0.0,
+            wall_time_s=plan_solve_time_s,
+            seed=seed,
+            uncertainty=uncertainty,
+        )
 
     loop_start = time.perf_counter()
     rng = np.random.default_rng(seed)
-    params = perturb_hydrodynamics(sim_vehicle, uncertainty, rng) if uncertainty > 0.0 \
-        else sim_vehicle
+    params = (
+        perturb_hydrodynamics(sim_vehicle, uncertainty, rng) if uncertainty > 0.0 else sim_vehicle
+    )
     vehicle = SimulatedVehicle(params)
     layout = vehicle.layout
-    field_ = current_field if current_field is not None else ConstantCurrent(
-        problem.current.north, problem.current.east)
-    steady = tuple(float(a) for a in field_(problem.start[:3], 0.0)) \
-        if isinstance(field_, ConstantCurrent) else None
-    cs = controller_settings if controller_settings is not None \
+    field_ = (
+        current_field
+        if current_field is not None
+        else ConstantCurrent(problem.current.north, problem.current.east)
+    )
+    steady = (
+        tuple(float(a) for a in field_(problem.start[:3], 0.0))
+        if isinstance(field_, ConstantCurrent)
+        else None
+    )
+    cs = (
+        controller_settings
+        if controller_settings is not None
         else ControllerSettings.load(config_dir)
-    if settings.controller_knows_thruster_lag:   # the nominal lag, not the perturbed one
+    )
+    if settings.controller_knows_thruster_lag:  # the nominal lag, not the perturbed one
         cs = dataclasses.replace(cs, actuator_lag_s=sim_vehicle.thruster_time_constant_s)
-    controller = DockingController(cs, problem.vehicle, params.generalised_thrust_limits,
-                                   problem.current)
+    controller = DockingController(
+        cs, problem.vehicle, params.generalised_thrust_limits, problem.current
+    )
     controller.set_reference_from_result(plan, t0=0.0)
 
     dt = 1.0 / settings.control_rate_hz
@@ -307,8 +390,9 @@ def simulate_plan(problem: DockingProblem, plan: TrajectoryResult, sim_vehicle: 
     steps = int(math.ceil((tf + settings.arrival_margin_s) / dt))
     noise = navigation_noise(settings.navigation_noise, steps, dt, rng)
 
-    arrival = ArrivalDetector(problem.dock_position, problem.arrival_heading_rad,
-                              settings.arrival_radius_m)
+    arrival = ArrivalDetector(
+        problem.dock_position, problem.arrival_heading_rad, settings.arrival_radius_m
+    )
 
     states = np.empty((steps + 1, PLANT_STATES))
     estimates = np.empty((steps, 7))
@@ -348,16 +432,35 @@ def simulate_plan(problem: DockingProblem, plan: TrajectoryResult, sim_vehicle: 
             k_end = k + 1
             break
     t_hist = np.arange(k_end + 1) * dt
-    states = states[:k_end + 1]
-    histories = {"t": t_hist, "state": states, "estimate": estimates[:k_end],
-                 "command": commands[:k_end], "thruster_command": thruster_cmds[:k_end],
-                 "waypoint": waypoints[:k_end], "reference": references[:k_end],
-                 "cross_track": cross[:k_end]}
-    result = _report(problem, plan, scenario, params, settings, histories, plant.arrival,
-                     message, method, seed, uncertainty, plan_solve_time_s)
-    loop_time = time.perf_counter() - loop_start   # closed loop and its report
-    return dataclasses.replace(result, loop_wall_time_s=loop_time,
-                               wall_time_s=plan_solve_time_s + loop_time)
+    states = states[: k_end + 1]
+    histories = {
+        "t": t_hist,
+        "state": states,
+        "estimate": estimates[:k_end],
+        "command": commands[:k_end],
+        "thruster_command": thruster_cmds[:k_end],
+        "waypoint": waypoints[:k_end],
+        "reference": references[:k_end],
+        "cross_track": cross[:k_end],
+    }
+    result = _report(
+        problem,
+        plan,
+        scenario,
+        params,
+        settings,
+        histories,
+        plant.arrival,
+        message,
+        method,
+        seed,
+        uncertainty,
+        plan_solve_time_s,
+    )
+    loop_time = time.perf_counter() - loop_start  # closed loop and its report
+    return dataclasses.replace(
+        result, loop_wall_time_s=loop_time, wall_time_s=plan_solve_time_s + loop_time
+    )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -377,21 +480,37 @@ def _tracking(plan: TrajectoryResult, t: Array, positions: Array) -> Tracking:
         lo = np.clip(lo, 0, len(path) - 2)
         a, b = path[lo], path[lo + 1]
         ab = b - a
-        s = np.clip(np.einsum("ij,ij->i", positions - a, ab)
-                    / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0.0, 1.0)
+        s = np.clip(
+            np.einsum("ij,ij->i", positions - a, ab)
+            / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12),
+            0.0,
+            1.0,
+        )
         best = np.minimum(best, np.linalg.norm(positions - (a + s[:, None] * ab), axis=1))
     sync_mask = t <= plan.tf
     planned_now = np.column_stack([np.interp(t[sync_mask], tp, path[:, j]) for j in range(3)])
     sync = np.linalg.norm(positions[sync_mask] - planned_now, axis=1)
-    return Tracking(max_cross_track_m=float(best.max()),
-                    rms_m=float(np.sqrt(np.mean(best ** 2))),
-                    max_time_sync_m=float(sync.max()) if sync.size else math.nan)
+    return Tracking(
+        max_cross_track_m=float(best.max()),
+        rms_m=float(np.sqrt(np.mean(best**2))),
+        max_time_sync_m=float(sync.max()) if sync.size else math.nan,
+    )
 
 
-def _report(problem: DockingProblem, plan: TrajectoryResult, scenario: Scenario,
-            params: SimVehicleParams, settings: SitlSettings, h: dict[str, Array],
-            arrival: Arrival | None, message: str, method: str, seed: int, uncertainty: float,
-            solve_time: float) -> SitlResult:
+def _report(
+    problem: DockingProblem,
+    plan: TrajectoryResult,
+    scenario: Scenario,
+    params: SimVehicleParams,
+    settings: SitlSettings,
+    h: dict[str, Array],
+    arrival: Arrival | None,
+    message: str,
+    method: str,
+    seed: int,
+    uncertainty: float,
+    solve_time: float,
+) -> SitlResult:
     t, states = h["t"], h["state"]
     uf = float(plan.x[-1, 4])
     target = problem.final_state(None if problem.arrival_surge_m_s is not None else uf)
@@ -399,30 +518,53 @@ def _report(problem: DockingProblem, plan: TrajectoryResult, scenario: Scenario,
         horizon = arrival.index
     else:
         horizon = len(t) - 1
-        message = message or (f"no arrival: the vehicle did not reach the mouth plane within "
-                              f"{settings.arrival_radius_m:g} m of the station by "
-                              f"t = {t[-1]:.1f} s")
+        message = message or (
+            f"no arrival: the vehicle did not reach the mouth plane within "
+            f"{settings.arrival_radius_m:g} m of the station by "
+            f"t = {t[-1]:.1f} s"
+        )
     errors_tf = None
     if t[-1] >= plan.tf:
         at_tf = np.array([np.interp(plan.tf, t, states[:, j]) for j in range(12)])
         errors_tf = StateErrors.between(reduced_state(at_tf), target)
 
-    verdict = judge_docking(t, states, arrival, target, station=scenario.station,
-                            dock=problem.dock_position,
-                            arrival_heading_rad=problem.arrival_heading_rad,
-                            nose_x_m=params.nose_x_m, no_fly_zones=problem.no_fly_zones,
-                            reason=message)
-    tracking = _tracking(plan, t[:horizon + 1], states[:horizon + 1, :3])
+    verdict = judge_docking(
+        t,
+        states,
+        arrival,
+        target,
+        station=scenario.station,
+        dock=problem.dock_position,
+        arrival_heading_rad=problem.arrival_heading_rad,
+        nose_x_m=params.nose_x_m,
+        no_fly_zones=problem.no_fly_zones,
+        reason=message,
+    )
+    tracking = _tracking(plan, t[: horizon + 1], states[: horizon + 1, :3])
 
     cmd = h["command"][:horizon]
     duration = horizon * (t[1] - t[0]) if horizon > 0 else math.nan
-    energy = (problem.energy_index(duration, float(np.sum(cmd ** 2)) * (t[1] - t[0]))
-              if horizon > 0 else math.nan)
+    energy = (
+        problem.energy_index(duration, float(np.sum(cmd**2)) * (t[1] - t[0]))
+        if horizon > 0
+        else math.nan
+    )
     tp, _, up = dense_samples(plan, 2001)
-    energy_plan = problem.energy_index(plan.tf, float(simpson(np.sum(up ** 2, axis=1), x=tp)))
+    energy_plan = problem.energy_index(plan.tf, float(simpson(np.sum(up**2, axis=1), x=tp)))
     return SitlResult(
-        scenario=scenario.name, method=method, plan=plan, verdict=verdict,
-        errors_at_tf=errors_tf, tracking=tracking, energy_J_actual=energy,
-        energy_J_planned=energy_plan, sim_time_s=float(t[-1]), plan_solve_time_s=solve_time,
-        loop_wall_time_s=math.nan, wall_time_s=math.nan, seed=seed,
-        uncertainty=uncertainty, histories=h)
+        scenario=scenario.name,
+        method=method,
+        plan=plan,
+        verdict=verdict,
+        errors_at_tf=errors_tf,
+        tracking=tracking,
+        energy_J_actual=energy,
+        energy_J_planned=energy_plan,
+        sim_time_s=float(t[-1]),
+        plan_solve_time_s=solve_time,
+        loop_wall_time_s=math.nan,
+        wall_time_s=math.nan,
+        seed=seed,
+        uncertainty=uncertainty,
+        histories=h,
+    )

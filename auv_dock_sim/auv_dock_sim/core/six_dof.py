@@ -88,8 +88,16 @@ def _added_mass_matrix(p: SimVehicleParams) -> Array:
 
 def mass_matrix(p: SimVehicleParams) -> Array:
     """M = M_RB + M_A (3-7)-(3-9) (6, 6); M_RB = diag(m, m, m, I_x, I_y, I_z) at the CG (3-8)."""
-    m_rb = np.diag([p.mass_kg, p.mass_kg, p.mass_kg,
-                    p.inertia_xx_kg_m2, p.inertia_yy_kg_m2, p.inertia_zz_kg_m2])
+    m_rb = np.diag(
+        [
+            p.mass_kg,
+            p.mass_kg,
+            p.mass_kg,
+            p.inertia_xx_kg_m2,
+            p.inertia_yy_kg_m2,
+            p.inertia_zz_kg_m2,
+        ]
+    )
     return m_rb + _added_mass_matrix(p)
 
 
@@ -106,7 +114,7 @@ def coriolis_matrix(nu: Array, p: SimVehicleParams) -> Array:
     [a1; a2] = M_A nu. Both are skew-symmetric, so nu^T C(nu) nu = 0 for a symmetric M_A.
     """
     nu = np.asarray(nu, dtype=float)
-    nu1, nu2 = nu[:3], nu[3:]
+    nu2 = nu[3:]
     inertia = np.diag([p.inertia_xx_kg_m2, p.inertia_yy_kg_m2, p.inertia_zz_kg_m2])
     c_rb = np.zeros((6, 6))
     c_rb[:3, :3] = p.mass_kg * _skew(nu2)
@@ -123,29 +131,39 @@ def coriolis_matrix(nu: Array, p: SimVehicleParams) -> Array:
 def damping_matrix(nu: Array, p: SimVehicleParams) -> Array:
     """D(nu) = -diag{X_u + X_u|u| |u|, ..., N_r + N_r|r| |r|} (3-13)/(3-14), positive semi-definite."""
     a = np.abs(np.asarray(nu, dtype=float))
-    return -np.diag([p.x_u + p.x_uu * a[0], p.y_v + p.y_vv * a[1], p.z_w + p.z_ww * a[2],
-                     p.k_p + p.k_pp * a[3], p.m_q + p.m_qq * a[4], p.n_r + p.n_rr * a[5]])
+    return -np.diag(
+        [
+            p.x_u + p.x_uu * a[0],
+            p.y_v + p.y_vv * a[1],
+            p.z_w + p.z_ww * a[2],
+            p.k_p + p.k_pp * a[3],
+            p.m_q + p.m_qq * a[4],
+            p.n_r + p.n_rr * a[5],
+        ]
+    )
 
 
 def lift_forces(nu: Array, p: SimVehicleParams) -> Array:
-    """Body/fin lift and cross-flow drag acting on the vehicle (Prestero 2001 ch. 3), (6,):
+    """Body/fin lift and cross-flow drag acting on the vehicle (Prestero 2001 ch. 3), (6,).
 
     Y = Y_uv u v + Y_ur u r + Y_r|r| r|r|,   Z = Z_uw u w + Z_uq u q + Z_q|q| q|q|,
     M = M_uw u w + M_uq u q + M_w|w| w|w|,   N = N_uv u v + N_ur u r + N_v|v| v|v|.
     """
     u, v, w, _, q, r = (float(a) for a in nu)
-    return np.array([
-        0.0,
-        p.y_uv * u * v + p.y_ur * u * r + p.y_rr * r * abs(r),
-        p.z_uw * u * w + p.z_uq * u * q + p.z_qq * q * abs(q),
-        0.0,
-        p.m_uw * u * w + p.m_uq * u * q + p.m_ww * w * abs(w),
-        p.n_uv * u * v + p.n_ur * u * r + p.n_vv * v * abs(v),
-    ])
+    return np.array(
+        [
+            0.0,
+            p.y_uv * u * v + p.y_ur * u * r + p.y_rr * r * abs(r),
+            p.z_uw * u * w + p.z_uq * u * q + p.z_qq * q * abs(q),
+            0.0,
+            p.m_uw * u * w + p.m_uq * u * q + p.m_ww * w * abs(w),
+            p.n_uv * u * v + p.n_ur * u * r + p.n_vv * v * abs(v),
+        ]
+    )
 
 
 def restoring_forces(eta: Array, p: SimVehicleParams) -> Array:
-    """g(eta) (3-15) in Fossen's (2011, ch. 4) general form, origin at the CG, CB at (0, 0, -BG):
+    """g(eta) (3-15) in Fossen's (2011, ch. 4) general form, origin at the CG, CB at (0, 0, -BG).
 
     [(W - B) s_theta, -(W - B) c_theta s_phi, -(W - B) c_theta c_phi, BG B c_theta s_phi,
     BG B s_theta, 0].
@@ -153,13 +171,21 @@ def restoring_forces(eta: Array, p: SimVehicleParams) -> Array:
     phi, theta = float(eta[3]), float(eta[4])
     net = p.weight_n - p.buoyancy_n
     bg_b = p.metacentric_height_m * p.buoyancy_n
-    return np.array([net * math.sin(theta), -net * math.cos(theta) * math.sin(phi),
-                     -net * math.cos(theta) * math.cos(phi),
-                     bg_b * math.cos(theta) * math.sin(phi), bg_b * math.sin(theta), 0.0])
+    return np.array(
+        [
+            net * math.sin(theta),
+            -net * math.cos(theta) * math.sin(phi),
+            -net * math.cos(theta) * math.cos(phi),
+            bg_b * math.cos(theta) * math.sin(phi),
+            bg_b * math.sin(theta),
+            0.0,
+        ]
+    )
 
 
-def six_dof_dynamics(state: Array, tau: Array, p: SimVehicleParams,
-                     current_n: Sequence[float] = (0.0, 0.0, 0.0)) -> Array:
+def six_dof_dynamics(
+    state: Array, tau: Array, p: SimVehicleParams, current_n: Sequence[float] = (0.0, 0.0, 0.0)
+) -> Array:
     """Right-hand side of (3-17) in matrix form (reference implementation), (12,).
 
     Parameters
@@ -171,8 +197,13 @@ def six_dof_dynamics(state: Array, tau: Array, p: SimVehicleParams,
     """
     state = np.asarray(state, dtype=float)
     eta, nu = state[:6], state[6:]
-    force = (np.asarray(tau, dtype=float) + lift_forces(nu, p) - coriolis_matrix(nu, p) @ nu
-             - damping_matrix(nu, p) @ nu - restoring_forces(eta, p))
+    force = (
+        np.asarray(tau, dtype=float)
+        + lift_forces(nu, p)
+        - coriolis_matrix(nu, p) @ nu
+        - damping_matrix(nu, p) @ nu
+        - restoring_forces(eta, p)
+    )
     eta_dot = kinematics_matrix(eta) @ nu
     eta_dot[:3] += np.asarray(current_n, dtype=float)
     return np.concatenate([eta_dot, np.linalg.solve(mass_matrix(p), force)])
@@ -188,8 +219,10 @@ def potential_energy(eta: Array, p: SimVehicleParams) -> float:
     """Potential of g(eta) (J): BG B (1 - cos phi cos theta) - (W - B) z (zero at the upright origin),
     so that d/dt (T + V) = nu^T (tau + tau_lift - D nu) in still water."""
     phi, theta, z = float(eta[3]), float(eta[4]), float(eta[2])
-    return (p.metacentric_height_m * p.buoyancy_n * (1.0 - math.cos(phi) * math.cos(theta))
-            - (p.weight_n - p.buoyancy_n) * z)
+    return (
+        p.metacentric_height_m * p.buoyancy_n * (1.0 - math.cos(phi) * math.cos(theta))
+        - (p.weight_n - p.buoyancy_n) * z
+    )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -213,10 +246,10 @@ class SixDofCoefficients:
     ap: float
     aq: float
     ar: float
-    a_vr: float   # M_A[1, 5] = -Y_rdot
-    a_rv: float   # M_A[5, 1] = -N_vdot
-    a_wq: float   # M_A[2, 4] = -Z_qdot
-    a_qw: float   # M_A[4, 2] = -M_wdot
+    a_vr: float  # M_A[1, 5] = -Y_rdot
+    a_rv: float  # M_A[5, 1] = -N_vdot
+    a_wq: float  # M_A[2, 4] = -Z_qdot
+    a_qw: float  # M_A[4, 2] = -M_wdot
     # inverse mass matrix blocks
     inv_u: float
     inv_p: float
@@ -255,8 +288,8 @@ class SixDofCoefficients:
     mww: float
     nvv: float
     # restoring
-    net_weight: float   # W - B
-    bg_b: float         # BG * B
+    net_weight: float  # W - B
+    bg_b: float  # BG * B
 
     @classmethod
     def from_params(cls, p: SimVehicleParams) -> SixDofCoefficients:
@@ -265,23 +298,67 @@ class SixDofCoefficients:
         inv = np.linalg.inv(mm)
         a = _added_mass_matrix(p)
         return cls(
-            m=p.mass_kg, ix=p.inertia_xx_kg_m2, iy=p.inertia_yy_kg_m2, iz=p.inertia_zz_kg_m2,
-            au=a[0, 0], av=a[1, 1], aw=a[2, 2], ap=a[3, 3], aq=a[4, 4], ar=a[5, 5],
-            a_vr=a[1, 5], a_rv=a[5, 1], a_wq=a[2, 4], a_qw=a[4, 2],
-            inv_u=inv[0, 0], inv_p=inv[3, 3], inv_vv=inv[1, 1], inv_vr=inv[1, 5],
-            inv_rv=inv[5, 1], inv_rr=inv[5, 5], inv_ww=inv[2, 2], inv_wq=inv[2, 4],
-            inv_qw=inv[4, 2], inv_qq=inv[4, 4],
-            xu=p.x_u, xuu=p.x_uu, yv=p.y_v, yvv=p.y_vv, zw=p.z_w, zww=p.z_ww, kp=p.k_p,
-            kpp=p.k_pp, mq=p.m_q, mqq=p.m_qq, nr=p.n_r, nrr=p.n_rr,
-            yuv=p.y_uv, zuw=p.z_uw, muw=p.m_uw, nuv=p.n_uv, yur=p.y_ur, zuq=p.z_uq, muq=p.m_uq,
-            nur=p.n_ur, yrr=p.y_rr, zqq=p.z_qq, mww=p.m_ww, nvv=p.n_vv,
+            m=p.mass_kg,
+            ix=p.inertia_xx_kg_m2,
+            iy=p.inertia_yy_kg_m2,
+            iz=p.inertia_zz_kg_m2,
+            au=a[0, 0],
+            av=a[1, 1],
+            aw=a[2, 2],
+            ap=a[3, 3],
+            aq=a[4, 4],
+            ar=a[5, 5],
+            a_vr=a[1, 5],
+            a_rv=a[5, 1],
+            a_wq=a[2, 4],
+            a_qw=a[4, 2],
+            inv_u=inv[0, 0],
+            inv_p=inv[3, 3],
+            inv_vv=inv[1, 1],
+            inv_vr=inv[1, 5],
+            inv_rv=inv[5, 1],
+            inv_rr=inv[5, 5],
+            inv_ww=inv[2, 2],
+            inv_wq=inv[2, 4],
+            inv_qw=inv[4, 2],
+            inv_qq=inv[4, 4],
+            xu=p.x_u,
+            xuu=p.x_uu,
+            yv=p.y_v,
+            yvv=p.y_vv,
+            zw=p.z_w,
+            zww=p.z_ww,
+            kp=p.k_p,
+            kpp=p.k_pp,
+            mq=p.m_q,
+            mqq=p.m_qq,
+            nr=p.n_r,
+            nrr=p.n_rr,
+            yuv=p.y_uv,
+            zuw=p.z_uw,
+            muw=p.m_uw,
+            nuv=p.n_uv,
+            yur=p.y_ur,
+            zuq=p.z_uq,
+            muq=p.m_uq,
+            nur=p.n_ur,
+            yrr=p.y_rr,
+            zqq=p.z_qq,
+            mww=p.m_ww,
+            nvv=p.n_vv,
             net_weight=p.weight_n - p.buoyancy_n,
             bg_b=p.metacentric_height_m * p.buoyancy_n,
         )
 
 
-def six_dof_rhs(s: Sequence[float], tau: Sequence[float], k: SixDofCoefficients,
-                cn: float = 0.0, ce: float = 0.0, cd: float = 0.0) -> list[float]:
+def six_dof_rhs(
+    s: Sequence[float],
+    tau: Sequence[float],
+    k: SixDofCoefficients,
+    cn: float = 0.0,
+    ce: float = 0.0,
+    cd: float = 0.0,
+) -> list[float]:
     """:func:`six_dof_dynamics` in scalar arithmetic: ``d s / dt`` (12 floats) for the state ``s``
     (12 floats), generalised thrust ``tau`` (6 floats) and the current (cn, ce, cd) in {n} (m/s).
     """
@@ -332,20 +409,58 @@ def six_dof_rhs(s: Sequence[float], tau: Sequence[float], k: SixDofCoefficients,
     g_m = bgb * st
 
     fx = tx + (k.xu + k.xuu * au_) * u - crb_x - ca_x - g_x
-    fy = (ty + (k.yv + k.yvv * av_) * v + k.yuv * u * v + k.yur * u * r + k.yrr * r * ar_
-          - crb_y - ca_y - g_y)
-    fz = (tz + (k.zw + k.zww * aw_) * w + k.zuw * u * w + k.zuq * u * q + k.zqq * q * aq_
-          - crb_z - ca_z - g_z)
+    fy = (
+        ty
+        + (k.yv + k.yvv * av_) * v
+        + k.yuv * u * v
+        + k.yur * u * r
+        + k.yrr * r * ar_
+        - crb_y
+        - ca_y
+        - g_y
+    )
+    fz = (
+        tz
+        + (k.zw + k.zww * aw_) * w
+        + k.zuw * u * w
+        + k.zuq * u * q
+        + k.zqq * q * aq_
+        - crb_z
+        - ca_z
+        - g_z
+    )
     fk = tk + (k.kp + k.kpp * ap_) * p - crb_k - ca_k - g_k
-    fm = (tm + (k.mq + k.mqq * aq_) * q + k.muw * u * w + k.muq * u * q + k.mww * w * aw_
-          - crb_m - ca_m - g_m)
-    fn = (tn + (k.nr + k.nrr * ar_) * r + k.nuv * u * v + k.nur * u * r + k.nvv * v * av_
-          - crb_n - ca_n)
+    fm = (
+        tm
+        + (k.mq + k.mqq * aq_) * q
+        + k.muw * u * w
+        + k.muq * u * q
+        + k.mww * w * aw_
+        - crb_m
+        - ca_m
+        - g_m
+    )
+    fn = (
+        tn
+        + (k.nr + k.nrr * ar_) * r
+        + k.nuv * u * v
+        + k.nur * u * r
+        + k.nvv * v * av_
+        - crb_n
+        - ca_n
+    )
 
-    return [xd, yd, zd, phid, thetad, psid,
-            k.inv_u * fx,
-            k.inv_vv * fy + k.inv_vr * fn,
-            k.inv_ww * fz + k.inv_wq * fm,
-            k.inv_p * fk,
-            k.inv_qw * fz + k.inv_qq * fm,
-            k.inv_rv * fy + k.inv_rr * fn]
+    return [
+        xd,
+        yd,
+        zd,
+        phid,
+        thetad,
+        psid,
+        k.inv_u * fx,
+        k.inv_vv * fy + k.inv_vr * fn,
+        k.inv_ww * fz + k.inv_wq * fm,
+        k.inv_p * fk,
+        k.inv_qw * fz + k.inv_qq * fm,
+        k.inv_rv * fy + k.inv_rr * fn,
+    ]

@@ -51,11 +51,22 @@ class ThrusterLayout:
     @classmethod
     def from_params(cls, p: SimVehicleParams) -> ThrusterLayout:
         """The layout of a vehicle's ``sim.thrusters`` section."""
-        return cls(p.lateral_fore_x_m, p.lateral_aft_x_m, p.vertical_fore_x_m, p.vertical_aft_x_m,
-                   (p.main_max_thrust_n, p.lateral_max_thrust_n, p.lateral_max_thrust_n,
-                    p.vertical_max_thrust_n, p.vertical_max_thrust_n),
-                   p.thruster_time_constant_s, p.pitch_hold_stiffness_nm_rad,
-                   p.pitch_hold_damping_nm_s_rad)
+        return cls(
+            p.lateral_fore_x_m,
+            p.lateral_aft_x_m,
+            p.vertical_fore_x_m,
+            p.vertical_aft_x_m,
+            (
+                p.main_max_thrust_n,
+                p.lateral_max_thrust_n,
+                p.lateral_max_thrust_n,
+                p.vertical_max_thrust_n,
+                p.vertical_max_thrust_n,
+            ),
+            p.thruster_time_constant_s,
+            p.pitch_hold_stiffness_nm_rad,
+            p.pitch_hold_damping_nm_s_rad,
+        )
 
     def allocation_matrix(self) -> NDArray[np.float64]:
         """L_c of (3-16), (6, 5): tau = L_c U for thrusts U (N). A sway force T at x gives the yaw
@@ -80,8 +91,9 @@ class ThrusterLayout:
         """Each thrust clipped at +- its saturation."""
         return [min(max(t, -lim), lim) for t, lim in zip(thrusts, self.max_thrust_n)]
 
-    def command(self, generalised: Sequence[float], theta: float = 0.0,
-                q: float = 0.0) -> list[float]:
+    def command(
+        self, generalised: Sequence[float], theta: float = 0.0, q: float = 0.0
+    ) -> list[float]:
         """Saturated thruster commands for a generalised command [Tu, Tw, Tr] (N, N, N m), with the
         pitch hold's moment for the pitch angle ``theta`` (rad) and rate ``q`` (rad/s)."""
         tu, tw, tr = (float(a) for a in generalised)
@@ -91,9 +103,9 @@ class ThrusterLayout:
         # share is scaled down (rather than the pitch share clipped), so attitude is kept.
         m3, m4 = self.max_thrust_n[3], self.max_thrust_n[4]
         ver = self.vertical_fore_x_m - self.vertical_aft_x_m
-        pf = min(max(-pitch / ver, -m3), m3)                  # pitch shares of allocate()
+        pf = min(max(-pitch / ver, -m3), m3)  # pitch shares of allocate()
         pa = min(max(pitch / ver, -m4), m4)
-        hf, ha = t[3] + pitch / ver, t[4] - pitch / ver       # heave shares
+        hf, ha = t[3] + pitch / ver, t[4] - pitch / ver  # heave shares
         scale = 1.0
         if abs(hf + pf) > m3 and hf != 0.0:
             scale = max(0.0, (m3 - pf * math.copysign(1.0, hf)) / abs(hf))
@@ -105,9 +117,14 @@ class ThrusterLayout:
     def wrench(self, thrusts: Sequence[float]) -> tuple[float, float, float, float, float, float]:
         """tau_c = L_c U (3-16): [X, Y, Z, K, M, N] of the thrusts U (N)."""
         t0, t1, t2, t3, t4 = thrusts
-        return (t0, t1 + t2, t3 + t4, 0.0,
-                -self.vertical_fore_x_m * t3 - self.vertical_aft_x_m * t4,
-                self.lateral_fore_x_m * t1 + self.lateral_aft_x_m * t2)
+        return (
+            t0,
+            t1 + t2,
+            t3 + t4,
+            0.0,
+            -self.vertical_fore_x_m * t3 - self.vertical_aft_x_m * t4,
+            self.lateral_fore_x_m * t1 + self.lateral_aft_x_m * t2,
+        )
 
     def generalised(self, thrusts: Sequence[float]) -> tuple[float, float, float]:
         """The (Tu, Tw, Tr) part of :meth:`wrench`: surge force, heave force, yaw moment."""

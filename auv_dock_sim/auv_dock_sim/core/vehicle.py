@@ -22,16 +22,26 @@ __all__ = ["PLANT_STATES", "SimulatedVehicle", "initial_plant_state", "nose_posi
 PLANT_STATES = 12 + N_THRUSTERS
 
 
-def plant_rhs(x: Sequence[float], command: Sequence[float], k: SixDofCoefficients,
-              layout: ThrusterLayout, current: Sequence[float]) -> list[float]:
+def plant_rhs(
+    x: Sequence[float],
+    command: Sequence[float],
+    k: SixDofCoefficients,
+    layout: ThrusterLayout,
+    current: Sequence[float],
+) -> list[float]:
     """d/dt of the plant state: (3-17) with tau = L_c T (3-16) and T_dot = (T_cmd - T) / tau_T."""
     thrusts = x[12:]
     body = six_dof_rhs(x[:12], layout.wrench(thrusts), k, current[0], current[1], current[2])
     inv_tau = 1.0 / layout.time_constant_s
     t0, t1, t2, t3, t4 = thrusts
     c0, c1, c2, c3, c4 = command
-    body += ((c0 - t0) * inv_tau, (c1 - t1) * inv_tau, (c2 - t2) * inv_tau,
-             (c3 - t3) * inv_tau, (c4 - t4) * inv_tau)
+    body += (
+        (c0 - t0) * inv_tau,
+        (c1 - t1) * inv_tau,
+        (c2 - t2) * inv_tau,
+        (c3 - t3) * inv_tau,
+        (c4 - t4) * inv_tau,
+    )
     return body
 
 
@@ -49,13 +59,21 @@ class SimulatedVehicle:
         self.coefficients = SixDofCoefficients.from_params(params)
         self.layout = ThrusterLayout.from_params(params)
 
-    def rhs(self, x: Sequence[float], command: Sequence[float],
-            current: Sequence[float]) -> list[float]:
+    def rhs(
+        self, x: Sequence[float], command: Sequence[float], current: Sequence[float]
+    ) -> list[float]:
         """:func:`plant_rhs` with this vehicle's coefficients."""
         return plant_rhs(x, command, self.coefficients, self.layout, current)
 
-    def step(self, t: float, x: Sequence[float], command: Sequence[float],
-             current: Sequence[float], h: float, substeps: int = 1) -> list[float]:
+    def step(
+        self,
+        t: float,
+        x: Sequence[float],
+        command: Sequence[float],
+        current: Sequence[float],
+        h: float,
+        substeps: int = 1,
+    ) -> list[float]:
         """The plant state ``h`` seconds later (``substeps`` RK4 steps), under the saturated
         thruster ``command`` (5 floats, N) and the current (3 floats, m/s in {n})."""
         k, layout = self.coefficients, self.layout
@@ -80,5 +98,8 @@ def nose_position(x: Sequence[float], nose_x_m: float) -> tuple[float, float, fl
     """Position in {n} of the point ``nose_x_m`` ahead of the origin on the body x axis."""
     theta, psi = x[4], x[5]
     ct = math.cos(theta)
-    return (x[0] + nose_x_m * ct * math.cos(psi), x[1] + nose_x_m * ct * math.sin(psi),
-            x[2] - nose_x_m * math.sin(theta))
+    return (
+        x[0] + nose_x_m * ct * math.cos(psi),
+        x[1] + nose_x_m * ct * math.sin(psi),
+        x[2] - nose_x_m * math.sin(theta),
+    )

@@ -44,8 +44,8 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
 )
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.exceptions import ParameterUninitializedException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (
@@ -75,8 +75,8 @@ from ..recording import (
 NODE_NAME = "mcap_recorder"
 #: Topics never recorded unless listed in ``topics`` (every node publishes them).
 EXCLUDED_BY_DEFAULT = frozenset({"/rosout", "/parameter_events"})
-_SIGNAL_POLL_S = 0.1   # longest wait of main()'s loop before it looks at the stop flag (s)
-_DRAIN_IDLE_S = 0.2    # after a stop request: quiet time that ends the drain (s)
+_SIGNAL_POLL_S = 0.1  # longest wait of main()'s loop before it looks at the stop flag (s)
+_DRAIN_IDLE_S = 0.2  # after a stop request: quiet time that ends the drain (s)
 
 
 def _is_hidden(topic: str) -> bool:
@@ -88,34 +88,46 @@ def matched_qos(publishers: Sequence[TopicEndpointInfo], depth: int) -> QoSProfi
     reliable unless one is best effort; transient local only when all are."""
     profiles = [info.qos_profile for info in publishers]
     reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
-    latched = bool(profiles) and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL
-                                     for p in profiles)
+    latched = bool(profiles) and all(
+        p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles
+    )
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
 
 
 def offered_qos(publishers: Sequence[TopicEndpointInfo]) -> str:
     """The ``offered_qos_profiles`` channel metadata of a topic: each publisher's QoS as the
     graph reports it (rosbag2 Jazzy's ``offered_qos_profiles_for_topic``), in its YAML form."""
+
     def policy(value: Any) -> str:
         return value.name.lower()  # rclpy's enum names are rmw's policy names, upper case
 
-    return dump_qos_profiles([qos_profile(
-        history=policy(p.history), depth=p.depth, reliability=policy(p.reliability),
-        durability=policy(p.durability), deadline_ns=p.deadline.nanoseconds,
-        lifespan_ns=p.lifespan.nanoseconds, liveliness=policy(p.liveliness),
-        liveliness_lease_duration_ns=p.liveliness_lease_duration.nanoseconds,
-        avoid_ros_namespace_conventions=p.avoid_ros_namespace_conventions)
-        for p in (info.qos_profile for info in publishers)])
+    return dump_qos_profiles(
+        [
+            qos_profile(
+                history=policy(p.history),
+                depth=p.depth,
+                reliability=policy(p.reliability),
+                durability=policy(p.durability),
+                deadline_ns=p.deadline.nanoseconds,
+                lifespan_ns=p.lifespan.nanoseconds,
+                liveliness=policy(p.liveliness),
+                liveliness_lease_duration_ns=p.liveliness_lease_duration.nanoseconds,
+                avoid_ros_namespace_conventions=p.avoid_ros_namespace_conventions,
+            )
+            for p in (info.qos_profile for info in publishers)
+        ]
+    )
 
 
 def type_description_hash(publishers: Sequence[TopicEndpointInfo]) -> str:
     """The publishers' common type hash (``RIHS01_<hex>``), ``""`` when none has one or two
     differ (rosbag2 Jazzy's ``type_description_hash_for_topic``)."""
-    hashes = {str(info.topic_type_hash) for info in publishers
-              if info.topic_type_hash.version > 0}
+    hashes = {str(info.topic_type_hash) for info in publishers if info.topic_type_hash.version > 0}
     return hashes.pop() if len(hashes) == 1 else ""
 
 
@@ -155,57 +167,104 @@ class McapRecorderNode(Node):
 
     def __init__(self, *, source_timestamps: bool = False, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        output = self.declare_parameter("output", "run.mcap", ParameterDescriptor(
-            description="MCAP file (format mcap) or bag directory (format bag) to write")).value
-        file_format = self.declare_parameter("format", "mcap", ParameterDescriptor(
-            description="mcap: one MCAP file; bag: a rosbag2 bag directory")).value
-        self.declare_parameter("topics", Parameter.Type.STRING_ARRAY, ParameterDescriptor(
-            description="topics to record; unset/empty: every published topic"))
-        chunk_size = self.declare_parameter("chunk_size", DEFAULT_CHUNK_SIZE, ParameterDescriptor(
-            description="uncompressed MCAP chunk size (bytes)",
-            integer_range=[IntegerRange(from_value=1024, to_value=1 << 30, step=1)])).value
-        compression = self.declare_parameter("compression", "zstd", ParameterDescriptor(
-            description=f"chunk compression, one of {', '.join(COMPRESSIONS)}")).value
-        period = self.declare_parameter("discovery_period_s", 0.5, ParameterDescriptor(
-            description="period of the graph check for new topics (s)",
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)])).value
-        self._depth = self.declare_parameter("queue_depth", 1000, ParameterDescriptor(
-            description="history depth of each subscription (messages)",
-            integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)])).value
-        flush_period = self.declare_parameter("flush_period_s", 1.0, ParameterDescriptor(
-            description="wall time between flushes of the chunk in progress (s); 0: none",
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)])).value
-        fsync = self.declare_parameter("fsync", True, ParameterDescriptor(
-            description="fsync the file after each flush (background thread)")).value
+        output = self.declare_parameter(
+            "output",
+            "run.mcap",
+            ParameterDescriptor(
+                description="MCAP file (format mcap) or bag directory (format bag) to write"
+            ),
+        ).value
+        file_format = self.declare_parameter(
+            "format",
+            "mcap",
+            ParameterDescriptor(description="mcap: one MCAP file; bag: a rosbag2 bag directory"),
+        ).value
+        self.declare_parameter(
+            "topics",
+            Parameter.Type.STRING_ARRAY,
+            ParameterDescriptor(description="topics to record; unset/empty: every published topic"),
+        )
+        chunk_size = self.declare_parameter(
+            "chunk_size",
+            DEFAULT_CHUNK_SIZE,
+            ParameterDescriptor(
+                description="uncompressed MCAP chunk size (bytes)",
+                integer_range=[IntegerRange(from_value=1024, to_value=1 << 30, step=1)],
+            ),
+        ).value
+        compression = self.declare_parameter(
+            "compression",
+            "zstd",
+            ParameterDescriptor(description=f"chunk compression, one of {', '.join(COMPRESSIONS)}"),
+        ).value
+        period = self.declare_parameter(
+            "discovery_period_s",
+            0.5,
+            ParameterDescriptor(
+                description="period of the graph check for new topics (s)",
+                floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)],
+            ),
+        ).value
+        self._depth = self.declare_parameter(
+            "queue_depth",
+            1000,
+            ParameterDescriptor(
+                description="history depth of each subscription (messages)",
+                integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)],
+            ),
+        ).value
+        flush_period = self.declare_parameter(
+            "flush_period_s",
+            1.0,
+            ParameterDescriptor(
+                description="wall time between flushes of the chunk in progress (s); 0: none",
+                floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)],
+            ),
+        ).value
+        fsync = self.declare_parameter(
+            "fsync",
+            True,
+            ParameterDescriptor(description="fsync the file after each flush (background thread)"),
+        ).value
         try:
-            wanted = [t if t.startswith("/") else f"/{t}"
-                      for t in self.get_parameter("topics").value if t]
+            wanted = [
+                t if t.startswith("/") else f"/{t}" for t in self.get_parameter("topics").value if t
+            ]
         except ParameterUninitializedException:
             wanted = []
         self._wanted = frozenset(wanted) or None
         if compression not in COMPRESSIONS:
-            raise ValueError(f"compression must be one of {COMPRESSIONS}, "
-                             f"got {compression!r}")
+            raise ValueError(f"compression must be one of {COMPRESSIONS}, got {compression!r}")
         if file_format not in ("mcap", "bag"):
             raise ValueError(f"format must be mcap or bag, got {file_format!r}")
         self._sim_time = bool(self.get_parameter("use_sim_time").value)
         self._source_timestamps = source_timestamps and not self._sim_time
 
-        self._writer = McapWriter(output, chunk_size=chunk_size, compression=compression,
-                                  bag=file_format == "bag", fsync=bool(fsync))
+        self._writer = McapWriter(
+            output,
+            chunk_size=chunk_size,
+            compression=compression,
+            bag=file_format == "bag",
+            fsync=bool(fsync),
+        )
         # Safety net: an in-process user who forgets close() still gets a finalised file.
         self._finalizer = weakref.finalize(self, self._writer.close)
         self._subscriptions_by_topic: dict[str, Subscription] = {}
         self._skipped: set[str] = set()  # topics whose type cannot be recorded (logged once)
         self._dropped_after_close = 0
         self._timer = self.create_timer(period, self.refresh)
-        self._flush_timer = (self.create_timer(flush_period, self._writer.flush,
-                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
-                             if flush_period > 0.0 else None)
+        self._flush_timer = (
+            self.create_timer(
+                flush_period, self._writer.flush, clock=Clock(clock_type=ClockType.STEADY_TIME)
+            )
+            if flush_period > 0.0
+            else None
+        )
         self.refresh()
         self.get_logger().info(
             f"recording {'every published topic' if self._wanted is None else sorted(wanted)} "
-            f"to {self._writer.bag_dir or self._writer.path}")
+            f"to {self._writer.bag_dir or self._writer.path}"
+        )
 
     # -- public API -------------------------------------------------------------------------
 
@@ -242,8 +301,11 @@ class McapRecorderNode(Node):
         if self._writer.closed:
             return
         for topic, types in self.get_topic_names_and_types():
-            if (topic in self._subscriptions_by_topic or topic in self._skipped
-                    or not self._wants(topic)):
+            if (
+                topic in self._subscriptions_by_topic
+                or topic in self._skipped
+                or not self._wants(topic)
+            ):
                 continue
             publishers = self.get_publishers_info_by_topic(topic)
             if not publishers:
@@ -267,10 +329,16 @@ class McapRecorderNode(Node):
         self._writer.close()
         total = sum(self._writer.counts.values())
         syncs, total_s, max_s = self._writer.fsync_stats
-        fsyncs = (f"; {syncs} background fsyncs, mean {1e3 * total_s / syncs:.1f} ms, max "
-                  f"{1e3 * max_s:.1f} ms" if syncs else "")
-        self.get_logger().info(f"wrote {total} messages on {len(self._writer.counts)} topics "
-                               f"to {self._writer.bag_dir or self._writer.path}{fsyncs}")
+        fsyncs = (
+            f"; {syncs} background fsyncs, mean {1e3 * total_s / syncs:.1f} ms, max "
+            f"{1e3 * max_s:.1f} ms"
+            if syncs
+            else ""
+        )
+        self.get_logger().info(
+            f"wrote {total} messages on {len(self._writer.counts)} topics "
+            f"to {self._writer.bag_dir or self._writer.path}{fsyncs}"
+        )
 
     def destroy_node(self) -> None:
         """Finalise the file, then destroy the node."""
@@ -284,15 +352,22 @@ class McapRecorderNode(Node):
             return topic in self._wanted
         return topic not in EXCLUDED_BY_DEFAULT and not _is_hidden(topic)
 
-    def _subscribe(self, topic: str, type_name: str,
-                   publishers: Sequence[TopicEndpointInfo]) -> None:
+    def _subscribe(
+        self, topic: str, type_name: str, publishers: Sequence[TopicEndpointInfo]
+    ) -> None:
         qos = matched_qos(publishers, self._depth)
         latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
         try:
             msg_type = import_message_type(type_name)
-            self._writer.add_topic(topic, type_name, {
-                QOS_KEY: offered_qos(publishers),
-                TYPE_HASH_KEY: type_description_hash(publishers)}, flush_on_write=latched)
+            self._writer.add_topic(
+                topic,
+                type_name,
+                {
+                    QOS_KEY: offered_qos(publishers),
+                    TYPE_HASH_KEY: type_description_hash(publishers),
+                },
+                flush_on_write=latched,
+            )
         except (RecordingError, ValueError) as err:
             self.get_logger().error(f"not recording {topic}: {err}")
             self._skipped.add(topic)
@@ -300,18 +375,23 @@ class McapRecorderNode(Node):
 
         callback: Any
         if self._source_timestamps:
+
             def callback(data: bytes, info: dict[str, Any]) -> None:
                 received = info.get("received_timestamp") or self.get_clock().now().nanoseconds
                 self._write(topic, data, received, info.get("source_timestamp") or received)
         else:
+
             def callback(data: bytes) -> None:
                 now = self.get_clock().now().nanoseconds
                 self._write(topic, data, now, now)
 
         self._subscriptions_by_topic[topic] = self.create_subscription(
-            msg_type, topic, callback, qos, raw=True)
-        self.get_logger().info(f"recording {topic} [{type_name}] ({qos.reliability.name.lower()}, "
-                               f"{qos.durability.name.lower()})")
+            msg_type, topic, callback, qos, raw=True
+        )
+        self.get_logger().info(
+            f"recording {topic} [{type_name}] ({qos.reliability.name.lower()}, "
+            f"{qos.durability.name.lower()})"
+        )
 
     def _write(self, topic: str, data: bytes, log_ns: int, publish_ns: int) -> None:
         try:
@@ -346,8 +426,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as stop:
         return int(stop.code or 0)
     stop = threading.Event()
-    previous = {signum: signal.signal(signum, lambda *_: stop.set())
-                for signum in (signal.SIGINT, signal.SIGTERM)}
+    previous = {
+        signum: signal.signal(signum, lambda *_: stop.set())
+        for signum in (signal.SIGINT, signal.SIGTERM)
+    }
     executor = SingleThreadedExecutor()
     node = None
     try:
@@ -359,7 +441,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
         if rclpy.ok():
             _drain(executor, node, idle_s=_DRAIN_IDLE_S)
-    except SystemExit as stop:      # startup_errors printed the one line
+    except SystemExit as stop:  # startup_errors printed the one line
         return int(stop.code or 0)
     except (OSError, RecordingError) as err:
         print(f"{NODE_NAME}: error: {err}", file=sys.stderr)

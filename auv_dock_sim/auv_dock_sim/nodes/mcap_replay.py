@@ -55,7 +55,7 @@ from ..recording import (
 
 NODE_NAME = "mcap_replay"
 _MIN_WAIT_NS = 100_000  # shortest timer period between two publications (0.1 ms)
-_WAIT_POLL_S = 0.05     # period of the check for matched subscribers before the start (s)
+_WAIT_POLL_S = 0.05  # period of the check for matched subscribers before the start (s)
 
 
 def recorded_qos(info: ChannelInfo, depth: int = 100) -> QoSProfile:
@@ -65,16 +65,18 @@ def recorded_qos(info: ChannelInfo, depth: int = 100) -> QoSProfile:
     streams and 1 for latched topics (a late subscriber gets the last message, as from the
     original latched publishers; the graph reports no depth, and rosbag2's 10 would hand it ten
     old plans or station estimates)."""
-    depths = [int(p.get("depth", 0)) for p in info.offered_qos_profiles
-              if p.get("history") == "keep_last"]
+    depths = [
+        int(p.get("depth", 0)) for p in info.offered_qos_profiles if p.get("history") == "keep_last"
+    ]
     recorded_depth = max(depths, default=0)
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
         depth=recorded_depth or (1 if info.latched else depth),
-        reliability=ReliabilityPolicy.BEST_EFFORT if info.best_effort
+        reliability=ReliabilityPolicy.BEST_EFFORT
+        if info.best_effort
         else ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if info.latched
-        else DurabilityPolicy.VOLATILE)
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if info.latched else DurabilityPolicy.VOLATILE,
+    )
 
 
 class McapReplayNode(Node):
@@ -120,44 +122,91 @@ class McapReplayNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        path = self.declare_parameter("input", "", ParameterDescriptor(
-            description="MCAP file or bag directory to replay")).value
-        self._rate = self.declare_parameter("rate", 1.0, ParameterDescriptor(
-            description="playback speed factor",
-            floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=1e4)])).value
-        self.declare_parameter("topics", Parameter.Type.STRING_ARRAY, ParameterDescriptor(
-            description="topics to replay; unset/empty: all"))
-        self._publish_clock = self.declare_parameter("publish_clock", True, ParameterDescriptor(
-            description="publish /clock from the recording's log times")).value
-        clock_period = self.declare_parameter("clock_period_s", 0.1, ParameterDescriptor(
-            description="longest recording-time gap between two /clock messages (s)",
-            floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=60.0)])).value
-        start_paused = self.declare_parameter("start_paused", False, ParameterDescriptor(
-            description="wait for start() instead of starting by itself")).value
-        self._start_delay_s = self.declare_parameter("start_delay_s", 1.0, ParameterDescriptor(
-            description="shortest wall time before the start, for discovery (s)",
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=600.0)])).value
-        self.declare_parameter("wait_for_topics", Parameter.Type.STRING_ARRAY,
-                               ParameterDescriptor(description="topics whose subscribers must "
-                                                   "be matched before the start"))
-        self._wait_for_graph = self.declare_parameter("wait_for_graph", True, ParameterDescriptor(
-            description="wait until every replayed topic matched the graph's subscriptions"
-        )).value
-        self._wait_timeout_s = self.declare_parameter("wait_timeout_s", 10.0, ParameterDescriptor(
-            description="longest wall time before the start (s)",
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)])).value
-        self._match_settle_s = self.declare_parameter("match_settle_s", 0.5, ParameterDescriptor(
-            description="wait this long after the last match before the start (s)",
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=60.0)])).value
-        depth = self.declare_parameter("queue_depth", 100, ParameterDescriptor(
-            description="history depth of the publishers of recorded streams",
-            integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)])).value
+        path = self.declare_parameter(
+            "input", "", ParameterDescriptor(description="MCAP file or bag directory to replay")
+        ).value
+        self._rate = self.declare_parameter(
+            "rate",
+            1.0,
+            ParameterDescriptor(
+                description="playback speed factor",
+                floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=1e4)],
+            ),
+        ).value
+        self.declare_parameter(
+            "topics",
+            Parameter.Type.STRING_ARRAY,
+            ParameterDescriptor(description="topics to replay; unset/empty: all"),
+        )
+        self._publish_clock = self.declare_parameter(
+            "publish_clock",
+            True,
+            ParameterDescriptor(description="publish /clock from the recording's log times"),
+        ).value
+        clock_period = self.declare_parameter(
+            "clock_period_s",
+            0.1,
+            ParameterDescriptor(
+                description="longest recording-time gap between two /clock messages (s)",
+                floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=60.0)],
+            ),
+        ).value
+        start_paused = self.declare_parameter(
+            "start_paused",
+            False,
+            ParameterDescriptor(description="wait for start() instead of starting by itself"),
+        ).value
+        self._start_delay_s = self.declare_parameter(
+            "start_delay_s",
+            1.0,
+            ParameterDescriptor(
+                description="shortest wall time before the start, for discovery (s)",
+                floating_point_range=[FloatingPointRange(from_value=0.0, to_value=600.0)],
+            ),
+        ).value
+        self.declare_parameter(
+            "wait_for_topics",
+            Parameter.Type.STRING_ARRAY,
+            ParameterDescriptor(
+                description="topics whose subscribers must be matched before the start"
+            ),
+        )
+        self._wait_for_graph = self.declare_parameter(
+            "wait_for_graph",
+            True,
+            ParameterDescriptor(
+                description="wait until every replayed topic matched the graph's subscriptions"
+            ),
+        ).value
+        self._wait_timeout_s = self.declare_parameter(
+            "wait_timeout_s",
+            10.0,
+            ParameterDescriptor(
+                description="longest wall time before the start (s)",
+                floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)],
+            ),
+        ).value
+        self._match_settle_s = self.declare_parameter(
+            "match_settle_s",
+            0.5,
+            ParameterDescriptor(
+                description="wait this long after the last match before the start (s)",
+                floating_point_range=[FloatingPointRange(from_value=0.0, to_value=60.0)],
+            ),
+        ).value
+        depth = self.declare_parameter(
+            "queue_depth",
+            100,
+            ParameterDescriptor(
+                description="history depth of the publishers of recorded streams",
+                integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)],
+            ),
+        ).value
         wanted = [_absolute(t) for t in self._string_array("topics")]
 
         recording = Recording(path)  # RecordingError when nothing is readable
         if not recording.scan.complete:
-            self.get_logger().warning(f"replaying what is readable: "
-                                      f"{recording.scan.describe()}")
+            self.get_logger().warning(f"replaying what is readable: {recording.scan.describe()}")
         channels = recording.channels
         selected = [c for c in channels.values() if not wanted or c.topic in wanted]
         missing = sorted(set(wanted) - set(channels))
@@ -167,20 +216,25 @@ class McapReplayNode(Node):
             selected = [c for c in selected if c.topic != topics.CLOCK]
         for channel in selected:
             if channel.message_encoding != "cdr":
-                raise RecordingError(f"{path}: {channel.topic} is {channel.message_encoding!r}, "
-                                     "not cdr")
+                raise RecordingError(
+                    f"{path}: {channel.topic} is {channel.message_encoding!r}, not cdr"
+                )
         self._publishers_by_topic: dict[str, Publisher] = {
-            c.topic: self.create_publisher(import_message_type(c.type_name), c.topic,
-                                           recorded_qos(c, depth))
-            for c in selected}
-        self._clock_publisher = (self.create_publisher(ClockMsg, topics.CLOCK, 10)
-                                 if self._publish_clock else None)
+            c.topic: self.create_publisher(
+                import_message_type(c.type_name), c.topic, recorded_qos(c, depth)
+            )
+            for c in selected
+        }
+        self._clock_publisher = (
+            self.create_publisher(ClockMsg, topics.CLOCK, 10) if self._publish_clock else None
+        )
         self._clock_period_ns = int(clock_period * 1e9)
         self._wait_for = [_absolute(t) for t in self._string_array("wait_for_topics")]
         unknown = sorted(set(self._wait_for) - set(self._all_publishers()))
         if unknown:
-            self.get_logger().warning(f"wait_for_topics not replayed (ignored): "
-                                      f"{', '.join(unknown)}")
+            self.get_logger().warning(
+                f"wait_for_topics not replayed (ignored): {', '.join(unknown)}"
+            )
         self._total = sum(c.count for c in selected)
         self._messages: Iterator[RawMessage] = recording.iter_raw(list(self._publishers_by_topic))
         self._next: RawMessage | None = None
@@ -194,10 +248,13 @@ class McapReplayNode(Node):
         self._matched_since_ns: int | None = None
         self._graph_seen: tuple[Any, ...] = ()
         self._timer = self.create_timer(1.0, self._on_timer, clock=self._steady, autostart=False)
-        self._wait_timer = self.create_timer(_WAIT_POLL_S, self._poll_start, clock=self._steady,
-                                             autostart=not start_paused)
-        self.get_logger().info(f"replaying {self._total} messages on {len(selected)} topics of "
-                               f"{path} at x{self._rate:g}")
+        self._wait_timer = self.create_timer(
+            _WAIT_POLL_S, self._poll_start, clock=self._steady, autostart=not start_paused
+        )
+        self.get_logger().info(
+            f"replaying {self._total} messages on {len(selected)} topics of "
+            f"{path} at x{self._rate:g}"
+        )
 
     # -- public API -------------------------------------------------------------------------
 
@@ -265,7 +322,8 @@ class McapReplayNode(Node):
                 self._timer.reset()
                 break
             if self._clock_publisher is not None and (
-                    self._last_clock_ns is None or message.log_time_ns > self._last_clock_ns):
+                self._last_clock_ns is None or message.log_time_ns > self._last_clock_ns
+            ):
                 self._publish_clock_at(message.log_time_ns)
             self._publishers_by_topic[message.topic].publish(message.data)
             self._published[message.topic] += 1
@@ -294,25 +352,31 @@ class McapReplayNode(Node):
         waiting = self.unmatched()
         now_ns = time.monotonic_ns()
         # the graph as discovered so far: a new node (or a new match) restarts the settle time
-        graph = (tuple(sorted(self.get_node_names_and_namespaces())),
-                 tuple(p.get_subscription_count() for p in self._all_publishers().values()))
+        graph = (
+            tuple(sorted(self.get_node_names_and_namespaces())),
+            tuple(p.get_subscription_count() for p in self._all_publishers().values()),
+        )
         if waiting or graph != self._graph_seen:
             self._matched_since_ns = None if waiting else now_ns
             self._graph_seen = graph
         elif self._matched_since_ns is None:
             self._matched_since_ns = now_ns
-        settled = (self._matched_since_ns is not None and
-                   1e-9 * (now_ns - self._matched_since_ns) >= self._match_settle_s)
+        settled = (
+            self._matched_since_ns is not None
+            and 1e-9 * (now_ns - self._matched_since_ns) >= self._match_settle_s
+        )
         if not settled and elapsed_s < self._wait_timeout_s:
             return
         if waiting:
             self.get_logger().warning(
-                f"starting after {elapsed_s:.1f} s without every subscriber matched: " + ", ".join(
-                    f"{t} ({m} of {w})" for t, (m, w) in sorted(waiting.items())))
+                f"starting after {elapsed_s:.1f} s without every subscriber matched: "
+                + ", ".join(f"{t} ({m} of {w})" for t, (m, w) in sorted(waiting.items()))
+            )
         else:
             self.get_logger().info(
                 f"starting after {elapsed_s:.1f} s: {sum(graph[1])} subscriptions matched on "
-                f"{len(graph[1])} topics, {len(graph[0])} nodes in the graph")
+                f"{len(graph[1])} topics, {len(graph[0])} nodes in the graph"
+            )
         self.start()
 
     def _all_publishers(self) -> dict[str, Publisher]:
@@ -357,8 +421,11 @@ def _absolute(topic: str) -> str:
     return topic if topic.startswith("/") else f"/{topic}"
 
 
-def run_replay(args: Sequence[str] | None = None,
-               parameter_overrides: Sequence[Parameter] = (), prog: str = NODE_NAME) -> int:
+def run_replay(
+    args: Sequence[str] | None = None,
+    parameter_overrides: Sequence[Parameter] = (),
+    prog: str = NODE_NAME,
+) -> int:
     """Run one replay in this process until it is done: ``rclpy.init(args=args)`` (with the
     SIGINT/SIGTERM handlers), a :class:`McapReplayNode` with ``parameter_overrides``, spin until
     :attr:`McapReplayNode.done`. Returns 0 when done or interrupted, 2 on a recording of which
@@ -369,7 +436,7 @@ def run_replay(args: Sequence[str] | None = None,
             init_rclpy(args, signal_handler_options=SignalHandlerOptions.ALL)
             node = McapReplayNode(parameter_overrides=list(parameter_overrides))
         rclpy.spin_until_future_complete(node, node.done)
-    except SystemExit as stop:      # startup_errors printed the one line
+    except SystemExit as stop:  # startup_errors printed the one line
         if stop.code == EXIT_BAD_INPUT:
             return EXIT_BAD_INPUT
         raise

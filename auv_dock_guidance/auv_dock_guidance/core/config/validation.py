@@ -21,9 +21,7 @@ import typing
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, TypeVar
-
-T = TypeVar("T")
+from typing import Any, Literal
 
 # --------------------------------------------------------------------------------------------------
 # Errors
@@ -66,9 +64,18 @@ class ConfigError(ValueError):
     #: True when the value has the right type but lies outside ``allowed``.
     out_of_range: bool
 
-    def __init__(self, source: Path | None, key: str, detail: str, *, value: object = None,
-                 expected: str = "", allowed: str = "", out_of_range: bool = False,
-                 has_value: bool = False) -> None:
+    def __init__(
+        self,
+        source: Path | None,
+        key: str,
+        detail: str,
+        *,
+        value: object = None,
+        expected: str = "",
+        allowed: str = "",
+        out_of_range: bool = False,
+        has_value: bool = False,
+    ) -> None:
         self.source = Path(source) if source is not None else None
         self.key = key
         self.detail = " ".join(str(detail).split())
@@ -100,10 +107,15 @@ class UnknownNameError(ConfigError):
         self.kind, self.name, self.directory = kind, name, directory
         self.available = tuple(available)
         super().__init__(
-            directory / f"{name}.yaml", "", f"file not found: no {kind} named {name!r} in "
-            f"{directory} (available: {', '.join(available) or 'none'})", value=name,
-            has_value=True, expected=f"the name of a {kind}",
-            allowed=", ".join(available) or "none")
+            directory / f"{name}.yaml",
+            "",
+            f"file not found: no {kind} named {name!r} in "
+            f"{directory} (available: {', '.join(available) or 'none'})",
+            value=name,
+            has_value=True,
+            expected=f"the name of a {kind}",
+            allowed=", ".join(available) or "none",
+        )
 
 
 class _NoValue:
@@ -204,17 +216,20 @@ class Quantity:
     sign: Sign = "any"
     floor: float | None = None
 
-    def __call__(self, sign: Sign | None = None, *, unit: str | None = None,
-                 **extra: Any) -> dict[str, Any]:
+    def __call__(
+        self, sign: Sign | None = None, *, unit: str | None = None, **extra: Any
+    ) -> dict[str, Any]:
         sign = sign or self.sign
         lowest = -self.limit if self.floor is None else self.floor
         lo: dict[str, float] = {"positive": {"gt": 0.0}, "nonneg": {"min": 0.0}}.get(
-            sign, {"min": lowest})
+            sign, {"min": lowest}
+        )
         hi: dict[str, float] = {"negative": {"lt": 0.0}, "nonpos": {"max": 0.0}}.get(
-            sign, {"max": self.limit})
+            sign, {"max": self.limit}
+        )
         meta: dict[str, Any] = {**lo, **hi, "unit": self.unit if unit is None else unit}
         for low_key, high_key in (("min", "gt"), ("max", "lt")):
-            if low_key in extra or high_key in extra:   # an explicit bound replaces that side
+            if low_key in extra or high_key in extra:  # an explicit bound replaces that side
                 meta.pop(low_key, None)
                 meta.pop(high_key, None)
         meta.update(extra)
@@ -274,7 +289,8 @@ COUPLING = HYDRODYNAMIC()
 
 #: Every kind, for the documentation (README, configuration section).
 QUANTITIES: dict[str, Quantity] = {
-    name: value for name, value in globals().items() if isinstance(value, Quantity)}
+    name: value for name, value in globals().items() if isinstance(value, Quantity)
+}
 
 
 def describe_range(meta: Mapping[str, Any]) -> str:
@@ -282,10 +298,20 @@ def describe_range(meta: Mapping[str, Any]) -> str:
     ``[0, inf)``; "" if it has no bounds."""
     if not any(k in meta for k in ("min", "max", "gt", "lt")):
         return ""
-    low = (f"[{_bound(meta['min'])}" if "min" in meta
-           else f"({_bound(meta['gt'])}" if "gt" in meta else "(-inf")
-    high = (f"{_bound(meta['max'])}]" if "max" in meta
-            else f"{_bound(meta['lt'])})" if "lt" in meta else "inf)")
+    low = (
+        f"[{_bound(meta['min'])}"
+        if "min" in meta
+        else f"({_bound(meta['gt'])}"
+        if "gt" in meta
+        else "(-inf"
+    )
+    high = (
+        f"{_bound(meta['max'])}]"
+        if "max" in meta
+        else f"{_bound(meta['lt'])})"
+        if "lt" in meta
+        else "inf)"
+    )
     unit = meta.get("unit", "")
     return f"{low}, {high}" + (f" {unit}" if unit and unit != "SI" else "")
 
@@ -309,15 +335,30 @@ def _check_range(value: float, meta: Mapping[str, Any], source: Path | None, key
     for name, ok, symbol in bounds:
         if name in meta and not ok(value, meta[name]):
             allowed = describe_range(meta)
-            raise ConfigError(source, key, f"must be {symbol} {_bound(meta[name])}, got "
-                              f"{_describe(value)} (allowed: {allowed})", value=value,
-                              has_value=True, allowed=allowed, out_of_range=True)
+            raise ConfigError(
+                source,
+                key,
+                f"must be {symbol} {_bound(meta[name])}, got "
+                f"{_describe(value)} (allowed: {allowed})",
+                value=value,
+                has_value=True,
+                allowed=allowed,
+                out_of_range=True,
+            )
 
 
-def _bad_type(value: object, expected: str, meta: Mapping[str, Any], source: Path | None,
-              key: str) -> ConfigError:
-    return ConfigError(source, key, f"expected {expected}, got {_describe(value)}", value=value,
-                       has_value=True, expected=expected, allowed=describe_range(meta))
+def _bad_type(
+    value: object, expected: str, meta: Mapping[str, Any], source: Path | None, key: str
+) -> ConfigError:
+    return ConfigError(
+        source,
+        key,
+        f"expected {expected}, got {_describe(value)}",
+        value=value,
+        has_value=True,
+        expected=expected,
+        allowed=describe_range(meta),
+    )
 
 
 def _convert(
@@ -338,15 +379,28 @@ def _convert(
             if err.key != key:  # a key inside a nested mapping: its own message is the point
                 raise
             alternative = f"the word {none_word}" if none_word is not None else "null"
-            raise ConfigError(source, key, f"{err.detail} (or {alternative})", value=value,
-                              has_value=True, expected=err.expected, allowed=err.allowed,
-                              out_of_range=err.out_of_range) from None
+            raise ConfigError(
+                source,
+                key,
+                f"{err.detail} (or {alternative})",
+                value=value,
+                has_value=True,
+                expected=err.expected,
+                allowed=err.allowed,
+                out_of_range=err.out_of_range,
+            ) from None
     if origin is Literal:
         choices = typing.get_args(hint)
         if not any(type(value) is type(c) and value == c for c in choices):
             allowed = ", ".join(str(c) for c in choices)
-            raise ConfigError(source, key, f"expected one of {allowed}; got {_describe(value)}",
-                              value=value, has_value=True, expected=f"one of {allowed}")
+            raise ConfigError(
+                source,
+                key,
+                f"expected one of {allowed}; got {_describe(value)}",
+                value=value,
+                has_value=True,
+                expected=f"one of {allowed}",
+            )
         return value
     if hint is Any:
         return value
@@ -374,7 +428,7 @@ def _convert(
     raise TypeError(f"{key}: unsupported field type {hint!r}")
 
 
-def from_mapping(cls: type[T], data: Mapping[str, Any], source: Path | None, prefix: str) -> T:
+def from_mapping[T](cls: type[T], data: Mapping[str, Any], source: Path | None, prefix: str) -> T:
     """Validate a mapping and build the frozen dataclass ``cls`` from it.
 
     Supported field annotations: ``float``, ``int``, ``str``, ``bool``, ``Literal[...]``, ``X | None``,
@@ -439,8 +493,9 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], source: Path | None, pre
     return cls(**values)
 
 
-def check_value(cls: type, name: str, value: object, source: Path | None = None,
-                key: str | None = None) -> object:
+def check_value(
+    cls: type, name: str, value: object, source: Path | None = None, key: str | None = None
+) -> object:
     """Validate one value for the field ``name`` of the dataclass ``cls`` (its type hint and
     metadata, as :func:`from_mapping` would) and return it converted (an int for a float field
     becomes a float). ``key`` (default ``name``) is the key the error names: a dotted YAML key, a

@@ -30,5 +30,14 @@ from .generator import IdvdGenerator, IdvdSettings
 from .nlp import SolverName
 from .speed import speed_factor_kappa, virtual_arc_of_time
 
-__all__ = ["BasisName", "IdvdGenerator", "IdvdSettings", "SolverName", "basis_matrix",
-           "boundary_matrix", "jerk_orientation", "speed_factor_kappa", "virtual_arc_of_time"]
+__all__ = [
+    "BasisName",
+    "IdvdGenerator",
+    "IdvdSettings",
+    "SolverName",
+    "basis_matrix",
+    "boundary_matrix",
+    "jerk_orientation",
+    "speed_factor_kappa",
+    "virtual_arc_of_time",
+]

@@ -42,7 +42,7 @@ def basis_matrix(tau_bar: Any, derivative: int, basis: BasisName) -> Any:
             cols.append(math.perm(n, derivative) * tb ** (n - derivative))
     for k in (1, 2):
         w = k * np.pi
-        cols.append(w ** derivative * sin(w * tb + derivative * np.pi / 2.0))
+        cols.append(w**derivative * sin(w * tb + derivative * np.pi / 2.0))
     return ca.horzcat(*cols) if symbolic else np.stack(cols, axis=1)
 
 
@@ -71,16 +71,17 @@ class Boundary:
     jerkf: Any
 
 
-def coefficients(ops: Any, ainv: NDArray[np.float64], bc: Boundary, tau_f: Any,
-                 basis: BasisName) -> list[Any]:
+def coefficients(
+    ops: Any, ainv: NDArray[np.float64], bc: Boundary, tau_f: Any, basis: BasisName
+) -> list[Any]:
     """Per-axis coefficient vectors from (5-29): A c = [P0, Pf, tau_f P'0, tau_f P'f,
     tau_f^2 P''0, tau_f^2 P''f (= 0, (5-6)), tau_f^3 P'''0, tau_f^3 P'''f]; ``ainv`` is the
     inverse of :func:`boundary_matrix`, ``ops`` :class:`.ops.Num` or :class:`.ops.Sym`."""
     coeffs = []
     for k in range(3):
-        rhs = [bc.p0[k], bc.pf[k], tau_f * bc.v0[k], tau_f * bc.vf[k], tau_f ** 2 * bc.a0[k], 0.0]
+        rhs = [bc.p0[k], bc.pf[k], tau_f * bc.v0[k], tau_f * bc.vf[k], tau_f**2 * bc.a0[k], 0.0]
         if basis == "quintic-trig":
-            rhs += [tau_f ** 3 * bc.jerk0[k], tau_f ** 3 * bc.jerkf[k]]
+            rhs += [tau_f**3 * bc.jerk0[k], tau_f**3 * bc.jerkf[k]]
         coeffs.append(ops.const(ainv) @ ops.vec(rhs))
     return coeffs
 

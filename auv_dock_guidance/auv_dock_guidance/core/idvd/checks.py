@@ -32,8 +32,8 @@ class Checks:
     """Where the NLP checks bounds between nodes and no-fly zones: tau_bar points (NLP parameters)
     placed from the previous iterate, and each sphere's inflation for the chords between them."""
 
-    bound_tau: NDArray[np.float64]   # (bound_check_points,)
-    nfz_tau: NDArray[np.float64]     # (zones, nfz_points_per_zone)
+    bound_tau: NDArray[np.float64]  # (bound_check_points,)
+    nfz_tau: NDArray[np.float64]  # (zones, nfz_points_per_zone)
     nfz_margin: NDArray[np.float64]  # (zones,) m
     # Tu Tw Tr r: 0.1 % inside the bounds, so a peak that moves a little between passes stays
     # within them (one pass fewer on S1, two on S3, for 0.03 % of S3's arrival time)
@@ -43,12 +43,19 @@ class Checks:
     def placeholder(cls, n_checks: int, n_nfz_points: int, n_zones: int) -> Checks:
         """Evenly spread points, for evaluating a guess before checks are placed from it."""
         spread = np.linspace(0.0, 1.0, max(n_checks, n_nfz_points))
-        return cls(spread[:n_checks], np.tile(spread[:n_nfz_points], (n_zones, 1)),
-                   np.zeros(n_zones))
+        return cls(
+            spread[:n_checks], np.tile(spread[:n_nfz_points], (n_zones, 1)), np.zeros(n_zones)
+        )
 
 
-def place_checks(problem: DockingProblem, profile: Profile, peaks: Peaks,
-                 n_checks: int, n_nfz_points: int, window_margin_m: float) -> Checks:
+def place_checks(
+    problem: DockingProblem,
+    profile: Profile,
+    peaks: Peaks,
+    n_checks: int,
+    n_nfz_points: int,
+    window_margin_m: float,
+) -> Checks:
     """``n_checks`` bound and ``n_nfz_points`` per-zone check points for the next solve from the
     dense ``profile`` of the current iterate and its bound ``peaks``.
 
@@ -61,7 +68,7 @@ def place_checks(problem: DockingProblem, profile: Profile, peaks: Peaks,
     order = np.argsort(-peaks.ratio, kind="stable")
     chosen = list(dict.fromkeys(peaks.tau[order].tolist()))[:n_checks]
     filler = np.linspace(0.0, 1.0, n_checks + 2)[1:-1]
-    bound_tau = np.sort(np.concatenate([chosen, filler[len(chosen):]]))
+    bound_tau = np.sort(np.concatenate([chosen, filler[len(chosen) :]]))
 
     pos = np.stack(profile.pos, axis=1)
     nfz_tau = np.zeros((n_zones, n_nfz_points))
@@ -79,7 +86,7 @@ def place_checks(problem: DockingProblem, profile: Profile, peaks: Peaks,
         window = np.linspace(s0, s1, n_nfz_points)
         nfz_tau[m] = np.interp(window, arc, DENSE)
         half = min(1.5 * (s1 - s0) / (n_nfz_points - 1) / 2.0, zone.radius_m)
-        margins[m] = zone.radius_m - math.sqrt(zone.radius_m ** 2 - half ** 2)
+        margins[m] = zone.radius_m - math.sqrt(zone.radius_m**2 - half**2)
     return Checks(bound_tau, nfz_tau, margins)
 
 
@@ -92,13 +99,14 @@ def bound_vector(problem: DockingProblem) -> NDArray[np.float64]:
 class Peaks:
     """Local maxima of |Tu|, |Tw|, |Tr|, |r| between the start and the dock."""
 
-    tau: NDArray[np.float64]     # tau_bar of each peak
-    ratio: NDArray[np.float64]   # |value| / bound there
+    tau: NDArray[np.float64]  # tau_bar of each peak
+    ratio: NDArray[np.float64]  # |value| / bound there
     quantity: NDArray[np.int64]  # index into BOUNDED
 
 
-def bound_peaks(problem: DockingProblem, profile: Profile,
-                at: Callable[[NDArray[np.float64]], Profile]) -> Peaks:
+def bound_peaks(
+    problem: DockingProblem, profile: Profile, at: Callable[[NDArray[np.float64]], Profile]
+) -> Peaks:
     """The dense ``profile``'s local maxima, each moved to the vertex of the parabola through its
     three samples and evaluated there with ``at`` (a peak can sit between dense samples, just
     beside a check point that holds it at the bound)."""
@@ -128,12 +136,15 @@ class DenseCheck:
     """What the dense check of a plan found."""
 
     excess: NDArray[np.float64]  # (4,) peak |Tu|, |Tw|, |Tr|, |r| over its bound (BOUNDED order)
-    depth: NDArray[np.float64]   # (zones,) how deep the path enters each no-fly zone (m, <= 0 out)
+    depth: NDArray[np.float64]  # (zones,) how deep the path enters each no-fly zone (m, <= 0 out)
 
     def violations(self, rel_tol: float = 1e-6, nfz_tol_m: float = 1e-6) -> str:
         """The findings in words ("" if nothing is violated)."""
-        out = [f"{name} exceeds its bound by {100 * (e - 1):.3f} %"
-               for name, e in zip(BOUNDED, self.excess) if e > 1.0 + rel_tol]
+        out = [
+            f"{name} exceeds its bound by {100 * (e - 1):.3f} %"
+            for name, e in zip(BOUNDED, self.excess)
+            if e > 1.0 + rel_tol
+        ]
         out += [f"the path enters a no-fly zone by {d:.3f} m" for d in self.depth if d > nfz_tol_m]
         return "; ".join(out)
 
@@ -141,10 +152,15 @@ class DenseCheck:
 def dense_check(problem: DockingProblem, profile: Profile, peaks: Peaks) -> DenseCheck:
     """Peaks of |Tu|, |Tw|, |Tr|, |r| over their bounds after the start (the dense samples and the
     refined ``peaks``), and how deep the path enters each no-fly zone."""
-    excess = (np.array([np.max(np.abs(getattr(profile, k)[1:])) for k in BOUNDED])
-              / bound_vector(problem))
+    excess = np.array([np.max(np.abs(getattr(profile, k)[1:])) for k in BOUNDED]) / bound_vector(
+        problem
+    )
     np.maximum.at(excess, peaks.quantity, peaks.ratio)
     pos = np.stack(profile.pos, axis=1)
-    depth = np.array([zone.radius_m - np.min(np.linalg.norm(pos - zone.center, axis=1))
-                      for zone in problem.no_fly_zones])
+    depth = np.array(
+        [
+            zone.radius_m - np.min(np.linalg.norm(pos - zone.center, axis=1))
+            for zone in problem.no_fly_zones
+        ]
+    )
     return DenseCheck(excess, depth)

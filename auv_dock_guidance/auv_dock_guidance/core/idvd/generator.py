@@ -90,8 +90,13 @@ class IdvdGenerator:
         return self.nodes_override or self.settings.nodes_for(problem)
 
     def _key(self, problem: DockingProblem) -> tuple[Any, ...]:
-        return (problem.vehicle, problem.free_time, problem.free_arrival_surge,
-                len(problem.no_fly_zones), self._n_nodes(problem))
+        return (
+            problem.vehicle,
+            problem.free_time,
+            problem.free_arrival_surge,
+            len(problem.no_fly_zones),
+            self._n_nodes(problem),
+        )
 
     def nlp_for(self, problem: DockingProblem) -> IdvdNlp:
         """The NLP of ``problem``'s structure (built on first use, with the configured solver)."""
@@ -131,14 +136,21 @@ class IdvdGenerator:
                 z0[1:7] = 0.01  # a small jerk, as the thesis's guesses (Table 5.1)
             else:
                 z0[1:4] = z0[4:7] = self.settings.guess_end_jerk * np.append(
-                    along / np.linalg.norm(along), 0.0)
+                    along / np.linalg.norm(along), 0.0
+                )
         if nlp.free_surge:
-            z0[-1] = float(np.clip(problem.start[4], self.settings.min_surge_m_s,
-                                   self.settings.max_arrival_surge_m_s))
+            z0[-1] = float(
+                np.clip(
+                    problem.start[4],
+                    self.settings.min_surge_m_s,
+                    self.settings.max_arrival_surge_m_s,
+                )
+            )
         return z0, tau_scale
 
-    def _bounds(self, problem: DockingProblem, nlp: IdvdNlp, tau_scale: float
-                ) -> tuple[NDArray, NDArray]:
+    def _bounds(
+        self, problem: DockingProblem, nlp: IdvdNlp, tau_scale: float
+    ) -> tuple[NDArray, NDArray]:
         lbx = np.full(nlp.nz, -np.inf)
         ubx = np.full(nlp.nz, np.inf)
         if problem.free_time:
@@ -155,8 +167,9 @@ class IdvdGenerator:
             ubx[-1] = self.settings.max_arrival_surge_m_s
         return lbx, ubx
 
-    def solve(self, problem: DockingProblem, warm_start: TrajectoryResult | None = None
-              ) -> TrajectoryResult:
+    def solve(
+        self, problem: DockingProblem, warm_start: TrajectoryResult | None = None
+    ) -> TrajectoryResult:
         """Plan a docking trajectory.
 
         Parameters
@@ -213,39 +226,53 @@ class IdvdGenerator:
             scale = checks.bound_scale
             if moved_checks:
                 scale = scale / np.maximum(found.excess, 1.0) ** 1.5
-            checks = dataclasses.replace(self._place_checks(problem, nlp, dense, peaks),
-                                         bound_scale=scale)
+            checks = dataclasses.replace(
+                self._place_checks(problem, nlp, dense, peaks), bound_scale=scale
+            )
             moved_checks = True
         status = str(stats.get("return_status", "unknown"))
         if not solved:
             message = f"solver did not converge: {status} ({used})"
         elif problems:
-            message = (f"{problems} between the NLP's points after "
-                       f"{self.settings.check_passes} check passes ({used})")
+            message = (
+                f"{problems} between the NLP's points after "
+                f"{self.settings.check_passes} check passes ({used})"
+            )
         else:
             message = f"converged ({used})"
         # the cost (4-9) is normalised by the true surge bound, not the held one
         reported = nlp.with_limits(p, bound_vector(problem))
-        return self._result(problem, nlp, z0, reported, solved and not problems, status, message,
-                            time.perf_counter() - wall, iterations,
-                            WarmStart(key, z0, tau_scale, lam_g0, lam_x0, checks,
-                                      jerk_scale(problem)))
+        return self._result(
+            problem,
+            nlp,
+            z0,
+            reported,
+            solved and not problems,
+            status,
+            message,
+            time.perf_counter() - wall,
+            iterations,
+            WarmStart(key, z0, tau_scale, lam_g0, lam_x0, checks, jerk_scale(problem)),
+        )
 
-    def _dense_profile_and_peaks(self, problem: DockingProblem, nlp: IdvdNlp,
-                                 z: NDArray[np.float64], p: NDArray[np.float64]
-                                 ) -> tuple[Profile, Peaks]:
+    def _dense_profile_and_peaks(
+        self, problem: DockingProblem, nlp: IdvdNlp, z: NDArray[np.float64], p: NDArray[np.float64]
+    ) -> tuple[Profile, Peaks]:
         dense = nlp.profile(problem, z, p)
         peaks = bound_peaks(problem, dense, lambda tau: nlp.profile(problem, z, p, tau))
         return dense, peaks
 
-    def _place_checks(self, problem: DockingProblem, nlp: IdvdNlp, dense: Profile,
-                      peaks: Peaks) -> Checks:
+    def _place_checks(
+        self, problem: DockingProblem, nlp: IdvdNlp, dense: Profile, peaks: Peaks
+    ) -> Checks:
         """Check points for the next solve from the iterate's dense profile and its peaks."""
-        return place_checks(problem, dense, peaks, nlp.n_checks, nlp.n_nfz_points,
-                            self.settings.nfz_window_margin_m)
+        return place_checks(
+            problem, dense, peaks, nlp.n_checks, nlp.n_nfz_points, self.settings.nfz_window_margin_m
+        )
 
-    def _run_solvers(self, nlp: IdvdNlp, args: dict[str, Any]
-                     ) -> tuple[dict[str, Any], dict[str, Any], str]:
+    def _run_solvers(
+        self, nlp: IdvdNlp, args: dict[str, Any]
+    ) -> tuple[dict[str, Any], dict[str, Any], str]:
         """Solve with the configured solver, then with the fallback from the same start if the
         first did not converge. Returns the solution, its stats and which solver gave it."""
         names = [self.settings.solver]
@@ -273,9 +300,19 @@ class IdvdGenerator:
             used = ", ".join(failed)
         return sol, stats, used
 
-    def _result(self, problem: DockingProblem, nlp: IdvdNlp, z: NDArray, p: NDArray,
-                success: bool, status: str, message: str, solve_time: float, iterations: int,
-                warm: WarmStart) -> TrajectoryResult:
+    def _result(
+        self,
+        problem: DockingProblem,
+        nlp: IdvdNlp,
+        z: NDArray,
+        p: NDArray,
+        success: bool,
+        status: str,
+        message: str,
+        solve_time: float,
+        iterations: int,
+        warm: WarmStart,
+    ) -> TrajectoryResult:
         cost = float(nlp.objective(z, p))
         success = success and bool(np.isfinite(cost))
         _, tau_f, kappa, _ = nlp.reference(Num, z, p)
@@ -297,10 +334,21 @@ class IdvdGenerator:
 
         t, x, u = evaluate(nlp.nodes)
         return TrajectoryResult(
-            success=success, status=status, message=message, method=self.method, t=t, x=x, u=u,
-            cost=cost, solve_time_s=solve_time, iterations=iterations,
-            n_decision_variables=nlp.nz, sample=sample, decision=nlp.decision(z, p),
-            warm_start=warm)
+            success=success,
+            status=status,
+            message=message,
+            method=self.method,
+            t=t,
+            x=x,
+            u=u,
+            cost=cost,
+            solve_time_s=solve_time,
+            iterations=iterations,
+            n_decision_variables=nlp.nz,
+            sample=sample,
+            decision=nlp.decision(z, p),
+            warm_start=warm,
+        )
 
     def penalty(self, problem: DockingProblem, result: TrajectoryResult) -> float:
         """The penalty (5-24) of a result of this generator: weighted squared violations of the

@@ -25,16 +25,16 @@ class Profile:
     """The trajectory at a set of tau_bar points by inverse dynamics: each field a (K,) array of
     numbers or a CasADi SX column, SI units, {n} frame (NED) and body FRD."""
 
-    t: Any                      # time from the start (s), the time map of :mod:`.speed`
-    lam: Any                    # speed factor lambda = dtau/dt (5-11)
-    pos: tuple[Any, Any, Any]   # path x, y, z (m)
-    psi: Any                    # heading (rad, wrapped to (-pi, pi])
-    u: Any                      # surge (m/s)
-    w: Any                      # heave (m/s)
-    r: Any                      # yaw rate (rad/s)
-    Tu: Any                     # surge thrust (N) (5-21)
-    Tw: Any                     # heave thrust (N)
-    Tr: Any                     # yaw moment (N m)
+    t: Any  # time from the start (s), the time map of :mod:`.speed`
+    lam: Any  # speed factor lambda = dtau/dt (5-11)
+    pos: tuple[Any, Any, Any]  # path x, y, z (m)
+    psi: Any  # heading (rad, wrapped to (-pi, pi])
+    u: Any  # surge (m/s)
+    w: Any  # heave (m/s)
+    r: Any  # yaw rate (rad/s)
+    Tu: Any  # surge thrust (N) (5-21)
+    Tw: Any  # heave thrust (N)
+    Tr: Any  # yaw moment (N m)
 
 
 @dataclass(frozen=True)
@@ -51,9 +51,16 @@ class NodeSet:
         return cls(tb, tuple(basis_matrix(tb, d, basis) for d in range(4)), speed_shape(tb))
 
 
-def profile(ops: Any, nodes: NodeSet, coeffs: list[Any], tau_f: Any, kappa: Any,
-            current: tuple[Any, Any], problem: DockingProblem, smooth_eps: float
-            ) -> Profile:
+def profile(
+    ops: Any,
+    nodes: NodeSet,
+    coeffs: list[Any],
+    tau_f: Any,
+    kappa: Any,
+    current: tuple[Any, Any],
+    problem: DockingProblem,
+    smooth_eps: float,
+) -> Profile:
     """States, thrusts and time at ``nodes`` by inverse dynamics (5-20)-(5-22).
 
     Time derivatives of the path p(t) = P(tau(t)) by the chain rule (5-12), with ' = d/dtau:
@@ -66,14 +73,14 @@ def profile(ops: Any, nodes: NodeSet, coeffs: list[Any], tau_f: Any, kappa: Any,
     pos, vel, acc, jerk = [], [], [], []
     for c in coeffs:
         d = [ops.const(b) @ c for b in nodes.basis]
-        d1, d2, d3 = d[1] / tau_f, d[2] / tau_f ** 2, d[3] / tau_f ** 3
+        d1, d2, d3 = d[1] / tau_f, d[2] / tau_f**2, d[3] / tau_f**3
         pos.append(d[0])
         vel.append(lam * d1)
-        acc.append(lam ** 2 * d2 + lam * lam_t * d1)
-        jerk.append(lam * (lam ** 2 * d3 + 3.0 * lam * lam_t * d2 + (lam_t ** 2 + lam * lam_tt) * d1))
+        acc.append(lam**2 * d2 + lam * lam_t * d1)
+        jerk.append(lam * (lam**2 * d3 + 3.0 * lam * lam_t * d2 + (lam_t**2 + lam * lam_tt) * d1))
     hx, hy = vel[0] - current[0], vel[1] - current[1]
-    u_sq = hx ** 2 + hy ** 2
-    u = u_sq ** 0.5
+    u_sq = hx**2 + hy**2
+    u = u_sq**0.5
     udot = (hx * acc[0] + hy * acc[1]) / u
     r = (hx * acc[1] - hy * acc[0]) / u_sq
     rdot = (hx * jerk[1] - hy * jerk[0]) / u_sq - 2.0 * r * udot / u
@@ -85,7 +92,9 @@ def profile(ops: Any, nodes: NodeSet, coeffs: list[Any], tau_f: Any, kappa: Any,
         lam=lam,
         pos=(pos[0], pos[1], pos[2]),
         psi=ops.atan2(hy, hx),
-        u=u, w=w, r=r,
+        u=u,
+        w=w,
+        r=r,
         Tu=veh.mass_surge_kg * udot - fx,
         Tw=veh.mass_heave_kg * wdot - fz,
         Tr=veh.inertia_yaw_kg_m2 * rdot - fn,

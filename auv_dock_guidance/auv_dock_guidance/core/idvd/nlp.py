@@ -39,16 +39,23 @@ REPORT_QUADRATURE_NODES = 80  # Gauss-Legendre nodes of a result's reported cost
 def parameter_layout(n_zones: int, n_checks: int, n_nfz_points: int) -> ParameterLayout:
     """The blocks of the NLP's parameter vector, in order."""
     return ParameterLayout.of(
-        p0=3, v0=3, a0=3,            # the path at the start: (5-3), (5-4), (5-5)
-        pf=3, psi_f=1, u_f=1, tf=1,  # the dock (5-3), arrival heading and surge (5-4), tf
-        current=2,                   # c_x, c_y
-        limits=4,                    # Tu_max, Tw_max, Tr_max, r_max (times the checks' scale)
-        energy_weight=1, time_weight=1,
-        tau_scale=1,                 # tau_f = z[0] * tau_scale
-        jerk_scale=1,                # L of the scaled jerks (jerk_scale)
-        zones=(n_zones, 4),          # (x, y, z, radius + margin) per zone
-        bound_checks=n_checks,       # tau_bar of the bound check points
-        nfz_checks=(n_zones, n_nfz_points))  # tau_bar of each zone's check points
+        p0=3,
+        v0=3,
+        a0=3,  # the path at the start: (5-3), (5-4), (5-5)
+        pf=3,
+        psi_f=1,
+        u_f=1,
+        tf=1,  # the dock (5-3), arrival heading and surge (5-4), tf
+        current=2,  # c_x, c_y
+        limits=4,  # Tu_max, Tw_max, Tr_max, r_max (times the checks' scale)
+        energy_weight=1,
+        time_weight=1,
+        tau_scale=1,  # tau_f = z[0] * tau_scale
+        jerk_scale=1,  # L of the scaled jerks (jerk_scale)
+        zones=(n_zones, 4),  # (x, y, z, radius + margin) per zone
+        bound_checks=n_checks,  # tau_bar of the bound check points
+        nfz_checks=(n_zones, n_nfz_points),
+    )  # tau_bar of each zone's check points
 
 
 def jerk_scale(problem: DockingProblem) -> float:
@@ -98,9 +105,17 @@ class IdvdNlp:
         def cost(quadrature_nodes: int) -> Any:
             """(4-9) by Gauss-Legendre quadrature in tau_bar: dt = tau_f dtau_bar / lambda."""
             gl_x, gl_w = np.polynomial.legendre.leggauss(quadrature_nodes)
-            at = profile(ops, NodeSet.make(0.5 * (gl_x + 1.0), self.basis), coeffs, tau_f,
-                         kappa, cur, problem, eps)
-            thrust_sq = at.Tu ** 2 + at.Tw ** 2 + at.Tr ** 2
+            at = profile(
+                ops,
+                NodeSet.make(0.5 * (gl_x + 1.0), self.basis),
+                coeffs,
+                tau_f,
+                kappa,
+                cur,
+                problem,
+                eps,
+            )
+            thrust_sq = at.Tu**2 + at.Tw**2 + at.Tr**2
             integral = tau_f * ca.dot(ca.DM(0.5 * gl_w), thrust_sq / at.lam)
             energy = integral / (tf * p[par.index("limits", 0)] ** 2)
             return p[par.index("energy_weight")] * energy + p[par.index("time_weight")] * tf
@@ -156,24 +171,41 @@ class IdvdNlp:
         if key not in self._solvers:
             settings = self.settings
             if name == "sqp":
-                opts = {"qpsol": "daqp", "qpsol_options": {"error_on_fail": False,
-                                                          "daqp": {"primal_tol": 1e-10}},
-                        "hessian_approximation": "exact", "convexify_strategy": "eigen-clip",
-                        # sqpmethod's default of 3 backtracks can stop it with no status at all
-                        "max_iter_ls": 10, "tol_pr": settings.sqp_tolerance,
-                        "tol_du": settings.sqp_tolerance, "max_iter": settings.sqp_max_iterations,
-                        "print_header": False, "print_iteration": False, "print_status": False,
-                        "print_time": False, "error_on_fail": False}
+                opts = {
+                    "qpsol": "daqp",
+                    "qpsol_options": {"error_on_fail": False, "daqp": {"primal_tol": 1e-10}},
+                    "hessian_approximation": "exact",
+                    "convexify_strategy": "eigen-clip",
+                    # sqpmethod's default of 3 backtracks can stop it with no status at all
+                    "max_iter_ls": 10,
+                    "tol_pr": settings.sqp_tolerance,
+                    "tol_du": settings.sqp_tolerance,
+                    "max_iter": settings.sqp_max_iterations,
+                    "print_header": False,
+                    "print_iteration": False,
+                    "print_status": False,
+                    "print_time": False,
+                    "error_on_fail": False,
+                }
                 self._solvers[key] = ca.nlpsol("idvd_sqp", "sqpmethod", self._nlp, opts)
             else:
-                opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                        "ipopt.tol": settings.ipopt_tolerance,
-                        "ipopt.max_iter": settings.ipopt_max_iterations,
-                        "ipopt.max_wall_time": settings.ipopt_max_wall_time_s}
+                opts = {
+                    "ipopt.print_level": 0,
+                    "print_time": False,
+                    "ipopt.sb": "yes",
+                    "ipopt.tol": settings.ipopt_tolerance,
+                    "ipopt.max_iter": settings.ipopt_max_iterations,
+                    "ipopt.max_wall_time": settings.ipopt_max_wall_time_s,
+                }
                 if key[1]:
-                    opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
-                                 "ipopt.warm_start_bound_push": 1e-9,
-                                 "ipopt.warm_start_mult_bound_push": 1e-9})
+                    opts.update(
+                        {
+                            "ipopt.warm_start_init_point": "yes",
+                            "ipopt.mu_init": 1e-6,
+                            "ipopt.warm_start_bound_push": 1e-9,
+                            "ipopt.warm_start_mult_bound_push": 1e-9,
+                        }
+                    )
                 self._solvers[key] = ca.nlpsol("idvd_ipopt", "ipopt", self._nlp, opts)
         return self._solvers[key]
 
@@ -195,15 +227,27 @@ class IdvdNlp:
         jerk0 = jerkf = [0.0, 0.0, 0.0]
         if self.basis == "quintic-trig":
             # scaled jerks: tau_f^3 P'''(end) / L, L the start-dock distance, enter (5-29) linearly
-            js = p[par.index("jerk_scale")] / tau_f ** 3
+            js = p[par.index("jerk_scale")] / tau_f**3
             jerk0 = [z[1] * js, z[2] * js, z[3] * js]
             jerkf = [z[4] * js, z[5] * js, z[6] * js]
-        bc = Boundary(p0=p[par["p0"]], pf=p[par["pf"]], v0=p[par["v0"]], vf=vf, a0=p[par["a0"]],
-                      jerk0=jerk0, jerkf=jerkf)
+        bc = Boundary(
+            p0=p[par["p0"]],
+            pf=p[par["pf"]],
+            v0=p[par["v0"]],
+            vf=vf,
+            a0=p[par["a0"]],
+            jerk0=jerk0,
+            jerkf=jerkf,
+        )
         return coefficients(ops, self.ainv, bc, tau_f, self.basis), tau_f, kappa, tf
 
-    def profile(self, problem: DockingProblem, z: NDArray[np.float64], p: NDArray[np.float64],
-                tau_bar: NDArray[np.float64] | NodeSet | None = None) -> Profile:
+    def profile(
+        self,
+        problem: DockingProblem,
+        z: NDArray[np.float64],
+        p: NDArray[np.float64],
+        tau_bar: NDArray[np.float64] | NodeSet | None = None,
+    ) -> Profile:
         """The trajectory of decision vector z (numbers) at ``tau_bar`` (default: the dense
         check grid)."""
         coeffs, tau_f, kappa, _ = self.reference(Num, z, p)
@@ -218,8 +262,9 @@ class IdvdNlp:
         """Evenly spread check points (see :meth:`.checks.Checks.placeholder`)."""
         return Checks.placeholder(self.n_checks, self.n_nfz_points, self.n_zones)
 
-    def parameters(self, problem: DockingProblem, tau_scale: float, checks: Checks
-                   ) -> NDArray[np.float64]:
+    def parameters(
+        self, problem: DockingProblem, tau_scale: float, checks: Checks
+    ) -> NDArray[np.float64]:
         """The NLP's parameter vector: boundary data, bounds (times the checks' tightening), scales,
         zones and check points."""
         x0 = problem.start
@@ -228,25 +273,40 @@ class IdvdNlp:
         udot0, wdot0, _ = problem.start_accelerations()
         v0 = [u0 * np.cos(psi0) + cx, u0 * np.sin(psi0) + cy, w0]
         # (5-5): acceleration of the path at the start from (3-17)
-        a0 = [udot0 * np.cos(psi0) - u0 * r0 * np.sin(psi0),
-              udot0 * np.sin(psi0) + u0 * r0 * np.cos(psi0), wdot0]
+        a0 = [
+            udot0 * np.cos(psi0) - u0 * r0 * np.sin(psi0),
+            udot0 * np.sin(psi0) + u0 * r0 * np.cos(psi0),
+            wdot0,
+        ]
         lim = problem.limits
         tf = problem.arrival_time_s if problem.arrival_time_s is not None else 0.0
         uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else 0.0
         return self.layout.pack(
-            p0=x0[:3], v0=v0, a0=a0, pf=problem.dock_position, psi_f=problem.arrival_heading_rad,
-            u_f=uf, tf=tf, current=[cx, cy],
-            limits=checks.bound_scale * [lim.surge_thrust_n, lim.heave_thrust_n,
-                                         lim.yaw_moment_nm, lim.yaw_rate_rad_s],
+            p0=x0[:3],
+            v0=v0,
+            a0=a0,
+            pf=problem.dock_position,
+            psi_f=problem.arrival_heading_rad,
+            u_f=uf,
+            tf=tf,
+            current=[cx, cy],
+            limits=checks.bound_scale
+            * [lim.surge_thrust_n, lim.heave_thrust_n, lim.yaw_moment_nm, lim.yaw_rate_rad_s],
             energy_weight=problem.objective.energy_weight,
-            time_weight=problem.objective.time_weight, tau_scale=tau_scale,
+            time_weight=problem.objective.time_weight,
+            tau_scale=tau_scale,
             jerk_scale=jerk_scale(problem),
-            zones=[[zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + margin]
-                   for zone, margin in zip(problem.no_fly_zones, checks.nfz_margin)],
-            bound_checks=checks.bound_tau, nfz_checks=checks.nfz_tau)
+            zones=[
+                [zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + margin]
+                for zone, margin in zip(problem.no_fly_zones, checks.nfz_margin)
+            ],
+            bound_checks=checks.bound_tau,
+            nfz_checks=checks.nfz_tau,
+        )
 
-    def with_limits(self, p: NDArray[np.float64], limits: NDArray[np.float64]
-                    ) -> NDArray[np.float64]:
+    def with_limits(
+        self, p: NDArray[np.float64], limits: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
         """A copy of parameter vector ``p`` with the bounds [Tu_max, Tw_max, Tr_max, r_max]
         replaced (e.g. the true ones for a cost normalised by the true surge bound)."""
         out = p.copy()
@@ -263,9 +323,16 @@ class IdvdNlp:
         decision["kappa"] = kappa
         for end in ("jerk0", "jerkf"):
             if f"{end}_x" in decision:
-                jerk = np.array([decision[f"{end}_{c}"] for c in "xyz"]) * float(
-                    p[self.layout.index("jerk_scale")]) / tau_f ** 3
+                jerk = (
+                    np.array([decision[f"{end}_{c}"] for c in "xyz"])
+                    * float(p[self.layout.index("jerk_scale")])
+                    / tau_f**3
+                )
                 decision.update(zip((f"{end}_{c}" for c in "xyz"), jerk.tolist()))
-                decision.update(zip((f"{end}_magnitude", f"{end}_azimuth", f"{end}_elevation"),
-                                    jerk_orientation(jerk)))
+                decision.update(
+                    zip(
+                        (f"{end}_magnitude", f"{end}_azimuth", f"{end}_elevation"),
+                        jerk_orientation(jerk),
+                    )
+                )
         return decision

@@ -22,27 +22,27 @@ SHAPE_INTEGRAL = 8.0 / 15.0  # integral of 16 t^2 (1 - t)^2 over [0, 1]
 
 
 def speed_shape(tb: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
-    """phi = 16 t^2 (1-t)^2, its integral Phi, and phi', phi'' (returned in the order Phi, phi,
+    """``phi`` = 16 t^2 (1-t)^2, its integral Phi, and phi', phi'' (returned in the order Phi, phi,
     phi', phi'')."""
-    phi = 16.0 * tb ** 2 * (1.0 - tb) ** 2
-    big_phi = 16.0 * (tb ** 3 / 3.0 - tb ** 4 / 2.0 + tb ** 5 / 5.0)
+    phi = 16.0 * tb**2 * (1.0 - tb) ** 2
+    big_phi = 16.0 * (tb**3 / 3.0 - tb**4 / 2.0 + tb**5 / 5.0)
     dphi = 32.0 * tb * (1.0 - tb) * (1.0 - 2.0 * tb)
-    ddphi = 32.0 * (1.0 - 6.0 * tb + 6.0 * tb ** 2)
+    ddphi = 32.0 * (1.0 - 6.0 * tb + 6.0 * tb**2)
     return big_phi, phi, dphi, ddphi
 
 
 def speed_factor_kappa(tau_f: Any, tf: Any) -> Any:
-    """kappa such that tf = integral of dtau / lambda = tau_f (1 + kappa * 8/15)."""
+    """``kappa`` such that tf = integral of dtau / lambda = tau_f (1 + kappa * 8/15)."""
     return (tf / tau_f - 1.0) / SHAPE_INTEGRAL
 
 
 def speed_factor(phi: Any, dphi: Any, ddphi: Any, kappa: Any, tau_f: Any) -> tuple[Any, Any, Any]:
-    """lambda (5-11) and its derivatives lambda', lambda'' in the virtual arc tau (not tau_bar),
+    """``lambda`` (5-11) and its derivatives lambda', lambda'' in the virtual arc tau (not tau_bar),
     from the shape ``phi``, ``dphi``, ``ddphi`` of :func:`speed_shape` (numbers or CasADi)."""
     s = 1.0 + kappa * phi
     lam = 1.0 / s
-    lam_t = -kappa * dphi / s ** 2 / tau_f
-    lam_tt = (-kappa * ddphi / s ** 2 + 2.0 * kappa ** 2 * dphi ** 2 / s ** 3) / tau_f ** 2
+    lam_t = -kappa * dphi / s**2 / tau_f
+    lam_tt = (-kappa * ddphi / s**2 + 2.0 * kappa**2 * dphi**2 / s**3) / tau_f**2
     return lam, lam_t, lam_tt
 
 

@@ -31,8 +31,9 @@ class WarmStart:
     jerk_scale: float  # of the problem it solved
 
 
-def carried_over(ws: WarmStart, problem: DockingProblem, nlp: IdvdNlp, tau_scale: float
-                 ) -> NDArray[np.float64]:
+def carried_over(
+    ws: WarmStart, problem: DockingProblem, nlp: IdvdNlp, tau_scale: float
+) -> NDArray[np.float64]:
     """A previous solution's decision vector as the guess for ``problem`` (a replan from a later
     start, often to a moved dock), in the new problem's scaling.
 

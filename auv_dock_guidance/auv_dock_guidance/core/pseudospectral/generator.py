@@ -88,23 +88,36 @@ class PseudospectralSettings:
     def load(cls, config_dir: Path | None = None) -> PseudospectralSettings:
         """Settings from ``<config_dir>/generators/pseudospectral.yaml``."""
         directory = config_dir if config_dir is not None else default_config_dir()
-        return load_settings(cls, Path(directory) / "generators" / "pseudospectral.yaml",
-                             "pseudospectral")
+        return load_settings(
+            cls, Path(directory) / "generators" / "pseudospectral.yaml", "pseudospectral"
+        )
 
     def mesh(self) -> MeshSettings:
-        return MeshSettings(self.hp_tolerance, self.hp_max_mesh_iterations, self.hp_min_degree,
-                            self.hp_max_degree, self.hp_degree_increment,
-                            self.hp_subdivision_factor, self.hp_max_curvature_ratio,
-                            self.hp_max_subintervals, self.hp_keep_points_on_split)
+        return MeshSettings(
+            self.hp_tolerance,
+            self.hp_max_mesh_iterations,
+            self.hp_min_degree,
+            self.hp_max_degree,
+            self.hp_degree_increment,
+            self.hp_subdivision_factor,
+            self.hp_max_curvature_ratio,
+            self.hp_max_subintervals,
+            self.hp_keep_points_on_split,
+        )
 
     def ipopt_options(self, hp: bool = False) -> dict[str, Any]:
         """IPOPT options of the global methods, or of the hp meshes (``hp``: its mu oracle)."""
-        return {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                "ipopt.tol": self.tolerance, "ipopt.max_iter": self.max_iterations,
-                "ipopt.linear_solver": self.linear_solver,
-                "ipopt.hessian_approximation": self.hessian,
-                "ipopt.mu_strategy": self.mu_strategy,
-                "ipopt.mu_oracle": self.mu_oracle_hp if hp else self.mu_oracle}
+        return {
+            "ipopt.print_level": 0,
+            "print_time": False,
+            "ipopt.sb": "yes",
+            "ipopt.tol": self.tolerance,
+            "ipopt.max_iter": self.max_iterations,
+            "ipopt.linear_solver": self.linear_solver,
+            "ipopt.hessian_approximation": self.hessian,
+            "ipopt.mu_strategy": self.mu_strategy,
+            "ipopt.mu_oracle": self.mu_oracle_hp if hp else self.mu_oracle,
+        }
 
 
 @dataclass(frozen=True)
@@ -112,8 +125,8 @@ class _Solution:
     """One NLP solution on a grid (physical units)."""
 
     grid: Grid
-    x: FloatArray        # (nx, ns)
-    u: FloatArray        # (3, nc)
+    x: FloatArray  # (nx, ns)
+    u: FloatArray  # (3, nc)
     tf: float
     z: FloatArray
     lam_g: FloatArray
@@ -126,8 +139,11 @@ class _Solution:
     def trajectory(self) -> Trajectory:
         def at(s: FloatArray) -> tuple[FloatArray, FloatArray]:
             s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)
-            return (self.x @ self.grid.state_interpolation(s).T,
-                    self.u @ self.grid.control_interpolation(s).T)
+            return (
+                self.x @ self.grid.state_interpolation(s).T,
+                self.u @ self.grid.control_interpolation(s).T,
+            )
+
         return at
 
 
@@ -154,10 +170,17 @@ class PseudospectralGenerator:
     config_dir : where the IDVD settings for the guess are read.
     """
 
-    def __init__(self, method: str, settings: PseudospectralSettings | None = None,
-                 nodes: int | None = None, *, tolerance: float | None = None,
-                 mesh_iterations: int | None = None, guess: str | None = None,
-                 config_dir: Path | None = None) -> None:
+    def __init__(
+        self,
+        method: str,
+        settings: PseudospectralSettings | None = None,
+        nodes: int | None = None,
+        *,
+        tolerance: float | None = None,
+        mesh_iterations: int | None = None,
+        guess: str | None = None,
+        config_dir: Path | None = None,
+    ) -> None:
         if method not in METHODS:
             raise ValueError(f"unknown pseudospectral method {method!r}; known: {METHODS}")
         settings = settings or PseudospectralSettings()
@@ -200,8 +223,9 @@ class PseudospectralGenerator:
             return Structure.of(problem, 0, 1.0 / s.nfz_min_checks, s.smooth_abs_eps)
         return Structure.of(problem, s.nfz_points_per_gap, 1.0, s.smooth_abs_eps)
 
-    def _nlp(self, grid: Grid, structure: Structure, warm: tuple[bool, ...] = (False, True)
-             ) -> tuple[PsNlp, float]:
+    def _nlp(
+        self, grid: Grid, structure: Structure, warm: tuple[bool, ...] = (False, True)
+    ) -> tuple[PsNlp, float]:
         """The NLP of (grid, structure) with its cold and/or warm IPOPT (``warm``) built, and the
         seconds spent building (an hp mesh after the first is only ever solved warm, so each
         IPOPT instance is built when a solve first needs it)."""
@@ -223,7 +247,7 @@ class PseudospectralGenerator:
     def prepare(self, problem: DockingProblem) -> None:
         """Build everything a first solve of ``problem``'s structure needs: the initial grid's NLP
         with its cold and warm IPOPT and, with the IDVD initial guess, IDVD's NLP and fallback.
-        (The hp meshes after the first depend on the solution; each is built when reached.)"""
+        The hp meshes after the first depend on the solution; each is built when reached."""
         self.nlp_for(problem)
         if self.settings.guess == "idvd":
             self._idvd_generator().prepare(problem)
@@ -243,8 +267,9 @@ class PseudospectralGenerator:
         result = generator.solve(problem)
         return result, time.perf_counter() - start
 
-    def _guess(self, problem: DockingProblem, structure: Structure
-               ) -> tuple[Trajectory, float, str, float]:
+    def _guess(
+        self, problem: DockingProblem, structure: Structure
+    ) -> tuple[Trajectory, float, str, float]:
         """(trajectory, tf, label, seconds) of the initial guess."""
         if self.settings.guess == "idvd":
             plan, seconds = self._idvd_guess(problem)
@@ -255,8 +280,9 @@ class PseudospectralGenerator:
         return traj, tf, "straight", 0.0
 
     # -- solving ------------------------------------------------------------------------------
-    def solve(self, problem: DockingProblem, warm_start: TrajectoryResult | None = None
-              ) -> TrajectoryResult:
+    def solve(
+        self, problem: DockingProblem, warm_start: TrajectoryResult | None = None
+    ) -> TrajectoryResult:
         """Plan a docking trajectory (see the module docstring).
 
         Parameters
@@ -291,12 +317,14 @@ class PseudospectralGenerator:
             # a cold plan of a global method gets its warm solver too (for its re-plans); other
             # solves build the one they use in _solve_nlp
             first = it == 0 and previous is None
-            nlp, built = self._nlp(grid, structure, ((False,) if self.hp else (False, True))
-                                   if first else ())
+            nlp, built = self._nlp(
+                grid, structure, ((False,) if self.hp else (False, True)) if first else ()
+            )
             build_seconds += built
             margin = max(margin, _sagitta_margin(problem, nlp, traj))
-            sol, seconds, built = self._solve_nlp(problem, nlp, traj, tf_guess, final_heading,
-                                                  margin, previous)
+            sol, seconds, built = self._solve_nlp(
+                problem, nlp, traj, tf_guess, final_heading, margin, previous
+            )
             build_seconds += built
             solve_seconds += seconds
             iterations += int(sol.stats.get("iter_count", 0))
@@ -306,21 +334,29 @@ class PseudospectralGenerator:
                 if cut <= 0.0 or not sol.stats.get("success", False):
                     break
                 margin += 1.5 * cut + 1e-4
-                sol, seconds, built = self._solve_nlp(problem, nlp, sol.trajectory(), sol.tf,
-                                                      final_heading, margin, sol)
+                sol, seconds, built = self._solve_nlp(
+                    problem, nlp, sol.trajectory(), sol.tf, final_heading, margin, sol
+                )
                 build_seconds += built
                 solve_seconds += seconds
                 iterations += int(sol.stats.get("iter_count", 0))
-            entry = {"iteration": it + 1, "intervals": len(grid.segments),
-                     "degrees": list(grid.degrees), "breakpoints": grid.breakpoints.tolist(),
-                     "n_collocation": grid.n_colloc, "n_nlp_variables": nlp.n_z,
-                     "J": float(nlp.objective(sol.z, sol.p)), "solve_time_s": seconds,
-                     "status": str(sol.stats.get("return_status", "unknown"))}
+            entry = {
+                "iteration": it + 1,
+                "intervals": len(grid.segments),
+                "degrees": list(grid.degrees),
+                "breakpoints": grid.breakpoints.tolist(),
+                "n_collocation": grid.n_colloc,
+                "n_nlp_variables": nlp.n_z,
+                "J": float(nlp.objective(sol.z, sol.p)),
+                "solve_time_s": seconds,
+                "status": str(sol.stats.get("return_status", "unknown")),
+            }
             if not self.hp:
                 history.append(entry)
                 break
-            errors = interval_errors(problem, grid, structure, sol.x, sol.u, sol.tf,
-                                     self.settings.hp_error_estimate)
+            errors = interval_errors(
+                problem, grid, structure, sol.x, sol.u, sol.tf, self.settings.hp_error_estimate
+            )
             entry["max_error"] = max(e.max_error for e in errors)
             history.append(entry)
             if not sol.stats.get("success", False):
@@ -332,8 +368,20 @@ class PseudospectralGenerator:
             if it + 1 < max_mesh:
                 grid, traj, tf_guess, previous = nxt, sol.trajectory(), sol.tf, sol
         assert sol is not None
-        return self._result(problem, structure, nlp, sol, label, guess_seconds, build_seconds,
-                            solve_seconds, iterations, history, converged_mesh, margin)
+        return self._result(
+            problem,
+            structure,
+            nlp,
+            sol,
+            label,
+            guess_seconds,
+            build_seconds,
+            solve_seconds,
+            iterations,
+            history,
+            converged_mesh,
+            margin,
+        )
 
     def _solve_parameters(self, problem: DockingProblem, p: FloatArray) -> FloatArray:
         """The NLP parameters IPOPT solves with: for hp, a minimum-time problem (energy weight 0,
@@ -356,12 +404,20 @@ class PseudospectralGenerator:
             return p
         q = p.copy()
         q[self._structure(problem).parameter_layout.index("energy_weight")] = (
-            self.settings.hp_min_time_energy_weight)
+            self.settings.hp_min_time_energy_weight
+        )
         return q
 
-    def _solve_nlp(self, problem: DockingProblem, nlp: PsNlp, traj: Trajectory, tf_guess: float,
-                   final_heading: float, margin: float, previous: _Solution | None
-                   ) -> tuple[_Solution, float, float]:
+    def _solve_nlp(
+        self,
+        problem: DockingProblem,
+        nlp: PsNlp,
+        traj: Trajectory,
+        tf_guess: float,
+        final_heading: float,
+        margin: float,
+        previous: _Solution | None,
+    ) -> tuple[_Solution, float, float]:
         """(solution, IPOPT seconds, seconds spent building the IPOPT instance it used)."""
         grid = nlp.grid
         s = self.settings
@@ -370,17 +426,22 @@ class PseudospectralGenerator:
         tf0 = tf_guess if problem.free_time else float(problem.arrival_time_s)
         z0 = nlp.pack(xg, ug, tf0)
         tf_range = (s.free_time_min_fraction * tf0, s.free_time_max_fraction * tf0)
-        lbx, ubx = nlp.bounds(problem, tf_range, (s.min_arrival_surge_m_s,
-                                                  s.max_arrival_surge_m_s))
+        lbx, ubx = nlp.bounds(problem, tf_range, (s.min_arrival_surge_m_s, s.max_arrival_surge_m_s))
         p = nlp.parameters(problem, final_heading, margin)
-        args: dict[str, Any] = {"x0": np.clip(z0, lbx, ubx), "p": self._solve_parameters(problem, p),
-                                "lbx": lbx, "ubx": ubx,
-                                "lbg": nlp.lbg, "ubg": nlp.ubg}
+        args: dict[str, Any] = {
+            "x0": np.clip(z0, lbx, ubx),
+            "p": self._solve_parameters(problem, p),
+            "lbx": lbx,
+            "ubx": ubx,
+            "lbg": nlp.lbg,
+            "ubg": nlp.ubg,
+        }
         warm = False
         if previous is not None and previous.nlp is nlp:
             warm = True
-            args.update(x0=np.clip(previous.z, lbx, ubx), lam_g0=previous.lam_g,
-                        lam_x0=previous.lam_x)
+            args.update(
+                x0=np.clip(previous.z, lbx, ubx), lam_g0=previous.lam_g, lam_x0=previous.lam_x
+            )
         elif previous is not None and self.settings.warm_duals_between_meshes:
             warm = True
             lam_g0, lam_x0 = nlp.transfer_duals(previous.nlp, previous.lam_g, previous.lam_x)
@@ -396,14 +457,39 @@ class PseudospectralGenerator:
         seconds = time.perf_counter() - start
         z = np.asarray(out["x"], dtype=float).ravel()
         x, u, tf = nlp.unpack(z, p)
-        return _Solution(grid, x, u, tf, z, np.asarray(out["lam_g"], float).ravel(),
-                         np.asarray(out["lam_x"], float).ravel(), p, dict(solver.stats()),
-                         seconds, nlp), seconds, built
+        return (
+            _Solution(
+                grid,
+                x,
+                u,
+                tf,
+                z,
+                np.asarray(out["lam_g"], float).ravel(),
+                np.asarray(out["lam_x"], float).ravel(),
+                p,
+                dict(solver.stats()),
+                seconds,
+                nlp,
+            ),
+            seconds,
+            built,
+        )
 
-    def _result(self, problem: DockingProblem, structure: Structure, nlp: PsNlp, sol: _Solution,
-                label: str, guess_seconds: float, build_seconds: float, solve_seconds: float,
-                iterations: int, history: list[dict[str, Any]], converged_mesh: bool,
-                margin: float) -> TrajectoryResult:
+    def _result(
+        self,
+        problem: DockingProblem,
+        structure: Structure,
+        nlp: PsNlp,
+        sol: _Solution,
+        label: str,
+        guess_seconds: float,
+        build_seconds: float,
+        solve_seconds: float,
+        iterations: int,
+        history: list[dict[str, Any]],
+        converged_mesh: bool,
+        margin: float,
+    ) -> TrajectoryResult:
         grid = sol.grid
         status = str(sol.stats.get("return_status", "unknown"))
         success = bool(sol.stats.get("success", False)) and bool(np.all(np.isfinite(sol.z)))
@@ -423,53 +509,89 @@ class PseudospectralGenerator:
         xc = sol.x[:, grid.colloc_index]
         active = _path_active(nlp, sol)
         tol = self.settings.check_tolerance_hp if self.hp else self.settings.check_tolerance_global
-        report = post_optimality(problem, grid.s_colloc * tf, xc.T, sol.u.T, costates, tf, energy,
-                                 {"spatial_costates": tol, "hamiltonian": tol,
-                                  "control_law": tol}, active)
-        mesh = {"intervals": len(grid.segments), "degrees": list(grid.degrees),
-                "iterations": len(history), "converged": converged_mesh,
-                "breakpoints": grid.breakpoints.tolist(), "history": history}
+        report = post_optimality(
+            problem,
+            grid.s_colloc * tf,
+            xc.T,
+            sol.u.T,
+            costates,
+            tf,
+            energy,
+            {"spatial_costates": tol, "hamiltonian": tol, "control_law": tol},
+            active,
+        )
+        mesh = {
+            "intervals": len(grid.segments),
+            "degrees": list(grid.degrees),
+            "iterations": len(history),
+            "converged": converged_mesh,
+            "breakpoints": grid.breakpoints.tolist(),
+            "history": history,
+        }
         message = "converged" if success else f"solver did not converge: {status}"
         if success and self.hp and not converged_mesh:
-            message = (f"converged; mesh tolerance {self.settings.hp_tolerance:g} not met after "
-                       f"{len(history)} mesh iterations (max error "
-                       f"{history[-1].get('max_error', float('nan')):.2e})")
+            message = (
+                f"converged; mesh tolerance {self.settings.hp_tolerance:g} not met after "
+                f"{len(history)} mesh iterations (max error "
+                f"{history[-1].get('max_error', float('nan')):.2e})"
+            )
         # bounds hold at the nodes; between them the polynomials can overshoot (global LGL/CGL
         # polynomials at the corners of bang-bang arcs, S3): measured on the plan and reported
         t_dense = np.linspace(0.0, tf, self.settings.dense_check_points)
         x_dense, thrust_dense = sample(t_dense)
         excess, _ = constraint_violations(problem, t_dense, x_dense, thrust_dense)
         excess.pop("nfz_m", None)  # the no-fly spheres: nfz_margin_m and the tightening passes
-        relative = {"thrust_n": float(np.min(problem.thrust_limits)),
-                    "yaw_rate_deg_s": float(np.degrees(problem.limits.yaw_rate_rad_s)),
-                    "thrust_rate": float(np.min(problem.thrust_rate_limits))}
-        over = {k: v for k, v in excess.items()
-                if v > self.settings.dense_bound_tolerance * relative[k]}
+        relative = {
+            "thrust_n": float(np.min(problem.thrust_limits)),
+            "yaw_rate_deg_s": float(np.degrees(problem.limits.yaw_rate_rad_s)),
+            "thrust_rate": float(np.min(problem.thrust_rate_limits)),
+        }
+        over = {
+            k: v for k, v in excess.items() if v > self.settings.dense_bound_tolerance * relative[k]
+        }
         if success and over:
-            message += ("; between the nodes the plan exceeds its bounds by "
-                        + ", ".join(f"{v:.3g} {_UNITS[k]}" for k, v in over.items()))
+            message += "; between the nodes the plan exceeds its bounds by " + ", ".join(
+                f"{v:.3g} {_UNITS[k]}" for k, v in over.items()
+            )
         diagnostics = {
-            "scheme": self.method, "guess": label, "guess_time_s": guess_seconds,
-            "build_time_s": build_seconds, "n_nlp_variables": nlp.n_z,
-            "n_nlp_constraints": nlp.n_g, "n_collocation": grid.n_colloc,
-            "energy_index_nlp": energy, "nfz_margin_m": margin, "mesh": mesh,
+            "scheme": self.method,
+            "guess": label,
+            "guess_time_s": guess_seconds,
+            "build_time_s": build_seconds,
+            "n_nlp_variables": nlp.n_z,
+            "n_nlp_constraints": nlp.n_g,
+            "n_collocation": grid.n_colloc,
+            "energy_index_nlp": energy,
+            "nfz_margin_m": margin,
+            "mesh": mesh,
             "dense_bound_excess": excess,
             "optimality": report,
-            "controls": sol.u.T.copy(), "t_collocation": grid.s_colloc * tf,
+            "controls": sol.u.T.copy(),
+            "t_collocation": grid.s_colloc * tf,
         }
         return TrajectoryResult(
-            success=success, status=status, message=message, method=self.method,
-            t=grid.s_state * tf, x=sol.x[:7].T.copy(), u=thrust_state.T.copy(), cost=cost,
-            solve_time_s=solve_seconds, iterations=iterations, n_decision_variables=nlp.n_z,
-            sample=sample, decision={"tf": tf, "arrival_surge": float(sol.x[4, -1])},
-            warm_start=_Warm(self.method, structure, sol), diagnostics=diagnostics)
+            success=success,
+            status=status,
+            message=message,
+            method=self.method,
+            t=grid.s_state * tf,
+            x=sol.x[:7].T.copy(),
+            u=thrust_state.T.copy(),
+            cost=cost,
+            solve_time_s=solve_seconds,
+            iterations=iterations,
+            n_decision_variables=nlp.n_z,
+            sample=sample,
+            decision={"tf": tf, "arrival_surge": float(sol.x[4, -1])},
+            warm_start=_Warm(self.method, structure, sol),
+            diagnostics=diagnostics,
+        )
 
 
 # ---------------------------------------------------------------------------------------------
 # helpers
 # ---------------------------------------------------------------------------------------------
-def _from_plan(plan: TrajectoryResult, problem: DockingProblem, structure: Structure
-               ) -> Trajectory:
+def _from_plan(plan: TrajectoryResult, problem: DockingProblem, structure: Structure) -> Trajectory:
     """A guess trajectory from another generator's plan (states, thrusts; rates by differences)."""
     tf = plan.tf
     vmax = problem.thrust_rate_limits
@@ -485,6 +607,7 @@ def _from_plan(plan: TrajectoryResult, problem: DockingProblem, structure: Struc
         dt = np.minimum(t + h, tf) - np.maximum(t - h, 0.0)
         rates = np.clip((up - um) / dt[:, None], -vmax, vmax)
         return np.concatenate([x, u], axis=1).T, rates.T
+
     return at
 
 
@@ -516,13 +639,17 @@ def _straight_guess(problem: DockingProblem, structure: Structure) -> tuple[Traj
         s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)
         x = x0[:, None] + (xf - x0)[:, None] * s[None, :]
         x[6] = (psi_f - x0[3]) / tf
-        thrust = np.stack([equilibrium_thrust(x[4, k], x[5, k], x[6, k], problem.vehicle)
-                           for k in range(s.size)], axis=1)
-        thrust = thrust + ((1.0 - s) * (t0 - thrust[:, 0])[:, None]
-                           + s * (tfin - thrust[:, -1])[:, None])
+        thrust = np.stack(
+            [equilibrium_thrust(x[4, k], x[5, k], x[6, k], problem.vehicle) for k in range(s.size)],
+            axis=1,
+        )
+        thrust = thrust + (
+            (1.0 - s) * (t0 - thrust[:, 0])[:, None] + s * (tfin - thrust[:, -1])[:, None]
+        )
         if structure.ten_state:
             return np.concatenate([x, thrust]), np.zeros((3, s.size))
         return x, thrust
+
     return at, tf
 
 
@@ -533,12 +660,17 @@ def _sagitta_margin(problem: DockingProblem, nlp: PsNlp, traj: Trajectory) -> fl
         return 0.0
     pos = traj(np.sort(nlp.s_nfz))[0][:3]
     chord = float(np.max(np.linalg.norm(np.diff(pos, axis=1), axis=0)))
-    return max(r - np.sqrt(r * r - min(chord / 2.0, r) ** 2)
-               for r in (z.radius_m for z in problem.no_fly_zones))
+    return max(
+        r - np.sqrt(r * r - min(chord / 2.0, r) ** 2)
+        for r in (z.radius_m for z in problem.no_fly_zones)
+    )
 
 
-_UNITS = {"thrust_n": "N (thrust)", "yaw_rate_deg_s": "deg/s (yaw rate)",
-          "thrust_rate": "N/s (thrust rate)"}
+_UNITS = {
+    "thrust_n": "N (thrust)",
+    "yaw_rate_deg_s": "deg/s (yaw rate)",
+    "thrust_rate": "N/s (thrust rate)",
+}
 
 
 def _dense_penetration(problem: DockingProblem, sol: _Solution, n: int) -> float:

@@ -79,8 +79,9 @@ class Grid:
         segments, offset = [], 0
         for k, n in enumerate(degrees):
             t, w = nodes.lgr(int(n))
-            segments.append(Segment(float(b[k]), float(b[k + 1]), np.append(t, 1.0), int(n), w,
-                                    offset))
+            segments.append(
+                Segment(float(b[k]), float(b[k + 1]), np.append(t, 1.0), int(n), w, offset)
+            )
             offset += int(n)
         return cls("lgr", tuple(segments))
 
@@ -88,8 +89,10 @@ class Grid:
     @property
     def key(self) -> tuple[object, ...]:
         """Hashable structure (the NLP cache key)."""
-        return (self.scheme, tuple((round(s.s0, 15), round(s.s1, 15), s.n_colloc)
-                                   for s in self.segments))
+        return (
+            self.scheme,
+            tuple((round(s.s0, 15), round(s.s1, 15), s.n_colloc) for s in self.segments),
+        )
 
     @property
     def breakpoints(self) -> FloatArray:
@@ -103,9 +106,15 @@ class Grid:
     @cached_property
     def s_state(self) -> FloatArray:
         """Normalised times of the state points (shared interval ends counted once)."""
-        pts = [seg.to_s(seg.support[: seg.support.size - (0 if k == len(self.segments) - 1
-                                                              or self.scheme != "lgr" else 1)])
-               for k, seg in enumerate(self.segments)]
+        pts = [
+            seg.to_s(
+                seg.support[
+                    : seg.support.size
+                    - (0 if k == len(self.segments) - 1 or self.scheme != "lgr" else 1)
+                ]
+            )
+            for k, seg in enumerate(self.segments)
+        ]
         return np.concatenate(pts)
 
     @property
@@ -137,7 +146,7 @@ class Grid:
         row = 0
         for seg in self.segments:
             local = nodes.differentiation_matrix(seg.support)[: seg.n_colloc] / seg.half
-            d[row: row + seg.n_colloc, seg.offset: seg.offset + seg.support.size] = local
+            d[row : row + seg.n_colloc, seg.offset : seg.offset + seg.support.size] = local
             row += seg.n_colloc
         return d
 
@@ -145,8 +154,11 @@ class Grid:
     def segment_of(self, s: FloatArray) -> NDArray[np.int64]:
         """Index of the interval containing each s (left-closed; s = 1 in the last)."""
         b = self.breakpoints
-        return np.clip(np.searchsorted(b, np.asarray(s, dtype=float), side="right") - 1, 0,
-                       len(self.segments) - 1)
+        return np.clip(
+            np.searchsorted(b, np.asarray(s, dtype=float), side="right") - 1,
+            0,
+            len(self.segments) - 1,
+        )
 
     def state_interpolation(self, s: FloatArray) -> FloatArray:
         """(len(s), n_state): the piecewise state polynomial (4-21)/(4-38) at s."""
@@ -157,7 +169,8 @@ class Grid:
             rows = np.flatnonzero(which == k)
             if rows.size:
                 e[np.ix_(rows, seg.offset + np.arange(seg.support.size))] = (
-                    nodes.interpolation_matrix(seg.support, seg.local(s[rows])))
+                    nodes.interpolation_matrix(seg.support, seg.local(s[rows]))
+                )
         return e
 
     def control_interpolation(self, s: FloatArray) -> FloatArray:
@@ -172,7 +185,8 @@ class Grid:
             rows = np.flatnonzero(which == k)
             if rows.size:
                 e[np.ix_(rows, row0[k] + np.arange(seg.n_colloc))] = nodes.interpolation_matrix(
-                    seg.support[: seg.n_colloc], seg.local(s[rows]))
+                    seg.support[: seg.n_colloc], seg.local(s[rows])
+                )
         return e
 
     def between_points(self, per_gap: int, max_spacing: float = 1.0) -> FloatArray:

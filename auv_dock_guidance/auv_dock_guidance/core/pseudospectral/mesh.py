@@ -44,12 +44,12 @@ FloatArray = NDArray[np.float64]
 class MeshSettings:
     """Parameters of the hp rules (4-46)-(4-55)."""
 
-    tolerance: float          # eps_d
+    tolerance: float  # eps_d
     max_iterations: int
     min_degree: int
     max_degree: int
-    degree_increment: int     # A of (4-50)
-    subdivision_factor: int   # beta of (4-51)
+    degree_increment: int  # A of (4-50)
+    subdivision_factor: int  # beta of (4-51)
     max_curvature_ratio: float  # r_max of (4-49)
     max_subintervals: int
     keep_points_on_split: bool = True
@@ -67,11 +67,12 @@ class IntervalError:
     curvature_ratio: float
 
 
-def _segment_values(grid: Grid, seg: Segment, k: int, x: FloatArray, u: FloatArray
-                    ) -> tuple[FloatArray, FloatArray]:
-    xs = x[:, seg.offset: seg.offset + seg.support.size]
+def _segment_values(
+    grid: Grid, seg: Segment, k: int, x: FloatArray, u: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    xs = x[:, seg.offset : seg.offset + seg.support.size]
     row0 = sum(s.n_colloc for s in grid.segments[:k])
-    return xs, u[:, row0: row0 + seg.n_colloc]
+    return xs, u[:, row0 : row0 + seg.n_colloc]
 
 
 def _curvature(seg: Segment, xm: FloatArray, n_fine: int = 60) -> tuple[FloatArray, FloatArray]:
@@ -81,19 +82,27 @@ def _curvature(seg: Segment, xm: FloatArray, n_fine: int = 60) -> tuple[FloatArr
     e = nodes.interpolation_matrix(seg.support, tau)
     d1 = e @ (d @ xm)
     d2 = e @ (d @ (d @ xm))
-    return tau, np.abs(d2) / (1.0 + d1 ** 2) ** 1.5
+    return tau, np.abs(d2) / (1.0 + d1**2) ** 1.5
 
 
 def _integration_matrix(points: FloatArray) -> FloatArray:
     """Q with (Q @ g)_l = integral from -1 to points_l of the polynomial interpolating g."""
     m = points.size
     lagrange = np.linalg.solve(np.polynomial.legendre.legvander(points, m - 1), np.eye(m))
-    return np.polynomial.legendre.legval(points, np.polynomial.legendre.legint(
-        lagrange, lbnd=-1.0, axis=0)).T
+    return np.polynomial.legendre.legval(
+        points, np.polynomial.legendre.legint(lagrange, lbnd=-1.0, axis=0)
+    ).T
 
 
-def interval_errors(problem: DockingProblem, grid: Grid, structure: Structure, x: FloatArray,
-                    u: FloatArray, tf: float, estimate: str = "residual") -> list[IntervalError]:
+def interval_errors(
+    problem: DockingProblem,
+    grid: Grid,
+    structure: Structure,
+    x: FloatArray,
+    u: FloatArray,
+    tf: float,
+    estimate: str = "residual",
+) -> list[IntervalError]:
     """e_max per interval from (4-46) and (4-47) at the support points; x (nx, ns), u (3, nc).
 
     ``estimate="residual"`` is (4-46) literally: |dX/dtau - (h/2) f| at the support points.
@@ -154,13 +163,14 @@ def _split_points(seg: Segment, xm: FloatArray, n_sub: int) -> FloatArray:
     tau, kappa = _curvature(seg, xm, n_fine=200)
     rho = np.cbrt(kappa) + 1e-3 * max(float(np.max(np.cbrt(kappa))), 1e-12)
     cdf = np.concatenate([[0.0], np.cumsum(0.5 * (rho[1:] + rho[:-1]) * np.diff(tau))])
-    cdf /= cdf[-1]                                         # (4-53), (4-54)
+    cdf /= cdf[-1]  # (4-53), (4-54)
     cuts = np.interp(np.arange(1, n_sub) / n_sub, cdf, tau)  # (4-55)
     return seg.to_s(cuts)
 
 
-def refine(grid: Grid, errors: list[IntervalError], x: FloatArray, settings: MeshSettings
-           ) -> Grid | None:
+def refine(
+    grid: Grid, errors: list[IntervalError], x: FloatArray, settings: MeshSettings
+) -> Grid | None:
     """The next mesh, or None when every interval meets the tolerance."""
     eps = settings.tolerance
     if all(err.max_error <= eps for err in errors):
@@ -173,16 +183,16 @@ def refine(grid: Grid, errors: list[IntervalError], x: FloatArray, settings: Mes
             degrees.append(seg.n_colloc)
             continue
         orders = max(1, math.ceil(math.log10(err.max_error) - math.log10(eps)))
-        grown = seg.n_colloc + orders + settings.degree_increment            # (4-50)
+        grown = seg.n_colloc + orders + settings.degree_increment  # (4-50)
         if err.curvature_ratio < settings.max_curvature_ratio and grown <= settings.max_degree:
             breaks.append(seg.s1)
             degrees.append(grown)
             continue
-        n_sub = max(2, settings.subdivision_factor * orders)                   # (4-51)
+        n_sub = max(2, settings.subdivision_factor * orders)  # (4-51)
         if settings.keep_points_on_split:  # no fewer points than the degree (4-50) asked for
             n_sub = max(n_sub, math.ceil(grown / settings.min_degree))
         n_sub = min(n_sub, settings.max_subintervals)
-        xm = x[err.component, seg.offset: seg.offset + seg.support.size]
+        xm = x[err.component, seg.offset : seg.offset + seg.support.size]
         cuts = _split_points(seg, xm, n_sub)
         breaks.extend(cuts.tolist())
         breaks.append(seg.s1)

@@ -72,8 +72,8 @@ def lgr(n: int) -> tuple[FloatArray, FloatArray]:
     free = roots_jacobi(n - 1, 0.0, 1.0)[0] if n > 1 else np.zeros(0)
     t = np.concatenate([[-1.0], np.sort(free)])
     w = np.empty(n)
-    w[0] = 2.0 / n ** 2
-    w[1:] = (1.0 - t[1:]) / (n ** 2 * eval_legendre(n - 1, t[1:]) ** 2)
+    w[0] = 2.0 / n**2
+    w[1:] = (1.0 - t[1:]) / (n**2 * eval_legendre(n - 1, t[1:]) ** 2)
     return t, w
 
 

@@ -47,12 +47,18 @@ RATE_SCALE = np.array([0.5, 0.5, 0.5])
 def parameter_layout(n_zones: int) -> ParameterLayout:
     """The blocks of the NLP's parameter vector, in order."""
     return ParameterLayout.of(
-        x0=7, thrust0=3,             # X0 and U0 (4-7)
-        pf=3, psi_f=1, u_f=1, tf=1,  # x_d, y_d, z_d, psi_f (unwrapped), u_f; tf when fixed
-        current=2,                   # c_x, c_y
-        surge_thrust_max=1,          # T_u_max, the normaliser of (4-9)
-        energy_weight=1, time_weight=1,
-        zones=(n_zones, 4))          # (x, y, z, radius + margin) per zone
+        x0=7,
+        thrust0=3,  # X0 and U0 (4-7)
+        pf=3,
+        psi_f=1,
+        u_f=1,
+        tf=1,  # x_d, y_d, z_d, psi_f (unwrapped), u_f; tf when fixed
+        current=2,  # c_x, c_y
+        surge_thrust_max=1,  # T_u_max, the normaliser of (4-9)
+        energy_weight=1,
+        time_weight=1,
+        zones=(n_zones, 4),
+    )  # (x, y, z, radius + margin) per zone
 
 
 @dataclass(frozen=True)
@@ -69,11 +75,19 @@ class Structure:
     smooth_eps: float
 
     @classmethod
-    def of(cls, problem: DockingProblem, nfz_per_gap: int, nfz_max_spacing: float,
-           smooth_eps: float) -> Structure:
-        return cls(problem.formulation == "10-state", problem.free_time,
-                   problem.free_arrival_surge, len(problem.no_fly_zones), problem.vehicle,
-                   nfz_per_gap, nfz_max_spacing, smooth_eps)
+    def of(
+        cls, problem: DockingProblem, nfz_per_gap: int, nfz_max_spacing: float, smooth_eps: float
+    ) -> Structure:
+        return cls(
+            problem.formulation == "10-state",
+            problem.free_time,
+            problem.free_arrival_surge,
+            len(problem.no_fly_zones),
+            problem.vehicle,
+            nfz_per_gap,
+            nfz_max_spacing,
+            smooth_eps,
+        )
 
     @property
     def nx(self) -> int:
@@ -116,7 +130,7 @@ class PsNlp:
         z = ca.SX.sym("z", self.n_z)
         p = ca.SX.sym("p", self.np)
         xs = ca.reshape(z[: nx * ns], nx, ns)
-        us = ca.reshape(z[nx * ns: nx * ns + nu * nc], nu, nc)
+        us = ca.reshape(z[nx * ns : nx * ns + nu * nc], nu, nc)
         x = ca.diag(ca.DM(sx)) @ xs
         u = ca.diag(ca.DM(su)) @ us
         tf = z[-1] * 100.0 if structure.free_time else p[par.index("tf")]
@@ -124,16 +138,19 @@ class PsNlp:
 
         xc = x[:, grid.colloc_index.tolist()]
         xsym, usym, csym = ca.SX.sym("x", nx), ca.SX.sym("u", nu), ca.SX.sym("c", 2)
-        f = ca.Function("f", [xsym, usym, csym],
-                        [dynamics(structure, xsym, usym, Current(csym[0], csym[1]))])
+        f = ca.Function(
+            "f", [xsym, usym, csym], [dynamics(structure, xsym, usym, Current(csym[0], csym[1]))]
+        )
         fc = f.map(nc)(xc, u, ca.repmat(p[par["current"]], 1, nc))
-        dx = x @ _sparse(grid.differentiation.T)         # (nx, nc): dX/ds at collocation points
+        dx = x @ _sparse(grid.differentiation.T)  # (nx, nc): dX/ds at collocation points
         defect = ca.diag(ca.DM(1.0 / sx)) @ (dx - tf * fc)
         self.defect_scale = 1.0 / sx
 
         tc = xc[7:10, :] if structure.ten_state else u
-        energy = (ca.sum2(ca.sum1(tc ** 2) * ca.DM(grid.quadrature).T)
-                  / p[par.index("surge_thrust_max")] ** 2)
+        energy = (
+            ca.sum2(ca.sum1(tc**2) * ca.DM(grid.quadrature).T)
+            / p[par.index("surge_thrust_max")] ** 2
+        )
         objective = p[par.index("energy_weight")] * energy + p[par.index("time_weight")] * tf
 
         g: list[Any] = [ca.vec(defect)]
@@ -157,8 +174,9 @@ class PsNlp:
         self.g_slices["boundary"] = slice(n, n + bc_all.shape[0])
         n += bc_all.shape[0]
 
-        self.s_nfz = np.concatenate([grid.s_state, grid.between_points(
-            structure.nfz_per_gap, structure.nfz_max_spacing)])
+        self.s_nfz = np.concatenate(
+            [grid.s_state, grid.between_points(structure.nfz_per_gap, structure.nfz_max_spacing)]
+        )
         self.n_nfz_points = self.s_nfz.size if structure.n_zones else 0
         if structure.n_zones:
             pos = x[:3, :] @ _sparse(grid.state_interpolation(self.s_nfz).T)
@@ -199,9 +217,14 @@ class PsNlp:
         """IPOPT taking primal and dual starting values (built on first use)."""
         if self._warm is None:
             opts = dict(self._options)
-            opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
-                         "ipopt.warm_start_bound_push": 1e-9,
-                         "ipopt.warm_start_mult_bound_push": 1e-9})
+            opts.update(
+                {
+                    "ipopt.warm_start_init_point": "yes",
+                    "ipopt.mu_init": 1e-6,
+                    "ipopt.warm_start_bound_push": 1e-9,
+                    "ipopt.warm_start_mult_bound_push": 1e-9,
+                }
+            )
             self._warm = ca.nlpsol("ps_warm", "ipopt", self._nlp, opts)
         return self._warm
 
@@ -219,29 +242,44 @@ class PsNlp:
         sx, su = self.structure.state_scale, self.structure.control_scale
         nx, ns, nc = self.nx, self.ns, self.nc
         x = z[: nx * ns].reshape((nx, ns), order="F") * sx[:, None]
-        u = z[nx * ns: nx * ns + 3 * nc].reshape((3, nc), order="F") * su[:, None]
-        tf = (float(z[-1] * self.tf_scale) if self.structure.free_time
-              else float(p[self.layout.index("tf")]))
+        u = z[nx * ns : nx * ns + 3 * nc].reshape((3, nc), order="F") * su[:, None]
+        tf = (
+            float(z[-1] * self.tf_scale)
+            if self.structure.free_time
+            else float(p[self.layout.index("tf")])
+        )
         return x, u, tf
 
-    def parameters(self, problem: DockingProblem, final_heading: float,
-                   nfz_margin_m: float) -> FloatArray:
+    def parameters(
+        self, problem: DockingProblem, final_heading: float, nfz_margin_m: float
+    ) -> FloatArray:
         """The parameter vector for ``problem``; ``final_heading`` is psi_f on the branch the
         trajectory arrives on (unwrapped)."""
         uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else 0.0
         tf = problem.arrival_time_s if problem.arrival_time_s is not None else 0.0
         return self.layout.pack(
-            x0=problem.start, thrust0=problem.start_thrust, pf=problem.dock_position,
-            psi_f=final_heading, u_f=uf, tf=tf, current=[problem.current.north,
-                                                        problem.current.east],
+            x0=problem.start,
+            thrust0=problem.start_thrust,
+            pf=problem.dock_position,
+            psi_f=final_heading,
+            u_f=uf,
+            tf=tf,
+            current=[problem.current.north, problem.current.east],
             surge_thrust_max=problem.limits.surge_thrust_n,
             energy_weight=problem.objective.energy_weight,
             time_weight=problem.objective.time_weight,
-            zones=[[zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + nfz_margin_m]
-                   for zone in problem.no_fly_zones])
+            zones=[
+                [zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + nfz_margin_m]
+                for zone in problem.no_fly_zones
+            ],
+        )
 
-    def bounds(self, problem: DockingProblem, tf_range: tuple[float, float],
-               surge_range: tuple[float, float]) -> tuple[FloatArray, FloatArray]:
+    def bounds(
+        self,
+        problem: DockingProblem,
+        tf_range: tuple[float, float],
+        surge_range: tuple[float, float],
+    ) -> tuple[FloatArray, FloatArray]:
         """Variable bounds: (3-42) on thrusts and yaw rate, (4-17) on thrust rates, u_f and tf."""
         nx, ns, nc = self.nx, self.ns, self.nc
         sx, su = self.structure.state_scale, self.structure.control_scale
@@ -278,8 +316,9 @@ class PsNlp:
         nu = lam_g[self.g_slices["defect"]].reshape((self.nc, self.nx))
         return -nu * self.defect_scale[None, :] / self.grid.quadrature[:, None]
 
-    def transfer_duals(self, other: PsNlp, lam_g: FloatArray, lam_x: FloatArray
-                       ) -> tuple[FloatArray, FloatArray]:
+    def transfer_duals(
+        self, other: PsNlp, lam_g: FloatArray, lam_x: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
         """Multipliers of ``other`` (same structure, another grid) carried onto this grid, for
         warm starts between hp mesh iterations: defect multipliers through the costates
         (continuous in t), path and bound multipliers as densities per unit s."""
@@ -296,7 +335,7 @@ class PsNlp:
             out_g[self.g_slices["nfz"]] = new.ravel()
         nx, ns0, nc0 = self.nx, other.ns, other.nc
         lx = lam_x[: nx * ns0].reshape((nx, ns0), order="F")
-        lu = lam_x[nx * ns0: nx * ns0 + 3 * nc0].reshape((3, nc0), order="F")
+        lu = lam_x[nx * ns0 : nx * ns0 + 3 * nc0].reshape((3, nc0), order="F")
         x_new = np.stack([_density_transfer(other.grid.s_state, r, self.grid.s_state) for r in lx])
         u_new = np.stack([_density_transfer(sc_old, r, sc_new) for r in lu])
         parts = [x_new.ravel(order="F"), u_new.ravel(order="F")]
