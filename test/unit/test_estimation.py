@@ -9,16 +9,40 @@ import math
 import numpy as np
 import pytest
 
-from auv_dock_guidance.core.estimation import (ACCEPTED, GATE, HELD, NO_NAVIGATION, OUT_OF_ORDER,
-                                               PLAUSIBILITY, STALE, DockEstimator,
-                                               EstimateUpdate, EstimatorSettings, EstimatorStats,
-                                               NavigationPose, UsblMeasurement, fix_covariance,
-                                               fix_to_position, line_of_sight_body,
-                                               position_to_fix, relative_sigma,
-                                               rotation_body_to_ned)
-from auv_dock_sim.core.usbl import UsblModel
+from auv_dock_guidance.core.estimation import (
+    ACCEPTED,
+    GATE,
+    HELD,
+    NO_NAVIGATION,
+    OUT_OF_ORDER,
+    PLAUSIBILITY,
+    STALE,
+    DockEstimator,
+    EstimateUpdate,
+    EstimatorSettings,
+    EstimatorStats,
+    NavigationPose,
+    UsblMeasurement,
+    fix_covariance,
+    fix_to_position,
+    line_of_sight_body,
+    position_to_fix,
+    relative_sigma,
+    rotation_body_to_ned,
+)
+from auv_dock_sim.core.usbl import UsblSensor, UsblSettings
 
 STATION = np.array([180.0, 70.0, 11.0])
+
+
+def _sensor_of(rng: np.random.Generator, noise_coefficient: float = 4.1e-6) -> UsblSensor:
+    """The simulator's USBL with (5-35) noise, fixes delivered at the ping (the thesis's)."""
+    return UsblSensor(UsblSettings(noise_coefficient=noise_coefficient, sound_speed_m_s=math.inf),
+                      rng)
+
+
+def _sensor(seed: int, noise_coefficient: float = 4.1e-6) -> UsblSensor:
+    return _sensor_of(np.random.default_rng(seed), noise_coefficient)
 
 
 def _random_pose(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -57,11 +81,11 @@ def test_fix_round_trip_random() -> None:
 
 
 def test_usbl_zero_noise_round_trips_through_estimator_inverse() -> None:
-    model = UsblModel(np.random.default_rng(3), noise_coefficient=0.0)
+    model = _sensor(3, noise_coefficient=0.0)
     rng = np.random.default_rng(4)
     for _ in range(50):
         vehicle, attitude = _random_pose(rng)
-        f = model.fix(1.0, vehicle, attitude, STATION)
+        f = model.measure(1.0, vehicle, attitude, STATION)
         assert f.range_noise_std_m == 0.0 and f.bearing_noise_std_rad == 0.0
         np.testing.assert_allclose(
             fix_to_position(vehicle, attitude, f.slant_range_m, f.azimuth_rad, f.elevation_rad),
@@ -71,9 +95,9 @@ def test_usbl_zero_noise_round_trips_through_estimator_inverse() -> None:
 def test_usbl_noise_statistics_follow_5_35() -> None:
     # 40 m from the S5 station: sigma = 4.1e-6 * 1600; std per axis = coordinate * sigma
     vehicle = STATION - np.array([40.0, 0.0, 0.0])
-    model = UsblModel(np.random.default_rng(5))
+    model = _sensor(5)
     n = 4000
-    perceived = np.array([model.fix(0.0, vehicle, np.zeros(3), STATION).perceived_position
+    perceived = np.array([model.measure(0.0, vehicle, np.zeros(3), STATION).perceived_position
                           for _ in range(n)])
     sigma = relative_sigma(40.0)
     assert sigma == pytest.approx(4.1e-6 * 1600.0)
@@ -83,9 +107,9 @@ def test_usbl_noise_statistics_follow_5_35() -> None:
 
 
 def test_usbl_is_seeded() -> None:
-    a = UsblModel(np.random.default_rng(7)).fix(0.0, np.zeros(3), np.zeros(3), STATION)
-    b = UsblModel(np.random.default_rng(7)).fix(0.0, np.zeros(3), np.zeros(3), STATION)
-    c = UsblModel(np.random.default_rng(8)).fix(0.0, np.zeros(3), np.zeros(3), STATION)
+    a = _sensor(7).measure(0.0, np.zeros(3), np.zeros(3), STATION)
+    b = _sensor(7).measure(0.0, np.zeros(3), np.zeros(3), STATION)
+    c = _sensor(8).measure(0.0, np.zeros(3), np.zeros(3), STATION)
     assert a.slant_range_m == b.slant_range_m and a.slant_range_m != c.slant_range_m
 
 
@@ -110,13 +134,13 @@ def _fix_of(t: float, target: np.ndarray, nav: NavigationPose) -> UsblMeasuremen
 
 def test_filter_converges_and_covariance_shrinks_as_information_adds() -> None:
     rng = np.random.default_rng(11)
-    model = UsblModel(rng)
+    model = _sensor_of(rng)
     est = DockEstimator(EstimatorSettings())
     errors, traces = [], []
     for k in range(30):
         nav = _nav(10.0 * k, position=(140.0 + rng.uniform(-5, 5), 70.0 + rng.uniform(-5, 5),
                                        10.0), attitude=(0.05, -0.03, rng.uniform(-3, 3)))
-        f = model.fix(nav.stamp_s, nav.position, nav.attitude, STATION)
+        f = model.measure(nav.stamp_s, nav.position, nav.attitude, STATION)
         upd = est.update(UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad,
                                          f.elevation_rad), nav, now_s=nav.stamp_s)
         assert upd.accepted, upd.reason
@@ -130,11 +154,11 @@ def test_filter_converges_and_covariance_shrinks_as_information_adds() -> None:
 
 def test_filter_equals_inverse_variance_weighting_for_a_static_station() -> None:
     est = DockEstimator(EstimatorSettings())
-    model = UsblModel(np.random.default_rng(12))
+    model = _sensor(12)
     z, w = [], []
     for k, pos in enumerate([(60, 40, 10), (120, 65, 10), (165, 70, 11)]):
         nav = _nav(float(k), position=pos)
-        f = model.fix(float(k), nav.position, nav.attitude, STATION)
+        f = model.measure(float(k), nav.position, nav.attitude, STATION)
         upd = est.update(UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad,
                                          f.elevation_rad), nav, now_s=float(k))
         assert upd.accepted, upd.reason
@@ -221,9 +245,9 @@ def _shift_mahalanobis2(before: np.ndarray, after: np.ndarray, covariance: np.nd
     return float(d @ np.linalg.solve(covariance, d))
 
 
-def _noisy_fix(model: UsblModel, nav: NavigationPose,
+def _noisy_fix(model: UsblSensor, nav: NavigationPose,
                target: np.ndarray = STATION) -> UsblMeasurement:
-    f = model.fix(nav.stamp_s, nav.position, nav.attitude, target)
+    f = model.measure(nav.stamp_s, nav.position, nav.attitude, target)
     return UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad, f.elevation_rad,
                            f.range_noise_std_m, f.bearing_noise_std_rad)
 
@@ -286,7 +310,7 @@ def test_reported_noise_is_optional_and_s5_fixes_pass_with_the_defaults() -> Non
     """S5's fixes (from its start 133 m out, then every 40 s), with the noise the simulator
     reports, are plausible with the default bounds; the first one is the first estimate."""
     for seed in range(20):
-        model = UsblModel(np.random.default_rng(seed))
+        model = _sensor(seed)
         est = DockEstimator(EstimatorSettings())
         for k, position in enumerate([(50.0, 50.0, 5.0), (100.0, 60.0, 8.0), (140.0, 65.0, 10.0)]):
             nav = _nav(40.0 * k, position=position, attitude=(0.0, 0.0, 0.3))
@@ -306,7 +330,7 @@ def test_a_wrong_but_plausible_first_fix_is_relocked_onto_the_truth() -> None:
     settings = EstimatorSettings()
     assert (settings.lock_fixes, settings.relock_after) == (1, 3)
     est = DockEstimator(settings)
-    model = UsblModel(np.random.default_rng(21))
+    model = _sensor(21)
     wrong = STATION + np.array([25.0, -10.0, 1.0])
     nav = _nav(0.0)
     assert est.update(_fix_of(0.0, wrong, nav), nav, 0.0).accepted   # plausible: taken
@@ -347,7 +371,7 @@ def test_without_relock_a_wrong_first_fix_locks_the_filter_out() -> None:
 
 def test_lock_on_n_mutually_consistent_fixes() -> None:
     est = DockEstimator(EstimatorSettings(lock_fixes=3))
-    model = UsblModel(np.random.default_rng(22))
+    model = _sensor(22)
     nav = _nav(0.0)
     upd = est.update(_fix_of(0.0, STATION + np.array([25.0, -10.0, 1.0]), nav), nav, 0.0)
     assert upd.category == HELD and "1 of 3" in upd.reason and est.position is None
@@ -366,7 +390,7 @@ def test_lock_on_n_mutually_consistent_fixes() -> None:
 
 def test_an_outlier_burst_never_moves_the_estimate_beyond_the_gate() -> None:
     rng = np.random.default_rng(23)
-    model = UsblModel(rng)
+    model = _sensor_of(rng)
     est = DockEstimator(EstimatorSettings())
     for k in range(3):
         nav = _nav(float(k))
@@ -449,7 +473,9 @@ def test_navigation_history_interpolates_the_pose_at_a_late_fixs_ping_time() -> 
 
     history = NavigationHistory(span_s=2.0)
     assert history.at(0.0) is None
-    yaw = lambda t: 3.0 + 0.3 * t                              # crosses +-pi at t ~ 0.47 s
+    def yaw(t: float) -> float:
+        return 3.0 + 0.3 * t                                   # crosses +-pi at t ~ 0.47 s
+
     for k in range(60):                                        # 20 Hz for 3 s
         t = 0.05 * k
         history.append(NavigationPose(t, np.array([1.2 * t, 0.0, 10.0]),

@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from auv_dock_guidance.core.estimation import fix_to_position, position_to_fix
-from auv_dock_sim.core.usbl import (OUTLIER_RANGE_FACTOR, UsblModel, UsblSensor, UsblSettings,
-                                    body_fix)
+from auv_dock_sim.core.usbl import OUTLIER_RANGE_FACTOR, UsblSensor, UsblSettings, body_fix
 
 STATION = np.array([180.0, 70.0, 11.0])
 
@@ -118,12 +117,12 @@ def test_thesis_noise_is_the_per_axis_relative_error_of_5_35() -> None:
 def test_the_thesis_stream_is_not_reshuffled_by_the_event_features() -> None:
     """Dropouts and outliers change which pings give a clean fix, not the (5-35) noise of a ping:
     the offline scenarios keep their seeds' fixes."""
-    plain = UsblModel(np.random.default_rng([4, 1]))
+    plain = UsblSensor(UsblSettings(sound_speed_m_s=math.inf), np.random.default_rng([4, 1]))
     sensor = UsblSensor(UsblSettings(dropout=0.4, outlier_rate=0.3, sound_speed_m_s=math.inf),
                         np.random.default_rng([4, 1]))
     clean = 0
     for k in range(60):
-        a = plain.fix(float(k), np.zeros(3), np.zeros(3), STATION)
+        a = plain.measure(float(k), np.zeros(3), np.zeros(3), STATION)
         b = sensor.measure(float(k), np.zeros(3), np.zeros(3), STATION)
         if b is not None and not b.outlier:
             clean += 1

@@ -84,8 +84,15 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation, Slerp
 from scipy.stats import chi2
 
-from .config import (ANGLE_DEG, DEPTH_M, DIFFUSION_M2_S, DISTANCE_M, DURATION_S,
-                     NOISE_COEFFICIENT_1_M2, THESIS_NOISE_COEFFICIENT)
+from .config import (
+    ANGLE_DEG,
+    DEPTH_M,
+    DIFFUSION_M2_S,
+    DISTANCE_M,
+    DURATION_S,
+    NOISE_COEFFICIENT_1_M2,
+    THESIS_NOISE_COEFFICIENT,
+)
 from .frames import rotation_body_to_ned
 
 NoiseModel = Literal["thesis", "range_bearing"]
@@ -316,6 +323,8 @@ class EstimatorSettings:
     max_station_depth_m: float = field(default=100.0, metadata=DEPTH_M("positive"))
     max_range_noise_std_m: float = field(default=100.0, metadata=DISTANCE_M("positive"))
     max_bearing_noise_std_deg: float = field(default=30.0, metadata=ANGLE_DEG("positive"))
+    # the odometry kept to place fixes at their ping time (NavigationHistory)
+    navigation_buffer_s: float = field(default=5.0, metadata=DURATION_S("positive", max=600.0))
     # lock and re-lock (module docstring); relock_after 0 = never, 1 is refused (no test)
     lock_fixes: int = field(default=1, metadata={"min": 1, "max": 100})
     relock_after: int = field(default=3, metadata={"min": 0, "max": 100})

@@ -4,6 +4,7 @@ definition for the estimator, the 6-DoF model and the ROS conversions."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -14,8 +15,21 @@ def rotation_body_to_ned(roll: float, pitch: float, yaw: float) -> NDArray[np.fl
     cf, sf = math.cos(roll), math.sin(roll)
     ct, st = math.cos(pitch), math.sin(pitch)
     cp, sp = math.cos(yaw), math.sin(yaw)
-    return np.array([
-        [ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
-        [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
-        [-st, sf * ct, cf * ct],
-    ])
+    return np.array(
+        [
+            [ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
+            [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
+            [-st, sf * ct, cf * ct],
+        ]
+    )
+
+
+def water_relative_state7(eta: NDArray[np.float64], nu: NDArray[np.float64],
+                          current_ned: Sequence[float] = (0.0, 0.0, 0.0)) -> NDArray[np.float64]:
+    """The 7-state [x, y, z, psi, u, w, r] (NED; water-relative u, w) of (3-18)-(3-21) from the
+    pose ``eta`` (6,) and the body velocity over ground ``nu`` (6,), removing the current
+    ``current_ned`` (m/s in {n}): nu_r = nu - R_b^n(phi, theta, psi)^T v_c."""
+    c = np.zeros(3)
+    c[: len(current_ned)] = current_ned
+    rel = nu[0:3] - rotation_body_to_ned(eta[3], eta[4], eta[5]).T @ c
+    return np.array([eta[0], eta[1], eta[2], eta[5], rel[0], rel[2], nu[5]])

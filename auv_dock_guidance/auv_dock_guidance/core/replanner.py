@@ -131,6 +131,13 @@ class Plan:
     problem: DockingProblem
     result: TrajectoryResult
 
+    def reference(self, step_s: float) -> tuple[Array, Array, Array]:
+        """The plan as the controller receives it: times (K,) from ``t0`` every ``step_s`` and
+        at tf, states (K, 7) and thrusts (K, 3) there (the ReferenceTrajectory's samples)."""
+        t = np.append(np.arange(0.0, self.result.tf, step_s), self.result.tf)
+        x, u = self.result.sample(t)
+        return t, x, u
+
     def sample(self, t: float) -> tuple[Array, Array]:
         """Planned state (7,) and thrust (3,) at mission time t (held at the ends)."""
         tau = float(np.clip(t - self.t0, 0.0, self.result.tf))
@@ -236,7 +243,9 @@ class Replanner:
         if self.active is None:
             return "no plan yet"
         if self.phase(t, state) == TERMINAL:
-            return self._flag   # re-anchor on a new estimate, nothing else
+            left = self.active.t0 + self.active.result.tf - t
+            # re-anchor on a new estimate, nothing else, while a final leg is left to move
+            return self._flag if left > self.settings.reference_step_s else None
         if self._flag is not None:
             return self._flag
         if s.replan_period_s > 0.0 and t - self.active.t0 >= s.replan_period_s:
@@ -259,6 +268,11 @@ class Replanner:
                 < s.terminal_range_m:
             return TERMINAL
         return HOMING
+
+    @property
+    def aimed_estimate(self) -> Array | None:
+        """The station estimate the active plan aims at (None before the first plan)."""
+        return None if self._aimed is None else self._aimed[0].copy()
 
     def aim_point(self) -> Array:
         """Where plans end: the latest estimate less the standoff on the station axis (m)."""

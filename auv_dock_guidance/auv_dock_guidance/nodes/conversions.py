@@ -23,19 +23,26 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import (
+    Point,
+    PointStamped,
+    Pose,
+    PoseStamped,
+    PoseWithCovarianceStamped,
+    Quaternion,
+    WrenchStamped,
+)
+from nav_msgs.msg import Odometry, Path
 from numpy.typing import NDArray
+from std_msgs.msg import Header
 
 from auv_dock_msgs.msg import NoFlyZone as NoFlyZoneMsg
 from auv_dock_msgs.msg import NoFlyZoneArray, ReferencePoint, ReferenceTrajectory, UsblFix
-from builtin_interfaces.msg import Time
-from geometry_msgs.msg import (Point, PointStamped, Pose, PoseStamped, PoseWithCovarianceStamped,
-                               Quaternion, WrenchStamped)
-from nav_msgs.msg import Odometry, Path
-from std_msgs.msg import Header
 
 from ..core.config import NoFlyZone
 from ..core.estimation import UsblMeasurement
-from ..core.frames import rotation_body_to_ned
+from ..core.frames import water_relative_state7
 from ..core.result import TrajectoryResult
 from . import topics
 
@@ -73,10 +80,10 @@ Array = NDArray[np.float64]
 
 #: Magnitudes beyond which an incoming message is corrupt rather than a vehicle's state: the
 #: decoders below raise ``ValueError`` for them (the nodes count and log it as a rejection).
-MAX_POSITION_M = 1.0e6        # 1000 km from the map origin
-MAX_SPEED_M_S = 50.0          # an AUV does < 5 m/s
+MAX_POSITION_M = 1.0e6  # 1000 km from the map origin
+MAX_SPEED_M_S = 50.0  # an AUV does < 5 m/s
 MAX_ANGULAR_RATE_RAD_S = 20.0
-MAX_THRUST = 1.0e5            # N or N m: far above any AUV thruster
+MAX_THRUST = 1.0e5  # N or N m: far above any AUV thruster
 
 
 def _checked(name: str, values: Sequence[float], bound: float) -> Array:
@@ -136,7 +143,7 @@ def _wrap(a: float) -> float:
 
 
 def euler_ned_to_enu(roll: float, pitch: float, yaw: float) -> tuple[float, float, float]:
-    """zyx Euler angles of FRD in NED -> those of FLU in ENU (rad): (roll, -pitch, pi/2 - yaw),
+    """The zyx Euler angles of FRD in NED -> those of FLU in ENU (rad): (roll, -pitch, pi/2 - yaw),
     yaw wrapped to (-pi, pi]; the map is its own inverse (:data:`euler_enu_to_ned`)."""
     return roll, -pitch, _wrap(0.5 * math.pi - yaw)
 
@@ -147,10 +154,20 @@ euler_enu_to_ned = euler_ned_to_enu
 def euler_to_quaternion_enu(roll: float, pitch: float, yaw: float) -> Quaternion:
     """Quaternion of FLU in ENU for zyx Euler angles of FRD in NED (rad) (module docstring)."""
     r, p, y = 0.5 * roll, -0.5 * pitch, 0.5 * (0.5 * math.pi - yaw)
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y),
-                              math.sin(y))
-    return Quaternion(x=sr * cp * cy - cr * sp * sy, y=cr * sp * cy + sr * cp * sy,
-                      z=cr * cp * sy - sr * sp * cy, w=cr * cp * cy + sr * sp * sy)
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
+    return Quaternion(
+        x=sr * cp * cy - cr * sp * sy,
+        y=cr * sp * cy + sr * cp * sy,
+        z=cr * cp * sy - sr * sp * cy,
+        w=cr * cp * cy + sr * sp * sy,
+    )
 
 
 def quaternion_enu_to_euler(q: Quaternion) -> tuple[float, float, float]:
@@ -177,9 +194,13 @@ def ned_covariance_to_enu(cov: Array) -> Array:
 # --------------------------------------------------------------------------------------------------
 
 
-def state_to_odometry(eta: Sequence[float], nu: Sequence[float], t: float,
-                      frame_id: str = topics.MAP_FRAME,
-                      child_frame_id: str = topics.BODY_FRAME) -> Odometry:
+def state_to_odometry(
+    eta: Sequence[float],
+    nu: Sequence[float],
+    t: float,
+    frame_id: str = topics.MAP_FRAME,
+    child_frame_id: str = topics.BODY_FRAME,
+) -> Odometry:
     """nav_msgs/Odometry from the 6-DoF state: ``eta`` = [x, y, z, phi, theta, psi] in NED (m,
     rad), ``nu`` = [u, v, w, p, q, r] body FRD velocities *over ground* (m/s, rad/s), at ``t`` (s).
     Pose in ``frame_id`` (ENU), twist in ``child_frame_id`` (FLU)."""
@@ -189,8 +210,7 @@ def state_to_odometry(eta: Sequence[float], nu: Sequence[float], t: float,
     msg.child_frame_id = child_frame_id
     pos = ned_to_enu(eta[0:3])
     msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = pos.tolist()
-    msg.pose.pose.orientation = euler_to_quaternion_enu(float(eta[3]), float(eta[4]),
-                                                        float(eta[5]))
+    msg.pose.pose.orientation = euler_to_quaternion_enu(float(eta[3]), float(eta[4]), float(eta[5]))
     lin, ang = frd_to_flu(nu[0:3]), frd_to_flu(nu[3:6])
     tw = msg.twist.twist
     tw.linear.x, tw.linear.y, tw.linear.z = lin.tolist()
@@ -203,10 +223,16 @@ def odometry_to_eta_nu(msg: Odometry) -> tuple[Array, Array]:
     p, tw = msg.pose.pose.position, msg.twist.twist
     pos = enu_to_ned(_checked("odometry position", (p.x, p.y, p.z), MAX_POSITION_M))
     roll, pitch, yaw = quaternion_enu_to_euler(msg.pose.pose.orientation)
-    lin = flu_to_frd(_checked("odometry linear velocity",
-                              (tw.linear.x, tw.linear.y, tw.linear.z), MAX_SPEED_M_S))
-    ang = flu_to_frd(_checked("odometry angular velocity",
-                              (tw.angular.x, tw.angular.y, tw.angular.z), MAX_ANGULAR_RATE_RAD_S))
+    lin = flu_to_frd(
+        _checked("odometry linear velocity", (tw.linear.x, tw.linear.y, tw.linear.z), MAX_SPEED_M_S)
+    )
+    ang = flu_to_frd(
+        _checked(
+            "odometry angular velocity",
+            (tw.angular.x, tw.angular.y, tw.angular.z),
+            MAX_ANGULAR_RATE_RAD_S,
+        )
+    )
     return np.array([*pos, roll, pitch, yaw]), np.concatenate([lin, ang])
 
 
@@ -215,10 +241,7 @@ def odometry_to_state7(msg: Odometry, current_ned: Sequence[float] = (0.0, 0.0, 
     odometry, removing the current ``current_ned`` (m/s in {n}) from the body velocity over
     ground: nu_r = nu - R_b^n(phi, theta, psi)^T v_c."""
     eta, nu = odometry_to_eta_nu(msg)
-    c = np.zeros(3)
-    c[: len(current_ned)] = current_ned
-    rel = nu[0:3] - rotation_body_to_ned(eta[3], eta[4], eta[5]).T @ c
-    return np.array([eta[0], eta[1], eta[2], eta[5], rel[0], rel[2], nu[5]])
+    return water_relative_state7(eta, nu, current_ned)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -226,8 +249,9 @@ def odometry_to_state7(msg: Odometry, current_ned: Sequence[float] = (0.0, 0.0, 
 # --------------------------------------------------------------------------------------------------
 
 
-def thrust_to_wrench(thrust: Sequence[float], t: float,
-                     frame_id: str = topics.BODY_FRAME) -> WrenchStamped:
+def thrust_to_wrench(
+    thrust: Sequence[float], t: float, frame_id: str = topics.BODY_FRAME
+) -> WrenchStamped:
     """[Tu, Tw, Tr] (N, N, N m; FRD) -> WrenchStamped in body FLU at ``t`` (s)."""
     msg = WrenchStamped()
     msg.header.stamp = seconds_to_time(t)
@@ -245,15 +269,21 @@ def wrench_to_thrust(msg: WrenchStamped) -> Array:
     return _checked("thrust command", (w.force.x, -w.force.z, -w.torque.z), MAX_THRUST)
 
 
-def point_stamped_ned(position_ned: Sequence[float], t: float,
-                      frame_id: str = topics.MAP_FRAME) -> PointStamped:
+def point_stamped_ned(
+    position_ned: Sequence[float], t: float, frame_id: str = topics.MAP_FRAME
+) -> PointStamped:
     """A NED position (m) as PointStamped in ``map`` (ENU) at ``t`` (s)."""
     e = ned_to_enu(position_ned)
     return PointStamped(header=_header(t, frame_id), point=Point(x=e[0], y=e[1], z=e[2]))
 
 
-def dock_estimate_to_msg(position_ned: Sequence[float], covariance_ned: Array, heading_rad: float,
-                         t: float, frame_id: str = topics.MAP_FRAME) -> PoseWithCovarianceStamped:
+def dock_estimate_to_msg(
+    position_ned: Sequence[float],
+    covariance_ned: Array,
+    heading_rad: float,
+    t: float,
+    frame_id: str = topics.MAP_FRAME,
+) -> PoseWithCovarianceStamped:
     """The DS pose estimate as PoseWithCovarianceStamped in ``map`` (ENU): position, the station
     heading psi_d (NED, rad; the direction the mouth faces) as orientation, and the position
     covariance (NED, m^2) rotated to ENU; the orientation block is zero (known heading)."""
@@ -273,82 +303,147 @@ def msg_to_dock_estimate(msg: PoseWithCovarianceStamped) -> tuple[float, Array, 
     NED, heading psi_d (rad))."""
     p = msg.pose.pose.position
     cov = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)[:3, :3]
-    if not np.all(np.isfinite(cov)) or np.any(np.diag(cov) < 0.0) or \
-            np.any(np.abs(cov) > MAX_POSITION_M ** 2):
+    if (
+        not np.all(np.isfinite(cov))
+        or np.any(np.diag(cov) < 0.0)
+        or np.any(np.abs(cov) > MAX_POSITION_M**2)
+    ):
         raise ValueError(f"invalid station covariance diagonal {np.diag(cov).tolist()}")
     _, _, heading = quaternion_enu_to_euler(msg.pose.pose.orientation)
     position = _checked("station position", (p.x, p.y, p.z), MAX_POSITION_M)
-    return (time_to_seconds(msg.header.stamp), enu_to_ned(position),
-            ned_covariance_to_enu(cov), heading)
+    return (
+        time_to_seconds(msg.header.stamp),
+        enu_to_ned(position),
+        ned_covariance_to_enu(cov),
+        heading,
+    )
 
 
 def usbl_fix_to_measurement(msg: UsblFix) -> UsblMeasurement:
     """auv_dock_msgs/UsblFix -> the estimator's :class:`UsblMeasurement` (same frames; the
     reported noise stds go along, for the estimator's plausibility check)."""
-    return UsblMeasurement(time_to_seconds(msg.header.stamp), float(msg.slant_range_m),
-                           float(msg.azimuth_rad), float(msg.elevation_rad),
-                           range_noise_std_m=float(msg.range_noise_std_m),
-                           bearing_noise_std_rad=float(msg.bearing_noise_std_rad))
+    return UsblMeasurement(
+        time_to_seconds(msg.header.stamp),
+        float(msg.slant_range_m),
+        float(msg.azimuth_rad),
+        float(msg.elevation_rad),
+        range_noise_std_m=float(msg.range_noise_std_m),
+        bearing_noise_std_rad=float(msg.bearing_noise_std_rad),
+    )
 
 
 # --------------------------------------------------------------------------------------------------
 # Trajectories, paths, no-fly zones
 # --------------------------------------------------------------------------------------------------
 
-_POINT_FIELDS = ("north_m", "east_m", "depth_m", "heading_rad", "surge_m_s", "heave_m_s",
-                 "yaw_rate_rad_s", "surge_thrust_n", "heave_thrust_n", "yaw_moment_nm")
+_POINT_FIELDS = (
+    "north_m",
+    "east_m",
+    "depth_m",
+    "heading_rad",
+    "surge_m_s",
+    "heave_m_s",
+    "yaw_rate_rad_s",
+    "surge_thrust_n",
+    "heave_thrust_n",
+    "yaw_moment_nm",
+)
 
 
-def trajectory_to_msg(t: Array, x: Array, u: Array, t0: float, *, plan_id: int, method: str,
-                      formulation: str = "7-state", cost: float = math.nan,
-                      status: int = ReferenceTrajectory.STATUS_OK,
-                      frame_id: str = topics.MAP_NED_FRAME) -> ReferenceTrajectory:
+def trajectory_to_msg(
+    t: Array,
+    x: Array,
+    u: Array,
+    t0: float,
+    *,
+    plan_id: int,
+    method: str,
+    formulation: str = "7-state",
+    cost: float = math.nan,
+    status: int = ReferenceTrajectory.STATUS_OK,
+    frame_id: str = topics.MAP_NED_FRAME,
+) -> ReferenceTrajectory:
     """ReferenceTrajectory (NED, ``map_ned``) from node times ``t`` (K,) in s from the plan start
     ``t0`` (absolute, s; the header stamp), states ``x`` (K, 7) and controls ``u`` (K, 3)."""
     t, x, u = (np.asarray(a, dtype=float) for a in (t, x, u))
     if x.shape != (t.size, 7) or u.shape != (t.size, 3):
         raise ValueError(f"need t (K,), x (K, 7), u (K, 3); got {t.shape}, {x.shape}, {u.shape}")
     rows = np.column_stack([t, x, u]).tolist()
-    points = [ReferencePoint(time_from_start_s=r[0], **dict(zip(_POINT_FIELDS, r[1:])))
-              for r in rows]
-    return ReferenceTrajectory(header=_header(t0, frame_id), plan_id=int(plan_id), method=method,
-                               formulation=formulation, cost=float(cost), status=int(status),
-                               points=points)
+    points = [
+        ReferencePoint(time_from_start_s=r[0], **dict(zip(_POINT_FIELDS, r[1:]))) for r in rows
+    ]
+    return ReferenceTrajectory(
+        header=_header(t0, frame_id),
+        plan_id=int(plan_id),
+        method=method,
+        formulation=formulation,
+        cost=float(cost),
+        status=int(status),
+        points=points,
+    )
 
 
 def msg_to_trajectory(msg: ReferenceTrajectory) -> tuple[float, Array, Array, Array]:
     """Inverse of :func:`trajectory_to_msg`: (t0 (s), t (K,), x (K, 7), u (K, 3))."""
-    data = np.array([[p.time_from_start_s, *(getattr(p, f) for f in _POINT_FIELDS)]
-                     for p in msg.points], dtype=float).reshape(-1, 11)
+    data = np.array(
+        [[p.time_from_start_s, *(getattr(p, f) for f in _POINT_FIELDS)] for p in msg.points],
+        dtype=float,
+    ).reshape(-1, 11)
     if not np.all(np.isfinite(data)):
         raise ValueError(f"trajectory {msg.plan_id} has non-finite points")
     return time_to_seconds(msg.header.stamp), data[:, 0], data[:, 1:8], data[:, 8:11]
 
 
-def trajectory_result_to_msg(result: TrajectoryResult, t0: float, plan_id: int,
-                             formulation: str = "7-state",
-                             status: int | None = None) -> ReferenceTrajectory:
+def trajectory_result_to_msg(
+    result: TrajectoryResult,
+    t0: float,
+    plan_id: int,
+    formulation: str = "7-state",
+    status: int | None = None,
+) -> ReferenceTrajectory:
     """ReferenceTrajectory of a generator's result at its nodes (status OK if it succeeded,
     SOLVER_FAILED otherwise, unless ``status`` is given)."""
     if status is None:
-        status = (ReferenceTrajectory.STATUS_OK if result.success
-                  else ReferenceTrajectory.STATUS_SOLVER_FAILED)
-    return trajectory_to_msg(result.t, result.x, result.u, t0, plan_id=plan_id,
-                             method=result.method, formulation=formulation, cost=result.cost,
-                             status=status)
+        status = (
+            ReferenceTrajectory.STATUS_OK
+            if result.success
+            else ReferenceTrajectory.STATUS_SOLVER_FAILED
+        )
+    return trajectory_to_msg(
+        result.t,
+        result.x,
+        result.u,
+        t0,
+        plan_id=plan_id,
+        method=result.method,
+        formulation=formulation,
+        cost=result.cost,
+        status=status,
+    )
 
 
 def msg_to_trajectory_result(msg: ReferenceTrajectory) -> tuple[float, TrajectoryResult]:
     """(t0, TrajectoryResult) of a message (no sampler, solver details unknown: 0 / NaN)."""
     t0, t, x, u = msg_to_trajectory(msg)
     ok = msg.status == ReferenceTrajectory.STATUS_OK
-    return t0, TrajectoryResult(success=ok, status=str(msg.status), message="from message",
-                                method=msg.method, t=t, x=x, u=u, cost=float(msg.cost),
-                                solve_time_s=math.nan, iterations=0, n_decision_variables=0)
+    return t0, TrajectoryResult(
+        success=ok,
+        status=str(msg.status),
+        message="from message",
+        method=msg.method,
+        t=t,
+        x=x,
+        u=u,
+        cost=float(msg.cost),
+        solve_time_s=math.nan,
+        iterations=0,
+        n_decision_variables=0,
+    )
 
 
-def trajectory_to_path(x: Array, t0: float, t: Array | None = None,
-                       frame_id: str = topics.MAP_FRAME) -> Path:
+def trajectory_to_path(
+    x: Array, t0: float, t: Array | None = None, frame_id: str = topics.MAP_FRAME
+) -> Path:
     """nav_msgs/Path (ENU, for viewers) of planned states ``x`` (K, 7) NED; poses stamped
     ``t0 + t`` (or ``t0``), oriented by the planned heading (level)."""
     x = np.asarray(x, dtype=float)
@@ -356,24 +451,37 @@ def trajectory_to_path(x: Array, t0: float, t: Array | None = None,
     for k, row in enumerate(x):
         e = ned_to_enu(row[0:3])
         stamp = t0 + (float(t[k]) if t is not None else 0.0)
-        path.poses.append(PoseStamped(header=_header(stamp, frame_id), pose=Pose(
-            position=Point(x=e[0], y=e[1], z=e[2]),
-            orientation=euler_to_quaternion_enu(0.0, 0.0, float(row[3])))))
+        path.poses.append(
+            PoseStamped(
+                header=_header(stamp, frame_id),
+                pose=Pose(
+                    position=Point(x=e[0], y=e[1], z=e[2]),
+                    orientation=euler_to_quaternion_enu(0.0, 0.0, float(row[3])),
+                ),
+            )
+        )
     return path
 
 
-def no_fly_zones_to_msg(zones: Sequence[NoFlyZone], t: float,
-                        frame_id: str = topics.MAP_NED_FRAME) -> NoFlyZoneArray:
+def no_fly_zones_to_msg(
+    zones: Sequence[NoFlyZone], t: float, frame_id: str = topics.MAP_NED_FRAME
+) -> NoFlyZoneArray:
     """NoFlyZoneArray (NED) of core zones."""
-    return NoFlyZoneArray(header=_header(t, frame_id), zones=[
-        NoFlyZoneMsg(north_m=z.north_m, east_m=z.east_m, depth_m=z.depth_m, radius_m=z.radius_m)
-        for z in zones])
+    return NoFlyZoneArray(
+        header=_header(t, frame_id),
+        zones=[
+            NoFlyZoneMsg(north_m=z.north_m, east_m=z.east_m, depth_m=z.depth_m, radius_m=z.radius_m)
+            for z in zones
+        ],
+    )
 
 
 def msg_to_no_fly_zones(msg: NoFlyZoneArray) -> tuple[NoFlyZone, ...]:
     """Inverse of :func:`no_fly_zones_to_msg`."""
-    return tuple(NoFlyZone(north_m=z.north_m, east_m=z.east_m, depth_m=z.depth_m,
-                           radius_m=z.radius_m) for z in msg.zones)
+    return tuple(
+        NoFlyZone(north_m=z.north_m, east_m=z.east_m, depth_m=z.depth_m, radius_m=z.radius_m)
+        for z in msg.zones
+    )
 
 
 def _header(t: float, frame_id: str) -> Header:

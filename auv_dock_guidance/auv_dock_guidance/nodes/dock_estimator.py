@@ -26,14 +26,21 @@ from rclpy.event_handler import QoSMessageLostInfo, SubscriptionEventCallbacks
 
 from auv_dock_msgs.msg import UsblFix
 
-from ..core.config import ANGLE_DEG, DURATION_S, default_config_dir, load_scenario
-from ..core.estimation import (HELD, DockEstimator, EstimateUpdate, EstimatorSettings,
-                               NavigationHistory, NavigationPose, UsblMeasurement)
+from ..core.config import ANGLE_DEG, default_config_dir, load_scenario
+from ..core.estimation import (
+    HELD,
+    DockEstimator,
+    EstimateUpdate,
+    EstimatorSettings,
+    NavigationHistory,
+    NavigationPose,
+    UsblMeasurement,
+)
 from . import conversions as conv
 from . import topics
 from .base import OK, WARN, ManagedNode, StampOrder
 from .entry import spin_node
-from .parameters import declare_settings, load_node_settings
+from .parameters import declare_settings, load_node_settings, scenario_name, with_scenario_overrides
 
 __all__ = ["DockEstimatorNode", "DockEstimatorNodeSettings", "main"]
 
@@ -50,7 +57,6 @@ class DockEstimatorNodeSettings:
     station_heading_from_scenario: bool = True
     station_heading_deg: float = field(default=225.0, metadata=ANGLE_DEG())
     use_scenario_prior: bool = False
-    navigation_buffer_s: float = field(default=5.0, metadata=DURATION_S("positive", max=600.0))
     sensor_qos: topics.SensorQos = topics.sensor_qos_field()
     fix_queue_depth: int = field(default=0, metadata={"min": 0, "max": 100000})
 
@@ -75,17 +81,20 @@ class DockEstimatorNode(ManagedNode):
         source = config_file(config_dir)
         node_defaults, filter_defaults = load_node_settings(
             source, SECTION, (DockEstimatorNodeSettings, EstimatorSettings))
+        scenario = load_scenario(scenario_name(self, node_defaults.scenario), config_dir)
+        if scenario.online is not None:   # the sensor's noise model, the scenario's tuning
+            filter_defaults = with_scenario_overrides(
+                self, filter_defaults, scenario.online.estimator_parameters())
         self.node_settings: DockEstimatorNodeSettings = declare_settings(
             self, node_defaults, source, SECTION)
         self.filter_settings: EstimatorSettings = declare_settings(
             self, filter_defaults, source, SECTION)
-        scenario = load_scenario(self.node_settings.scenario, config_dir)
         self.station_heading_rad = (float(scenario.dock.heading_rad)
                                     if self.node_settings.station_heading_from_scenario
                                     else math.radians(self.node_settings.station_heading_deg))
         self._prior = scenario.dock.position if self.node_settings.use_scenario_prior else None
         self.estimator = DockEstimator(self.filter_settings, prior_position=self._prior)
-        self._navigation = NavigationHistory(self.node_settings.navigation_buffer_s)
+        self._navigation = NavigationHistory(self.filter_settings.navigation_buffer_s)
         #: fixes that came before any odometry, held for the first one
         self._waiting: list[UsblMeasurement] = []
         #: every processed fix's outcome, in order (for tests and diagnostics)

@@ -30,9 +30,9 @@ from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
+from visualization_msgs.msg import MarkerArray
 
 from auv_dock_msgs.msg import NoFlyZoneArray, PlannerStatus, ReferenceTrajectory
-from visualization_msgs.msg import MarkerArray
 
 from ..core.config import DURATION_S, default_config_dir, load_scenario
 from ..core.generators import make_generator
@@ -43,7 +43,7 @@ from . import topics
 from .base import OK, WARN, ManagedNode, StampOrder
 from .entry import spin_node
 from .observability import scene_markers
-from .parameters import declare_settings
+from .parameters import declare_settings, scenario_name, with_scenario_overrides
 
 NODE_NAME = "idvd_planner"
 SECTION = f"{NODE_NAME}.ros__parameters"
@@ -73,8 +73,11 @@ class IdvdPlannerNode(ManagedNode):
         source = directory / "nodes" / "idvd_planner.yaml"
         self.node_settings: IdvdPlannerNodeSettings = declare_settings(
             self, IdvdPlannerNodeSettings(), source, SECTION)
-        self.settings = declare_settings(self, ReplannerSettings.load(directory), source, SECTION)
-        self._scenario = load_scenario(self.settings.scenario, directory)
+        defaults = ReplannerSettings.load(directory)
+        self._scenario = load_scenario(scenario_name(self, defaults.scenario), directory)
+        if self._scenario.online is not None:
+            defaults = with_scenario_overrides(self, defaults, self._scenario.online.planner)
+        self.settings = declare_settings(self, defaults, source, SECTION)
         base = DockingProblem.from_scenario(self._scenario)
         self._base = base
         self._current = np.array([base.current.north, base.current.east, 0.0])
@@ -272,9 +275,7 @@ class IdvdPlannerNode(ManagedNode):
         active = rp.active
         if outcome.accepted:
             result = outcome.result
-            step = self.settings.reference_step_s
-            t = np.append(np.arange(0.0, result.tf, step), result.tf)
-            x, u = result.sample(t)
+            t, x, u = active.reference(self.settings.reference_step_s)
             self._traj_pub.publish(conv.trajectory_to_msg(
                 t, x, u, outcome.t0, plan_id=outcome.plan_id, method=result.method,
                 formulation=rp.base.formulation, cost=result.cost, frame_id=self.frames.map_ned))

@@ -24,19 +24,26 @@ import sys
 import typing
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Literal, TypeVar
+from typing import Any, Literal
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..core.config import (ConfigError, check_value, describe_range, display_path, from_mapping,
-                           read_yaml)
+from ..core.config import (
+    ConfigError,
+    apply_overrides,
+    check_value,
+    describe_range,
+    display_path,
+    from_mapping,
+    load_node_settings,
+)
 
-__all__ = ["ParameterError", "declare_settings", "load_node_settings", "yaml_comments"]
+__all__ = ["ParameterError", "declare_settings", "load_node_settings", "scenario_name",
+           "with_scenario_overrides", "yaml_comments"]
 
-T = TypeVar("T")
 _KEY = re.compile(r"^(\s*)([A-Za-z_][\w]*):\s*([^#]*?)\s*(?:#\s?(.*))?$")
 _COMMENT = re.compile(r"^(\s*)#\s?(.*)$")
 
@@ -58,11 +65,11 @@ def yaml_comments(path: Path, section: str) -> dict[str, str]:
             dotted = ".".join(name for _, name in stack)
             last = (indent, dotted)
             if key.group(4) and dotted.startswith(prefix):
-                result[dotted[len(prefix):]] = key.group(4).strip()
+                result[dotted[len(prefix) :]] = key.group(4).strip()
             continue
         comment = _COMMENT.match(line)
         if comment and last is not None and len(comment.group(1)) > last[0]:
-            name = last[1][len(prefix):] if last[1].startswith(prefix) else None
+            name = last[1][len(prefix) :] if last[1].startswith(prefix) else None
             if name is not None and name in result:
                 result[name] += " " + comment.group(2).strip()
             continue
@@ -80,9 +87,16 @@ class ParameterError(ConfigError):
     """
 
     def __init__(self, parameter: str, error: ConfigError, source: Path) -> None:
-        super().__init__(source, error.key, error.detail, value=error.value, has_value=True,
-                         expected=error.expected, allowed=error.allowed,
-                         out_of_range=error.out_of_range)
+        super().__init__(
+            source,
+            error.key,
+            error.detail,
+            value=error.value,
+            has_value=True,
+            expected=error.expected,
+            allowed=error.allowed,
+            out_of_range=error.out_of_range,
+        )
         self.parameter = parameter
         value = _show(error.value)
         if error.out_of_range:
@@ -99,46 +113,33 @@ def _show(value: object) -> str:
     return repr(value) if isinstance(value, str) else str(value)
 
 
-def load_node_settings(path: Path, section: str, classes: tuple[type, ...]) -> tuple[Any, ...]:
-    """Load one section of a node's parameter file into several settings dataclasses (each key
-    belongs to the class that has that field; a key no class has is a ``ConfigError``). The file
-    is read with the project's YAML loader (YAML 1.2 floats, duplicate keys rejected)."""
-    path = Path(path)
-    data: Any = read_yaml(path)
-    for part in section.split("."):
-        if not isinstance(data, Mapping) or part not in data:
-            raise ConfigError(path, section, "required section is missing")
-        data = data[part]
-    if not isinstance(data, Mapping):
-        raise ConfigError(path, section, "expected a mapping")
-    names = [{f.name for f in dataclasses.fields(c)} for c in classes]
-    allowed = set().union(*names)
-    for key in data:
-        if key not in allowed:
-            raise ConfigError(path, f"{section}.{key}",
-                              f"unknown key; allowed keys: {', '.join(sorted(allowed))}")
-    return tuple(from_mapping(c, {k: v for k, v in data.items() if k in n}, path, section)
-                 for c, n in zip(classes, names))
-
-
 def _descriptor(f: dataclasses.Field, hint: Any, description: str) -> ParameterDescriptor:
     meta = f.metadata
     lo = meta.get("min", meta.get("gt"))
     hi = meta.get("max", meta.get("lt"))
     allowed = describe_range(meta)
-    desc = ParameterDescriptor(description=description + (f" (range {allowed})" if allowed else ""),
-                               read_only=True)
+    desc = ParameterDescriptor(
+        description=description + (f" (range {allowed})" if allowed else ""), read_only=True
+    )
     if typing.get_origin(hint) is Literal:
         desc.description += " (one of: " + ", ".join(map(str, typing.get_args(hint))) + ")"
         desc.additional_constraints = "one of " + ", ".join(map(str, typing.get_args(hint)))
     elif hint is float and (lo is not None or hi is not None):
-        desc.floating_point_range = [FloatingPointRange(
-            from_value=float(lo) if lo is not None else -sys.float_info.max,
-            to_value=float(hi) if hi is not None else sys.float_info.max, step=0.0)]
+        desc.floating_point_range = [
+            FloatingPointRange(
+                from_value=float(lo) if lo is not None else -sys.float_info.max,
+                to_value=float(hi) if hi is not None else sys.float_info.max,
+                step=0.0,
+            )
+        ]
     elif hint is int and (lo is not None or hi is not None):
-        desc.integer_range = [IntegerRange(from_value=int(lo) if lo is not None else -2 ** 63,
-                                           to_value=int(hi) if hi is not None else 2 ** 63 - 1,
-                                           step=0)]
+        desc.integer_range = [
+            IntegerRange(
+                from_value=int(lo) if lo is not None else -(2**63),
+                to_value=int(hi) if hi is not None else 2**63 - 1,
+                step=0,
+            )
+        ]
     return desc
 
 
@@ -150,18 +151,35 @@ def _overrides(node: Node) -> dict[str, Parameter]:
     return overrides if isinstance(overrides, dict) else {}
 
 
+def with_scenario_overrides[T](node: Node, defaults: T, overrides: Mapping[str, Any]) -> T:
+    """``defaults`` with a scenario's parameter values (``online.estimator`` / ``.planner``,
+    docs/design.md §13) for the fields the node was not given a value of on its command line or
+    in a parameter file: file < scenario < ROS parameter."""
+    given = _overrides(node)
+    return apply_overrides(defaults, {k: v for k, v in overrides.items() if k not in given})
+
+
+def scenario_name(node: Node, default: str) -> str:
+    """The ``scenario`` parameter the node will declare: its override, else ``default``."""
+    given = _overrides(node).get("scenario")
+    return str(given.value) if given is not None else default
+
+
 def _is_float(hint: Any) -> bool:
     """``float`` or ``float | None``."""
     args = [a for a in typing.get_args(hint) if a is not type(None)]
     return hint is float or (typing.get_origin(hint) is not None and args == [float])
 
 
-_RCLPY_VALUE = re.compile(r"Invalid parameter value \((?P<value>.*)\) for parameter\. "
-                          r"Reason: (?P<reason>.*): (?P<name>[^:]+)$")
+_RCLPY_VALUE = re.compile(
+    r"Invalid parameter value \((?P<value>.*)\) for parameter\. "
+    r"Reason: (?P<reason>.*): (?P<name>[^:]+)$"
+)
 
 
-def declare_settings(node: Node, defaults: T, source: Path, section: str | None = None,
-                     prefix: str = "") -> T:
+def declare_settings[T](
+    node: Node, defaults: T, source: Path, section: str | None = None, prefix: str = ""
+) -> T:
     """Declare every field of the settings ``defaults`` on ``node`` (nested dataclasses as
     ``field.sub``), then read the parameters back and validate them into a new instance.
 
@@ -193,7 +211,8 @@ def declare_settings(node: Node, defaults: T, source: Path, section: str | None 
         name = prefix + f.name
         if dataclasses.is_dataclass(value):
             values[f.name] = dataclasses.asdict(
-                declare_settings(node, value, source, section, prefix=name + "."))
+                declare_settings(node, value, source, section, prefix=name + ".")
+            )
             continue
         if name in overrides:
             given = overrides[name].value
@@ -203,25 +222,29 @@ def declare_settings(node: Node, defaults: T, source: Path, section: str | None 
                 raise ParameterError(name, err, Path(source)) from None
             if _is_float(hints[f.name]) and isinstance(given, int):
                 overrides[name] = Parameter(name, Parameter.Type.DOUBLE, checked)
-        text = (comments.get(name, "") or f.metadata.get("description", "")
-                or f"see {Path(source).name}")
+        text = (
+            comments.get(name, "")
+            or f.metadata.get("description", "")
+            or f"see {Path(source).name}"
+        )
         try:
             node.declare_parameter(name, value, _descriptor(f, hints[f.name], text))
         except ParameterException as err:  # a refusal the check above did not foresee
             given = overrides[name].value if name in overrides else value
-            raise ParameterError(name, _rclpy_error(err, f"{section}.{name}", given),
-                                 Path(source)) from err
+            raise ParameterError(
+                name, _rclpy_error(err, f"{section}.{name}", given), Path(source)
+            ) from err
         values[f.name] = node.get_parameter(name).value
     key = section + ("." + prefix.rstrip(".") if prefix else "")
     try:
         return from_mapping(cls, values, Path(source), key)
     except ConfigError as err:
-        parameter = err.key[len(section) + 1:] if err.key.startswith(section + ".") else err.key
+        parameter = err.key[len(section) + 1 :] if err.key.startswith(section + ".") else err.key
         raise ParameterError(parameter, err, Path(source)) from None
 
 
 def _rclpy_error(err: ParameterException, key: str, value: object) -> ConfigError:
-    """rclpy's refusal as a validator error (its reason as the detail)."""
+    """The refusal of rclpy as a validator error (its reason as the detail)."""
     match = _RCLPY_VALUE.match(str(err))
     detail = match["reason"] if match else str(err)
     return ConfigError(None, key, detail, value=value, has_value=True)

@@ -22,7 +22,7 @@ __all__ = ["campaign_dirs", "load_campaign", "render_report", "stats", "summariz
 
 #: Metrics summarised as {mean, std} and those that also report their max.
 MEAN_STD = ("J", "es_percent", "solve_time_s")
-MEAN_STD_MAX = ("position_error_m", "heading_error_deg")
+MEAN_STD_MAX = ("position_error_m", "heading_error_deg", "aim_error_m")
 
 
 def campaign_dirs(path: Path) -> list[Path]:
@@ -40,13 +40,14 @@ def load_campaign(directory: Path) -> tuple[dict[str, Any], list[dict[str, Any]]
 
 
 def stats(values: Sequence[float | None], with_max: bool = False) -> dict[str, Any]:
-    """``{mean, std[, max], n}`` of the finite values (None entries and NaN skipped)."""
+    """``{mean, std[, p95, max], n}`` of the finite values (None entries and NaN skipped)."""
     v = np.array([x for x in values if x is not None and math.isfinite(x)], dtype=float)
     out: dict[str, Any] = {
         "mean": float(v.mean()) if v.size else None,
         "std": float(v.std(ddof=1)) if v.size > 1 else None,
     }
     if with_max:
+        out["p95"] = float(np.percentile(v, 95.0)) if v.size else None
         out["max"] = float(v.max()) if v.size else None
     out["n"] = int(v.size)
     return out
@@ -73,7 +74,8 @@ def summarize(
     Keys: ``test, method, scenario, seed, trials, docked, success_rate, errors`` (trials that
     raised), ``failures`` (list of ``{id, index, status, reason, position_error_m,
     heading_error_deg, draw}``), ``J, es_percent, solve_time_s`` ({mean, std, n}),
-    ``position_error_m, heading_error_deg`` ({mean, std, max, n}), ``wall_time_s`` and
+    ``position_error_m, heading_error_deg, aim_error_m`` ({mean, std, p95, max, n}; the aim
+    error of online trials only), ``wall_time_s`` and
     ``workers`` (from ``meta``'s runs: summed wall time, largest worker count; None if unknown),
     ``tolerances``; ``extra`` keys are added as given (they override).
     """
@@ -83,7 +85,14 @@ def summarize(
     runs = meta.get("runs", [])
     n = len(records)
     docked = sum(bool(r.get("docked")) for r in records)
-    tolerances = next((r["sitl"]["tolerances"] for r in records if r.get("sitl")), None)
+    tolerances = next(
+        (
+            (r.get("sitl") or r.get("online") or {}).get("tolerances")
+            for r in records
+            if r.get("sitl") or r.get("online")
+        ),
+        None,
+    )
     out: dict[str, Any] = {
         "test": spec.get("test", first.get("test")),
         "method": spec.get("method", first.get("method")),

@@ -31,20 +31,19 @@ import time
 import traceback
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 from auv_dock_guidance.core.config import ConfigError, Scenario, load_scenario
 from auv_dock_guidance.core.generators import Generator, make_generator
 from auv_dock_guidance.core.problem import energy_saving_percent
 
-from .sampling import CampaignConfig, TrialDraw, apply_draw, draw_trial
+from .sampling import ONLINE_TESTS, CampaignConfig, TrialDraw, apply_draw, draw_trial
 
 __all__ = ["CampaignOutcome", "CampaignSpec", "TrialStore", "campaign_client", "run_campaign",
            "run_trial", "unique_trials"]
 
-T = TypeVar("T")
 
 TRIALS_FILE = "trials.jsonl"
 META_FILE = "campaign.json"
@@ -94,7 +93,7 @@ class CampaignOutcome:
 _LOCAL = threading.local()
 
 
-def _cached(key: tuple[Any, ...], build: Callable[[], T]) -> T:
+def _cached[T](key: tuple[Any, ...], build: Callable[[], T]) -> T:
     """Per worker thread memo (a generator's NLP is built once per thread, not per trial)."""
     cache: dict[tuple[Any, ...], Any] | None = getattr(_LOCAL, "cache", None)
     if cache is None:
@@ -143,9 +142,10 @@ def run_trial(spec: CampaignSpec, draw: TrialDraw) -> dict[str, Any]:
     one), ``trial_wall_time_s`` (in the worker, the NLP build included on its first trial),
     ``trial_cpu_time_s`` (CPU time of the worker thread: below the wall time when the cores are
     shared), ``worker`` (host:pid), ``sitl`` (:meth:`SitlResult.as_dict`), or ``error``
-    {type, message, traceback} when the trial raised.
+    {type, message, traceback} when the trial raised. An online test's trial
+    (:data:`.sampling.ONLINE_TESTS`) flies the whole online loop instead (:func:`_online_record`).
     """
-    from ..core.sitl import run_sitl   # scipy etc. in the worker only
+    from ..core.sitl import run_sitl  # scipy etc. in the worker only
 
     start, cpu = time.perf_counter(), time.thread_time()
     config_dir = Path(spec.config_dir) if spec.config_dir is not None else None
@@ -155,11 +155,16 @@ def run_trial(spec: CampaignSpec, draw: TrialDraw) -> dict[str, Any]:
         generator: Generator = _cached(("generator", spec.method, spec.config_dir),
                                        lambda: make_generator(spec.method, config_dir))
         scenario = apply_draw(nominal, draw)
-        result = run_sitl(scenario, spec.method, config_dir=config_dir, seed=draw.sim_seed,
-                          uncertainty=draw.uncertainty, generator=generator)
+        if spec.test in ONLINE_TESTS:
+            record = _online_record(spec, draw, scenario, generator, config_dir)
+        else:
+            result = run_sitl(scenario, spec.method, config_dir=config_dir, seed=draw.sim_seed,
+                              uncertainty=draw.uncertainty, generator=generator)
     except Exception as err:  # noqa: BLE001 -- a failing trial is data, never the campaign's end
         record = error_record(spec, draw, err, _traceback_summary(err))
     else:
+        if spec.test in ONLINE_TESTS:
+            return _finish(record, start, cpu)
         sitl = result.as_dict()
         planned = result.plan.success   # a failed plan's cost is no J
         cost = float(result.plan.cost) if planned else math.nan
@@ -174,9 +179,53 @@ def run_trial(spec: CampaignSpec, draw: TrialDraw) -> dict[str, Any]:
             "heading_error_deg": math.degrees(result.errors.heading_rad) if result.errors
             else None,
             "sitl": sitl})
+    return _finish(record, start, cpu)
+
+
+def _finish(record: dict[str, Any], start: float, cpu: float) -> dict[str, Any]:
     record["trial_wall_time_s"] = time.perf_counter() - start
     record["trial_cpu_time_s"] = time.thread_time() - cpu
     record["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    return record
+
+
+def _online_record(spec: CampaignSpec, draw: TrialDraw, scenario: Scenario,
+                   generator: Generator, config_dir: Path | None) -> dict[str, Any]:
+    """One online trial (:func:`auv_dock_sim.core.online.run_online`, the trial's seed for the
+    USBL, navigation noise and hydrodynamics): the keys of an MC record (``J``: the last solved
+    plan's cost; ``solve_time_s``: the median solve; ``sitl``: None) plus ``aim_error_m`` (the
+    estimate the last plan aimed at against the true station) and ``online`` (counts, worst
+    solve, the verdict's capture and no-fly figures)."""
+    from ..core.online import OnlineSetup, run_online
+
+    setup: OnlineSetup = _cached(("online-setup", spec.scenario, spec.config_dir),
+                                 lambda: OnlineSetup.load(scenario, config_dir))
+    result = run_online(scenario, seed=draw.sim_seed, uncertainty=draw.uncertainty,
+                        config_dir=config_dir, setup=setup, generator=generator)
+    v = result.verdict
+    solves = [o for o in result.plans if o.phase == "homing"]
+    accepted = [o for o in solves if o.accepted]
+    cost = float(accepted[-1].result.cost) if accepted else math.nan
+    times = sorted(o.solve_time_s for o in solves)
+    record = _base_record(spec, draw)
+    record.update({
+        "status": "ok", "docked": v.docked, "success": v.arrived, "message": v.message,
+        "plan_success": bool(accepted), "J": _num(cost),
+        "es_percent": _num(energy_saving_percent(cost))
+        if scenario.objective.kind == "energy" and cost >= 0.0 else None,
+        "solve_time_s": times[len(times) // 2] if times else None,
+        "position_error_m": v.errors.position_m if v.errors else None,
+        "heading_error_deg": math.degrees(v.errors.heading_rad) if v.errors else None,
+        "aim_error_m": _num(result.aim_error_m),
+        "sitl": None,
+        "online": {"plans": len(result.plans), "plans_accepted": sum(o.accepted
+                                                                      for o in result.plans),
+                   "reanchors": sum(o.phase == "terminal" and o.accepted for o in result.plans),
+                   "fixes": result.fixes, "fixes_accepted": result.fixes_accepted,
+                   "max_solve_time_s": times[-1] if times else None,
+                   "capture_radial_m": _num(v.capture.radial_m),
+                   "nfz_min_clearance_m": _num(v.nfz_min_clearance_m),
+                   "tolerances": v.tolerances, "sim_time_s": result.sim_time_s}})
     return record
 
 
@@ -365,7 +414,7 @@ def _run_locked(spec: CampaignSpec, config: CampaignConfig, directory: Path, cli
     todo = [i for i in range(spec.trials) if i not in done]
     records = list(stored)
     start = time.perf_counter()
-    run = {"started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+    run = {"started_utc": datetime.now(UTC).isoformat(timespec="seconds"),
            "trials_run": 0, "workers": 0, "wall_time_s": 0.0, "completed": False}
 
     def keep(record: dict[str, Any]) -> None:

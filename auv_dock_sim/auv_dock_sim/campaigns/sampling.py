@@ -30,6 +30,7 @@ from auv_dock_guidance.core.config import (
 )
 
 __all__ = [
+    "ONLINE_TESTS",
     "TESTS",
     "CampaignConfig",
     "CurrentRange",
@@ -44,8 +45,11 @@ __all__ = [
     "trial_seed_sequence",
 ]
 
-#: The campaign tests of thesis 4.8 / 5.5, in order.
-TESTS: tuple[str, ...] = ("mc1", "mc2", "mc3")
+#: The campaign tests of thesis 4.8 / 5.5, in order, and the online docking test (docs/design.md
+#: §13: the whole online loop with its USBL, judged against the true station).
+TESTS: tuple[str, ...] = ("mc1", "mc2", "mc3", "online")
+#: Tests whose trials fly the online loop (auv_dock_sim.core.online) rather than one plan.
+ONLINE_TESTS: tuple[str, ...] = ("online",)
 
 
 @dataclass(frozen=True)
@@ -77,9 +81,11 @@ class CurrentRange:
 
 @dataclass(frozen=True)
 class PerturbationSpec:
-    """What one test perturbs; a missing part keeps the scenario's nominal value."""
+    """What one test perturbs; a missing part keeps the scenario's nominal value. ``scenario``:
+    the test's own nominal mission (default: the campaign's)."""
 
     description: str = ""
+    scenario: str | None = None
     start: PoseSpread | None = None
     dock: PoseSpread | None = None
     current_m_s: CurrentRange | None = None
@@ -97,6 +103,7 @@ class CampaignConfig:
     mc1: PerturbationSpec
     mc2: PerturbationSpec
     mc3: PerturbationSpec
+    online: PerturbationSpec
     scenario: str = "s1"
     trials: int = field(default=200, metadata={"min": 1})
     uncertainty: float = field(default=0.1, metadata={"min": 0.0, "lt": 1.0})
@@ -107,6 +114,10 @@ class CampaignConfig:
             raise ValueError(f"unknown test {name!r}; known: {', '.join(TESTS)}")
         spec: PerturbationSpec = getattr(self, name)
         return spec
+
+    def scenario_of(self, name: str) -> str:
+        """The nominal scenario of test ``name``: its own, else the campaign's."""
+        return self.test(name).scenario or self.scenario
 
 
 def campaign_config_path(config_dir: Path | None = None) -> Path:

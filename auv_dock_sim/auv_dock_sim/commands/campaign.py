@@ -1,6 +1,8 @@
 """``auv-dock campaign``: Monte Carlo robustness campaigns MC1-MC3 (thesis 4.8, 5.5) on
 dask.distributed -- each trial plans a perturbed scenario and flies it in the 6-DoF SITL with
 +-10 % hydrodynamic uncertainty in the simulator; every trial is persisted as it ends (resumable).
+The ``online`` test flies the whole online loop per trial (USBL fixes, estimator, replanner,
+controller; docs/design.md §13) and judges it against the true, perturbed station.
 
 Exit status: 0 when every trial ran (docked or not: not docking is a result), 1 when a trial
 raised (recorded with its error), 2 for bad input, 130 after Ctrl-C (the finished trials are
@@ -40,16 +42,24 @@ def register(sub: Any) -> None:
 
     p = sub.add_parser(
         "campaign",
-        help="Monte Carlo robustness campaign (MC1-MC3) on dask",
+        help="Monte Carlo robustness campaign (MC1-MC3, online) on dask",
         description="Run MC1 (start pose), MC2 (dock pose) or MC3 (cross current) "
         "trials, each a plan plus a 6-DoF SITL flight with "
-        "hydrodynamic uncertainty, on a dask cluster.",
+        "hydrodynamic uncertainty, or online trials (the whole online loop with its USBL "
+        "against a perturbed station), on a dask cluster.",
     )
     p.add_argument("--test", required=True, choices=(*TESTS, "all"), help="which campaign")
-    p.add_argument(
+    which = p.add_mutually_exclusive_group()
+    which.add_argument(
         "--scenario",
         metavar="NAME|PATH",
-        help="nominal scenario (default: the campaign file's, s1)",
+        help="nominal scenario (default: the test's in the campaign file: s1; online: s5)",
+    )
+    which.add_argument(
+        "--scenario-file",
+        type=Path,
+        metavar="PATH",
+        help="a scenario file of your own as the nominal scenario (e.g. an online scenario)",
     )
     p.add_argument(
         "--trials",
@@ -142,7 +152,7 @@ def _run_tests(
     args: argparse.Namespace,
     config: Any,
     tests: tuple[str, ...],
-    scenario: str,
+    scenarios: dict[str, str],
     trials: int,
     root: Path,
 ) -> tuple[dict[str, dict[str, Any]], int, float]:
@@ -160,7 +170,7 @@ def _run_tests(
             directory = root / test if args.test == "all" or args.out is None else root
             spec = CampaignSpec(
                 test=test,
-                scenario=scenario,
+                scenario=scenarios[test],
                 method=args.method,
                 seed=args.seed,
                 trials=trials,
@@ -192,18 +202,24 @@ def run(args: argparse.Namespace) -> int:
     from ..campaigns.sampling import TESTS, load_campaign_config
 
     config = load_campaign_config(args.campaign_file, args.config_dir)
-    scenario = args.scenario or config.scenario
-    nominal = load_scenario(scenario, args.config_dir)  # bad input fails before any cluster
-    if nominal.source is not None and (Path(scenario).suffix or "/" in scenario):
-        scenario = str(nominal.source.resolve())  # workers may run in another directory
-    trials = args.trials or config.trials
+    given = str(args.scenario_file) if args.scenario_file is not None else args.scenario
     tests = TESTS if args.test == "all" else (args.test,)
+
+    def resolved(name: str) -> str:
+        nominal = load_scenario(name, args.config_dir)  # bad input fails before any cluster
+        if nominal.source is not None and (Path(name).suffix or "/" in name):
+            return str(nominal.source.resolve())  # workers may run in another directory
+        return name
+
+    scenarios = {test: resolved(given or config.scenario_of(test)) for test in tests}
+    scenario = scenarios[tests[0]] if len(tests) == 1 else resolved(given or config.scenario)
+    trials = args.trials or config.trials
     stem = Path(scenario).stem if Path(scenario).suffix else scenario
     root = args.out or Path("out") / "campaigns" / f"{stem}-{args.method}-seed{args.seed}"
 
     start = time.perf_counter()
     try:
-        summaries, workers, cluster_start = _run_tests(args, config, tests, scenario, trials, root)
+        summaries, workers, cluster_start = _run_tests(args, config, tests, scenarios, trials, root)
     except KeyboardInterrupt:
         print(
             f"auv-dock: interrupted; the finished trials are stored under {root}: rerun the "

@@ -1,9 +1,9 @@
 """The stepped vehicle simulator behind the ``vehicle_sim`` node (thesis 3.4 SITLSP; docs/design.md §4,
 §11, §13): the 6-DoF plant with thrusters (:mod:`.vehicle`), a constant current, navigation noise and
 hydrodynamic uncertainty (:mod:`.environment`), USBL fixes of the (static, or drifting at a constant
-velocity) station every ``usbl_period_s``
-with the (5-35) noise (:mod:`.usbl`), arrival at the funnel and a mission timeout. No ROS: the node
-converts and publishes.
+velocity) station from :class:`.usbl.UsblSensor` (an online scenario's ``online.usbl``; else every
+``usbl_period_s`` with the (5-35) noise, delivered at the ping as the thesis has them), arrival at
+the funnel and a mission timeout. No ROS: the node converts and publishes.
 
 Each step is :class:`.closed_loop.PlantStepper`'s, the SITL runner's too. The simulator keeps the
 mission's state history (20 Hz for a few hundred seconds), so its :class:`.docking.DockingVerdict`
@@ -26,8 +26,15 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_dock_guidance.core.config import (DEPTH_M, DURATION_S, FREQUENCY_HZ,
-                                           NOISE_COEFFICIENT_1_M2, POSITION_M, SPEED_M_S, Scenario)
+from auv_dock_guidance.core.config import (
+    DEPTH_M,
+    DURATION_S,
+    FREQUENCY_HZ,
+    NOISE_COEFFICIENT_1_M2,
+    POSITION_M,
+    SPEED_M_S,
+    Scenario,
+)
 from auv_dock_guidance.core.estimation import THESIS_NOISE_COEFFICIENT
 from auv_dock_guidance.core.frames import rotation_body_to_ned
 from auv_dock_guidance.core.problem import DockingProblem
@@ -37,7 +44,7 @@ from .docking import ArrivalDetector, DockingVerdict, judge_docking
 from .environment import navigation_noise, perturb_hydrodynamics
 from .sim_params import SimVehicleParams, load_sim_vehicle
 from .sitl import SitlSettings
-from .usbl import UsblFixSample, UsblModel
+from .usbl import UsblFixSample, UsblSensor, UsblSettings
 from .vehicle import SimulatedVehicle, initial_plant_state
 
 __all__ = ["Simulator", "SimulatorSettings"]
@@ -125,8 +132,8 @@ class Simulator:
         steps = int(math.ceil(self.timeout_s / self.dt)) + 2
         self._noise = (navigation_noise(sitl.navigation_noise, steps, self.dt, rng)
                        if settings.navigation_noise else np.zeros((steps, 7)))
-        self.usbl = UsblModel(np.random.default_rng([settings.seed, 1]),
-                              settings.usbl_noise_coefficient)
+        self.usbl = UsblSensor(self.usbl_settings(scenario, settings),
+                               np.random.default_rng([settings.seed, 1]))
         #: the fixed arrival surge, or the planned one (set_planned_arrival_surge) when free
         self.arrival_surge_m_s: float | None = scenario.arrival_surge_m_s
         self.command: Array = np.asarray(self.problem.start_thrust, dtype=float).copy()
@@ -136,7 +143,6 @@ class Simulator:
                                                    sitl.arrival_radius_m))
         self._history_t: list[float] = [0.0]
         self._history_x: list[list[float]] = [x0]
-        self._next_fix = settings.usbl_first_fix_s
         self.verdict: DockingVerdict | None = None
 
     # -- inputs -----------------------------------------------------------------------------------
@@ -211,11 +217,26 @@ class Simulator:
         return float(np.linalg.norm(np.array(self.x[0:3]) - self.true_dock))
 
     # -- stepping ---------------------------------------------------------------------------------
-    def step(self) -> UsblFixSample | None:
-        """Advance one step under the held command; returns the USBL fix received at the new time
-        (or None). After the mission has ended (:attr:`verdict` set) this does nothing."""
+    @staticmethod
+    def usbl_settings(scenario: Scenario, settings: SimulatorSettings) -> UsblSettings:
+        """The sensor: ``scenario.online.usbl``, or for an offline scenario the node keys
+        ``usbl_period_s``, ``usbl_first_fix_s`` and ``usbl_noise_coefficient`` with no latency."""
+        if scenario.online is not None:
+            return scenario.online.usbl
+        return UsblSettings(period_s=settings.usbl_period_s, first_fix_s=settings.usbl_first_fix_s,
+                            noise_coefficient=settings.usbl_noise_coefficient,
+                            sound_speed_m_s=math.inf)
+
+    def history(self) -> tuple[Array, Array]:
+        """Times (K,) and plant states (K, 17) of the mission so far."""
+        return np.array(self._history_t), np.array(self._history_x)
+
+    def step(self) -> list[UsblFixSample]:
+        """Advance one step under the held command; returns the USBL fixes delivered by the new
+        time (stamped at their pings). After the mission has ended (:attr:`verdict` set) this
+        does nothing."""
         if self.verdict is not None:
-            return None
+            return []
         plant = self._plant
         if self._moving:    # the mouth plane where the station is at the end of the step
             plant.detector = ArrivalDetector(self._dock_at((plant.k + 1) * self.dt),
@@ -230,15 +251,8 @@ class Simulator:
             self.verdict = self._judge("")
         elif t >= self.timeout_s - 1e-9:
             self.verdict = self._judge(f"mission timeout at t = {t:.1f} s without arrival")
-        if t >= self._next_fix - 1e-9:
-            self._next_fix += self.settings.usbl_period_s
-            return self.fix()
-        return None
-
-    def fix(self) -> UsblFixSample:
-        """A USBL fix of the true station from the true pose now."""
-        x = self.x
-        return self.usbl.fix(self.t, np.array(x[0:3]), np.array(x[3:6]), self.true_dock)
+        x = plant.x
+        return self.usbl.poll(t, np.array(x[0:3]), np.array(x[3:6]), self.true_dock)
 
     def _judge(self, reason: str) -> DockingVerdict:
         """The verdict of the history so far (``reason``: why it ended without an arrival)."""

@@ -41,10 +41,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from auv_dock_guidance.core.config import THESIS_NOISE_COEFFICIENT, UsblSettings
+from auv_dock_guidance.core.config import UsblSettings
 
-__all__ = ["OUTLIER_BEARING_DEG", "OUTLIER_RANGE_FACTOR", "UsblFixSample", "UsblModel",
-           "UsblSensor", "UsblSettings", "body_fix"]
+__all__ = ["OUTLIER_BEARING_DEG", "OUTLIER_RANGE_FACTOR", "UsblFixSample", "UsblSensor",
+           "UsblSettings", "body_fix"]
 
 Array = NDArray[np.float64]
 
@@ -214,20 +214,3 @@ class UsblSensor:
         across = max(float(np.trace(cov)) - along, 0.0)
         return math.sqrt(along), math.sqrt(0.5 * across) / rho
 
-
-class UsblModel(UsblSensor):
-    """Fixes on demand with (5-35) noise, delivered at once (the simulator's sensor before the
-    online scenarios; :meth:`fix` is :meth:`UsblSensor.measure`)."""
-
-    def __init__(self, rng: np.random.Generator,
-                 noise_coefficient: float = THESIS_NOISE_COEFFICIENT) -> None:
-        if not noise_coefficient >= 0.0:
-            raise ValueError(f"noise_coefficient must be >= 0, got {noise_coefficient}")
-        super().__init__(UsblSettings(noise_coefficient=noise_coefficient,
-                                      sound_speed_m_s=math.inf), rng)
-
-    def fix(self, t: float, vehicle_position: Array, attitude: Array,
-            station_position: Array) -> UsblFixSample:
-        sample = self.measure(t, vehicle_position, attitude, station_position)
-        assert sample is not None      # no range limit, no dropout
-        return sample

@@ -40,8 +40,13 @@ from nav_msgs.msg import Odometry
 from rclpy.executors import Executor, TimeoutException
 from rosgraph_msgs.msg import Clock
 
-from auv_dock_guidance.core.config import (DURATION_S, FREQUENCY_HZ, default_config_dir,
-                                           load_scenario)
+from auv_dock_guidance.core.config import (
+    DURATION_S,
+    FREQUENCY_HZ,
+    SOUND_SPEED_M_S,
+    default_config_dir,
+    load_scenario,
+)
 from auv_dock_guidance.nodes import conversions as conv
 from auv_dock_guidance.nodes import topics
 from auv_dock_guidance.nodes.base import ManagedNode, StampOrder
@@ -194,12 +199,14 @@ class VehicleSimNode(ManagedNode):
         """Advance one step, publish; returns True while the mission goes on."""
         if self.sim.done:
             return False
-        fix = self.sim.step()
+        fixes = self.sim.step()
         self.steps += 1
         self.publish_state()
-        if fix is not None:
+        sound_speed = self.sim.usbl.settings.sound_speed_m_s
+        sound_speed = sound_speed if math.isfinite(sound_speed) else SOUND_SPEED_M_S
+        for fix in fixes:
             msg = UsblFix(slant_range_m=fix.slant_range_m, azimuth_rad=fix.azimuth_rad,
-                          elevation_rad=fix.elevation_rad, sound_speed_m_s=1500.0,
+                          elevation_rad=fix.elevation_rad, sound_speed_m_s=sound_speed,
                           range_noise_std_m=fix.range_noise_std_m,
                           bearing_noise_std_rad=fix.bearing_noise_std_rad)
             msg.header.stamp = conv.seconds_to_time(fix.stamp_s)

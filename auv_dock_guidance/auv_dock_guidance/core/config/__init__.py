@@ -21,17 +21,11 @@ from .files import (
     CONFIG_DIR_ENV,
     ConfigLoader,
     default_config_dir,
+    load_node_settings,
     load_settings,
     read_yaml,
     scenario_names,
     yaml_load,
-)
-from .online import (
-    SOUND_SPEED_M_S,
-    THESIS_NOISE_COEFFICIENT,
-    OnlineScenario,
-    UsblSettings,
-    load_online,
 )
 from .model import (
     Actuators,
@@ -46,6 +40,14 @@ from .model import (
     load_scenario,
     load_station,
     load_vehicle,
+)
+from .online import (
+    SOUND_SPEED_M_S,
+    THESIS_NOISE_COEFFICIENT,
+    OnlineScenario,
+    UsblSettings,
+    apply_overrides,
+    load_online,
 )
 from .validation import (
     ANGLE_DEG,
@@ -123,6 +125,7 @@ __all__ = [
     "THRUST_RATE_N_S",
     "UnknownNameError",
     "UsblSettings",
+    "apply_overrides",
     "VehicleParams",
     "WEIGHT",
     "check_value",
@@ -131,6 +134,7 @@ __all__ = [
     "display_path",
     "format_number",
     "from_mapping",
+    "load_node_settings",
     "load_online",
     "load_scenario",
     "load_settings",

@@ -8,18 +8,17 @@ section of a file into a settings dataclass through :func:`.validation.from_mapp
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import re
 import sys
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 import yaml
 
 from .validation import ConfigError, UnknownNameError, _describe, from_mapping
-
-T = TypeVar("T")
 
 #: Environment variable that overrides the configuration directory.
 CONFIG_DIR_ENV = "AUV_DOCK_CONFIG_DIR"
@@ -29,12 +28,15 @@ _FLOAT_TAG = "tag:yaml.org,2002:float"
 #: Floats of the YAML 1.2 core schema: a dot or an exponent (with or without its sign), digits on
 #: at least one side of the dot; PyYAML's YAML 1.1 rule wants a dot and a signed exponent, so it
 #: reads 1e5 and 1.0e5 as strings. Underscores between digits are kept, as PyYAML allows them.
-_YAML12_FLOAT = re.compile(r"""^(?:
+_YAML12_FLOAT = re.compile(
+    r"""^(?:
      [-+]?[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?
     |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
     |[-+]?\.[0-9][0-9_]*(?:[eE][-+]?[0-9]+)?
     |[-+]?\.(?:inf|Inf|INF)
-    |\.(?:nan|NaN|NAN))$""", re.X)
+    |\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
 
 
 class ConfigLoader(yaml.SafeLoader):
@@ -44,7 +46,8 @@ class ConfigLoader(yaml.SafeLoader):
 
     yaml_implicit_resolvers = {
         first: [(tag, regexp) for tag, regexp in resolvers if tag != _FLOAT_TAG]
-        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
         seen: set[Any] = set()
@@ -123,7 +126,7 @@ def default_config_dir() -> Path:
         if not path.is_dir():
             raise ConfigError(path, "", f"${CONFIG_DIR_ENV} does not name a directory")
         return path
-    package = Path(__file__).resolve().parents[2]     # .../auv_dock_guidance (core/config/files.py)
+    package = Path(__file__).resolve().parents[2]  # .../auv_dock_guidance (core/config/files.py)
     candidates = [
         package.parents[1] / "config",
         # an install prefix (colcon: install/auv_dock_guidance/lib/python3.x/site-packages/...)
@@ -134,8 +137,11 @@ def default_config_dir() -> Path:
         if (path / "vehicles").is_dir() or (path / "scenarios").is_dir():
             return path
     raise ConfigError(
-        None, "", f"no configuration directory found (set ${CONFIG_DIR_ENV}; looked in "
-        + ", ".join(str(p) for p in candidates) + ")"
+        None,
+        "",
+        f"no configuration directory found (set ${CONFIG_DIR_ENV}; looked in "
+        + ", ".join(str(p) for p in candidates)
+        + ")",
     )
 
 
@@ -191,7 +197,7 @@ def _resolve(
     raise UnknownNameError(kind[:-1], name, directory, available)
 
 
-def load_settings(cls: type[T], path: Path, section: str) -> T:
+def load_settings[T](cls: type[T], path: Path, section: str) -> T:
     """Load one section of a YAML file into the frozen dataclass ``cls``.
 
     Parameters
@@ -226,3 +232,30 @@ def load_settings(cls: type[T], path: Path, section: str) -> T:
             raise ConfigError(path, ".".join(walked), "required section is missing")
         node = node[part]
     return from_mapping(cls, node, path, section)
+
+
+def load_node_settings(path: Path, section: str, classes: tuple[type, ...], *,
+                       partial: bool = False) -> tuple[Any, ...]:
+    """Load one section of a node's parameter file into several settings dataclasses (each key
+    belongs to the class that has that field; a key no class has is a ``ConfigError``, or, with
+    ``partial``, left to the node that reads the rest of the section). The file is read with the
+    project's YAML loader (YAML 1.2 floats, duplicate keys rejected)."""
+    path = Path(path)
+    data: Any = read_yaml(path)
+    for part in section.split("."):
+        if not isinstance(data, Mapping) or part not in data:
+            raise ConfigError(path, section, "required section is missing")
+        data = data[part]
+    if not isinstance(data, Mapping):
+        raise ConfigError(path, section, "expected a mapping")
+    names = [{f.name for f in dataclasses.fields(c)} for c in classes]
+    allowed = set().union(*names)
+    for key in data:
+        if key not in allowed and not partial:
+            raise ConfigError(
+                path, f"{section}.{key}", f"unknown key; allowed keys: {', '.join(sorted(allowed))}"
+            )
+    return tuple(
+        from_mapping(c, {k: v for k, v in data.items() if k in n}, path, section)
+        for c, n in zip(classes, names)
+    )

@@ -20,17 +20,25 @@ guidance learns it only from the fixes.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .validation import (ANGLE_DEG, DISTANCE_M, DURATION_S, NOISE_COEFFICIENT_1_M2, ConfigError,
-                         check_value, from_mapping)
+from .validation import (
+    ANGLE_DEG,
+    DISTANCE_M,
+    DURATION_S,
+    NOISE_COEFFICIENT_1_M2,
+    ConfigError,
+    check_value,
+    from_mapping,
+)
 
 __all__ = ["OnlineScenario", "SOUND_SPEED_M_S", "THESIS_NOISE_COEFFICIENT", "UsblSettings",
-           "load_online", "noise_form_error"]
+           "apply_overrides", "load_online", "noise_form_error"]
 
 #: sigma(D_r) = THESIS_NOISE_COEFFICIENT * D_r^2 (1/m^2), thesis (5-35).
 THESIS_NOISE_COEFFICIENT = 4.1e-6
@@ -88,7 +96,7 @@ class UsblSettings:
 
     @property
     def coefficient(self) -> float:
-        """c of (5-35) (1/m^2): the given one, or the thesis's when no noise form is given."""
+        """C of (5-35) (1/m^2): the given one, or the thesis's when no noise form is given."""
         return THESIS_NOISE_COEFFICIENT if self.noise_coefficient is None \
             else float(self.noise_coefficient)
 
@@ -118,6 +126,14 @@ class OnlineScenario:
         """The estimator's values for this scenario: the sensor's noise model, then the
         ``estimator`` overrides."""
         return {**self.usbl.estimator_noise(), **self.estimator}
+
+
+def apply_overrides[S](settings: S, overrides: Mapping[str, Any]) -> S:
+    """``settings`` (a frozen dataclass) with the values of ``overrides`` it has a field for
+    (validated values, e.g. :meth:`OnlineScenario.estimator_parameters`); the rest is ignored."""
+    names = {f.name for f in dataclasses.fields(settings)}  # type: ignore[arg-type]
+    own = {k: v for k, v in overrides.items() if k in names}
+    return dataclasses.replace(settings, **own) if own else settings  # type: ignore[type-var]
 
 
 def _settings_classes() -> dict[str, tuple[type, ...]]:
