@@ -78,7 +78,9 @@ class Evaluation:
     reintegration_max_deviation_m: float
 
 
-def dense_samples(result: TrajectoryResult, n: int) -> tuple[NDArray, NDArray, NDArray]:
+def dense_samples(
+    result: TrajectoryResult, n: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """(t, x, u) on ``n`` uniform times: the generator's own sampler, else a cubic interpolant of
     the nodes."""
     t = np.linspace(0.0, result.tf, n)
@@ -91,7 +93,7 @@ def dense_samples(result: TrajectoryResult, n: int) -> tuple[NDArray, NDArray, N
 
 
 def constraint_violations(
-    problem: DockingProblem, t: NDArray, x: NDArray, u: NDArray
+    problem: DockingProblem, t: NDArray[np.float64], x: NDArray[np.float64], u: NDArray[np.float64]
 ) -> tuple[dict[str, float], float]:
     """How much samples (t, x, u) of a plan exceed each bound at worst (``Evaluation.max_violation``)
     and their smallest clearance to a no-fly sphere (inf without zones)."""
@@ -115,7 +117,7 @@ def constraint_violations(
     return violation, clearance
 
 
-def _target(problem: DockingProblem, x: NDArray) -> NDArray:
+def _target(problem: DockingProblem, x: NDArray[np.float64]) -> NDArray[np.float64]:
     """X(tf) of the problem, with the plan's own arrival surge when it is free."""
     return problem.final_state(float(x[-1, 4]) if problem.free_arrival_surge else None)
 

@@ -100,7 +100,7 @@ class ReferencePath:
         tf = float(t[-1])
         n_plan = max(int(math.ceil(tf / step_s - 1e-9)), 1)
         step = tf / n_plan  # the grid ends exactly at tf
-        tau = np.arange(n_plan + 1) * step
+        tau = np.arange(n_plan + 1, dtype=np.float64) * step
         if sampler is not None:
             xs, us = sampler(tau + offset)
             xs = np.array(xs, dtype=float)
@@ -139,7 +139,7 @@ class ReferencePath:
         self.plan_end_index: int = n_plan
         self.tf: float = tf
         self.dock_heading_rad: float = heading
-        self.times: NDArray[np.float64] = np.arange(n_plan + 1 + n_ext) * step
+        self.times: NDArray[np.float64] = np.arange(n_plan + 1 + n_ext, dtype=np.float64) * step
         self.states: NDArray[np.float64] = np.vstack([xs, x_ext])
         self.thrusts: NDArray[np.float64] = np.vstack([us, u_ext])
         self.positions: NDArray[np.float64] = np.ascontiguousarray(self.states[:, 0:3])

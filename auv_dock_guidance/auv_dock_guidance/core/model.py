@@ -12,6 +12,7 @@ State order (10-state): X = [x, y, z, psi, u, w, r, Tu, Tw, Tr], control v = [dT
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -87,6 +88,8 @@ def reduced_dynamics(
     """
     psi, su, sw, sr = x[3], x[4], x[5], x[6]
     fx, fz, fn = hydrodynamic_forces(su, sw, sr, vehicle, smooth_eps)
+    sin: Callable[[Any], Any]
+    cos: Callable[[Any], Any]
     if _is_symbolic(x):
         sin, cos = ca.sin, ca.cos
     else:

@@ -32,10 +32,10 @@ class ParameterLayout:
 
     blocks: tuple[tuple[str, int, int], ...]
     size: int = field(init=False)
-    _slices: Mapping[str, slice] = field(init=False, repr=False, compare=False)
+    _slices: Mapping[str, slice[int, int, None]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        slices: dict[str, slice] = {}
+        slices: dict[str, slice[int, int, None]] = {}
         start = 0
         for name, rows, width in self.blocks:
             if name in slices:
@@ -55,7 +55,7 @@ class ParameterLayout:
             tuple((name, *((1, n) if isinstance(n, int) else n)) for name, n in blocks.items())
         )
 
-    def __getitem__(self, name: str) -> slice:
+    def __getitem__(self, name: str) -> slice[int, int, None]:
         """The slice of block ``name`` in the parameter vector."""
         try:
             return self._slices[name]
@@ -64,7 +64,7 @@ class ParameterLayout:
                 f"no parameter block {name!r}; blocks: {', '.join(self._slices)}"
             ) from None
 
-    def slices(self) -> dict[str, slice]:
+    def slices(self) -> dict[str, slice[int, int, None]]:
         """{name: slice} of every block, in order."""
         return dict(self._slices)
 
@@ -78,7 +78,7 @@ class ParameterLayout:
             )
         return block.start + k
 
-    def row(self, name: str, i: int) -> slice:
+    def row(self, name: str, i: int) -> slice[int, int, None]:
         """The slice of row ``i`` of the matrix block ``name``."""
         _, rows, width = next(b for b in self.blocks if b[0] == name)
         if not 0 <= i < rows:

@@ -9,7 +9,7 @@ plane (:class:`.docking.ArrivalDetector`).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 from .docking import Arrival, ArrivalDetector
 from .vehicle import SimulatedVehicle
@@ -54,7 +54,7 @@ class PlantStepper:
         """Time of ``x`` (s)."""
         return self.k * self.dt
 
-    def step(self, thrust: Sequence[float], current: Sequence[float]) -> list[float]:
+    def step(self, thrust: Iterable[float], current: Sequence[float]) -> list[float]:
         """Advance one step under the generalised ``thrust`` [Tu, Tw, Tr] (N, N, N m) in the
         ``current`` (3 floats, m/s in {n}); returns the thruster command (5 floats, N) after
         allocation and saturation. Sets :attr:`diverged`, else :attr:`arrival` at the first

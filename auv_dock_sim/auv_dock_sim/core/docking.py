@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from auv_dock_guidance.core.config import NoFlyZone, StationParams
 from auv_dock_guidance.core.evaluation import StateErrors
@@ -48,7 +48,7 @@ Array = NDArray[np.float64]
 REDUCED_STATE_INDICES = (0, 1, 2, 5, 6, 8, 11)
 
 
-def reduced_state(state12: Array) -> Array:
+def reduced_state(state12: ArrayLike) -> Array:
     """The 7-state [x, y, z, psi, u, w, r] of 6-DoF state(s) (last axis >= 12)."""
     return np.asarray(state12)[..., list(REDUCED_STATE_INDICES)]
 

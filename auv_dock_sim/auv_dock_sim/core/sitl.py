@@ -431,7 +431,7 @@ def simulate_plan(
         if plant.arrival is not None and t + dt >= tf:
             k_end = k + 1
             break
-    t_hist = np.arange(k_end + 1) * dt
+    t_hist = np.arange(k_end + 1, dtype=np.float64) * dt
     states = states[: k_end + 1]
     histories = {
         "t": t_hist,

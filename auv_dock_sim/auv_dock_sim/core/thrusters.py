@@ -21,7 +21,7 @@ adds the pitch moment M = -k_theta theta - k_q q through the vertical pair (gain
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -92,7 +92,7 @@ class ThrusterLayout:
         return [min(max(t, -lim), lim) for t, lim in zip(thrusts, self.max_thrust_n)]
 
     def command(
-        self, generalised: Sequence[float], theta: float = 0.0, q: float = 0.0
+        self, generalised: Iterable[float], theta: float = 0.0, q: float = 0.0
     ) -> list[float]:
         """Saturated thruster commands for a generalised command [Tu, Tw, Tr] (N, N, N m), with the
         pitch hold's moment for the pitch angle ``theta`` (rad) and rate ``q`` (rad/s)."""

@@ -18,7 +18,7 @@ import dataclasses
 import math
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -326,7 +326,7 @@ def _is_number(value: object) -> bool:
 
 
 def _check_range(value: float, meta: Mapping[str, Any], source: Path | None, key: str) -> None:
-    bounds = (
+    bounds: tuple[tuple[str, Callable[[float, Any], bool], str], ...] = (
         ("min", lambda v, b: v >= b, ">="),
         ("max", lambda v, b: v <= b, "<="),
         ("gt", lambda v, b: v > b, ">"),

@@ -118,10 +118,12 @@ class IdvdGenerator:
         return self.nlp_for(problem).nz
 
     # -- solving -----------------------------------------------------------------------------
-    def _initial_guess(self, problem: DockingProblem, nlp: IdvdNlp) -> tuple[NDArray, float]:
+    def _initial_guess(
+        self, problem: DockingProblem, nlp: IdvdNlp
+    ) -> tuple[NDArray[np.float64], float]:
         z0 = np.zeros(nlp.nz)
         along = problem.dock_position[:2] - problem.start[:2]
-        if problem.free_time:
+        if problem.arrival_time_s is None:  # free time
             v0 = np.hypot(problem.start[4], problem.start[5])
             tau_scale = problem.straight_distance_m / max(v0, 0.5)
             z0[0] = 1.0
@@ -150,10 +152,10 @@ class IdvdGenerator:
 
     def _bounds(
         self, problem: DockingProblem, nlp: IdvdNlp, tau_scale: float
-    ) -> tuple[NDArray, NDArray]:
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         lbx = np.full(nlp.nz, -np.inf)
         ubx = np.full(nlp.nz, np.inf)
-        if problem.free_time:
+        if problem.arrival_time_s is None:  # free time
             # tf = tau_f: an average ground speed between 5 m/s and 1/20 of the guess
             lbx[0] = problem.straight_distance_m / 5.0 / tau_scale
             ubx[0] = 20.0
@@ -242,6 +244,7 @@ class IdvdGenerator:
             message = f"converged ({used})"
         # the cost (4-9) is normalised by the true surge bound, not the held one
         reported = nlp.with_limits(p, bound_vector(problem))
+        assert lam_x0 is not None  # set by the solve; the loop runs at least once
         return self._result(
             problem,
             nlp,
@@ -292,6 +295,7 @@ class IdvdGenerator:
             if status == "Solve_Succeeded":  # sqpmethod can say so with success false
                 status = f"no success after {stats.get('iter_count', '?')} iterations"
             failed.append(f"{name} returned {status}")
+        used: str
         if not failed:
             used = name
         elif len(failed) < len(names):
@@ -304,8 +308,8 @@ class IdvdGenerator:
         self,
         problem: DockingProblem,
         nlp: IdvdNlp,
-        z: NDArray,
-        p: NDArray,
+        z: NDArray[np.float64],
+        p: NDArray[np.float64],
         success: bool,
         status: str,
         message: str,
@@ -319,7 +323,9 @@ class IdvdGenerator:
         tau_f, kappa = float(tau_f), float(kappa)
         psi0 = float(problem.start[3])
 
-        def evaluate(tau_bar: NDArray[np.float64] | NodeSet) -> tuple[NDArray, NDArray, NDArray]:
+        def evaluate(
+            tau_bar: NDArray[np.float64] | NodeSet,
+        ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
             prof = nlp.profile(problem, z, p, tau_bar)
             psi = np.unwrap(np.atleast_1d(prof.psi))
             psi += 2.0 * np.pi * np.round((psi0 - psi[0]) / (2.0 * np.pi))
@@ -327,7 +333,7 @@ class IdvdGenerator:
             u = Num.stack([prof.Tu, prof.Tw, prof.Tr])
             return np.atleast_1d(prof.t), x, u
 
-        def sample(t: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+        def sample(t: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
             tb = virtual_arc_of_time(np.concatenate([[0.0], np.atleast_1d(t)]), tau_f, kappa)
             _, x, u = evaluate(tb)  # includes t = 0 so the heading unwraps from psi0
             return x[1:], u[1:]

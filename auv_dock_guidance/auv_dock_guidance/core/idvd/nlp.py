@@ -171,7 +171,7 @@ class IdvdNlp:
         if key not in self._solvers:
             settings = self.settings
             if name == "sqp":
-                opts = {
+                opts: dict[str, Any] = {
                     "qpsol": "daqp",
                     "qpsol_options": {"error_on_fail": False, "daqp": {"primal_tol": 1e-10}},
                     "hessian_approximation": "exact",

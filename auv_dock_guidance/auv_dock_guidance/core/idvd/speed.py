@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 SHAPE_INTEGRAL = 8.0 / 15.0  # integral of 16 t^2 (1 - t)^2 over [0, 1]
 
 
-def speed_shape(tb: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+def speed_shape(tb: Any) -> tuple[Any, Any, Any, Any]:
     """``phi`` = 16 t^2 (1-t)^2, its integral Phi, and phi', phi'' (returned in the order Phi, phi,
     phi', phi'')."""
     phi = 16.0 * tb**2 * (1.0 - tb) ** 2
@@ -55,7 +55,7 @@ def virtual_arc_of_time(t: NDArray[np.float64], tau_f: float, kappa: float) -> N
     """Invert t(tau_bar) = tau_f (tau_bar + kappa Phi(tau_bar)) (monotone) by Newton's method."""
     tf = tau_f * (1.0 + kappa * SHAPE_INTEGRAL)
     target = np.clip(np.asarray(t, dtype=float), 0.0, tf) / tau_f
-    tb = target / (1.0 + kappa * SHAPE_INTEGRAL)
+    tb: NDArray[np.float64] = target / (1.0 + kappa * SHAPE_INTEGRAL)
     for _ in range(50):
         big_phi, phi, _, _ = speed_shape(tb)
         step = (tb + kappa * big_phi - target) / (1.0 + kappa * phi)

@@ -199,7 +199,7 @@ class PseudospectralGenerator:
         self.settings = dataclasses.replace(settings, **changes)
         self.config_dir = config_dir
         self._nlps: dict[tuple[Any, ...], PsNlp] = {}
-        self._idvd: Any = None
+        self._idvd: IdvdGenerator | None = None
 
     # -- structure ----------------------------------------------------------------------------
     @property
@@ -423,7 +423,7 @@ class PseudospectralGenerator:
         s = self.settings
         xg = traj(grid.s_state)[0]
         ug = traj(grid.s_colloc)[1]
-        tf0 = tf_guess if problem.free_time else float(problem.arrival_time_s)
+        tf0 = tf_guess if problem.arrival_time_s is None else float(problem.arrival_time_s)
         z0 = nlp.pack(xg, ug, tf0)
         tf_range = (s.free_time_min_fraction * tf0, s.free_time_max_fraction * tf0)
         lbx, ubx = nlp.bounds(problem, tf_range, (s.min_arrival_surge_m_s, s.max_arrival_surge_m_s))
@@ -624,7 +624,7 @@ def _straight_guess(problem: DockingProblem, structure: Structure) -> tuple[Traj
     linearly between the boundary values (the naive guess the thesis warns about)."""
     x0 = problem.start
     distance = problem.straight_distance_m
-    if problem.free_time:
+    if problem.arrival_time_s is None:  # free time
         tf = distance / max(float(np.hypot(x0[4], x0[5])), 0.5)
     else:
         tf = float(problem.arrival_time_s)
@@ -660,10 +660,11 @@ def _sagitta_margin(problem: DockingProblem, nlp: PsNlp, traj: Trajectory) -> fl
         return 0.0
     pos = traj(np.sort(nlp.s_nfz))[0][:3]
     chord = float(np.max(np.linalg.norm(np.diff(pos, axis=1), axis=0)))
-    return max(
+    margin: float = max(
         r - np.sqrt(r * r - min(chord / 2.0, r) ** 2)
         for r in (z.radius_m for z in problem.no_fly_zones)
     )
+    return margin
 
 
 _UNITS = {

@@ -89,9 +89,10 @@ def _integration_matrix(points: FloatArray) -> FloatArray:
     """Q with (Q @ g)_l = integral from -1 to points_l of the polynomial interpolating g."""
     m = points.size
     lagrange = np.linalg.solve(np.polynomial.legendre.legvander(points, m - 1), np.eye(m))
-    return np.polynomial.legendre.legval(
+    q = np.polynomial.legendre.legval(
         points, np.polynomial.legendre.legint(lagrange, lbnd=-1.0, axis=0)
     ).T
+    return np.asarray(q, dtype=np.float64)  # float64 already; numpy's stubs widen legval's type
 
 
 def interval_errors(

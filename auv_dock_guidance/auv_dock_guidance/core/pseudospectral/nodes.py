@@ -84,8 +84,8 @@ def barycentric_weights(points: FloatArray) -> FloatArray:
     np.fill_diagonal(diff, 1.0)
     # multiply by 2 / (interval length) per factor against under/overflow at high degree
     span = max(float(np.ptp(x)), 1e-300)
-    w = 1.0 / np.prod(diff * (4.0 / span), axis=1)
-    return w / np.max(np.abs(w))
+    w: FloatArray = 1.0 / np.prod(diff * (4.0 / span), axis=1)
+    return w / float(np.max(np.abs(w)))
 
 
 def differentiation_matrix(points: FloatArray) -> FloatArray:
@@ -97,7 +97,7 @@ def differentiation_matrix(points: FloatArray) -> FloatArray:
     w = barycentric_weights(x)
     diff = x[:, None] - x[None, :]
     np.fill_diagonal(diff, 1.0)
-    d = (w[None, :] / w[:, None]) / diff
+    d: FloatArray = (w[None, :] / w[:, None]) / diff
     np.fill_diagonal(d, 0.0)
     np.fill_diagonal(d, -np.sum(d, axis=1))
     return d
@@ -114,7 +114,7 @@ def interpolation_matrix(points: FloatArray, at: FloatArray) -> FloatArray:
     diff = s[:, None] - x[None, :]
     exact = np.isclose(diff, 0.0, rtol=0.0, atol=1e-14)
     diff[exact] = 1.0
-    e = w[None, :] / diff
+    e: FloatArray = w[None, :] / diff
     e /= np.sum(e, axis=1, keepdims=True)
     rows = np.any(exact, axis=1)
     e[rows] = exact[rows].astype(float)

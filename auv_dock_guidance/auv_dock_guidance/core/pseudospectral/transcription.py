@@ -139,7 +139,10 @@ class PsNlp:
         xc = x[:, grid.colloc_index.tolist()]
         xsym, usym, csym = ca.SX.sym("x", nx), ca.SX.sym("u", nu), ca.SX.sym("c", 2)
         f = ca.Function(
-            "f", [xsym, usym, csym], [dynamics(structure, xsym, usym, Current(csym[0], csym[1]))]
+            "f",
+            [xsym, usym, csym],
+            # a symbolic current: Current is typed for numbers, the model takes numbers or SX
+            [dynamics(structure, xsym, usym, Current(csym[0], csym[1]))],  # type: ignore[arg-type]
         )
         fc = f.map(nc)(xc, u, ca.repmat(p[par["current"]], 1, nc))
         dx = x @ _sparse(grid.differentiation.T)  # (nx, nc): dX/ds at collocation points
@@ -232,7 +235,10 @@ class PsNlp:
     def pack(self, x: FloatArray, u: FloatArray, tf: float) -> FloatArray:
         """Decision vector from physical states (nx, ns), controls (3, nc) and tf."""
         sx, su = self.structure.state_scale, self.structure.control_scale
-        parts = [(x / sx[:, None]).ravel(order="F"), (u / su[:, None]).ravel(order="F")]
+        parts: list[FloatArray | list[float]] = [
+            (x / sx[:, None]).ravel(order="F"),
+            (u / su[:, None]).ravel(order="F"),
+        ]
         if self.structure.free_time:
             parts.append([tf / self.tf_scale])
         return np.concatenate(parts)
@@ -297,8 +303,14 @@ class PsNlp:
             ul[:], uu[:] = -tmax[:, None], tmax[:, None]
         if self.structure.free_surge:
             xl[4, -1], xu[4, -1] = surge_range
-        lo = [(xl / sx[:, None]).ravel(order="F"), (ul / su[:, None]).ravel(order="F")]
-        hi = [(xu / sx[:, None]).ravel(order="F"), (uu / su[:, None]).ravel(order="F")]
+        lo: list[FloatArray | list[float]] = [
+            (xl / sx[:, None]).ravel(order="F"),
+            (ul / su[:, None]).ravel(order="F"),
+        ]
+        hi: list[FloatArray | list[float]] = [
+            (xu / sx[:, None]).ravel(order="F"),
+            (uu / su[:, None]).ravel(order="F"),
+        ]
         if self.structure.free_time:
             lo.append([tf_range[0] / self.tf_scale])
             hi.append([tf_range[1] / self.tf_scale])
