@@ -24,8 +24,11 @@ def rotation_body_to_ned(roll: float, pitch: float, yaw: float) -> NDArray[np.fl
     )
 
 
-def water_relative_state7(eta: NDArray[np.float64], nu: NDArray[np.float64],
-                          current_ned: Sequence[float] = (0.0, 0.0, 0.0)) -> NDArray[np.float64]:
+def water_relative_state7(
+    eta: NDArray[np.float64],
+    nu: NDArray[np.float64],
+    current_ned: Sequence[float] | NDArray[np.float64] = (0.0, 0.0, 0.0),
+) -> NDArray[np.float64]:
     """The 7-state [x, y, z, psi, u, w, r] (NED; water-relative u, w) of (3-18)-(3-21) from the
     pose ``eta`` (6,) and the body velocity over ground ``nu`` (6,), removing the current
     ``current_ned`` (m/s in {n}): nu_r = nu - R_b^n(phi, theta, psi)^T v_c."""

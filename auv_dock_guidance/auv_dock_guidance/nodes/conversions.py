@@ -120,7 +120,7 @@ def seconds_to_time(t: float) -> Time:
 # --------------------------------------------------------------------------------------------------
 
 
-def ned_to_enu(v: Sequence[float]) -> Array:
+def ned_to_enu(v: Sequence[float] | Array) -> Array:
     """A position or velocity in NED -> ENU (x_e = y_n, y_e = x_n, z_e = -z_n); also ENU -> NED."""
     a = np.asarray(v, dtype=float)
     return np.array([a[1], a[0], -a[2]])
@@ -129,7 +129,7 @@ def ned_to_enu(v: Sequence[float]) -> Array:
 enu_to_ned = ned_to_enu
 
 
-def frd_to_flu(v: Sequence[float]) -> Array:
+def frd_to_flu(v: Sequence[float] | Array) -> Array:
     """A body vector in FRD -> FLU (y and z negated); also FLU -> FRD."""
     a = np.asarray(v, dtype=float)
     return np.array([a[0], -a[1], -a[2]])
@@ -195,8 +195,8 @@ def ned_covariance_to_enu(cov: Array) -> Array:
 
 
 def state_to_odometry(
-    eta: Sequence[float],
-    nu: Sequence[float],
+    eta: Sequence[float] | Array,
+    nu: Sequence[float] | Array,
     t: float,
     frame_id: str = topics.MAP_FRAME,
     child_frame_id: str = topics.BODY_FRAME,
@@ -236,7 +236,9 @@ def odometry_to_eta_nu(msg: Odometry) -> tuple[Array, Array]:
     return np.array([*pos, roll, pitch, yaw]), np.concatenate([lin, ang])
 
 
-def odometry_to_state7(msg: Odometry, current_ned: Sequence[float] = (0.0, 0.0, 0.0)) -> Array:
+def odometry_to_state7(
+    msg: Odometry, current_ned: Sequence[float] | Array = (0.0, 0.0, 0.0)
+) -> Array:
     """The 7-state [x, y, z, psi, u, w, r] (NED; water-relative u, w) of (3-18)-(3-21) from
     odometry, removing the current ``current_ned`` (m/s in {n}) from the body velocity over
     ground: nu_r = nu - R_b^n(phi, theta, psi)^T v_c."""
@@ -250,7 +252,7 @@ def odometry_to_state7(msg: Odometry, current_ned: Sequence[float] = (0.0, 0.0, 
 
 
 def thrust_to_wrench(
-    thrust: Sequence[float], t: float, frame_id: str = topics.BODY_FRAME
+    thrust: Sequence[float] | Array, t: float, frame_id: str = topics.BODY_FRAME
 ) -> WrenchStamped:
     """[Tu, Tw, Tr] (N, N, N m; FRD) -> WrenchStamped in body FLU at ``t`` (s)."""
     msg = WrenchStamped()
@@ -270,7 +272,7 @@ def wrench_to_thrust(msg: WrenchStamped) -> Array:
 
 
 def point_stamped_ned(
-    position_ned: Sequence[float], t: float, frame_id: str = topics.MAP_FRAME
+    position_ned: Sequence[float] | Array, t: float, frame_id: str = topics.MAP_FRAME
 ) -> PointStamped:
     """A NED position (m) as PointStamped in ``map`` (ENU) at ``t`` (s)."""
     e = ned_to_enu(position_ned)
@@ -278,7 +280,7 @@ def point_stamped_ned(
 
 
 def dock_estimate_to_msg(
-    position_ned: Sequence[float],
+    position_ned: Sequence[float] | Array,
     covariance_ned: Array,
     heading_rad: float,
     t: float,

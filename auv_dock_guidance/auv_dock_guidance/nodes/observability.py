@@ -151,7 +151,7 @@ def diagnostic_array(stamp_s: float, statuses: Iterable[DiagnosticStatus]) -> Di
 # --------------------------------------------------------------------------------------------------
 
 
-def _point(ned: Sequence[float]) -> Point:
+def _point(ned: Sequence[float] | Array) -> Point:
     e = ned_to_enu(ned)
     return Point(x=float(e[0]), y=float(e[1]), z=float(e[2]))
 
@@ -198,7 +198,7 @@ def scene_markers(
     frame_id: str,
     *,
     station: StationParams | None = None,
-    station_position_ned: Sequence[float] | None = None,
+    station_position_ned: Sequence[float] | Array | None = None,
     station_heading_rad: float | None = None,
     no_fly_zones: Sequence[NoFlyZone] = (),
     plan_positions_ned: ArrayLike | None = None,

@@ -24,7 +24,7 @@ import sys
 import typing
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal, Protocol
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
@@ -41,8 +41,15 @@ from ..core.config import (
     load_node_settings,
 )
 
-__all__ = ["ParameterError", "declare_settings", "load_node_settings", "scenario_name",
-           "with_scenario_overrides", "yaml_comments"]
+__all__ = [
+    "ParameterError",
+    "declare_settings",
+    "given_parameters",
+    "load_node_settings",
+    "scenario_name",
+    "with_scenario_overrides",
+    "yaml_comments",
+]
 
 _KEY = re.compile(r"^(\s*)([A-Za-z_][\w]*):\s*([^#]*?)\s*(?:#\s?(.*))?$")
 _COMMENT = re.compile(r"^(\s*)#\s?(.*)$")
@@ -159,6 +166,12 @@ def with_scenario_overrides[T](node: Node, defaults: T, overrides: Mapping[str, 
     return apply_overrides(defaults, {k: v for k, v in overrides.items() if k not in given})
 
 
+def given_parameters(node: Node) -> set[str]:
+    """Names of the parameters the node was given a value of (command line, parameter files,
+    ``parameter_overrides``)."""
+    return set(_overrides(node))
+
+
 def scenario_name(node: Node, default: str) -> str:
     """The ``scenario`` parameter the node will declare: its override, else ``default``."""
     given = _overrides(node).get("scenario")
@@ -177,7 +190,13 @@ _RCLPY_VALUE = re.compile(
 )
 
 
-def declare_settings[T](
+class _Dataclass(Protocol):
+    """Any dataclass instance (what :func:`dataclasses.fields` takes)."""
+
+    __dataclass_fields__: ClassVar[dict[str, dataclasses.Field[Any]]]
+
+
+def declare_settings[T: _Dataclass](
     node: Node, defaults: T, source: Path, section: str | None = None, prefix: str = ""
 ) -> T:
     """Declare every field of the settings ``defaults`` on ``node`` (nested dataclasses as
@@ -209,7 +228,8 @@ def declare_settings[T](
             continue
         value = getattr(defaults, f.name)
         name = prefix + f.name
-        if dataclasses.is_dataclass(value):
+        # nested settings: an instance (is_dataclass is true of the class as well)
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
             values[f.name] = dataclasses.asdict(
                 declare_settings(node, value, source, section, prefix=name + ".")
             )

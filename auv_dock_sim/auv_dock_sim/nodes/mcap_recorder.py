@@ -423,8 +423,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with startup_errors(NODE_NAME, extra=(RecordingError, OSError, ValueError)):
             init_rclpy(args, signal_handler_options=SignalHandlerOptions.NO)
-    except SystemExit as stop:
-        return int(stop.code or 0)
+    except SystemExit as exc:
+        return int(exc.code or 0)
     stop = threading.Event()
     previous = {
         signum: signal.signal(signum, lambda *_: stop.set())
@@ -441,8 +441,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
         if rclpy.ok():
             _drain(executor, node, idle_s=_DRAIN_IDLE_S)
-    except SystemExit as stop:  # startup_errors printed the one line
-        return int(stop.code or 0)
+    except SystemExit as exc:  # startup_errors printed the one line
+        return int(exc.code or 0)
     except (OSError, RecordingError) as err:
         print(f"{NODE_NAME}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

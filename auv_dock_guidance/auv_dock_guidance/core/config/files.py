@@ -54,7 +54,7 @@ class ConfigLoader(yaml.SafeLoader):
         for key_node, _ in node.value:
             if key_node.tag == "tag:yaml.org,2002:merge":
                 continue
-            key = self.construct_object(key_node, deep=deep)  # type: ignore[no-untyped-call]
+            key = self.construct_object(key_node, deep=deep)
             try:
                 duplicate = key in seen
                 seen.add(key)
@@ -234,8 +234,9 @@ def load_settings[T](cls: type[T], path: Path, section: str) -> T:
     return from_mapping(cls, node, path, section)
 
 
-def load_node_settings(path: Path, section: str, classes: tuple[type, ...], *,
-                       partial: bool = False) -> tuple[Any, ...]:
+def load_node_settings(
+    path: Path, section: str, classes: tuple[type, ...], *, partial: bool = False
+) -> tuple[Any, ...]:
     """Load one section of a node's parameter file into several settings dataclasses (each key
     belongs to the class that has that field; a key no class has is a ``ConfigError``, or, with
     ``partial``, left to the node that reads the rest of the section). The file is read with the
