@@ -4,7 +4,7 @@
 # take it with --ros-args --params-file config/nodes/dock_estimator.yaml. SI units; degrees only in *_deg keys.
 dock_estimator:
   ros__parameters:
-    scenario: s5                    # scenario name or path: the station heading (the USBL gives position only)
+    scenario: s5_thesis             # scenario name or path: the station heading (the USBL gives position only)
     station_heading_from_scenario: true  # false: the published orientation is station_heading_deg instead
     station_heading_deg: 225.0      # direction the funnel mouth faces (NED, from north towards east)
     use_scenario_prior: false       # true: the scenario's dock is a prior (prior_sigma_m per axis); S5's dock is the TRUE station

@@ -3,7 +3,7 @@
 # auv_dock_guidance.core.replanner.ReplannerSettings (one source of truth).
 idvd_planner:
   ros__parameters:
-    scenario: s5                    # config/scenarios/<name>.yaml (or a path): vehicle, bounds, zones, arrival
+    scenario: s5_thesis             # config/scenarios/<name>.yaml (or a path): vehicle, bounds, zones, arrival
     method: idvd                    # trajectory generator (idvd online; lgl, cgl, lgr-hp for offline use)
     arrival_standoff_m: 2.0         # plans end this far short of the estimated station, on its axis (the
                                     #   controller flies the rest straight); 0: at the estimate

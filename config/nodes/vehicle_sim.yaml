@@ -4,7 +4,7 @@
 # substeps and the arrival radius come from config/sim/sitl.yaml (shared with the SITL runner). SI units.
 vehicle_sim:
   ros__parameters:
-    scenario: s5                    # scenario name or path: start, current, station, dock (the TRUE station)
+    scenario: s5_thesis             # scenario name or path: start, current, station, dock (the TRUE station)
     seed: 0                         # seed of the navigation noise, the uncertainty draw and (stream 1) the USBL noise
     uncertainty: 0.0                # hydrodynamic coefficients scaled by U(1 - x, 1 + x) (MC1: 0.1, thesis 4.8.1)
     step_rate_hz: 20.0              # integration step = clock advance per step (s = 1 / rate); the controller's rate

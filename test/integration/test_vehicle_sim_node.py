@@ -37,7 +37,7 @@ def test_open_loop_clock_odometry_fixes_and_timeout(ros_context, ros_executor, s
         context=ros_context,
         parameter_overrides=[
             Parameter("await_graph_s", value=0.0),  # this test's graph is not the whole loop
-            Parameter("scenario", value="s5"),
+            Parameter("scenario", value="s5_thesis"),
             Parameter("mission_timeout_s", value=25.0),
             Parameter("usbl_period_s", value=10.0),
             Parameter("usbl_first_fix_s", value=0.0),

@@ -52,7 +52,7 @@ from auv_dock_sim.core.sitl import SitlSettings
 from auv_dock_sim.nodes.mcap_recorder import McapRecorderNode
 from auv_dock_sim.nodes.vehicle_sim import VehicleSimNode, run_lockstep
 
-SCENARIO = "s5"
+SCENARIO = "s5_thesis"
 SIM_TIME = Parameter("use_sim_time", value=True)
 #: the values a corrupted field takes: not a number, and finite but absurd
 BAD_VALUES = (math.nan, 1e308)
@@ -467,7 +467,7 @@ def case_zero_quaternion(rig: InputRig, n: int = 10) -> FaultOutcome:
     )
     diagnostics = {k: rig.diagnostics.get(names[k], {}).get("rejected.odometry") for k in names}
     state_kept = {
-        "estimator": est._navigation[-1].stamp_s == last,
+        "estimator": est._navigation.latest.stamp_s == last,
         "planner": planner._t_state == last,
         "controller": ctl._state_t == last and bool(np.all(np.isfinite(ctl._state))),
     }
@@ -623,7 +623,7 @@ def case_duplicates_reorders(rig: InputRig, n: int = 10) -> FaultOutcome:
         rig.deliver(topics.ODOMETRY, msg, ODOMETRY_RECEIVERS)
     est, planner, ctl, sim = (rig.nodes[k] for k in ("estimator", "planner", "controller", "sim"))
     odometry_kept = {
-        "estimator": est._navigation[-1].stamp_s == newest,
+        "estimator": est._navigation.latest.stamp_s == newest,
         "planner": planner._t_state == newest,
         "controller": ctl._state_t == newest,
     }

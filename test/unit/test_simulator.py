@@ -36,7 +36,7 @@ def test_command_is_held_from_the_next_step() -> None:
 
 def test_usbl_schedule_and_true_station_override() -> None:
     sim = _sim(
-        "s5",
+        "s5_thesis",
         usbl_period_s=2.0,
         usbl_noise_coefficient=0.0,
         true_dock_from_scenario=False,
@@ -96,7 +96,7 @@ def test_seeded_noise_is_reproducible() -> None:
 
 def test_moving_station_drifts_and_fixes_follow_it() -> None:
     sim = _sim(
-        "s5",
+        "s5_thesis",
         usbl_period_s=5.0,
         usbl_noise_coefficient=0.0,
         mission_timeout_s=12.0,
@@ -111,3 +111,17 @@ def test_moving_station_drifts_and_fixes_follow_it() -> None:
             atol=1e-9,
         )
     assert len(fixes) == 3
+
+
+def test_an_online_scenarios_sensor_with_the_usbl_keys_given_on_the_command_line() -> None:
+    scenario = load_scenario("s5")
+    online = scenario.online.usbl
+    settings = SimulatorSettings(usbl_period_s=2.5, usbl_noise_coefficient=3e-6)
+    assert Simulator.usbl_settings(scenario, settings) == online      # the scenario's sensor
+    period = Simulator.usbl_settings(scenario, settings, {"usbl_period_s"})
+    assert period.period_s == 2.5 and period.range_bearing
+    assert period.dropout == online.dropout and period.processing_delay_s == online.processing_delay_s
+    thesis = Simulator.usbl_settings(scenario, settings, {"usbl_noise_coefficient"})
+    assert not thesis.range_bearing and thesis.coefficient == 3e-6
+    offline = Simulator.usbl_settings(load_scenario("s5_thesis"), settings)
+    assert offline.period_s == 2.5 and math.isinf(offline.sound_speed_m_s)

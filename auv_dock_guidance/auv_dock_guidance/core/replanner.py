@@ -93,7 +93,7 @@ class ReplannerSettings:
     docstring).
     """
 
-    scenario: str = "s5"
+    scenario: str = "s5_thesis"
     method: MethodName = "idvd"
     arrival_standoff_m: float = field(default=2.0, metadata=DISTANCE_M())
     replan_on_estimate: bool = True

@@ -55,7 +55,7 @@ class DockControllerNodeSettings:
     """Node-level parameters of ``dock_controller``."""
 
     scenario: str = field(
-        default="s5",
+        default="s5_thesis",
         metadata={
             "description": "scenario name or path: vehicle model, actuator limits and the current the "
             "plans assume (the controller removes it from the odometry's velocity)"

@@ -53,7 +53,7 @@ class DockEstimatorNodeSettings:
     """Node-level keys of ``config/nodes/dock_estimator.yaml`` (the filter's are
     :class:`~auv_dock_guidance.core.estimation.EstimatorSettings`)."""
 
-    scenario: str = "s5"
+    scenario: str = "s5_thesis"
     station_heading_from_scenario: bool = True
     station_heading_deg: float = field(default=225.0, metadata=ANGLE_DEG())
     use_scenario_prior: bool = False

@@ -87,11 +87,12 @@ class OnlineSetup:
 
         estimator = section("dock_estimator", EstimatorSettings)
         replanner = section("idvd_planner", ReplannerSettings)
+        controller = ControllerSettings.load(config_dir)
         if scenario.online is not None:
             estimator = apply_overrides(estimator, scenario.online.estimator_parameters())
             replanner = apply_overrides(replanner, scenario.online.planner)
-        return cls(estimator=estimator, replanner=replanner,
-                   controller=ControllerSettings.load(config_dir),
+            controller = apply_overrides(controller, scenario.online.controller)
+        return cls(estimator=estimator, replanner=replanner, controller=controller,
                    simulator=section("vehicle_sim", SimulatorSettings),
                    sitl=SitlSettings.load(config_dir))
 
@@ -106,7 +107,8 @@ class OnlineResult:
     plans : every replanning attempt, in order (solves and terminal re-anchors).
     fixes : fixes delivered; fixes_accepted : fixes that changed the estimate.
     aim_error_m : distance of the station estimate the last accepted plan aimed at from the true
-        station (m; NaN without a plan).
+        station at the end (m; NaN without a plan).
+    true_dock : the true station at the end (3,) (m, NED).
     estimate : the last station estimate (3,) or None.
     sim_time_s, wall_time_s : simulated and wall time of the run.
     t, states : the simulator's history: times (K,) and true plant states (K, 17).
@@ -118,6 +120,7 @@ class OnlineResult:
     fixes_accepted: int
     aim_error_m: float
     estimate: Array | None
+    true_dock: Array
     sim_time_s: float
     wall_time_s: float
     t: Array = field(repr=False)
@@ -132,7 +135,8 @@ def run_online(scenario: Scenario, *, seed: int = 0, uncertainty: float = 0.0,
                config_dir: Path | None = None, setup: OnlineSetup | None = None,
                generator: Generator | None = None) -> OnlineResult:
     """Fly ``scenario`` online (module docstring) and judge the arrival at its TRUE station
-    (``scenario.dock``); the guidance knows the station only from the fixes.
+    (``scenario.dock``, or ``setup.simulator``'s true-dock keys); the guidance knows the station
+    only from the fixes.
 
     Parameters
     ----------
@@ -196,12 +200,12 @@ def run_online(scenario: Scenario, *, seed: int = 0, uncertainty: float = 0.0,
     verdict = sim.verdict
     assert verdict is not None
     aimed = replanner.aimed_estimate
-    aim_error = (float(np.linalg.norm(aimed - scenario.dock.position)) if aimed is not None
+    aim_error = (float(np.linalg.norm(aimed - sim.true_dock)) if aimed is not None
                  else float("nan"))
     t_hist, states = sim.history()
     return OnlineResult(verdict=verdict, plans=list(replanner.outcomes), fixes=fixes,
                         fixes_accepted=accepted, aim_error_m=aim_error,
-                        estimate=estimator.position, sim_time_s=sim.t,
+                        estimate=estimator.position, true_dock=sim.true_dock, sim_time_s=sim.t,
                         wall_time_s=time.perf_counter() - wall, t=t_hist, states=states)
 
 

@@ -19,7 +19,9 @@ problem). The arrival state is interpolated on the mouth plane between steps.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -61,7 +63,7 @@ class SimulatorSettings:
     ``config/sim/sitl.yaml`` (:class:`.sitl.SitlSettings`), shared with the SITL runner.
     """
 
-    scenario: str = "s5"
+    scenario: str = "s5_thesis"
     seed: int = field(default=0, metadata={"min": 0})
     uncertainty: float = field(default=0.0, metadata={"min": 0.0, "lt": 1.0})
     step_rate_hz: float = field(default=20.0, metadata=FREQUENCY_HZ())
@@ -101,7 +103,7 @@ class Simulator:
 
     def __init__(self, scenario: Scenario, settings: SimulatorSettings, sitl: SitlSettings,
                  sim_vehicle: SimVehicleParams | None = None,
-                 config_dir: Path | None = None) -> None:
+                 config_dir: Path | None = None, usbl: UsblSettings | None = None) -> None:
         if sim_vehicle is None:
             sim_vehicle = load_sim_vehicle(scenario.vehicle.source or scenario.vehicle.name,
                                            config_dir)
@@ -132,7 +134,8 @@ class Simulator:
         steps = int(math.ceil(self.timeout_s / self.dt)) + 2
         self._noise = (navigation_noise(sitl.navigation_noise, steps, self.dt, rng)
                        if settings.navigation_noise else np.zeros((steps, 7)))
-        self.usbl = UsblSensor(self.usbl_settings(scenario, settings),
+        self.usbl = UsblSensor(usbl if usbl is not None
+                               else self.usbl_settings(scenario, settings),
                                np.random.default_rng([settings.seed, 1]))
         #: the fixed arrival surge, or the planned one (set_planned_arrival_surge) when free
         self.arrival_surge_m_s: float | None = scenario.arrival_surge_m_s
@@ -218,11 +221,21 @@ class Simulator:
 
     # -- stepping ---------------------------------------------------------------------------------
     @staticmethod
-    def usbl_settings(scenario: Scenario, settings: SimulatorSettings) -> UsblSettings:
-        """The sensor: ``scenario.online.usbl``, or for an offline scenario the node keys
-        ``usbl_period_s``, ``usbl_first_fix_s`` and ``usbl_noise_coefficient`` with no latency."""
+    def usbl_settings(scenario: Scenario, settings: SimulatorSettings,
+                      given: Collection[str] = ()) -> UsblSettings:
+        """The sensor: ``scenario.online.usbl`` with the node keys named in ``given`` in place
+        of its values (``usbl_period_s``, ``usbl_first_fix_s``; ``usbl_noise_coefficient``, which
+        makes the noise (5-35)), or for an offline scenario those keys with no latency."""
         if scenario.online is not None:
-            return scenario.online.usbl
+            usbl = scenario.online.usbl
+            if "usbl_period_s" in given:
+                usbl = dataclasses.replace(usbl, period_s=settings.usbl_period_s)
+            if "usbl_first_fix_s" in given:
+                usbl = dataclasses.replace(usbl, first_fix_s=settings.usbl_first_fix_s)
+            if "usbl_noise_coefficient" in given:
+                usbl = dataclasses.replace(usbl, noise_coefficient=settings.usbl_noise_coefficient,
+                                           range_sigma_fraction=None, bearing_sigma_deg=None)
+            return usbl
         return UsblSettings(period_s=settings.usbl_period_s, first_fix_s=settings.usbl_first_fix_s,
                             noise_coefficient=settings.usbl_noise_coefficient,
                             sound_speed_m_s=math.inf)

@@ -51,7 +51,8 @@ from auv_dock_guidance.nodes import conversions as conv
 from auv_dock_guidance.nodes import topics
 from auv_dock_guidance.nodes.base import ManagedNode, StampOrder
 from auv_dock_guidance.nodes.entry import run_node_main
-from auv_dock_guidance.nodes.parameters import declare_settings, load_node_settings
+from auv_dock_guidance.nodes.parameters import (declare_settings, given_parameters,
+                                                load_node_settings)
 from auv_dock_msgs.msg import DockingReport, ReferenceTrajectory, UsblFix
 
 from ..core.docking import DockingVerdict
@@ -139,8 +140,10 @@ class VehicleSimNode(ManagedNode):
         self.node_settings: VehicleSimNodeSettings = declare_settings(
             self, node_defaults, source, SECTION)
         scenario = load_scenario(settings.scenario, config_dir)
+        # an online scenario's sensor, with the usbl_* parameters given on the command line
+        usbl = Simulator.usbl_settings(scenario, settings, given_parameters(self))
         self.sim = Simulator(scenario, settings, SitlSettings.load(config_dir),
-                             config_dir=config_dir)
+                             config_dir=config_dir, usbl=usbl)
         self._odom_every = max(1, round(settings.step_rate_hz / self.node_settings.odometry_rate_hz))
         self.report: DockingReport | None = None
         self.fixes_published = 0

@@ -9,10 +9,11 @@ thesis's sensing: the ``vehicle_sim`` and node files' keys).
              processing_delay_s: 0.2, dropout: 0.1, outlier_rate: 0.02, max_range_m: 500}
       estimator: {lock_fixes: 3}            # dock_estimator parameters for this scenario
       planner: {dock_change_sigmas: 1.0}    # idvd_planner parameters for this scenario
+      controller: {terminal_los_weight: 0.3}  # dock_controller parameters for this scenario
 
 ``usbl`` is the sensor (:class:`UsblSettings`): the simulator makes its fixes with it, and the
 estimator takes its noise model from it (the data-sheet figures a vehicle's integrator knows).
-``estimator`` and ``planner`` override the node files' values of those parameters (each key is
+``estimator``, ``planner`` and ``controller`` override the node files' values of those parameters (each key is
 validated against the node's settings when the scenario is loaded); a ROS parameter given on the
 command line or in a params file still overrides both. ``dock`` stays the TRUE station: the
 guidance learns it only from the fixes.
@@ -121,6 +122,7 @@ class OnlineScenario:
     usbl: UsblSettings
     estimator: Mapping[str, Any] = field(default_factory=dict)
     planner: Mapping[str, Any] = field(default_factory=dict)
+    controller: Mapping[str, Any] = field(default_factory=dict)
 
     def estimator_parameters(self) -> dict[str, Any]:
         """The estimator's values for this scenario: the sensor's noise model, then the
@@ -138,9 +140,11 @@ def apply_overrides[S](settings: S, overrides: Mapping[str, Any]) -> S:
 
 def _settings_classes() -> dict[str, tuple[type, ...]]:
     # imported here: the node settings live with their cores, which import this package
+    from ..control import ControllerSettings
     from ..estimation import EstimatorSettings
     from ..replanner import ReplannerSettings
-    return {"estimator": (EstimatorSettings,), "planner": (ReplannerSettings,)}
+    return {"estimator": (EstimatorSettings,), "planner": (ReplannerSettings,),
+            "controller": (ControllerSettings,)}
 
 
 def _overrides(section: str, value: object, path: Path) -> dict[str, Any]:
@@ -175,10 +179,10 @@ def load_online(value: object, path: Path) -> OnlineScenario | None:
     if not isinstance(value, Mapping):
         raise ConfigError(path, "online", "expected a mapping with usbl (and optionally "
                           "estimator, planner)", value=value, has_value=True)
-    unknown = sorted(set(value) - {"usbl", "estimator", "planner"})
+    unknown = sorted(set(value) - {"usbl", "estimator", "planner", "controller"})
     if unknown:
-        raise ConfigError(path, f"online.{unknown[0]}", "unknown key; one of: estimator, "
-                          "planner, usbl")
+        raise ConfigError(path, f"online.{unknown[0]}", "unknown key; one of: controller, "
+                          "estimator, planner, usbl")
     if "usbl" not in value:
         raise ConfigError(path, "online.usbl", "missing: the sensor of an online scenario")
     usbl_raw = value["usbl"]
@@ -192,4 +196,5 @@ def load_online(value: object, path: Path) -> OnlineScenario | None:
         raise ConfigError(path, f"online.usbl.{problem[0]}", problem[1])
     usbl = from_mapping(UsblSettings, usbl_raw, path, "online.usbl")
     return OnlineScenario(usbl=usbl, estimator=_overrides("estimator", value.get("estimator"), path),
-                          planner=_overrides("planner", value.get("planner"), path))
+                          planner=_overrides("planner", value.get("planner"), path),
+                          controller=_overrides("controller", value.get("controller"), path))
