@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 
@@ -52,7 +52,7 @@ class DemoRun:
     wall_time_s: float
     published: dict[str, int]
     recorded: dict[str, int]
-    reports: dict[str, Any]     # namespace ("/" for one vehicle) -> its live DockingReport
+    reports: dict[str, Any]  # namespace ("/" for one vehicle) -> its live DockingReport
 
 
 class GraphBusyError(RuntimeError):
@@ -74,11 +74,19 @@ def vehicle_namespaces(vehicles: int) -> list[str]:
     return [""] if vehicles == 1 else [f"v{k + 1}" for k in range(vehicles)]
 
 
-def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
-             real_time_factor: float = 0.0, seed: int = 0, config_dir: Path | None = None,
-             progress: Callable[[float, float, int], None] | None = None,
-             wall_timeout_s: float = 600.0, vehicles: int = 1,
-             domain_id: int | None = None, bag: bool = False) -> DemoRun:
+def run_demo(
+    scenario: str = "s5",
+    out_dir: Path = Path("out/demo"),
+    *,
+    real_time_factor: float = 0.0,
+    seed: int = 0,
+    config_dir: Path | None = None,
+    progress: Callable[[float, float, int], None] | None = None,
+    wall_timeout_s: float = 600.0,
+    vehicles: int = 1,
+    domain_id: int | None = None,
+    bag: bool = False,
+) -> DemoRun:
     """Run the graph until every vehicle_sim has published its DockingReport (or the wall
     timeout). With ``vehicles`` > 1 each vehicle runs in its own namespace ``v1``, ``v2``, ...
     with its own clock (``/vK/clock``) and a true station of its own (``STATION_SPACING_M``
@@ -107,32 +115,66 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
     try:
         refuse_if_busy(context, namespaces)
         for k, ns in enumerate(namespaces):
-            remap: dict[str, Any] = {} if not ns else {
-                "namespace": ns, "cli_args": ["--ros-args", "-r", f"/clock:=/{ns}/clock"]}
-            station = [] if not k else [
-                Parameter("true_dock_from_scenario", value=False),
-                Parameter("true_dock_north_m", value=float(dock[0])),
-                Parameter("true_dock_east_m", value=float(dock[1]) + k * STATION_SPACING_M),
-                Parameter("true_dock_depth_m", value=float(dock[2]))]
-            sim = VehicleSimNode(context=context, config_dir=config_dir, **remap,
-                                 parameter_overrides=[
-                                     *scenario_param, *station, Parameter("seed", value=seed + k),
-                                     Parameter("real_time_factor", value=float(real_time_factor)),
-                                     Parameter("await_graph_s", value=0.0)])  # awaited below
+            remap: dict[str, Any] = (
+                {}
+                if not ns
+                else {"namespace": ns, "cli_args": ["--ros-args", "-r", f"/clock:=/{ns}/clock"]}
+            )
+            station = (
+                []
+                if not k
+                else [
+                    Parameter("true_dock_from_scenario", value=False),
+                    Parameter("true_dock_north_m", value=float(dock[0])),
+                    Parameter("true_dock_east_m", value=float(dock[1]) + k * STATION_SPACING_M),
+                    Parameter("true_dock_depth_m", value=float(dock[2])),
+                ]
+            )
+            sim = VehicleSimNode(
+                context=context,
+                config_dir=config_dir,
+                **remap,
+                parameter_overrides=[
+                    *scenario_param,
+                    *station,
+                    Parameter("seed", value=seed + k),
+                    Parameter("real_time_factor", value=float(real_time_factor)),
+                    Parameter("await_graph_s", value=0.0),
+                ],
+            )  # awaited below
             nodes.append(sim)
-            estimator = DockEstimatorNode(context=context, config_dir=config_dir, **remap,
-                                          parameter_overrides=[*sim_time, *scenario_param])
-            planner = IdvdPlannerNode(context=context, config_dir=config_dir, **remap,
-                                      parameter_overrides=[*sim_time, *scenario_param])
-            controller = DockControllerNode(context=context, config_dir=config_dir, **remap,
-                                            parameter_overrides=[*sim_time, *scenario_param])
+            estimator = DockEstimatorNode(
+                context=context,
+                config_dir=config_dir,
+                **remap,
+                parameter_overrides=[*sim_time, *scenario_param],
+            )
+            planner = IdvdPlannerNode(
+                context=context,
+                config_dir=config_dir,
+                **remap,
+                parameter_overrides=[*sim_time, *scenario_param],
+            )
+            controller = DockControllerNode(
+                context=context,
+                config_dir=config_dir,
+                **remap,
+                parameter_overrides=[*sim_time, *scenario_param],
+            )
             nodes += [estimator, planner, controller]
             graphs.append((sim, planner))
-        clock_remap = ({} if vehicles == 1 else
-                       {"cli_args": ["--ros-args", "-r", f"/clock:=/{namespaces[0]}/clock"]})
-        recorder = McapRecorderNode(context=context, **clock_remap, parameter_overrides=[
-            *sim_time, Parameter("output", value=str(output)),
-            Parameter("format", value="bag" if bag else "mcap")])
+        clock_remap = (
+            None if vehicles == 1 else ["--ros-args", "-r", f"/clock:=/{namespaces[0]}/clock"]
+        )
+        recorder = McapRecorderNode(
+            context=context,
+            cli_args=clock_remap,
+            parameter_overrides=[
+                *sim_time,
+                Parameter("output", value=str(output)),
+                Parameter("format", value="bag" if bag else "mcap"),
+            ],
+        )
         nodes.append(recorder)
         executor = EventsExecutor(context=context)
         for node in nodes:
@@ -149,8 +191,13 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
             if progress is not None and node is first_sim and t - last_report[0] >= 1.0:
                 last_report[0] = t
                 distance = float(np.linalg.norm(node.sim.truth()[0][:3] - first_dock))
-                progress(t, distance, len(first_planner.replanner.outcomes)
-                         if first_planner.replanner is not None else 0)
+                progress(
+                    t,
+                    distance,
+                    len(first_planner.replanner.outcomes)
+                    if first_planner.replanner is not None
+                    else 0,
+                )
 
         start = time.perf_counter()
         if real_time_factor > 0.0:
@@ -170,10 +217,12 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
         for (sim, planner), ns in zip(graphs, namespaces):
             rp = planner.replanner
             published[topics.resolve("clock", ns) if ns else topics.CLOCK] = sim.steps + 1
-            for name, n in ((topics.USBL_FIX, sim.fixes_published),
-                            (topics.TRAJECTORY, len(planner.latencies_s)),
-                            (topics.PLANNER_STATUS, len(rp.outcomes) if rp is not None else 0),
-                            (topics.DOCKING_REPORT, int(sim.report is not None))):
+            for name, n in (
+                (topics.USBL_FIX, sim.fixes_published),
+                (topics.TRAJECTORY, len(planner.latencies_s)),
+                (topics.PLANNER_STATUS, len(rp.outcomes) if rp is not None else 0),
+                (topics.DOCKING_REPORT, int(sim.report is not None)),
+            ):
                 published[topics.resolve(name, ns)] = n
         recorder.close()
         mcap_path = Path(recorder.output)
@@ -188,8 +237,17 @@ def run_demo(scenario: str = "s5", out_dir: Path = Path("out/demo"), *,
     first = reports[namespaces[0] or "/"]
     # the live verdict (an empty mapping: the mission did not end, no verdict)
     verdict = docking_report_fields(first) if first is not None else {}
-    return DemoRun(recording, summarise(recording, report=verdict), mcap_path, latencies, sim_t,
-                   wall, published, recorded, reports)
+    return DemoRun(
+        recording,
+        summarise(recording, report=verdict),
+        mcap_path,
+        latencies,
+        sim_t,
+        wall,
+        published,
+        recorded,
+        reports,
+    )
 
 
 def refuse_if_busy(context: Context, namespaces: list[str], listen_s: float = 1.0) -> None:
@@ -203,36 +261,60 @@ def refuse_if_busy(context: Context, namespaces: list[str], listen_s: float = 1.
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
         wanted = {("/" + ns if ns else "/", name) for ns in namespaces for name in DEMO_NODES}
-        found = sorted(f"{ns.rstrip('/')}/{name}" for name, ns
-                       in probe.get_node_names_and_namespaces() if (ns, name) in wanted)
+        found = sorted(
+            f"{ns.rstrip('/')}/{name}"
+            for name, ns in probe.get_node_names_and_namespaces()
+            if (ns, name) in wanted
+        )
     finally:
         executor.shutdown()
         probe.destroy_node()
     if found:
         raise GraphBusyError(
             f"another auv-dock graph is running on ROS_DOMAIN_ID={context.get_domain_id()} "
-            f"({', '.join(found)}): stop it, or give this demo its own domain (--domain-id)")
+            f"({', '.join(found)}): stop it, or give this demo its own domain (--domain-id)"
+        )
 
 
-def _await_graph(executor: EventsExecutor, recorder: McapRecorderNode,
-                 sims: list[VehicleSimNode], planners: list[IdvdPlannerNode],
-                 timeout_s: float = 20.0) -> None:
+def _await_graph(
+    executor: Executor,
+    recorder: McapRecorderNode,
+    sims: list[VehicleSimNode],
+    planners: list[IdvdPlannerNode],
+    timeout_s: float = 20.0,
+) -> None:
     """Spin until discovery has matched each vehicle's loop, each planner knows whether it
     resumes a mission, and the recorder subscribes to every topic."""
-    names = (topics.ODOMETRY, topics.ODOMETRY_TRUTH, topics.USBL_FIX, topics.THRUST_COMMAND,
-             topics.DOCK_ESTIMATE, topics.TRAJECTORY, topics.PLANNED_PATH, topics.PLANNER_STATUS,
-             topics.NO_FLY_ZONES, topics.WAYPOINT, topics.DOCKING_REPORT, topics.ACTIVE_PLAN)
+    names = (
+        topics.ODOMETRY,
+        topics.ODOMETRY_TRUTH,
+        topics.USBL_FIX,
+        topics.THRUST_COMMAND,
+        topics.DOCK_ESTIMATE,
+        topics.TRAJECTORY,
+        topics.PLANNED_PATH,
+        topics.PLANNER_STATUS,
+        topics.NO_FLY_ZONES,
+        topics.WAYPOINT,
+        topics.DOCKING_REPORT,
+        topics.ACTIVE_PLAN,
+    )
     wanted = {topics.resolve(name, sim.get_namespace()) for sim in sims for name in names}
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         recorder.refresh()
-        if wanted <= set(recorder.recorded_topics) and all(sim.graph_ready() for sim in sims) \
-                and not any(planner.awaiting_resume for planner in planners):
+        if (
+            wanted <= set(recorder.recorded_topics)
+            and all(sim.graph_ready() for sim in sims)
+            and not any(planner.awaiting_resume for planner in planners)
+        ):
             return
         executor.spin_once(timeout_sec=0.05)
     missing = sorted(wanted - set(recorder.recorded_topics))
-    raise RuntimeError(f"the graph did not come up within {timeout_s:g} s (not recorded yet: "
-                       f"{', '.join(missing) or 'none'})")
+    raise RuntimeError(
+        f"the graph did not come up within {timeout_s:g} s (not recorded yet: "
+        f"{', '.join(missing) or 'none'})"
+    )
 
 
 def demo_report(run: DemoRun) -> dict[str, Any]:
@@ -245,26 +327,45 @@ def demo_report(run: DemoRun) -> dict[str, Any]:
         "errors": s["errors"],
         "tolerances": s.get("tolerances"),
         "plans": s["plans"],
-        "replan_latency_ms": {"median": statistics.median(lat_ms) if lat_ms else None,
-                              "max": max(lat_ms) if lat_ms else None,
-                              "all": lat_ms},
+        "replan_latency_ms": {
+            "median": statistics.median(lat_ms) if lat_ms else None,
+            "max": max(lat_ms) if lat_ms else None,
+            "all": lat_ms,
+        },
         "sim_time_s": run.sim_time_s,
         "wall_time_s": run.wall_time_s,
         "real_time_factor": run.sim_time_s / run.wall_time_s if run.wall_time_s > 0 else None,
-        "mcap": {"path": str(run.mcap_path), "messages": s["mcap"]["messages"],
-                 "per_topic": run.recorded,
-                 "published": run.published,
-                 # one run's counts can only be missing; more recorded than published are
-                 # foreign messages (another graph on the domain), reported apart
-                 "lost": {t: n - run.recorded.get(t, 0) for t, n in run.published.items()
-                          if n > run.recorded.get(t, 0)},
-                 "foreign": {t: run.recorded[t] - n for t, n in run.published.items()
-                             if run.recorded.get(t, 0) > n}},
-        "vehicles": {ns: {"docked": bool(r.success), "position_error_m": r.position_error_m}
-                     if r is not None else None for ns, r in run.reports.items()},
+        "mcap": {
+            "path": str(run.mcap_path),
+            "messages": s["mcap"]["messages"],
+            "per_topic": run.recorded,
+            "published": run.published,
+            # one run's counts can only be missing; more recorded than published are
+            # foreign messages (another graph on the domain), reported apart
+            "lost": {
+                t: n - run.recorded.get(t, 0)
+                for t, n in run.published.items()
+                if n > run.recorded.get(t, 0)
+            },
+            "foreign": {
+                t: run.recorded[t] - n
+                for t, n in run.published.items()
+                if run.recorded.get(t, 0) > n
+            },
+        },
+        "vehicles": {
+            ns: {"docked": bool(r.success), "position_error_m": r.position_error_m}
+            if r is not None
+            else None
+            for ns, r in run.reports.items()
+        },
     }
 
 
 def print_progress(t: float, distance: float, plans: int) -> None:
-    print(f"\rt = {t:6.1f} s  distance to dock {distance:7.2f} m  plans {plans}", end="",
-          file=sys.stderr, flush=True)
+    print(
+        f"\rt = {t:6.1f} s  distance to dock {distance:7.2f} m  plans {plans}",
+        end="",
+        file=sys.stderr,
+        flush=True,
+    )

@@ -1,4 +1,4 @@
-"""MCAP recordings of the auv-dock graph: writing, reading (also of damaged files), recovery and
+r"""MCAP recordings of the auv-dock graph: writing, reading (also of damaged files), recovery and
 the report of a run, without ROS.
 
 Files follow docs/design.md §15, the ``ros2`` MCAP profile and rosbag2 Jazzy's MCAP storage plugin,
@@ -6,7 +6,7 @@ so Foxglove, rosbag2 (``ros2 bag play``), rosbags and the mcap libraries read th
 
 * one Schema per message type, named ``pkg/msg/Type``, encoding ``ros2msg``: the complete message
   definition as rosbag2 writes it (the type's ``.msg`` text, then for each dependency, depth-first
-  in sorted order and each once, ``\\n`` + a line of 80 ``=`` + ``MSG: pkg/Type`` + its text),
+  in sorted order and each once, ``\n`` + a line of 80 ``=`` + ``MSG: pkg/Type`` + its text),
   built from the installed ``share/<pkg>/msg/*.msg`` files;
 * one Channel per topic, message encoding ``cdr`` (the serialized bytes as they came off the
   wire), with rosbag2's two channel metadata keys: ``offered_qos_profiles``, the QoS each
@@ -89,9 +89,25 @@ QOS_KEY, TYPE_HASH_KEY = "offered_qos_profiles", "topic_type_hash"
 INFINITE_NS = (1 << 63) - 1
 
 #: Field types of the .msg format that are not messages (rosbag2's list plus wstring).
-_PRIMITIVE_TYPES = frozenset({
-    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32",
-    "uint32", "int64", "uint64", "string", "wstring"})
+_PRIMITIVE_TYPES = frozenset(
+    {
+        "bool",
+        "byte",
+        "char",
+        "float32",
+        "float64",
+        "int8",
+        "uint8",
+        "int16",
+        "uint16",
+        "int32",
+        "uint32",
+        "int64",
+        "uint64",
+        "string",
+        "wstring",
+    }
+)
 #: First word of each field line ("foo_msgs/Bar" in "foo_msgs/Bar[] bar"), rosbag2's pattern.
 _FIELD_TYPE = re.compile(r"(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+")
 _ROS_NAME = r"[a-zA-Z][a-zA-Z0-9_]*"
@@ -154,7 +170,8 @@ def definition_file(type_name: str) -> Path:
             return candidate
     raise MessageDefinitionError(
         f"no installed definition of {type_name} (looked for share/{package}/{namespace}/"
-        f"{name}.msg under {', '.join(map(str, interface_prefixes()))})")
+        f"{name}.msg under {', '.join(map(str, interface_prefixes()))})"
+    )
 
 
 def _dependencies(text: str, package: str) -> list[str]:
@@ -168,12 +185,12 @@ def _dependencies(text: str, package: str) -> list[str]:
     return sorted(found)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def message_definition(type_name: str) -> str:
-    """The complete ``ros2msg`` definition of ``type_name``, as rosbag2 stores it in MCAP.
+    r"""The complete ``ros2msg`` definition of ``type_name``, as rosbag2 stores it in MCAP.
 
     The root type's ``.msg`` text comes first; each message type it depends on (recursively,
-    depth-first, dependencies of one type in sorted order, each type once) follows after ``\\n``,
+    depth-first, dependencies of one type in sorted order, each type once) follows after ``\n``,
     a line of 80 ``=`` and ``MSG: pkg/Type``.
 
     Raises
@@ -192,12 +209,12 @@ def message_definition(type_name: str) -> str:
             key = full_type_name(dependency)
             if key not in seen:
                 seen.add(key)
-                text += f"\n{DEFINITION_SEPARATOR}\nMSG: {dependency}\n" + append(dependency,
-                                                                                depth + 1)
+                text += f"\n{DEFINITION_SEPARATOR}\nMSG: {dependency}\n" + append(
+                    dependency, depth + 1
+                )
         return text
 
     return append(type_name, 0)
-
 
 
 def import_message_type(type_name: str) -> type:
@@ -212,10 +229,7 @@ def import_message_type(type_name: str) -> type:
     try:
         return getattr(importlib.import_module(f"{package}.{namespace}"), name)
     except (ImportError, AttributeError) as err:
-        raise MessageDefinitionError(f"message type {type_name} is not importable: {err}") \
-            from None
-
-
+        raise MessageDefinitionError(f"message type {type_name} is not importable: {err}") from None
 
 
 # --------------------------------------------------------------------------------------------
@@ -226,8 +240,14 @@ _POLICY_NAMES: dict[str, tuple[str, ...]] = {
     "history": ("system_default", "keep_last", "keep_all", "unknown"),
     "reliability": ("system_default", "reliable", "best_effort", "unknown", "best_available"),
     "durability": ("system_default", "transient_local", "volatile", "unknown", "best_available"),
-    "liveliness": ("system_default", "automatic", "unknown", "manual_by_topic", "unknown",
-                   "best_available"),  # 2 was the removed MANUAL_BY_NODE
+    "liveliness": (
+        "system_default",
+        "automatic",
+        "unknown",
+        "manual_by_topic",
+        "unknown",
+        "best_available",
+    ),  # 2 was the removed MANUAL_BY_NODE
 }
 _DURATIONS = ("deadline", "lifespan", "liveliness_lease_duration")
 
@@ -236,20 +256,33 @@ def _duration(ns: int) -> dict[str, int]:
     return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
 
 
-def qos_profile(*, reliability: str, durability: str, history: str = "unknown", depth: int = 0,
-                deadline_ns: int = INFINITE_NS, lifespan_ns: int = INFINITE_NS,
-                liveliness: str = "automatic", liveliness_lease_duration_ns: int = INFINITE_NS,
-                avoid_ros_namespace_conventions: bool = False) -> dict[str, Any]:
+def qos_profile(
+    *,
+    reliability: str,
+    durability: str,
+    history: str = "unknown",
+    depth: int = 0,
+    deadline_ns: int = INFINITE_NS,
+    lifespan_ns: int = INFINITE_NS,
+    liveliness: str = "automatic",
+    liveliness_lease_duration_ns: int = INFINITE_NS,
+    avoid_ros_namespace_conventions: bool = False,
+) -> dict[str, Any]:
     """One offered QoS profile as rosbag2 Jazzy stores it: keys in its order, policies as rmw's
     lower-case names (``keep_last``, ``reliable``, ``transient_local``, ``automatic``, ...,
     ``unknown``), durations as ``{sec, nsec}``. The defaults are what the ROS graph reports for a
     publisher's endpoint (history unknown, depth 0: DDS discovery does not carry them)."""
     return {
-        "history": history, "depth": int(depth), "reliability": reliability,
-        "durability": durability, "deadline": _duration(deadline_ns),
-        "lifespan": _duration(lifespan_ns), "liveliness": liveliness,
+        "history": history,
+        "depth": int(depth),
+        "reliability": reliability,
+        "durability": durability,
+        "deadline": _duration(deadline_ns),
+        "lifespan": _duration(lifespan_ns),
+        "liveliness": liveliness,
         "liveliness_lease_duration": _duration(liveliness_lease_duration_ns),
-        "avoid_ros_namespace_conventions": bool(avoid_ros_namespace_conventions)}
+        "avoid_ros_namespace_conventions": bool(avoid_ros_namespace_conventions),
+    }
 
 
 def dump_qos_profiles(profiles: Sequence[Mapping[str, Any]]) -> str:
@@ -257,8 +290,9 @@ def dump_qos_profiles(profiles: Sequence[Mapping[str, Any]]) -> str:
     ``serialize_rclcpp_qos_vector`` writes (no trailing newline; ``[]`` when empty)."""
     if not profiles:
         return "[]"
-    return yaml.safe_dump([dict(p) for p in profiles], sort_keys=False,
-                          default_flow_style=False).rstrip("\n")
+    return yaml.safe_dump(
+        [dict(p) for p in profiles], sort_keys=False, default_flow_style=False
+    ).rstrip("\n")
 
 
 def parse_qos_profiles(text: str | Sequence[Mapping[str, Any]] | None) -> list[dict[str, Any]]:
@@ -286,8 +320,13 @@ def parse_qos_profiles(text: str | Sequence[Mapping[str, Any]] | None) -> list[d
     return profiles
 
 
-def bag_metadata(file_name: str, topics: Iterable[ChannelInfo], start_ns: int | None,
-                 end_ns: int | None, ros_distro: str | None = None) -> dict[str, Any]:
+def bag_metadata(
+    file_name: str,
+    topics: Iterable[ChannelInfo],
+    start_ns: int | None,
+    end_ns: int | None,
+    ros_distro: str | None = None,
+) -> dict[str, Any]:
     """``rosbag2_bagfile_information`` (version 9) of a one-file bag: what metadata.yaml holds
     under that key and what the ``rosbag2`` MCAP Metadata record's ``serialized_metadata`` holds.
     Compression fields are empty: MCAP chunk compression is the storage's, not rosbag2's."""
@@ -302,17 +341,29 @@ def bag_metadata(file_name: str, topics: Iterable[ChannelInfo], start_ns: int | 
         "starting_time": {"nanoseconds_since_epoch": start},
         "message_count": count,
         "topics_with_message_count": [
-            {"topic_metadata": {
-                "name": t.topic, "type": t.type_name,
-                "serialization_format": t.message_encoding,
-                "offered_qos_profiles": t.offered_qos_profiles,
-                "type_description_hash": t.type_hash},
-             "message_count": t.count} for t in topics],
+            {
+                "topic_metadata": {
+                    "name": t.topic,
+                    "type": t.type_name,
+                    "serialization_format": t.message_encoding,
+                    "offered_qos_profiles": t.offered_qos_profiles,
+                    "type_description_hash": t.type_hash,
+                },
+                "message_count": t.count,
+            }
+            for t in topics
+        ],
         "compression_format": "",
         "compression_mode": "",
         "relative_file_paths": [file_name],
-        "files": [{"path": file_name, "starting_time": {"nanoseconds_since_epoch": start},
-                   "duration": {"nanoseconds": duration}, "message_count": count}],
+        "files": [
+            {
+                "path": file_name,
+                "starting_time": {"nanoseconds_since_epoch": start},
+                "duration": {"nanoseconds": duration},
+                "message_count": count,
+            }
+        ],
         "custom_data": None,
         "ros_distro": ros_distro or os.environ.get("ROS_DISTRO") or "jazzy",
     }
@@ -343,12 +394,12 @@ class ChannelInfo:
     """One recorded topic."""
 
     topic: str
-    type_name: str               # schema name, pkg/msg/Type
+    type_name: str  # schema name, pkg/msg/Type
     message_encoding: str
     schema_encoding: str
     metadata: dict[str, str]
-    count: int                   # messages of this topic in the file (readable ones)
-    schema_data: bytes = b""     # the schema (message definition) as recorded
+    count: int  # messages of this topic in the file (readable ones)
+    schema_data: bytes = b""  # the schema (message definition) as recorded
 
     @property
     def offered_qos_profiles(self) -> list[dict[str, Any]]:
@@ -357,8 +408,12 @@ class ChannelInfo:
         if QOS_KEY in self.metadata:
             return parse_qos_profiles(self.metadata[QOS_KEY])
         if "reliability" in self.metadata or "durability" in self.metadata:
-            return [qos_profile(reliability=self.metadata.get("reliability", "reliable"),
-                                durability=self.metadata.get("durability", "volatile"))]
+            return [
+                qos_profile(
+                    reliability=self.metadata.get("reliability", "reliable"),
+                    durability=self.metadata.get("durability", "volatile"),
+                )
+            ]
         return []
 
     @property
@@ -366,8 +421,7 @@ class ChannelInfo:
         """Every recorded publisher offered ``transient_local`` (rosbag2's rule for a
         subscription, and so for a replaying publisher, that gets latched messages)."""
         profiles = self.offered_qos_profiles
-        return bool(profiles) and all(p.get("durability") == "transient_local"
-                                      for p in profiles)
+        return bool(profiles) and all(p.get("durability") == "transient_local" for p in profiles)
 
     @property
     def best_effort(self) -> bool:
@@ -488,16 +542,22 @@ class McapWriter:
     groups); both cases would fail ``pymcap-cli doctor`` otherwise.
     """
 
-    def __init__(self, path: str | os.PathLike[str], *, chunk_size: int = DEFAULT_CHUNK_SIZE,
-                 compression: str = "zstd", bag: bool = False, fsync: bool = False) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        chunk_size: int = DEFAULT_CHUNK_SIZE,
+        compression: str = "zstd",
+        bag: bool = False,
+        fsync: bool = False,
+    ) -> None:
         if compression not in COMPRESSIONS:
             raise ValueError(f"compression must be one of {COMPRESSIONS}, got {compression!r}")
         if chunk_size < 1:
             raise ValueError(f"chunk_size must be positive, got {chunk_size}")
         self.bag_dir: Path | None = Path(path) if bag else None
         if self.bag_dir is not None:
-            if self.bag_dir.exists() and (not self.bag_dir.is_dir()
-                                          or any(self.bag_dir.iterdir())):
+            if self.bag_dir.exists() and (not self.bag_dir.is_dir() or any(self.bag_dir.iterdir())):
                 raise RecordingError(f"{self.bag_dir}: bag directory exists and is not empty")
             self.bag_dir.mkdir(parents=True, exist_ok=True)
             self.path = self.bag_dir / f"{self.bag_dir.name}_0.mcap"
@@ -514,16 +574,28 @@ class McapWriter:
         self._topics: dict[str, _Topic] = {}
         self._first_ns: int | None = None
         self._last_ns: int | None = None
-        self._dirty = False   # messages written since the last flush
+        self._dirty = False  # messages written since the last flush
         self._closed = False
-        self._syncer = _Syncer(self._stream.fileno(), self._metadata_path
-                               if self.bag_dir is not None else None) if fsync else None
+        self._syncer = (
+            _Syncer(
+                self._stream.fileno(), self._metadata_path if self.bag_dir is not None else None
+            )
+            if fsync
+            else None
+        )
         if self.bag_dir is not None:
             _write_text_atomically(self._metadata_path, self._bag_yaml(), fsync=fsync)
 
-    def add_topic(self, topic: str, type_name: str, metadata: Mapping[str, str] | None = None,
-                  *, flush_on_write: bool = False, definition: bytes | None = None,
-                  schema_encoding: str = SCHEMA_ENCODING) -> None:
+    def add_topic(
+        self,
+        topic: str,
+        type_name: str,
+        metadata: Mapping[str, str] | None = None,
+        *,
+        flush_on_write: bool = False,
+        definition: bytes | None = None,
+        schema_encoding: str = SCHEMA_ENCODING,
+    ) -> None:
         """Register ``topic`` of ``type_name`` (its schema once per type). Registering a topic
         again with the same type is a no-op.
 
@@ -547,14 +619,23 @@ class McapWriter:
             self._check_open()
             if topic in self._topics:
                 if self._topics[topic].type_name != type_name:
-                    raise ValueError(f"{topic} is recorded as {self._topics[topic].type_name}, "
-                                     f"not {type_name}")
+                    raise ValueError(
+                        f"{topic} is recorded as {self._topics[topic].type_name}, not {type_name}"
+                    )
                 return
-            self._topics[topic] = _Topic(type_name, dict(metadata or {}), definition,
-                                         schema_encoding, flush_on_write)
+            self._topics[topic] = _Topic(
+                type_name, dict(metadata or {}), definition, schema_encoding, flush_on_write
+            )
 
-    def write(self, topic: str, data: bytes, log_time_ns: int,
-              publish_time_ns: int | None = None, *, sequence: int | None = None) -> None:
+    def write(
+        self,
+        topic: str,
+        data: bytes,
+        log_time_ns: int,
+        publish_time_ns: int | None = None,
+        *,
+        sequence: int | None = None,
+    ) -> None:
         """Append one serialized (CDR) message of a registered topic.
 
         ``log_time_ns`` is the receive time, ``publish_time_ns`` the time the message was
@@ -569,15 +650,20 @@ class McapWriter:
             if topic not in self._channels:
                 self._register(topic)
             entry.count += 1
-            publish = log_time_ns if publish_time_ns is None else min(publish_time_ns,
-                                                                      log_time_ns)
-            self._writer.add_message(channel_id=self._channels[topic], log_time=log_time_ns,
-                                     publish_time=publish, data=data,
-                                     sequence=entry.count if sequence is None else sequence)
-            self._first_ns = log_time_ns if self._first_ns is None else min(self._first_ns,
-                                                                            log_time_ns)
-            self._last_ns = log_time_ns if self._last_ns is None else max(self._last_ns,
-                                                                         log_time_ns)
+            publish = log_time_ns if publish_time_ns is None else min(publish_time_ns, log_time_ns)
+            self._writer.add_message(
+                channel_id=self._channels[topic],
+                log_time=log_time_ns,
+                publish_time=publish,
+                data=data,
+                sequence=entry.count if sequence is None else sequence,
+            )
+            self._first_ns = (
+                log_time_ns if self._first_ns is None else min(self._first_ns, log_time_ns)
+            )
+            self._last_ns = (
+                log_time_ns if self._last_ns is None else max(self._last_ns, log_time_ns)
+            )
             self._dirty = True
             if entry.flush_on_write:
                 self._flush_locked()
@@ -629,8 +715,9 @@ class McapWriter:
                     self._start(chunked=False)  # no message at all
                 else:
                     self._writer.flush()  # the last chunk before the metadata record
-                self._writer.add_metadata("rosbag2", {"serialized_metadata": _dump_yaml(
-                    self._bag_info())})
+                self._writer.add_metadata(
+                    "rosbag2", {"serialized_metadata": _dump_yaml(self._bag_info())}
+                )
                 self._writer.finish()
                 self._stream.flush()
             finally:
@@ -639,8 +726,9 @@ class McapWriter:
                     os.fsync(self._stream.fileno())
                 self._stream.close()
             if self.bag_dir is not None:
-                _write_text_atomically(self._metadata_path, self._bag_yaml(),
-                                       fsync=self._syncer is not None)
+                _write_text_atomically(
+                    self._metadata_path, self._bag_yaml(), fsync=self._syncer is not None
+                )
             if self._syncer is not None and self._syncer.error is not None:
                 raise RecordingError(f"{self.path}: fsync failed: {self._syncer.error}")
 
@@ -664,11 +752,18 @@ class McapWriter:
             _write_text_atomically(self._metadata_path, text, fsync=False)
 
     def _bag_info(self) -> dict[str, Any]:
-        written = [ChannelInfo(topic=topic, type_name=entry.type_name,
-                               message_encoding=MESSAGE_ENCODING,
-                               schema_encoding=entry.schema_encoding, metadata=entry.metadata,
-                               count=entry.count)
-                   for topic, entry in self._topics.items() if entry.count]
+        written = [
+            ChannelInfo(
+                topic=topic,
+                type_name=entry.type_name,
+                message_encoding=MESSAGE_ENCODING,
+                schema_encoding=entry.schema_encoding,
+                metadata=entry.metadata,
+                count=entry.count,
+            )
+            for topic, entry in self._topics.items()
+            if entry.count
+        ]
         return bag_metadata(self.path.name, written, self._first_ns, self._last_ns)
 
     def _bag_yaml(self) -> str:
@@ -679,23 +774,30 @@ class McapWriter:
         from mcap_ros2 import __version__ as ros2_version
 
         self._writer = Writer(
-            self._stream, chunk_size=self._chunk_size,
+            self._stream,
+            chunk_size=self._chunk_size,
             compression=CompressionType[self._compression.upper()],
             index_types=IndexType.CHUNK | IndexType.MESSAGE | IndexType.METADATA,
-            use_chunking=chunked, use_summary_offsets=chunked)
-        self._writer.start(profile=PROFILE,
-                           library=f"auv-dock recorder ({LIBRARY_IDENTIFIER}, "
-                                   f"mcap-ros2-support/{ros2_version} definitions)")
+            use_chunking=chunked,
+            use_summary_offsets=chunked,
+        )
+        self._writer.start(
+            profile=PROFILE,
+            library=f"auv-dock recorder ({LIBRARY_IDENTIFIER}, "
+            f"mcap-ros2-support/{ros2_version} definitions)",
+        )
 
     def _register(self, topic: str) -> None:
         entry = self._topics[topic]
         schema_id = self._schemas.get(entry.type_name)
         if schema_id is None:
-            schema_id = self._writer.register_schema(entry.type_name, entry.schema_encoding,
-                                                     entry.definition)
+            schema_id = self._writer.register_schema(
+                entry.type_name, entry.schema_encoding, entry.definition
+            )
             self._schemas[entry.type_name] = schema_id
         self._channels[topic] = self._writer.register_channel(
-            topic, MESSAGE_ENCODING, schema_id, entry.metadata)
+            topic, MESSAGE_ENCODING, schema_id, entry.metadata
+        )
 
     def _check_open(self) -> None:
         if self._closed:
@@ -718,26 +820,36 @@ class ScanReport:
 
     path: Path
     size_bytes: int
-    finalised: bool          # footer and closing magic read
-    complete: bool           # finalised, nothing skipped, summary consistent: read via its index
-    damaged: bool            # a chunk skipped, a record that did not parse, a bad summary
-    messages: int            # readable messages
-    topics: int              # topics with readable messages
+    finalised: bool  # footer and closing magic read
+    complete: bool  # finalised, nothing skipped, summary consistent: read via its index
+    damaged: bool  # a chunk skipped, a record that did not parse, a bad summary
+    messages: int  # readable messages
+    topics: int  # topics with readable messages
     log_start_ns: int | None
     log_end_ns: int | None
-    bytes_ignored: int       # in skipped chunks and after the last record that parsed
+    bytes_ignored: int  # in skipped chunks and after the last record that parsed
     problems: tuple[str, ...]
 
     def describe(self) -> str:
         """One line: state, messages / topics / log-time span recovered, bytes ignored, and the
         first problem."""
-        state = ("complete" if self.complete else "damaged" if self.damaged
-                 else "unfinalised (no footer)")
-        span = ("no messages" if self.log_start_ns is None or self.log_end_ns is None else
-                f"log time {1e-9 * self.log_start_ns:.3f}-{1e-9 * self.log_end_ns:.3f} s "
-                f"({1e-9 * (self.log_end_ns - self.log_start_ns):.1f} s)")
-        text = (f"{self.path}: {state}: recovered {self.messages} messages on {self.topics} "
-                f"topics, {span}, {self.bytes_ignored} of {self.size_bytes} bytes ignored")
+        state = (
+            "complete"
+            if self.complete
+            else "damaged"
+            if self.damaged
+            else "unfinalised (no footer)"
+        )
+        span = (
+            "no messages"
+            if self.log_start_ns is None or self.log_end_ns is None
+            else f"log time {1e-9 * self.log_start_ns:.3f}-{1e-9 * self.log_end_ns:.3f} s "
+            f"({1e-9 * (self.log_end_ns - self.log_start_ns):.1f} s)"
+        )
+        text = (
+            f"{self.path}: {state}: recovered {self.messages} messages on {self.topics} "
+            f"topics, {span}, {self.bytes_ignored} of {self.size_bytes} bytes ignored"
+        )
         if self.problems:
             more = f" (+{len(self.problems) - 1} more)" if len(self.problems) > 1 else ""
             text += f"; {self.problems[0]}{more}"
@@ -763,14 +875,17 @@ def mcap_file_of(path: str | os.PathLike[str]) -> Path:
         listed: list[Path] = []
         try:
             info = yaml.safe_load((path / BAG_METADATA_FILE).read_text(encoding="utf-8"))
-            listed = [path / Path(name).name for name in
-                      info["rosbag2_bagfile_information"]["relative_file_paths"]]
+            listed = [
+                path / Path(name).name
+                for name in info["rosbag2_bagfile_information"]["relative_file_paths"]
+            ]
         except (OSError, yaml.YAMLError, KeyError, TypeError):
             pass  # no (readable) metadata.yaml: e.g. killed before the first one was written
         files = [p for p in listed if p.is_file()] or sorted(path.glob("*.mcap"))
         if len(files) != 1:
-            raise RecordingError(f"{path}: a bag directory with {len(files)} MCAP files "
-                                 "(one is supported)")
+            raise RecordingError(
+                f"{path}: a bag directory with {len(files)} MCAP files (one is supported)"
+            )
         return files[0]
     if not path.is_file():
         raise RecordingError(f"{path}: no such file or bag directory")
@@ -782,13 +897,13 @@ class _Scan:
     size: int
     schemas: dict[int, Any] = field(default_factory=dict)
     channels: dict[int, Any] = field(default_factory=dict)
-    counts: dict[int, int] = field(default_factory=dict)         # per channel id
+    counts: dict[int, int] = field(default_factory=dict)  # per channel id
     spans: dict[int, tuple[int, int]] = field(default_factory=dict)
     finalised: bool = False
     bytes_ignored: int = 0
     problems: list[str] = field(default_factory=list)
-    readable: bool = True   # the file starts as MCAP
-    damaged: bool = False   # more than a missing tail: see ScanReport.damaged
+    readable: bool = True  # the file starts as MCAP
+    damaged: bool = False  # more than a missing tail: see ScanReport.damaged
 
 
 def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
@@ -831,8 +946,13 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
                 cut = isinstance(err, EndOfFile) or stream.tell() >= scan.size
                 if good_end == 0:
                     scan.readable = False
-                    scan.problems.append("empty file" if scan.size == 0 else
-                                         "truncated header" if cut else _describe(err))
+                    scan.problems.append(
+                        "empty file"
+                        if scan.size == 0
+                        else "truncated header"
+                        if cut
+                        else _describe(err)
+                    )
                 elif not cut:
                     scan.damaged = True
                     scan.problems.append(f"stopped at byte {good_end}: {_describe(err)}")
@@ -847,8 +967,10 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
                 except Exception as err:  # noqa: BLE001 - zstd/lz4/CRC/parse errors alike
                     scan.damaged = True
                     scan.bytes_ignored += end - good_end
-                    scan.problems.append(f"chunk at byte {good_end} ({end - good_end} bytes) "
-                                         f"skipped: {_describe(err)}")
+                    scan.problems.append(
+                        f"chunk at byte {good_end} ({end - good_end} bytes) "
+                        f"skipped: {_describe(err)}"
+                    )
                     inner = []
                 for item in inner:
                     take(item)
@@ -861,8 +983,7 @@ def _scan(path: Path, keep: list[tuple[int, Any]] | None = None) -> _Scan:
     orphans = sum(n for cid, n in scan.counts.items() if cid not in scan.channels)
     if orphans:
         scan.damaged = True
-        scan.problems.append(f"{orphans} messages of channels whose definition was lost "
-                             "ignored")
+        scan.problems.append(f"{orphans} messages of channels whose definition was lost ignored")
     if not scan.finalised and scan.readable and not scan.problems:
         scan.problems.append("no footer: the recorder did not close the file")
     return scan
@@ -891,28 +1012,38 @@ class Recording:
         complete = scan.finalised and not scan.problems and self._summary_agrees(scan)
         messages = sum(n for cid, n in scan.counts.items() if cid in channels)
         spans = [scan.spans[cid] for cid in scan.spans if cid in channels]
-        topics = {channels[cid].topic for cid, n in scan.counts.items()
-                  if cid in channels and n}
+        topics = {channels[cid].topic for cid, n in scan.counts.items() if cid in channels and n}
         self.scan = ScanReport(
-            path=self.path, size_bytes=scan.size, finalised=scan.finalised, complete=complete,
+            path=self.path,
+            size_bytes=scan.size,
+            finalised=scan.finalised,
+            complete=complete,
             damaged=scan.damaged,
-            messages=messages, topics=len(topics),
+            messages=messages,
+            topics=len(topics),
             log_start_ns=min((s[0] for s in spans), default=None),
             log_end_ns=max((s[1] for s in spans), default=None),
-            bytes_ignored=scan.bytes_ignored, problems=tuple(scan.problems))
+            bytes_ignored=scan.bytes_ignored,
+            problems=tuple(scan.problems),
+        )
         if not complete and messages == 0:
-            raise RecordingError(f"{self.path}: no readable message "
-                                 f"({'; '.join(scan.problems)})")
+            raise RecordingError(f"{self.path}: no readable message ({'; '.join(scan.problems)})")
         self._scan = scan
         self.channels: dict[str, ChannelInfo] = {}
         for cid, channel in sorted(channels.items()):
             schema = scan.schemas.get(channel.schema_id)
-            self.channels.setdefault(channel.topic, ChannelInfo(
-                topic=channel.topic, type_name=schema.name if schema else "",
-                message_encoding=channel.message_encoding,
-                schema_encoding=schema.encoding if schema else "",
-                metadata=dict(channel.metadata), count=int(scan.counts.get(cid, 0)),
-                schema_data=bytes(schema.data) if schema else b""))
+            self.channels.setdefault(
+                channel.topic,
+                ChannelInfo(
+                    topic=channel.topic,
+                    type_name=schema.name if schema else "",
+                    message_encoding=channel.message_encoding,
+                    schema_encoding=schema.encoding if schema else "",
+                    metadata=dict(channel.metadata),
+                    count=int(scan.counts.get(cid, 0)),
+                    schema_data=bytes(schema.data) if schema else b"",
+                ),
+            )
 
     def _summary_agrees(self, scan: _Scan) -> bool:
         """The summary parses and counts what the scan read (else the scan's data is used)."""
@@ -925,8 +1056,11 @@ class Recording:
             scan.damaged = True
             scan.problems.append(f"summary unreadable: {_describe(err)}")
             return False
-        if summary is None or summary.statistics is None or \
-                dict(summary.statistics.channel_message_counts) != scan.counts:
+        if (
+            summary is None
+            or summary.statistics is None
+            or dict(summary.statistics.channel_message_counts) != scan.counts
+        ):
             scan.damaged = True
             scan.problems.append("summary missing or inconsistent with the data")
             return False
@@ -943,8 +1077,7 @@ class Recording:
         for _, raw, _ in self._iter(topics):
             yield raw
 
-    def iter_decoded(self, topics: Iterable[str] | None = None
-                     ) -> Iterator[tuple[RawMessage, Any]]:
+    def iter_decoded(self, topics: Iterable[str] | None = None) -> Iterator[tuple[RawMessage, Any]]:
         """``(raw, decoded)`` pairs in log-time order; ``decoded`` is mcap_ros2's dynamic message
         (attribute access like the generated classes; no ROS needed).
 
@@ -962,13 +1095,17 @@ class Recording:
                 decoders[key] = factory.decoder_for(encoding, schema)
             decoder = decoders[key]
             if decoder is None:
-                raise RecordingError(f"{self.path}: {raw.topic}: no decoder for "
-                                     f"{encoding!r} messages of schema {raw.type_name!r}")
+                raise RecordingError(
+                    f"{self.path}: {raw.topic}: no decoder for "
+                    f"{encoding!r} messages of schema {raw.type_name!r}"
+                )
             try:
                 decoded = decoder(raw.data)
             except Exception as err:  # noqa: BLE001 - the CDR decoder's errors on bad data
-                raise RecordingError(f"{self.path}: {raw.topic}: message {raw.sequence} cannot "
-                                     f"be decoded ({_describe(err)})") from None
+                raise RecordingError(
+                    f"{self.path}: {raw.topic}: message {raw.sequence} cannot "
+                    f"be decoded ({_describe(err)})"
+                ) from None
             yield raw, decoded
 
     def _iter(self, topics: Iterable[str] | None) -> Iterator[tuple[Any, RawMessage, str]]:
@@ -985,14 +1122,19 @@ class Recording:
         except OSError as err:
             raise RecordingError(f"{self.path}: cannot be read ({_describe(err)})") from None
         channels, schemas = self._scan.channels, self._scan.schemas
-        kept = [(cid, m) for cid, m in kept if cid in channels
-                and (wanted is None or channels[cid].topic in wanted)]
+        kept = [
+            (cid, m)
+            for cid, m in kept
+            if cid in channels and (wanted is None or channels[cid].topic in wanted)
+        ]
         kept.sort(key=lambda item: item[1].log_time)  # stable: file order among equal times
         for cid, message in kept:
             channel = channels[cid]
-            yield (schemas.get(channel.schema_id),
-                   self._raw(channel, schemas.get(channel.schema_id), message),
-                   channel.message_encoding)
+            yield (
+                schemas.get(channel.schema_id),
+                self._raw(channel, schemas.get(channel.schema_id), message),
+                channel.message_encoding,
+            )
 
     def _iter_indexed(self, wanted: set[str] | None) -> Iterator[tuple[Any, RawMessage, str]]:
         from mcap.reader import make_reader
@@ -1001,7 +1143,8 @@ class Recording:
             with open(self.path, "rb") as stream:
                 reader = make_reader(stream)
                 for schema, channel, message in reader.iter_messages(
-                        None if wanted is None else sorted(wanted), log_time_order=True):
+                    None if wanted is None else sorted(wanted), log_time_order=True
+                ):
                     yield schema, self._raw(channel, schema, message), channel.message_encoding
         except (OSError, ValueError, EOFError) as err:
             raise RecordingError(f"{self.path}: not readable ({_describe(err)})") from None
@@ -1010,9 +1153,14 @@ class Recording:
 
     @staticmethod
     def _raw(channel: Any, schema: Any, message: Any) -> RawMessage:
-        return RawMessage(topic=channel.topic, type_name=schema.name if schema else "",
-                          log_time_ns=message.log_time, publish_time_ns=message.publish_time,
-                          sequence=message.sequence, data=bytes(message.data))
+        return RawMessage(
+            topic=channel.topic,
+            type_name=schema.name if schema else "",
+            log_time_ns=message.log_time,
+            publish_time_ns=message.publish_time,
+            sequence=message.sequence,
+            data=bytes(message.data),
+        )
 
 
 def read_channels(path: str | os.PathLike[str]) -> dict[str, ChannelInfo]:
@@ -1026,15 +1174,17 @@ def message_counts(path: str | os.PathLike[str]) -> dict[str, int]:
     return {topic: info.count for topic, info in read_channels(path).items()}
 
 
-def iter_raw_messages(path: str | os.PathLike[str],
-                      topics: Iterable[str] | None = None) -> Iterator[RawMessage]:
+def iter_raw_messages(
+    path: str | os.PathLike[str], topics: Iterable[str] | None = None
+) -> Iterator[RawMessage]:
     """The recorded messages (all, or of ``topics``) in log-time order, still serialized (see
     :meth:`Recording.iter_raw`)."""
     yield from Recording(path).iter_raw(topics)
 
 
-def iter_decoded_messages(path: str | os.PathLike[str], topics: Iterable[str] | None = None
-                          ) -> Iterator[tuple[RawMessage, Any]]:
+def iter_decoded_messages(
+    path: str | os.PathLike[str], topics: Iterable[str] | None = None
+) -> Iterator[tuple[RawMessage, Any]]:
     """``(raw, decoded)`` pairs in log-time order (see :meth:`Recording.iter_decoded`)."""
     yield from Recording(path).iter_decoded(topics)
 
@@ -1052,8 +1202,13 @@ def default_recovered_path(path: str | os.PathLike[str]) -> Path:
     return path.with_name(path.stem + ".recovered" + (path.suffix or ".mcap"))
 
 
-def recover(source: str | os.PathLike[str], output: str | os.PathLike[str], *,
-            compression: str = "zstd", chunk_size: int = DEFAULT_CHUNK_SIZE) -> ScanReport:
+def recover(
+    source: str | os.PathLike[str],
+    output: str | os.PathLike[str],
+    *,
+    compression: str = "zstd",
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+) -> ScanReport:
     """Rewrite whatever of ``source`` (file or bag directory) is readable as a finalised, indexed
     recording at ``output``: a bag directory (with metadata.yaml) unless ``output`` ends in
     ``.mcap``. Schemas, channel metadata, times and sequence numbers are kept; messages are
@@ -1074,12 +1229,17 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str], *,
     with McapWriter(output, compression=compression, chunk_size=chunk_size, bag=bag) as writer:
         for info in recording.channels.values():
             if info.count:
-                writer.add_topic(info.topic, info.type_name, info.metadata,
-                                 definition=info.schema_data,
-                                 schema_encoding=info.schema_encoding)
+                writer.add_topic(
+                    info.topic,
+                    info.type_name,
+                    info.metadata,
+                    definition=info.schema_data,
+                    schema_encoding=info.schema_encoding,
+                )
         for raw in recording.iter_raw():
-            writer.write(raw.topic, raw.data, raw.log_time_ns, raw.publish_time_ns,
-                         sequence=raw.sequence)
+            writer.write(
+                raw.topic, raw.data, raw.log_time_ns, raw.publish_time_ns, sequence=raw.sequence
+            )
     return recording.scan
 
 
@@ -1095,8 +1255,18 @@ WRENCH_TYPE = "geometry_msgs/msg/WrenchStamped"
 REPORT_TYPE = "auv_dock_msgs/msg/DockingReport"
 POSE_TYPE = "geometry_msgs/msg/PoseWithCovarianceStamped"
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
-_REPORTED_TYPES = frozenset({ODOMETRY_TYPE, TRAJECTORY_TYPE, STATUS_TYPE, NFZ_TYPE, WRENCH_TYPE,
-                             REPORT_TYPE, POSE_TYPE, CLOCK_TYPE})
+_REPORTED_TYPES = frozenset(
+    {
+        ODOMETRY_TYPE,
+        TRAJECTORY_TYPE,
+        STATUS_TYPE,
+        NFZ_TYPE,
+        WRENCH_TYPE,
+        REPORT_TYPE,
+        POSE_TYPE,
+        CLOCK_TYPE,
+    }
+)
 
 
 @dataclass(frozen=True)
@@ -1138,7 +1308,7 @@ class RecordedRun:
     report: dict[str, Any] | None = None
     clock_span_s: tuple[float, float] | None = None
     log_span_s: tuple[float, float] | None = None
-    scan: ScanReport | None = None   # what reading the file found (complete or recovered)
+    scan: ScanReport | None = None  # what reading the file found (complete or recovered)
 
     @property
     def messages(self) -> int:
@@ -1160,7 +1330,8 @@ def _pick_odometry_topic(channels: Mapping[str, str]) -> str | None:
         if named:
             return named[0]
     truth = [t for t in odometry if "truth" in t]
-    return (truth or odometry or [None])[0]
+    candidates = truth or odometry
+    return candidates[0] if candidates else None
 
 
 def load_run(path: str | os.PathLike[str]) -> RecordedRun:
@@ -1182,16 +1353,21 @@ def load_run(path: str | os.PathLike[str]) -> RecordedRun:
     recording = Recording(path)
     channels = recording.channels
     types = {topic: info.type_name for topic, info in channels.items()}
-    run = RecordedRun(path=path, counts={t: info.count for t, info in channels.items()},
-                      scan=recording.scan)
+    run = RecordedRun(
+        path=path, counts={t: info.count for t, info in channels.items()}, scan=recording.scan
+    )
     run.flown_topic = _pick_odometry_topic(types)
     flown_t, flown, thrust_t, thrust, docks, clock = [], [], [], [], [], []
     log_first = log_last = None
     # decode only what the report uses (pure Python CDR); the controller's echo of the plan it
     # flies (controller/active_plan) repeats the planner's trajectories
-    read = [t for t, ty in types.items()
-            if ty in _REPORTED_TYPES and (ty != ODOMETRY_TYPE or t == run.flown_topic)
-            and not t.endswith("/controller/active_plan")]
+    read = [
+        t
+        for t, ty in types.items()
+        if ty in _REPORTED_TYPES
+        and (ty != ODOMETRY_TYPE or t == run.flown_topic)
+        and not t.endswith("/controller/active_plan")
+    ]
     for raw, msg in recording.iter_decoded(read):
         log_first = raw.log_time_ns if log_first is None else log_first
         log_last = raw.log_time_ns
@@ -1202,14 +1378,27 @@ def load_run(path: str | os.PathLike[str]) -> RecordedRun:
             flown.append([eta[0], eta[1], eta[2], eta[5], nu[0], nu[2], nu[5]])
         elif kind == TRAJECTORY_TYPE and msg.points:
             start, t, x, u = conv.msg_to_trajectory(msg)
-            run.plans.append(RecordedPlan(
-                plan_id=int(msg.plan_id), method=str(msg.method), status=int(msg.status),
-                cost=float(msg.cost), t=start + t, states=x, controls=u))
+            run.plans.append(
+                RecordedPlan(
+                    plan_id=int(msg.plan_id),
+                    method=str(msg.method),
+                    status=int(msg.status),
+                    cost=float(msg.cost),
+                    t=start + t,
+                    states=x,
+                    controls=u,
+                )
+            )
         elif kind == STATUS_TYPE:
-            run.statuses.append({
-                "plan_id": int(msg.plan_id), "accepted": bool(msg.accepted),
-                "reason": str(msg.reason), "solve_time_s": float(msg.solve_time_s),
-                "fallback_in_use": bool(msg.fallback_in_use)})
+            run.statuses.append(
+                {
+                    "plan_id": int(msg.plan_id),
+                    "accepted": bool(msg.accepted),
+                    "reason": str(msg.reason),
+                    "solve_time_s": float(msg.solve_time_s),
+                    "fallback_in_use": bool(msg.fallback_in_use),
+                }
+            )
         elif kind == WRENCH_TYPE:
             thrust_t.append(_stamp_s(msg.header.stamp))
             thrust.append(conv.wrench_to_thrust(msg))
@@ -1255,22 +1444,34 @@ def docking_report_fields(msg: Any) -> dict[str, Any]:
         "docked": bool(msg.success),
         "arrived": get("arrived", bool),
         "message": get("message", str),
-        "errors": {"position_m": msg.position_error_m, "heading_deg": deg(msg.heading_error_rad),
-                   "surge_m_s": msg.surge_error_m_s, "heave_m_s": msg.heave_error_m_s,
-                   "yaw_rate_deg_s": deg(msg.yaw_rate_error_rad_s)},
-        "tolerances": {"position_m": msg.position_tolerance_m,
-                       "heading_deg": deg(msg.heading_tolerance_rad),
-                       "surge_m_s": msg.surge_tolerance_m_s,
-                       "heave_m_s": msg.heave_tolerance_m_s,
-                       "yaw_rate_deg_s": deg(msg.yaw_rate_tolerance_rad_s)},
-        "within_tolerances": {"position_m": bool(msg.position_ok),
-                              "heading_deg": bool(msg.heading_ok),
-                              "surge_m_s": bool(msg.surge_ok), "heave_m_s": bool(msg.heave_ok),
-                              "yaw_rate_deg_s": bool(msg.yaw_rate_ok)},
-        "capture": {"captured": get("captured", bool), "radial_m": get("capture_radial_m"),
-                    "approach_deg": get("approach_angle_rad", scale=deg),
-                    "mouth_radius_m": get("mouth_radius_m"),
-                    "approach_tolerance_deg": get("approach_tolerance_rad", scale=deg)},
+        "errors": {
+            "position_m": msg.position_error_m,
+            "heading_deg": deg(msg.heading_error_rad),
+            "surge_m_s": msg.surge_error_m_s,
+            "heave_m_s": msg.heave_error_m_s,
+            "yaw_rate_deg_s": deg(msg.yaw_rate_error_rad_s),
+        },
+        "tolerances": {
+            "position_m": msg.position_tolerance_m,
+            "heading_deg": deg(msg.heading_tolerance_rad),
+            "surge_m_s": msg.surge_tolerance_m_s,
+            "heave_m_s": msg.heave_tolerance_m_s,
+            "yaw_rate_deg_s": deg(msg.yaw_rate_tolerance_rad_s),
+        },
+        "within_tolerances": {
+            "position_m": bool(msg.position_ok),
+            "heading_deg": bool(msg.heading_ok),
+            "surge_m_s": bool(msg.surge_ok),
+            "heave_m_s": bool(msg.heave_ok),
+            "yaw_rate_deg_s": bool(msg.yaw_rate_ok),
+        },
+        "capture": {
+            "captured": get("captured", bool),
+            "radial_m": get("capture_radial_m"),
+            "approach_deg": get("approach_angle_rad", scale=deg),
+            "mouth_radius_m": get("mouth_radius_m"),
+            "approach_tolerance_deg": get("approach_tolerance_rad", scale=deg),
+        },
         "nfz": {"min_clearance_m": get("nfz_min_clearance_m")},
         "stamp_s": _stamp_s(msg.header.stamp),
     }
@@ -1294,35 +1495,73 @@ def summarise(run: RecordedRun, report: Mapping[str, Any] | None = None) -> dict
     return {
         "docked": bool(report and report["docked"]),
         "arrived": report.get("arrived") if report else None,
-        "message": ((report.get("message") or "docking report recorded") if report else
-                    "no DockingReport in the recording (mission unfinished)"),
+        "message": (
+            (report.get("message") or "docking report recorded")
+            if report
+            else "no DockingReport in the recording (mission unfinished)"
+        ),
         "errors": _finite(report["errors"]) if report else None,
         "tolerances": _finite(report["tolerances"]) if report else None,
         "within_tolerances": report["within_tolerances"] if report else None,
         "capture": _finite(report["capture"]) if report else None,
         "nfz": _finite(report["nfz"]) if report else None,
-        "plans": {"count": len(run.statuses), "accepted": accepted,
-                  "rejected": len(run.statuses) - accepted,
-                  "trajectories": len(run.plans)},
+        "plans": {
+            "count": len(run.statuses),
+            "accepted": accepted,
+            "rejected": len(run.statuses) - accepted,
+            "trajectories": len(run.plans),
+        },
         "sim_time_s": None if span is None else span[1] - span[0],
-        "mcap": {"path": str(run.path), "messages": run.messages, "topics": dict(run.counts),
-                 "complete": run.scan is None or run.scan.complete,
-                 "recovery": None if run.scan is None or run.scan.complete
-                 else run.scan.describe()},
+        "mcap": {
+            "path": str(run.path),
+            "messages": run.messages,
+            "topics": dict(run.counts),
+            "complete": run.scan is None or run.scan.complete,
+            "recovery": None if run.scan is None or run.scan.complete else run.scan.describe(),
+        },
     }
 
 
 def _finite(values: Mapping[str, Any]) -> dict[str, Any]:
     """JSON-ready: non-finite numbers as None (booleans, strings and None as they are)."""
-    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-            for k, v in values.items()}
+    return {
+        k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in values.items()
+    }
 
 
 __all__ = [
-    "BAG_METADATA_FILE", "COMPRESSIONS", "ChannelInfo", "McapWriter", "MessageDefinitionError",
-    "QOS_KEY", "RawMessage", "RecordedPlan", "RecordedRun", "Recording", "RecordingError",
-    "ROSBAG2_VERSION", "ScanReport", "TYPE_HASH_KEY", "bag_metadata", "default_recovered_path",
-    "definition_file", "docking_report_fields", "dump_qos_profiles", "full_type_name",
-    "import_message_type", "interface_prefixes", "iter_decoded_messages", "iter_raw_messages",
-    "load_run", "mcap_file_of", "message_counts", "message_definition", "parse_qos_profiles",
-    "qos_profile", "read_channels", "recover", "split_type_name", "summarise"]
+    "BAG_METADATA_FILE",
+    "COMPRESSIONS",
+    "ChannelInfo",
+    "McapWriter",
+    "MessageDefinitionError",
+    "QOS_KEY",
+    "RawMessage",
+    "RecordedPlan",
+    "RecordedRun",
+    "Recording",
+    "RecordingError",
+    "ROSBAG2_VERSION",
+    "ScanReport",
+    "TYPE_HASH_KEY",
+    "bag_metadata",
+    "default_recovered_path",
+    "definition_file",
+    "docking_report_fields",
+    "dump_qos_profiles",
+    "full_type_name",
+    "import_message_type",
+    "interface_prefixes",
+    "iter_decoded_messages",
+    "iter_raw_messages",
+    "load_run",
+    "mcap_file_of",
+    "message_counts",
+    "message_definition",
+    "parse_qos_profiles",
+    "qos_profile",
+    "read_channels",
+    "recover",
+    "split_type_name",
+    "summarise",
+]

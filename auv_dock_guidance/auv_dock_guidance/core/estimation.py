@@ -150,12 +150,18 @@ REJECTION_CATEGORIES = (PLAUSIBILITY, STALE, OUT_OF_ORDER, NO_NAVIGATION, GATE)
 def line_of_sight_body(azimuth_rad: float, elevation_rad: float) -> Array:
     """Unit line of sight d_b in {b} (FRD) of a bearing pair (module docstring), shape (3,)."""
     ce = math.cos(elevation_rad)
-    return np.array([ce * math.cos(azimuth_rad), ce * math.sin(azimuth_rad),
-                     math.sin(elevation_rad)])
+    return np.array(
+        [ce * math.cos(azimuth_rad), ce * math.sin(azimuth_rad), math.sin(elevation_rad)]
+    )
 
 
-def fix_to_position(vehicle_position: Array, attitude: Array, slant_range_m: float,
-                    azimuth_rad: float, elevation_rad: float) -> Array:
+def fix_to_position(
+    vehicle_position: Array,
+    attitude: Array,
+    slant_range_m: float,
+    azimuth_rad: float,
+    elevation_rad: float,
+) -> Array:
     """Transponder position in {n}: p + rho R_b^n(attitude) d_b (module docstring).
 
     Parameters
@@ -169,12 +175,14 @@ def fix_to_position(vehicle_position: Array, attitude: Array, slant_range_m: flo
     (3,) position in {n} (m).
     """
     rot = rotation_body_to_ned(*(float(a) for a in attitude))
-    return (np.asarray(vehicle_position, dtype=float)
-            + slant_range_m * rot @ line_of_sight_body(azimuth_rad, elevation_rad))
+    return np.asarray(vehicle_position, dtype=float) + slant_range_m * rot @ line_of_sight_body(
+        azimuth_rad, elevation_rad
+    )
 
 
-def position_to_fix(vehicle_position: Array, attitude: Array,
-                    target: Array) -> tuple[float, float, float]:
+def position_to_fix(
+    vehicle_position: Array, attitude: Array, target: Array
+) -> tuple[float, float, float]:
     """Forward model of :func:`fix_to_position`: (slant range (m), azimuth (rad, in (-pi, pi]),
     elevation (rad, in [-pi/2, pi/2])) of ``target`` (3,) in {n} seen from the vehicle."""
     rot = rotation_body_to_ned(*(float(a) for a in attitude))
@@ -190,8 +198,12 @@ def relative_sigma(range_m: float, coefficient: float = THESIS_NOISE_COEFFICIENT
     return coefficient * range_m * range_m
 
 
-def fix_covariance(position: Array, range_m: float, coefficient: float = THESIS_NOISE_COEFFICIENT,
-                   min_sigma_m: float = 0.0) -> Array:
+def fix_covariance(
+    position: Array,
+    range_m: float,
+    coefficient: float = THESIS_NOISE_COEFFICIENT,
+    min_sigma_m: float = 0.0,
+) -> Array:
     """Position covariance (3, 3) of a fix by (5-35): diag((p_i sigma(D_r))^2), each standard
     deviation floored at ``min_sigma_m`` (m)."""
     sigma = relative_sigma(range_m, coefficient)
@@ -199,22 +211,33 @@ def fix_covariance(position: Array, range_m: float, coefficient: float = THESIS_
     return np.diag(std * std)
 
 
-def range_bearing_covariance(attitude: Array, slant_range_m: float, azimuth_rad: float,
-                             elevation_rad: float, range_std_m: float, bearing_std_rad: float,
-                             min_sigma_m: float = 0.0) -> Array:
+def range_bearing_covariance(
+    attitude: Array,
+    slant_range_m: float,
+    azimuth_rad: float,
+    elevation_rad: float,
+    range_std_m: float,
+    bearing_std_rad: float,
+    min_sigma_m: float = 0.0,
+) -> Array:
     """Position covariance (3, 3) in {n} of a fix with independent range and bearing errors
     (module docstring), each axis's variance raised to at least ``min_sigma_m``^2 (a diagonal
     PSD addition, so the result stays a covariance)."""
     ca, sa = math.cos(azimuth_rad), math.sin(azimuth_rad)
     ce, se = math.cos(elevation_rad), math.sin(elevation_rad)
     rho = slant_range_m
-    jac_b = np.array([[ce * ca, -rho * ce * sa, -rho * se * ca],
-                      [ce * sa, rho * ce * ca, -rho * se * sa],
-                      [se, 0.0, rho * ce]])
+    jac_b = np.array(
+        [
+            [ce * ca, -rho * ce * sa, -rho * se * ca],
+            [ce * sa, rho * ce * ca, -rho * se * sa],
+            [se, 0.0, rho * ce],
+        ]
+    )
     jac = rotation_body_to_ned(*(float(a) for a in attitude)) @ jac_b
-    cov = jac @ np.diag([range_std_m ** 2, bearing_std_rad ** 2, bearing_std_rad ** 2]) @ jac.T
+    cov: Array = jac @ np.diag([range_std_m**2, bearing_std_rad**2, bearing_std_rad**2]) @ jac.T
     cov = 0.5 * (cov + cov.T)
-    return cov + np.diag(np.maximum(min_sigma_m ** 2 - np.diag(cov), 0.0))
+    floor: Array = np.diag(np.maximum(min_sigma_m**2 - np.diag(cov), 0.0))
+    return cov + floor
 
 
 # --------------------------------------------------------------------------------------------------
@@ -277,8 +300,9 @@ class NavigationHistory:
         """Add the newest pose (stamps must increase; the caller resets on a clock jump)."""
         poses = self._poses
         if poses and pose.stamp_s <= poses[-1].stamp_s:
-            raise ValueError(f"navigation stamp {pose.stamp_s:.6f} s not after "
-                             f"{poses[-1].stamp_s:.6f} s")
+            raise ValueError(
+                f"navigation stamp {pose.stamp_s:.6f} s not after {poses[-1].stamp_s:.6f} s"
+            )
         poses.append(pose)
         while poses[0].stamp_s < pose.stamp_s - self.span_s:
             poses.popleft()
@@ -306,8 +330,9 @@ class EstimatorSettings:
     """Settings of :class:`DockEstimator` (``config/nodes/dock_estimator.yaml``). SI units."""
 
     noise_model: NoiseModel = "thesis"
-    noise_coefficient: float = field(default=THESIS_NOISE_COEFFICIENT,
-                                     metadata=NOISE_COEFFICIENT_1_M2("positive"))
+    noise_coefficient: float = field(
+        default=THESIS_NOISE_COEFFICIENT, metadata=NOISE_COEFFICIENT_1_M2("positive")
+    )
     range_sigma_fraction: float = field(default=0.001, metadata={"gt": 0.0, "max": 1.0})
     bearing_sigma_deg: float = field(default=0.5, metadata=ANGLE_DEG("positive", max=90.0))
     min_sigma_m: float = field(default=0.02, metadata=DISTANCE_M("positive"))
@@ -335,9 +360,9 @@ class EstimatorStats:
     """Counters of a :class:`DockEstimator` (a snapshot, e.g. for diagnostics). Every processed
     fix is in exactly one of ``accepted``, ``held`` and the ``rejected_*`` counters."""
 
-    accepted: int = 0                # changed the estimate (first fix, lock and relock included)
-    held: int = 0                    # held for the lock before the first estimate
-    relocks: int = 0                 # re-initialisations on consistent gate-rejected fixes
+    accepted: int = 0  # changed the estimate (first fix, lock and relock included)
+    held: int = 0  # held for the lock before the first estimate
+    relocks: int = 0  # re-initialisations on consistent gate-rejected fixes
     rejected_plausibility: int = 0
     rejected_stale: int = 0
     rejected_out_of_order: int = 0
@@ -347,8 +372,13 @@ class EstimatorStats:
     @property
     def rejected(self) -> int:
         """All rejected fixes."""
-        return (self.rejected_plausibility + self.rejected_stale + self.rejected_out_of_order
-                + self.rejected_no_navigation + self.rejected_gate)
+        return (
+            self.rejected_plausibility
+            + self.rejected_stale
+            + self.rejected_out_of_order
+            + self.rejected_no_navigation
+            + self.rejected_gate
+        )
 
     @property
     def processed(self) -> int:
@@ -397,7 +427,7 @@ def _kalman_step(x: Array, p: Array, z: Array, r: Array) -> tuple[Array, Array, 
     innovation = z - x
     s_mat = p + r
     d2 = float(innovation @ np.linalg.solve(s_mat, innovation))
-    gain = np.linalg.solve(s_mat, p).T          # P S^-1 (P, S symmetric)
+    gain = np.linalg.solve(s_mat, p).T  # P S^-1 (P, S symmetric)
     ikh = np.eye(3) - gain
     return x + gain @ innovation, ikh @ p @ ikh.T + gain @ r @ gain.T, d2
 
@@ -409,8 +439,9 @@ def _fuse(run: list[_Candidate], process_noise_m2_s: float) -> tuple[Array, Arra
     x, p, t = ordered[0].position, ordered[0].covariance, ordered[0].stamp_s
     nis = 0.0
     for c in ordered[1:]:
-        x, p, d2 = _kalman_step(x, p + np.eye(3) * process_noise_m2_s * (c.stamp_s - t),
-                                c.position, c.covariance)
+        x, p, d2 = _kalman_step(
+            x, p + np.eye(3) * process_noise_m2_s * (c.stamp_s - t), c.position, c.covariance
+        )
         nis += d2
         t = c.stamp_s
     return x, p, t, nis
@@ -444,11 +475,12 @@ class DockEstimator:
         # threshold of a run of n candidates at index n - 1 (3 (n - 1) DoF; one fix always fits)
         self._consistency = [math.inf] + [
             float(chi2.ppf(settings.gate_probability, df=3 * k))
-            for k in range(1, max(settings.lock_fixes, settings.relock_after))]
+            for k in range(1, max(settings.lock_fixes, settings.relock_after))
+        ]
         self._x: Array | None = None
         self._p: Array | None = None
-        self._t: float | None = None          # time of the estimate (last accepted fix)
-        self._run: list[_Candidate] = []      # mutually consistent lock / relock candidates
+        self._t: float | None = None  # time of the estimate (last accepted fix)
+        self._run: list[_Candidate] = []  # mutually consistent lock / relock candidates
         self._counts = dict.fromkeys((ACCEPTED, HELD, *REJECTION_CATEGORIES), 0)
         self._relocks = 0
         if prior_position is not None and settings.prior_sigma_m > 0.0:
@@ -456,7 +488,7 @@ class DockEstimator:
             if not np.all(np.isfinite(prior)):
                 raise ValueError(f"non-finite prior position {prior_position!r}")
             self._x = prior.copy()
-            self._p = np.eye(3) * settings.prior_sigma_m ** 2
+            self._p = np.eye(3) * settings.prior_sigma_m**2
 
     @property
     def gate(self) -> float:
@@ -467,10 +499,16 @@ class DockEstimator:
     def stats(self) -> EstimatorStats:
         """Snapshot of the counters."""
         c = self._counts
-        return EstimatorStats(accepted=c[ACCEPTED], held=c[HELD], relocks=self._relocks,
-                              rejected_plausibility=c[PLAUSIBILITY], rejected_stale=c[STALE],
-                              rejected_out_of_order=c[OUT_OF_ORDER],
-                              rejected_no_navigation=c[NO_NAVIGATION], rejected_gate=c[GATE])
+        return EstimatorStats(
+            accepted=c[ACCEPTED],
+            held=c[HELD],
+            relocks=self._relocks,
+            rejected_plausibility=c[PLAUSIBILITY],
+            rejected_stale=c[STALE],
+            rejected_out_of_order=c[OUT_OF_ORDER],
+            rejected_no_navigation=c[NO_NAVIGATION],
+            rejected_gate=c[GATE],
+        )
 
     @property
     def accepted(self) -> int:
@@ -514,14 +552,20 @@ class DockEstimator:
         (5-35) or range + bearing by ``settings.noise_model`` (module docstring)."""
         s = self.settings
         if s.noise_model == "range_bearing":
-            return range_bearing_covariance(attitude, fix.slant_range_m, fix.azimuth_rad,
-                                            fix.elevation_rad,
-                                            s.range_sigma_fraction * fix.slant_range_m,
-                                            math.radians(s.bearing_sigma_deg), s.min_sigma_m)
+            return range_bearing_covariance(
+                attitude,
+                fix.slant_range_m,
+                fix.azimuth_rad,
+                fix.elevation_rad,
+                s.range_sigma_fraction * fix.slant_range_m,
+                math.radians(s.bearing_sigma_deg),
+                s.min_sigma_m,
+            )
         return fix_covariance(position, fix.slant_range_m, s.noise_coefficient, s.min_sigma_m)
 
-    def update(self, fix: UsblMeasurement, navigation: NavigationPose | None,
-               now_s: float) -> EstimateUpdate:
+    def update(
+        self, fix: UsblMeasurement, navigation: NavigationPose | None, now_s: float
+    ) -> EstimateUpdate:
         """Process one fix with the navigation pose closest to its stamp, at time ``now_s`` (s).
 
         Returns
@@ -534,48 +578,95 @@ class DockEstimator:
         s = self.settings
         values = (fix.stamp_s, fix.slant_range_m, fix.azimuth_rad, fix.elevation_rad)
         if not all(math.isfinite(v) for v in values):
-            return self._reject(PLAUSIBILITY, "non-finite fix (stamp, range, azimuth, elevation) "
-                                f"= {values}", nan3, nan33)
+            return self._reject(
+                PLAUSIBILITY,
+                f"non-finite fix (stamp, range, azimuth, elevation) = {values}",
+                nan3,
+                nan33,
+            )
         if not s.min_range_m <= fix.slant_range_m <= s.max_range_m:
-            return self._reject(PLAUSIBILITY, f"range {fix.slant_range_m:.3f} m outside "
-                                f"[{s.min_range_m:g}, {s.max_range_m:g}] m", nan3, nan33)
-        for name, angle, limit, window in (("azimuth", fix.azimuth_rad, math.pi, "[-pi, pi]"),
-                                           ("elevation", fix.elevation_rad, 0.5 * math.pi,
-                                            "[-pi/2, pi/2]")):
+            return self._reject(
+                PLAUSIBILITY,
+                f"range {fix.slant_range_m:.3f} m outside [{s.min_range_m:g}, {s.max_range_m:g}] m",
+                nan3,
+                nan33,
+            )
+        for name, angle, limit, window in (
+            ("azimuth", fix.azimuth_rad, math.pi, "[-pi, pi]"),
+            ("elevation", fix.elevation_rad, 0.5 * math.pi, "[-pi/2, pi/2]"),
+        ):
             if abs(angle) > limit + ANGLE_SLACK_RAD:
-                return self._reject(PLAUSIBILITY, f"{name} {angle:.6g} rad outside {window}: a "
-                                    "corrupt fix (bearings are not wrapped)", nan3, nan33)
+                return self._reject(
+                    PLAUSIBILITY,
+                    f"{name} {angle:.6g} rad outside {window}: a "
+                    "corrupt fix (bearings are not wrapped)",
+                    nan3,
+                    nan33,
+                )
         for name, std, limit, unit in (
-                ("range", fix.range_noise_std_m, s.max_range_noise_std_m, "m"),
-                ("bearing", fix.bearing_noise_std_rad, math.radians(s.max_bearing_noise_std_deg),
-                 "rad")):
+            ("range", fix.range_noise_std_m, s.max_range_noise_std_m, "m"),
+            (
+                "bearing",
+                fix.bearing_noise_std_rad,
+                math.radians(s.max_bearing_noise_std_deg),
+                "rad",
+            ),
+        ):
             if std is not None and not 0.0 <= std <= limit:  # NaN fails too
-                return self._reject(PLAUSIBILITY, f"reported {name} noise std {std:.6g} {unit} "
-                                    f"outside [0, {limit:.6g}] {unit}", nan3, nan33)
+                return self._reject(
+                    PLAUSIBILITY,
+                    f"reported {name} noise std {std:.6g} {unit} outside [0, {limit:.6g}] {unit}",
+                    nan3,
+                    nan33,
+                )
         age = now_s - fix.stamp_s
         if age > s.max_fix_age_s:
-            return self._reject(STALE, f"stale fix: {age:.3f} s old > {s.max_fix_age_s:g} s",
-                                nan3, nan33)
+            return self._reject(
+                STALE, f"stale fix: {age:.3f} s old > {s.max_fix_age_s:g} s", nan3, nan33
+            )
         if self._t is not None and fix.stamp_s <= self._t:
-            return self._reject(OUT_OF_ORDER, f"out-of-order stamp: {fix.stamp_s:.3f} s is not "
-                                f"after the last accepted fix at {self._t:.3f} s", nan3, nan33)
+            return self._reject(
+                OUT_OF_ORDER,
+                f"out-of-order stamp: {fix.stamp_s:.3f} s is not "
+                f"after the last accepted fix at {self._t:.3f} s",
+                nan3,
+                nan33,
+            )
         if navigation is None:
             return self._reject(NO_NAVIGATION, "no navigation state yet", nan3, nan33)
-        nav_values = (navigation.stamp_s, *np.ravel(navigation.position),
-                      *np.ravel(navigation.attitude))
+        nav_values = (
+            navigation.stamp_s,
+            *np.ravel(navigation.position),
+            *np.ravel(navigation.attitude),
+        )
         if not all(math.isfinite(float(v)) for v in nav_values):
             return self._reject(NO_NAVIGATION, "non-finite navigation state", nan3, nan33)
         lag = abs(fix.stamp_s - navigation.stamp_s)
         if lag > s.max_navigation_lag_s:
-            return self._reject(NO_NAVIGATION, "no navigation state at the fix time (nearest "
-                                f"{lag:.3f} s away > {s.max_navigation_lag_s:g} s)", nan3, nan33)
+            return self._reject(
+                NO_NAVIGATION,
+                "no navigation state at the fix time (nearest "
+                f"{lag:.3f} s away > {s.max_navigation_lag_s:g} s)",
+                nan3,
+                nan33,
+            )
 
-        z = fix_to_position(navigation.position, navigation.attitude, fix.slant_range_m,
-                            fix.azimuth_rad, fix.elevation_rad)
+        z = fix_to_position(
+            navigation.position,
+            navigation.attitude,
+            fix.slant_range_m,
+            fix.azimuth_rad,
+            fix.elevation_rad,
+        )
         r = self.fix_covariance(navigation.attitude, fix, z)
         if not s.min_station_depth_m <= z[2] <= s.max_station_depth_m:
-            return self._reject(PLAUSIBILITY, f"station depth {z[2]:.2f} m outside "
-                                f"[{s.min_station_depth_m:g}, {s.max_station_depth_m:g}] m", z, r)
+            return self._reject(
+                PLAUSIBILITY,
+                f"station depth {z[2]:.2f} m outside "
+                f"[{s.min_station_depth_m:g}, {s.max_station_depth_m:g}] m",
+                z,
+                r,
+            )
         candidate = _Candidate(fix.stamp_s, z, r)
         if self._x is None or self._p is None:
             return self._lock(candidate)
@@ -606,8 +697,7 @@ class DockEstimator:
         self._counts[ACCEPTED] += 1
 
     def _consensus(self, n: int, chi_square: float) -> str:
-        return (f"chi-square {chi_square:.2f} <= {self._consistency[n - 1]:.2f}, "
-                f"{3 * (n - 1)} DoF")
+        return f"chi-square {chi_square:.2f} <= {self._consistency[n - 1]:.2f}, {3 * (n - 1)} DoF"
 
     def _lock(self, candidate: _Candidate) -> EstimateUpdate:
         """No estimate yet: hold the fix, or initialise on ``lock_fixes`` consistent ones."""
@@ -617,12 +707,21 @@ class DockEstimator:
         z, r = candidate.position, candidate.covariance
         if n < need:
             self._counts[HELD] += 1
-            return EstimateUpdate(False, f"held for the lock: {n} of {need} mutually consistent "
-                                  "fixes", z, r, math.nan, HELD)
+            return EstimateUpdate(
+                False,
+                f"held for the lock: {n} of {need} mutually consistent fixes",
+                z,
+                r,
+                math.nan,
+                HELD,
+            )
         self._take_run(fused)
-        reason = ("accepted (first fix)" if need == 1 else
-                  f"accepted (locked on {n} mutually consistent fixes: "
-                  f"{self._consensus(n, fused[3])})")
+        reason = (
+            "accepted (first fix)"
+            if need == 1
+            else f"accepted (locked on {n} mutually consistent fixes: "
+            f"{self._consensus(n, fused[3])})"
+        )
         return EstimateUpdate(True, reason, z, r, math.nan, ACCEPTED)
 
     def _gate_reject(self, candidate: _Candidate, d2: float) -> EstimateUpdate:
@@ -630,23 +729,34 @@ class DockEstimator:
         mutually consistent ones, on which the filter re-initialises."""
         s = self.settings
         z, r = candidate.position, candidate.covariance
-        why = (f"outlier: Mahalanobis d^2 = {d2:.2f} > {self._gate:.2f} "
-               f"(chi-square 3 DoF, p = {s.gate_probability:g})")
+        why = (
+            f"outlier: Mahalanobis d^2 = {d2:.2f} > {self._gate:.2f} "
+            f"(chi-square 3 DoF, p = {s.gate_probability:g})"
+        )
         if s.relock_after == 0:
             return self._reject(GATE, why, z, r, d2)
         fused = self._extend_run(candidate)
         n = len(self._run)
         if n < s.relock_after:
-            return self._reject(GATE, f"{why}; {n} of {s.relock_after} mutually consistent for "
-                                "a relock", z, r, d2)
+            return self._reject(
+                GATE, f"{why}; {n} of {s.relock_after} mutually consistent for a relock", z, r, d2
+            )
         self._take_run(fused)
         self._relocks += 1
-        return EstimateUpdate(True, f"accepted: relock {self._relocks} on the last {n} fixes, "
-                              f"rejected by the gate (this one: d^2 = {d2:.2f} > "
-                              f"{self._gate:.2f}) but mutually consistent "
-                              f"({self._consensus(n, fused[3])})", z, r, d2, ACCEPTED)
+        return EstimateUpdate(
+            True,
+            f"accepted: relock {self._relocks} on the last {n} fixes, "
+            f"rejected by the gate (this one: d^2 = {d2:.2f} > "
+            f"{self._gate:.2f}) but mutually consistent "
+            f"({self._consensus(n, fused[3])})",
+            z,
+            r,
+            d2,
+            ACCEPTED,
+        )
 
-    def _reject(self, category: str, reason: str, z: Array, r: Array,
-                d2: float = math.nan) -> EstimateUpdate:
+    def _reject(
+        self, category: str, reason: str, z: Array, r: Array, d2: float = math.nan
+    ) -> EstimateUpdate:
         self._counts[category] += 1
         return EstimateUpdate(False, reason, z, r, d2, category)

@@ -8,10 +8,11 @@ has moved from the one the active plan aims at by more than ``dock_change_thresh
 than ``dock_change_sigmas`` of its own uncertainty (the Mahalanobis distance with the estimate's
 covariance), or when its largest standard deviation has shrunk to ``sigma_shrink_ratio`` of that
 of the planned-for estimate (the plan's aim is then known much better). An estimate older than
-``max_estimate_age_s`` is never planned on. ``min_replan_interval_s`` limits the rate. On a flag: X0 <- the current navigation state,
-U0 <- the last thrust command (clipped into the planner's bounds, which the start acceleration
-(5-5) must respect; the first plan, made before any plan was flown, starts from the equilibrium
-thrust of the current velocities, as the thesis's missions do), Xf <- the latest station estimate, the remaining time to the fixed arrival
+``max_estimate_age_s`` is never planned on. ``min_replan_interval_s`` limits the rate. On a flag:
+X0 <- the current navigation state, U0 <- the last thrust command (clipped into the planner's
+bounds, which the start acceleration (5-5) must respect; the first plan, made before any plan was
+flown, starts from the equilibrium thrust of the current velocities, as the thesis's missions do),
+Xf <- the latest station estimate, the remaining time to the fixed arrival
 time, and the previous solution as the warm start. The new plan is accepted only if the solver
 succeeded and an independent check passes (bounds and no-fly zones on a dense grid, start and end
 states against X0 and Xf); otherwise it is tried again with a later arrival (a choice beyond the
@@ -61,8 +62,16 @@ from .result import Sampler, TrajectoryResult
 
 Array = NDArray[np.float64]
 
-__all__ = ["HOMING", "TERMINAL", "Plan", "PlanOutcome", "Replanner", "ReplannerSettings",
-           "node_sampler", "replanner_for"]
+__all__ = [
+    "HOMING",
+    "TERMINAL",
+    "Plan",
+    "PlanOutcome",
+    "Replanner",
+    "ReplannerSettings",
+    "node_sampler",
+    "replanner_for",
+]
 
 #: Phases of the guidance (module docstring).
 HOMING = "homing"
@@ -118,8 +127,9 @@ class ReplannerSettings:
     @classmethod
     def load(cls, config_dir: Path | None = None) -> ReplannerSettings:
         directory = Path(config_dir) if config_dir is not None else default_config_dir()
-        return load_settings(cls, directory / "nodes" / "idvd_planner.yaml",
-                             "idvd_planner.ros__parameters")
+        return load_settings(
+            cls, directory / "nodes" / "idvd_planner.yaml", "idvd_planner.ros__parameters"
+        )
 
 
 @dataclass(frozen=True)
@@ -131,17 +141,26 @@ class Plan:
     problem: DockingProblem
     result: TrajectoryResult
 
+    @property
+    def sampler(self) -> Sampler:
+        """The result's sampler: every plan has one (the generators give their own, resumed and
+        re-anchored plans a :func:`node_sampler`)."""
+        sample = self.result.sample
+        if sample is None:
+            raise RuntimeError(f"plan {self.plan_id}'s trajectory has no sampler")
+        return sample
+
     def reference(self, step_s: float) -> tuple[Array, Array, Array]:
         """The plan as the controller receives it: times (K,) from ``t0`` every ``step_s`` and
         at tf, states (K, 7) and thrusts (K, 3) there (the ReferenceTrajectory's samples)."""
         t = np.append(np.arange(0.0, self.result.tf, step_s), self.result.tf)
-        x, u = self.result.sample(t)
+        x, u = self.sampler(t)
         return t, x, u
 
     def sample(self, t: float) -> tuple[Array, Array]:
         """Planned state (7,) and thrust (3,) at mission time t (held at the ends)."""
         tau = float(np.clip(t - self.t0, 0.0, self.result.tf))
-        x, u = self.result.sample(np.array([tau]))
+        x, u = self.sampler(np.array([tau]))
         return x[0], u[0]
 
 
@@ -156,7 +175,7 @@ class PlanOutcome:
     result: TrajectoryResult
     t0: float
     solve_time_s: float  # the generator's solves (all arrival times tried)
-    latency_s: float     # trigger handled -> decision (solve + acceptance check)
+    latency_s: float  # trigger handled -> decision (solve + acceptance check)
     phase: str = HOMING  # HOMING: a solve; TERMINAL: a re-anchored final leg
 
 
@@ -165,8 +184,13 @@ class Replanner:
     does it. ``base`` holds everything that does not change online (vehicle, current, bounds,
     zones, objective); ``arrival_time_s`` is the mission time of arrival (None: free)."""
 
-    def __init__(self, base: DockingProblem, generator: Generator, settings: ReplannerSettings,
-                 arrival_time_s: float | None) -> None:
+    def __init__(
+        self,
+        base: DockingProblem,
+        generator: Generator,
+        settings: ReplannerSettings,
+        arrival_time_s: float | None,
+    ) -> None:
         self.base = base
         self.generator = generator
         self.settings = settings
@@ -176,15 +200,21 @@ class Replanner:
         self.dock_covariance: Array | None = None
         self.dock_stamp_s: float | None = None
         self.dock_heading_rad: float = base.arrival_heading_rad
-        self._aimed: tuple[Array, float] | None = None   # estimate of the active plan, its sigma
+        self._aimed: tuple[Array, float] | None = None  # estimate of the active plan, its sigma
         self.outcomes: list[PlanOutcome] = []
         self._flag: str | None = None
         self._last_attempt_t = -math.inf
         self._next_id = 1
 
     # -- triggers ------------------------------------------------------------------------------
-    def update_dock(self, position: Array, arrival_heading_rad: float | None = None, *,
-                    covariance: Array | None = None, stamp_s: float | None = None) -> bool:
+    def update_dock(
+        self,
+        position: Array,
+        arrival_heading_rad: float | None = None,
+        *,
+        covariance: Array | None = None,
+        stamp_s: float | None = None,
+    ) -> bool:
         """A new station estimate (with its covariance (3, 3) and time, when known); raises the
         flag if it differs enough from the estimate the active plan aims at (module docstring)
         or is the first. Returns whether it does."""
@@ -208,16 +238,21 @@ class Replanner:
     def _estimate_change(self, position: Array, covariance: Array | None) -> str | None:
         """Why the estimate ``position`` should be planned for (None: it need not)."""
         s = self.settings
-        reference = self._aimed[0] if self._aimed is not None and self.active is not None \
+        reference = (
+            self._aimed[0]
+            if self._aimed is not None and self.active is not None
             else self.dock_position
+        )
         if reference is None:
             return "new station estimate"
         offset = position - reference
         if covariance is not None and s.sigma_shrink_ratio > 0.0 and self._aimed is not None:
             sigma = _largest_sigma(covariance)
             if sigma <= s.sigma_shrink_ratio * self._aimed[1]:
-                return (f"station sigma {sigma:.2f} m <= {s.sigma_shrink_ratio:g} x "
-                        f"{self._aimed[1]:.2f} m of the plan's estimate")
+                return (
+                    f"station sigma {sigma:.2f} m <= {s.sigma_shrink_ratio:g} x "
+                    f"{self._aimed[1]:.2f} m of the plan's estimate"
+                )
         distance = float(np.linalg.norm(offset))
         if distance <= s.dock_change_threshold_m:
             return None
@@ -233,8 +268,11 @@ class Replanner:
         if self.dock_position is None:
             return None
         s = self.settings
-        if s.max_estimate_age_s > 0.0 and self.dock_stamp_s is not None \
-                and t - self.dock_stamp_s > s.max_estimate_age_s:
+        if (
+            s.max_estimate_age_s > 0.0
+            and self.dock_stamp_s is not None
+            and t - self.dock_stamp_s > s.max_estimate_age_s
+        ):
             return None  # never plan on a stale estimate
         if self._flag is not None and self.active is None:
             return self._flag
@@ -263,9 +301,12 @@ class Replanner:
         s = self.settings
         if self.arrival_time_s is not None and self.arrival_time_s - t < s.min_time_to_go_s:
             return TERMINAL
-        if s.terminal_range_m > 0.0 and self.dock_position is not None and float(
-                np.linalg.norm(np.asarray(state, dtype=float)[:3] - self.dock_position)) \
-                < s.terminal_range_m:
+        if (
+            s.terminal_range_m > 0.0
+            and self.dock_position is not None
+            and float(np.linalg.norm(np.asarray(state, dtype=float)[:3] - self.dock_position))
+            < s.terminal_range_m
+        ):
             return TERMINAL
         return HOMING
 
@@ -281,9 +322,18 @@ class Replanner:
         axis = np.array([math.cos(self.dock_heading_rad), math.sin(self.dock_heading_rad), 0.0])
         return self.dock_position - self.settings.arrival_standoff_m * axis
 
+    def _latest_estimate(self) -> tuple[Array, float]:
+        """The latest station estimate and its largest standard deviation (inf without a
+        covariance): what a plan accepted now aims at."""
+        if self.dock_position is None:
+            raise RuntimeError("no station estimate yet")
+        sigma = math.inf if self.dock_covariance is None else _largest_sigma(self.dock_covariance)
+        return self.dock_position.copy(), sigma
+
     # -- replanning ----------------------------------------------------------------------------
-    def problem_at(self, t: float, state: Array, thrust: Array | None, delay_s: float = 0.0
-                   ) -> DockingProblem:
+    def problem_at(
+        self, t: float, state: Array, thrust: Array | None, delay_s: float = 0.0
+    ) -> DockingProblem:
         """The docking problem from (t, X(t), U(t)) to the latest station estimate (U(t) None or
         no plan flown yet: the equilibrium thrust of X(t)), arriving ``delay_s`` after the
         arrival time."""
@@ -300,8 +350,9 @@ class Replanner:
         problem = self.base.with_start(state, u0, arrival_time_s=tf)
         return problem.with_dock(self.aim_point(), self.dock_heading_rad)
 
-    def replan(self, t: float, state: Array, thrust: Array | None, trigger: str = "requested"
-               ) -> PlanOutcome:
+    def replan(
+        self, t: float, state: Array, thrust: Array | None, trigger: str = "requested"
+    ) -> PlanOutcome:
         """Solve from the current state, warm-started by the active plan; accept or keep it. In
         the terminal phase, re-anchor the active plan's final leg instead (module docstring)."""
         start = time.perf_counter()
@@ -320,9 +371,13 @@ class Replanner:
             if accepted:
                 break
         if accepted and delay > 0.0:
+            # _delays() gives a delay > 0 only to a fixed arrival time
+            assert self.arrival_time_s is not None
             self.arrival_time_s += delay
-            reason = (f"feasible with the arrival {delay:g} s later, at t = "
-                      f"{self.arrival_time_s:.1f} s (on time: {reasons[0]})")
+            reason = (
+                f"feasible with the arrival {delay:g} s later, at t = "
+                f"{self.arrival_time_s:.1f} s (on time: {reasons[0]})"
+            )
         elif delay > 0.0:
             reason = f"{reasons[0]}; {delay:g} s later: {reasons[-1]}"
         else:
@@ -331,13 +386,12 @@ class Replanner:
         self._next_id += 1
         if accepted:
             self.active = Plan(plan_id, t, problem, result)
-            sigma = math.inf if self.dock_covariance is None \
-                else _largest_sigma(self.dock_covariance)
-            self._aimed = (self.dock_position.copy(), sigma)
+            self._aimed = self._latest_estimate()
         elif self.active is not None:
             reason += f"; keeping plan {self.active.plan_id}"
-        outcome = PlanOutcome(plan_id, trigger, accepted, reason, result, t, solve_time,
-                              time.perf_counter() - start)
+        outcome = PlanOutcome(
+            plan_id, trigger, accepted, reason, result, t, solve_time, time.perf_counter() - start
+        )
         self.outcomes.append(outcome)
         return outcome
 
@@ -360,35 +414,52 @@ class Replanner:
         if accepted:
             n = max(2, int(math.ceil(left / self.settings.reference_step_s)) + 1)
             tau = np.linspace(tau0, result.tf, n)
-            x, u = result.sample(tau)
+            x, u = plan.sampler(tau)
             s = (tau - tau0) / left
             x = np.array(x, dtype=float)
-            x[:, :3] += (s * s * (3.0 - 2.0 * s))[:, None] * shift   # smoothstep 0 -> 1
+            x[:, :3] += (s * s * (3.0 - 2.0 * s))[:, None] * shift  # smoothstep 0 -> 1
             t_new = tau - tau0
             moved = dataclasses.replace(
-                result, t=t_new, x=x, u=np.asarray(u, dtype=float), method=result.method,
-                message=f"re-anchored by {size:.2f} m", sample=node_sampler(t_new, x, u),
-                solve_time_s=0.0, iterations=0, warm_start=None)
+                result,
+                t=t_new,
+                x=x,
+                u=np.asarray(u, dtype=float),
+                method=result.method,
+                message=f"re-anchored by {size:.2f} m",
+                sample=node_sampler(t_new, x, u),
+                solve_time_s=0.0,
+                iterations=0,
+                warm_start=None,
+            )
             problem = plan.problem.with_start(
-                x[0], u[0], arrival_time_s=None if plan.problem.arrival_time_s is None
-                else left).with_dock(aim, self.dock_heading_rad)
+                x[0], u[0], arrival_time_s=None if plan.problem.arrival_time_s is None else left
+            ).with_dock(aim, self.dock_heading_rad)
             self.active = Plan(plan_id, t, problem, moved)
-            self._aimed = (self.dock_position.copy(), math.inf if self.dock_covariance is None
-                           else _largest_sigma(self.dock_covariance))
+            self._aimed = self._latest_estimate()
             reason, out = f"final leg re-anchored by {size:.2f} m", moved
         else:
-            reason = (f"re-anchor of {size:.2f} m refused (max {self.settings.max_reanchor_m:g} m"
-                      if left > 0.0 else "re-anchor refused (the plan has ended")
+            reason = (
+                f"re-anchor of {size:.2f} m refused (max {self.settings.max_reanchor_m:g} m"
+                if left > 0.0
+                else "re-anchor refused (the plan has ended"
+            )
             reason += f"); keeping plan {plan.plan_id}"
             out = result
-        outcome = PlanOutcome(plan_id, trigger, accepted, reason, out, t, 0.0,
-                              time.perf_counter() - start, TERMINAL)
+        outcome = PlanOutcome(
+            plan_id, trigger, accepted, reason, out, t, 0.0, time.perf_counter() - start, TERMINAL
+        )
         self.outcomes.append(outcome)
         return outcome
 
     # -- restart ------------------------------------------------------------------------------
-    def resume(self, plan_id: int, arrival_time_s: float | None, *, t0: float | None = None,
-               result: TrajectoryResult | None = None) -> None:
+    def resume(
+        self,
+        plan_id: int,
+        arrival_time_s: float | None,
+        *,
+        t0: float | None = None,
+        result: TrajectoryResult | None = None,
+    ) -> None:
         """Continue a mission from the plan a previous planner left the controller flying
         (module docstring): the next plan id is ``plan_id + 1`` and the arrival time is
         ``arrival_time_s`` (that plan's t0 + tf; None for a free arrival time, as this
@@ -413,9 +484,11 @@ class Replanner:
         if isinstance(plan_id, bool) or not isinstance(plan_id, (int, np.integer)) or plan_id < 1:
             raise ValueError(f"plan_id must be an integer >= 1, got {plan_id!r}")
         if (arrival_time_s is None) != (self.arrival_time_s is None):
-            raise ValueError("the resumed arrival time must be free (None) exactly when this "
-                             f"mission's is; got {arrival_time_s!r}, mission "
-                             f"{self.arrival_time_s!r}")
+            raise ValueError(
+                "the resumed arrival time must be free (None) exactly when this "
+                f"mission's is; got {arrival_time_s!r}, mission "
+                f"{self.arrival_time_s!r}"
+            )
         if arrival_time_s is not None and not math.isfinite(arrival_time_s):
             raise ValueError(f"arrival time must be finite, got {arrival_time_s!r}")
         if (t0 is None) != (result is None):
@@ -424,16 +497,31 @@ class Replanner:
         if result is not None and t0 is not None:
             t, x, u = (np.asarray(a, dtype=float) for a in (result.t, result.x, result.u))
             if t.size < 2 or x.shape != (t.size, 7) or u.shape != (t.size, 3):
-                raise ValueError(f"resumed plan needs t (K,), x (K, 7), u (K, 3), K >= 2; got "
-                                 f"{t.shape}, {x.shape}, {u.shape}")
-            if not (math.isfinite(t0) and np.all(np.isfinite(t)) and np.all(np.isfinite(x))
-                    and np.all(np.isfinite(u))) or np.any(np.diff(t) <= 0.0) or t[0] != 0.0:
-                raise ValueError("resumed plan has non-finite values, or times that do not "
-                                 "increase from 0")
-            if arrival_time_s is not None and \
-                    abs(t0 + result.tf - arrival_time_s) > RESUME_ARRIVAL_TOLERANCE_S:
-                raise ValueError(f"resumed plan arrives at t0 + tf = {t0 + result.tf:.3f} s, "
-                                 f"not at the arrival time {arrival_time_s:.3f} s")
+                raise ValueError(
+                    f"resumed plan needs t (K,), x (K, 7), u (K, 3), K >= 2; got "
+                    f"{t.shape}, {x.shape}, {u.shape}"
+                )
+            if (
+                not (
+                    math.isfinite(t0)
+                    and np.all(np.isfinite(t))
+                    and np.all(np.isfinite(x))
+                    and np.all(np.isfinite(u))
+                )
+                or np.any(np.diff(t) <= 0.0)
+                or t[0] != 0.0
+            ):
+                raise ValueError(
+                    "resumed plan has non-finite values, or times that do not increase from 0"
+                )
+            if (
+                arrival_time_s is not None
+                and abs(t0 + result.tf - arrival_time_s) > RESUME_ARRIVAL_TOLERANCE_S
+            ):
+                raise ValueError(
+                    f"resumed plan arrives at t0 + tf = {t0 + result.tf:.3f} s, "
+                    f"not at the arrival time {arrival_time_s:.3f} s"
+                )
             if result.sample is None:
                 result = dataclasses.replace(result, sample=node_sampler(t, x, u))
             # the problem the plan solved: from its first node to its last, in its own time
@@ -472,10 +560,14 @@ class Replanner:
             worst = ", ".join(f"{k} {val:.3g}" for k, val in v.items() if val > 0.0)
             return False, f"violates bounds: {worst}"
         for name, err in (("start", check.start_error), ("arrival", check.boundary_error)):
-            if err.position_m > s.position_tolerance_m or \
-                    math.degrees(err.heading_rad) > s.heading_tolerance_deg:
-                return False, (f"{name} state off by {err.position_m:.3f} m, "
-                               f"{math.degrees(err.heading_rad):.2f} deg")
+            if (
+                err.position_m > s.position_tolerance_m
+                or math.degrees(err.heading_rad) > s.heading_tolerance_deg
+            ):
+                return False, (
+                    f"{name} state off by {err.position_m:.3f} m, "
+                    f"{math.degrees(err.heading_rad):.2f} deg"
+                )
         return True, "feasible"
 
     @property
@@ -508,8 +600,12 @@ def node_sampler(t: Array, x: Array, u: Array) -> Sampler:
     return sample
 
 
-def replanner_for(base: DockingProblem, generator: Generator,
-                  settings: ReplannerSettings, mission_start_s: float = 0.0) -> Replanner:
+def replanner_for(
+    base: DockingProblem,
+    generator: Generator,
+    settings: ReplannerSettings,
+    mission_start_s: float = 0.0,
+) -> Replanner:
     """A replanner whose fixed arrival time is the scenario's, counted from ``mission_start_s``."""
     arrival = None if base.arrival_time_s is None else mission_start_s + base.arrival_time_s
     return Replanner(base, generator, settings, arrival)

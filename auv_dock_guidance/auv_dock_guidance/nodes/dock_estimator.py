@@ -63,8 +63,11 @@ class DockEstimatorNodeSettings:
 
 def config_file(config_dir: Path | None = None) -> Path:
     """``<config_dir>/nodes/dock_estimator.yaml``."""
-    return Path(config_dir if config_dir is not None else default_config_dir()) / "nodes" / \
-        f"{NODE_NAME}.yaml"
+    return (
+        Path(config_dir if config_dir is not None else default_config_dir())
+        / "nodes"
+        / f"{NODE_NAME}.yaml"
+    )
 
 
 class DockEstimatorNode(ManagedNode):
@@ -80,18 +83,24 @@ class DockEstimatorNode(ManagedNode):
         super().__init__(NODE_NAME, **kwargs)
         source = config_file(config_dir)
         node_defaults, filter_defaults = load_node_settings(
-            source, SECTION, (DockEstimatorNodeSettings, EstimatorSettings))
+            source, SECTION, (DockEstimatorNodeSettings, EstimatorSettings)
+        )
         scenario = load_scenario(scenario_name(self, node_defaults.scenario), config_dir)
-        if scenario.online is not None:   # the sensor's noise model, the scenario's tuning
+        if scenario.online is not None:  # the sensor's noise model, the scenario's tuning
             filter_defaults = with_scenario_overrides(
-                self, filter_defaults, scenario.online.estimator_parameters())
+                self, filter_defaults, scenario.online.estimator_parameters()
+            )
         self.node_settings: DockEstimatorNodeSettings = declare_settings(
-            self, node_defaults, source, SECTION)
+            self, node_defaults, source, SECTION
+        )
         self.filter_settings: EstimatorSettings = declare_settings(
-            self, filter_defaults, source, SECTION)
-        self.station_heading_rad = (float(scenario.dock.heading_rad)
-                                    if self.node_settings.station_heading_from_scenario
-                                    else math.radians(self.node_settings.station_heading_deg))
+            self, filter_defaults, source, SECTION
+        )
+        self.station_heading_rad = (
+            float(scenario.dock.heading_rad)
+            if self.node_settings.station_heading_from_scenario
+            else math.radians(self.node_settings.station_heading_deg)
+        )
         self._prior = scenario.dock.position if self.node_settings.use_scenario_prior else None
         self.estimator = DockEstimator(self.filter_settings, prior_position=self._prior)
         self._navigation = NavigationHistory(self.filter_settings.navigation_buffer_s)
@@ -107,17 +116,26 @@ class DockEstimatorNode(ManagedNode):
     # -- lifecycle --------------------------------------------------------------------------------
     def configure(self) -> None:
         s = self.node_settings
-        self._pub = self.create_lifecycle_publisher(PoseWithCovarianceStamped,
-                                                    topics.DOCK_ESTIMATE, topics.LATCHED)
+        self._pub = self.create_lifecycle_publisher(
+            PoseWithCovarianceStamped, topics.DOCK_ESTIMATE, topics.LATCHED
+        )
         lost = SubscriptionEventCallbacks(message_lost=self._on_fixes_lost)
         self._endpoints = [
             self._pub,
-            self.create_subscription(Odometry, topics.ODOMETRY,
-                                     self.guarded("odometry", self._on_odometry),
-                                     topics.sensor_qos(s.sensor_qos)),
-            self.create_subscription(UsblFix, topics.USBL_FIX, self.guarded("usbl_fix", self._on_fix),
-                                     topics.sensor_qos(s.sensor_qos, s.fix_queue_depth),
-                                     event_callbacks=lost)]
+            self.create_subscription(
+                Odometry,
+                topics.ODOMETRY,
+                self.guarded("odometry", self._on_odometry),
+                topics.sensor_qos(s.sensor_qos),
+            ),
+            self.create_subscription(
+                UsblFix,
+                topics.USBL_FIX,
+                self.guarded("usbl_fix", self._on_fix),
+                topics.sensor_qos(s.sensor_qos, s.fix_queue_depth),
+                event_callbacks=lost,
+            ),
+        ]
 
     def cleanup(self) -> None:
         self.release(self._endpoints)
@@ -128,16 +146,19 @@ class DockEstimatorNode(ManagedNode):
     # -- inputs -----------------------------------------------------------------------------------
     def _on_fixes_lost(self, info: QoSMessageLostInfo) -> None:
         self.fixes_lost = int(info.total_count)
-        self.reject("usbl_fix", f"{info.total_count_change} fixes lost in the middleware "
-                                f"({info.total_count} in all): the queue is too short for the burst")
+        self.reject(
+            "usbl_fix",
+            f"{info.total_count_change} fixes lost in the middleware "
+            f"({info.total_count} in all): the queue is too short for the burst",
+        )
 
     def _on_odometry(self, msg: Odometry) -> None:
         eta, _ = conv.odometry_to_eta_nu(msg)
         stamp = conv.time_to_seconds(msg.header.stamp)
         if self._odometry_order.check(stamp, self._now()):
-            self._navigation.clear()      # the clock went back: a new run
+            self._navigation.clear()  # the clock went back: a new run
         elif self._navigation.latest is not None and stamp <= self._navigation.latest.stamp_s:
-            return                        # a repeated or late stamp (within the order tolerance)
+            return  # a repeated or late stamp (within the order tolerance)
         self._navigation.append(NavigationPose(stamp, eta[0:3], eta[3:6]))
         self._release_waiting(stamp)
 
@@ -164,7 +185,7 @@ class DockEstimatorNode(ManagedNode):
     def _process(self, fix: UsblMeasurement) -> None:
         update = self.estimator.update(fix, self._navigation.at(fix.stamp_s), self._now())
         self.updates.append(update)
-        if update.category == HELD:     # kept for the consensus of the first fixes
+        if update.category == HELD:  # kept for the consensus of the first fixes
             self.get_logger().info(f"USBL fix stamped {fix.stamp_s:.3f} s held: {update.reason}")
             return
         if not update.accepted:
@@ -172,28 +193,45 @@ class DockEstimatorNode(ManagedNode):
             return
         position, covariance = self.estimator.position, self.estimator.covariance
         assert position is not None and covariance is not None
-        self._pub.publish(conv.dock_estimate_to_msg(position, covariance,
-                                                    self.station_heading_rad, fix.stamp_s,
-                                                    frame_id=self.frames.map))
+        self._pub.publish(
+            conv.dock_estimate_to_msg(
+                position,
+                covariance,
+                self.station_heading_rad,
+                fix.stamp_s,
+                frame_id=self.frames.map,
+            )
+        )
         sd = np.sqrt(np.diag(covariance))
         self.get_logger().info(
             f"DS estimate (NED) {np.round(position, 2).tolist()} m, 1-sigma "
-            f"{np.round(sd, 2).tolist()} m from a fix at {fix.slant_range_m:.1f} m; {update.reason}")
+            f"{np.round(sd, 2).tolist()} m from a fix at {fix.slant_range_m:.1f} m; {update.reason}"
+        )
 
     # -- diagnostics ------------------------------------------------------------------------------
     def diagnostic_values(self) -> tuple[int, str, dict[str, object]]:
         e = self.estimator
         position, covariance = e.position, e.covariance
         locked = position is not None and covariance is not None
-        values: dict[str, object] = {"locked": locked, "fixes_lost": self.fixes_lost,
-                                     "fixes_waiting_for_odometry": len(self._waiting),
-                                     **{f"fixes_{k}": v for k, v in e.stats.as_dict().items()}}
-        if locked:
+        values: dict[str, object] = {
+            "locked": locked,
+            "fixes_lost": self.fixes_lost,
+            "fixes_waiting_for_odometry": len(self._waiting),
+            **{f"fixes_{k}": v for k, v in e.stats.as_dict().items()},
+        }
+        if position is not None and covariance is not None:  # locked
             sd = np.sqrt(np.diag(covariance))
-            values.update({"north_m": position[0], "east_m": position[1],
-                           "depth_m": position[2], "sigma_north_m": sd[0],
-                           "sigma_east_m": sd[1], "sigma_depth_m": sd[2],
-                           "last_fix_s": e.stamp_s})
+            values.update(
+                {
+                    "north_m": position[0],
+                    "east_m": position[1],
+                    "depth_m": position[2],
+                    "sigma_north_m": sd[0],
+                    "sigma_east_m": sd[1],
+                    "sigma_depth_m": sd[2],
+                    "last_fix_s": e.stamp_s,
+                }
+            )
             return OK, "station locked", values
         return WARN, "no station estimate yet", values
 

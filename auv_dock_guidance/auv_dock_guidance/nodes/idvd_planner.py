@@ -23,6 +23,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import PoseWithCovarianceStamped, WrenchStamped
@@ -55,24 +56,30 @@ class IdvdPlannerNodeSettings:
     :class:`ReplannerSettings` reads strictly)."""
 
     sensor_qos: topics.SensorQos = topics.sensor_qos_field()
-    resume_timeout_s: float = field(default=2.0, metadata={
-        **DURATION_S(max=60.0),
-        "description": "wall time after configuring to wait for the controller's latched "
-                       "active plan before the first plan; 5 times that while a controller is "
-                       "seen (s; 0: do not wait)"})
+    resume_timeout_s: float = field(
+        default=2.0,
+        metadata={
+            **DURATION_S(max=60.0),
+            "description": "wall time after configuring to wait for the controller's latched "
+            "active plan before the first plan; 5 times that while a controller is "
+            "seen (s; 0: do not wait)",
+        },
+    )
 
 
 class IdvdPlannerNode(ManagedNode):
     """The planner node; ``config_dir`` overrides the configuration directory (tests, demo)."""
 
-    def __init__(self, *, config_dir: Path | None = None, node_name: str = NODE_NAME,
-                 **node_kwargs: object) -> None:
+    def __init__(
+        self, *, config_dir: Path | None = None, node_name: str = NODE_NAME, **node_kwargs: Any
+    ) -> None:
         super().__init__(node_name, **node_kwargs)
         directory = Path(config_dir) if config_dir is not None else default_config_dir()
         self._directory = directory
         source = directory / "nodes" / "idvd_planner.yaml"
         self.node_settings: IdvdPlannerNodeSettings = declare_settings(
-            self, IdvdPlannerNodeSettings(), source, SECTION)
+            self, IdvdPlannerNodeSettings(), source, SECTION
+        )
         defaults = ReplannerSettings.load(directory)
         self._scenario = load_scenario(scenario_name(self, defaults.scenario), directory)
         if self._scenario.online is not None:
@@ -83,7 +90,7 @@ class IdvdPlannerNode(ManagedNode):
         self._current = np.array([base.current.north, base.current.east, 0.0])
         self.replanner: Replanner | None = None  # made at the first odometry (mission start)
         self.latencies_s: list[float] = []
-        self.resumed_from: int | None = None     # the controller's plan id a restart resumed
+        self.resumed_from: int | None = None  # the controller's plan id a restart resumed
         self._state: np.ndarray | None = None
         self._thrust: np.ndarray | None = None
         self._t_state = 0.0
@@ -91,7 +98,7 @@ class IdvdPlannerNode(ManagedNode):
         #: an estimate (position, covariance, stamp) that came before any odometry
         self._pending: tuple[np.ndarray, np.ndarray, float] | None = None
         self._active_plan: ReferenceTrajectory | None = None  # the controller's, before resuming
-        self._station: tuple[np.ndarray, float] | None = None   # last estimate: position, psi_d
+        self._station: tuple[np.ndarray, float] | None = None  # last estimate: position, psi_d
         self._configured_wall = 0.0
         # a duplicated or reordered odometry / command must not replace X0 / U0 (rejected)
         self._odometry_order = StampOrder("odometry")
@@ -109,47 +116,78 @@ class IdvdPlannerNode(ManagedNode):
         generator.prepare(base)
         self._generator = generator
         self.replanner = None
-        self._traj_pub = self.create_lifecycle_publisher(ReferenceTrajectory, topics.TRAJECTORY,
-                                                         topics.LATCHED)
-        self._path_pub = self.create_lifecycle_publisher(PathMsg, topics.PLANNED_PATH,
-                                                         topics.LATCHED)
-        self._status_pub = self.create_lifecycle_publisher(PlannerStatus, topics.PLANNER_STATUS,
-                                                           10)
-        self._zones_pub = self.create_lifecycle_publisher(NoFlyZoneArray, topics.NO_FLY_ZONES,
-                                                          topics.LATCHED)
-        self._markers_pub = self.create_lifecycle_publisher(MarkerArray, topics.SCENE_MARKERS,
-                                                            topics.LATCHED)
+        self._traj_pub = self.create_lifecycle_publisher(
+            ReferenceTrajectory, topics.TRAJECTORY, topics.LATCHED
+        )
+        self._path_pub = self.create_lifecycle_publisher(
+            PathMsg, topics.PLANNED_PATH, topics.LATCHED
+        )
+        self._status_pub = self.create_lifecycle_publisher(PlannerStatus, topics.PLANNER_STATUS, 10)
+        self._zones_pub = self.create_lifecycle_publisher(
+            NoFlyZoneArray, topics.NO_FLY_ZONES, topics.LATCHED
+        )
+        self._markers_pub = self.create_lifecycle_publisher(
+            MarkerArray, topics.SCENE_MARKERS, topics.LATCHED
+        )
         self._markers: MarkerArray | None = None
         self._endpoints = [
-            self._traj_pub, self._path_pub, self._status_pub, self._zones_pub, self._markers_pub,
-            self.create_subscription(Odometry, topics.ODOMETRY,
-                                     self.guarded("odometry", self._on_odometry),
-                                     topics.sensor_qos(self.node_settings.sensor_qos)),
-            self.create_subscription(WrenchStamped, topics.THRUST_COMMAND,
-                                     self.guarded("thrust_command", self._on_thrust), 10),
-            self.create_subscription(ReferenceTrajectory, topics.ACTIVE_PLAN,
-                                     self.guarded("active_plan", self._on_active_plan),
-                                     topics.LATCHED, callback_group=self._planning),
-            self.create_subscription(PoseWithCovarianceStamped, topics.DOCK_ESTIMATE,
-                                     self.guarded("dock_estimate", self._on_estimate),
-                                     topics.LATCHED, callback_group=self._planning),
-            self.create_timer(0.5, self.guarded("triggers", self._check_triggers),
-                              callback_group=self._planning)]
+            self._traj_pub,
+            self._path_pub,
+            self._status_pub,
+            self._zones_pub,
+            self._markers_pub,
+            self.create_subscription(
+                Odometry,
+                topics.ODOMETRY,
+                self.guarded("odometry", self._on_odometry),
+                topics.sensor_qos(self.node_settings.sensor_qos),
+            ),
+            self.create_subscription(
+                WrenchStamped,
+                topics.THRUST_COMMAND,
+                self.guarded("thrust_command", self._on_thrust),
+                10,
+            ),
+            self.create_subscription(
+                ReferenceTrajectory,
+                topics.ACTIVE_PLAN,
+                self.guarded("active_plan", self._on_active_plan),
+                topics.LATCHED,
+                callback_group=self._planning,
+            ),
+            self.create_subscription(
+                PoseWithCovarianceStamped,
+                topics.DOCK_ESTIMATE,
+                self.guarded("dock_estimate", self._on_estimate),
+                topics.LATCHED,
+                callback_group=self._planning,
+            ),
+            self.create_timer(
+                0.5, self.guarded("triggers", self._check_triggers), callback_group=self._planning
+            ),
+        ]
         # the wait for the controller's active plan is on wall time: its end is checked on wall
         # time too (the sim clock may stand still meanwhile)
         self._resume_timer = self.create_timer(
-            0.1, self.guarded("resume wait", self._end_resume_wait),
-            callback_group=self._planning, clock=self._steady)
+            0.1,
+            self.guarded("resume wait", self._end_resume_wait),
+            callback_group=self._planning,
+            clock=self._steady,
+        )
         self._endpoints.append(self._resume_timer)
         self._configured_wall = time.monotonic()
         self.get_logger().info(
             f"planning {self._scenario.name} with {self.settings.method}, arrival "
             f"{base.arrival_time_s if base.arrival_time_s is not None else 'free'} s after the "
-            f"first odometry")
+            f"first odometry"
+        )
 
     def activate(self) -> None:
-        self._zones_pub.publish(conv.no_fly_zones_to_msg(self._base.no_fly_zones, self._now(),
-                                                         frame_id=self.frames.map_ned))
+        self._zones_pub.publish(
+            conv.no_fly_zones_to_msg(
+                self._base.no_fly_zones, self._now(), frame_id=self.frames.map_ned
+            )
+        )
         self._publish_markers()
 
     def _publish_markers(self) -> None:
@@ -159,14 +197,18 @@ class IdvdPlannerNode(ManagedNode):
         estimate = self._station
         plan = None
         if rp is not None and rp.active is not None:
-            result = rp.active.result
-            plan, _ = result.sample(np.linspace(0.0, result.tf, 121))
+            active = rp.active
+            plan, _ = active.sampler(np.linspace(0.0, active.result.tf, 121))
         self._markers = scene_markers(
-            max(0.0, self._now()), self.frames.map, station=self._scenario.station,
+            max(0.0, self._now()),
+            self.frames.map,
+            station=self._scenario.station,
             station_position_ned=None if estimate is None else estimate[0],
             station_heading_rad=None if estimate is None else estimate[1],
-            no_fly_zones=self._base.no_fly_zones, plan_positions_ned=plan,
-            previous=self._markers)
+            no_fly_zones=self._base.no_fly_zones,
+            plan_positions_ned=plan,
+            previous=self._markers,
+        )
         self._markers_pub.publish(self._markers)
 
     def cleanup(self) -> None:
@@ -183,8 +225,9 @@ class IdvdPlannerNode(ManagedNode):
         state = conv.odometry_to_state7(msg, self._current)
         self._odometry_order.check(t, self._now())
         if self.replanner is None:
-            self.replanner = replanner_for(self._base, self._generator, self.settings,
-                                           mission_start_s=t)
+            self.replanner = replanner_for(
+                self._base, self._generator, self.settings, mission_start_s=t
+            )
             if self._active_plan is not None:
                 self._resume(self._active_plan)
         self._state, self._t_state = state, t
@@ -207,14 +250,16 @@ class IdvdPlannerNode(ManagedNode):
     def _resume(self, msg: ReferenceTrajectory) -> None:
         rp = self.replanner
         if msg.plan_id == 0 or not msg.points or rp is None or rp.outcomes:
-            return                        # the controller flies nothing, or we planned already
+            return  # the controller flies nothing, or we planned already
         t0, result = conv.msg_to_trajectory_result(msg)
         arrival = t0 + result.tf if rp.arrival_time_s is not None else None
         rp.resume(int(msg.plan_id), arrival, t0=t0, result=result)
         self.resumed_from = int(msg.plan_id)
-        self.get_logger().info(f"resuming the mission of plan {msg.plan_id}: arrival "
-                               f"{'free' if arrival is None else f't = {arrival:.2f} s'}, next "
-                               f"plan id {rp.next_plan_id}")
+        self.get_logger().info(
+            f"resuming the mission of plan {msg.plan_id}: arrival "
+            f"{'free' if arrival is None else f't = {arrival:.2f} s'}, next "
+            f"plan id {rp.next_plan_id}"
+        )
 
     def _on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
         stamp, position, covariance, heading = conv.msg_to_dock_estimate(msg)
@@ -237,10 +282,13 @@ class IdvdPlannerNode(ManagedNode):
         # ids from 1, a new arrival time): so it waits even before a controller is seen
         if self._active_plan is not None:
             return False
-        waited, timeout = time.monotonic() - self._configured_wall, \
-            self.node_settings.resume_timeout_s
-        return waited < timeout or (waited < 5.0 * timeout
-                                    and self.count_publishers(topics.ACTIVE_PLAN) > 0)
+        waited, timeout = (
+            time.monotonic() - self._configured_wall,
+            self.node_settings.resume_timeout_s,
+        )
+        return waited < timeout or (
+            waited < 5.0 * timeout and self.count_publishers(topics.ACTIVE_PLAN) > 0
+        )
 
     def _end_resume_wait(self) -> None:
         if not self.awaiting_resume:
@@ -249,59 +297,78 @@ class IdvdPlannerNode(ManagedNode):
 
     # -- planning --------------------------------------------------------------------------------
     def _check_triggers(self) -> None:
-        if self.replanner is None or self._state is None:
+        rp = self.replanner
+        if rp is None or self._state is None:
             return
         if self._pending is not None:
             position, covariance, stamp = self._pending
-            self.replanner.update_dock(position, covariance=covariance, stamp_s=stamp)
+            rp.update_dock(position, covariance=covariance, stamp_s=stamp)
             self._pending = None
             self._estimate_wall = time.perf_counter()
         if self.awaiting_resume:
             return
-        trigger = self.replanner.due(self._t_state, self._state)
+        trigger = rp.due(self._t_state, self._state)
         if trigger is None:
             return
         started = self._estimate_wall or time.perf_counter()
         self._estimate_wall = None
         try:
-            outcome = self.replanner.replan(self._t_state, self._state, self._thrust, trigger)
+            outcome = rp.replan(self._t_state, self._state, self._thrust, trigger)
         except ValueError as err:  # e.g. the arrival time has passed
             self._log("warning", "triggers", "not replanning", f"not replanning ({trigger}): {err}")
             return
-        self._publish(outcome, started)
+        self._publish(rp, outcome, started)
 
-    def _publish(self, outcome: PlanOutcome, started_wall: float) -> None:
-        rp = self.replanner
+    def _publish(self, rp: Replanner, outcome: PlanOutcome, started_wall: float) -> None:
         active = rp.active
         if outcome.accepted:
+            assert active is not None  # an accepted attempt is the active plan (Replanner.replan)
             result = outcome.result
             t, x, u = active.reference(self.settings.reference_step_s)
-            self._traj_pub.publish(conv.trajectory_to_msg(
-                t, x, u, outcome.t0, plan_id=outcome.plan_id, method=result.method,
-                formulation=rp.base.formulation, cost=result.cost, frame_id=self.frames.map_ned))
+            self._traj_pub.publish(
+                conv.trajectory_to_msg(
+                    t,
+                    x,
+                    u,
+                    outcome.t0,
+                    plan_id=outcome.plan_id,
+                    method=result.method,
+                    formulation=rp.base.formulation,
+                    cost=result.cost,
+                    frame_id=self.frames.map_ned,
+                )
+            )
             # latency = estimate in -> trajectory out; the viewers' Path (4 ms of message
             # construction for 241 poses) and the status follow it
             self.latencies_s.append(time.perf_counter() - started_wall)
-            self._path_pub.publish(conv.trajectory_to_path(x, outcome.t0, t,
-                                                           frame_id=self.frames.map))
+            self._path_pub.publish(
+                conv.trajectory_to_path(x, outcome.t0, t, frame_id=self.frames.map)
+            )
             self._publish_markers()
         status = PlannerStatus(
-            plan_id=outcome.plan_id, method=outcome.result.method, accepted=outcome.accepted,
-            reason=f"{outcome.trigger}: {outcome.reason}", solve_time_s=outcome.solve_time_s,
-            iterations=int(outcome.result.iterations), cost=float(outcome.result.cost),
+            plan_id=outcome.plan_id,
+            method=outcome.result.method,
+            accepted=outcome.accepted,
+            reason=f"{outcome.trigger}: {outcome.reason}",
+            solve_time_s=outcome.solve_time_s,
+            iterations=int(outcome.result.iterations),
+            cost=float(outcome.result.cost),
             fallback_in_use=rp.fallback_in_use,
-            active_plan_id=active.plan_id if active is not None else 0, phase=outcome.phase)
+            active_plan_id=active.plan_id if active is not None else 0,
+            phase=outcome.phase,
+        )
         status.header.stamp = conv.seconds_to_time(self._now())
         status.header.frame_id = self.frames.map_ned
         self._status_pub.publish(status)
-        text = (f"plan {outcome.plan_id} at t = {outcome.t0:.1f} s ({outcome.trigger}): "
-                f"{'accepted' if outcome.accepted else 'rejected'}, {outcome.reason}, "
-                f"solve {1e3 * outcome.solve_time_s:.1f} ms")
+        text = (
+            f"plan {outcome.plan_id} at t = {outcome.t0:.1f} s ({outcome.trigger}): "
+            f"{'accepted' if outcome.accepted else 'rejected'}, {outcome.reason}, "
+            f"solve {1e3 * outcome.solve_time_s:.1f} ms"
+        )
         if outcome.accepted:  # rclpy ties a severity to each call site
             self.get_logger().info(text)
         else:
             self.get_logger().warning(text)
-
 
     # -- diagnostics ------------------------------------------------------------------------------
     def diagnostic_values(self) -> tuple[int, str, dict[str, object]]:
@@ -310,15 +377,23 @@ class IdvdPlannerNode(ManagedNode):
             return WARN, "mission not started (no odometry yet)", {"plans": 0}
         last = rp.outcomes[-1] if rp.outcomes else None
         values: dict[str, object] = {
-            "plans": len(rp.outcomes), "accepted": sum(o.accepted for o in rp.outcomes),
+            "plans": len(rp.outcomes),
+            "accepted": sum(o.accepted for o in rp.outcomes),
             "active_plan_id": rp.active.plan_id if rp.active is not None else 0,
             "fallback_in_use": rp.fallback_in_use,
             "arrival_time_s": rp.arrival_time_s if rp.arrival_time_s is not None else "free",
-            "resumed_from_plan": self.resumed_from or 0}
+            "resumed_from_plan": self.resumed_from or 0,
+        }
         if last is not None:
-            values.update({"last_plan_id": last.plan_id, "last_accepted": last.accepted,
-                           "last_reason": last.reason, "phase": last.phase,
-                           "last_solve_time_ms": 1e3 * last.solve_time_s})
+            values.update(
+                {
+                    "last_plan_id": last.plan_id,
+                    "last_accepted": last.accepted,
+                    "last_reason": last.reason,
+                    "phase": last.phase,
+                    "last_solve_time_ms": 1e3 * last.solve_time_s,
+                }
+            )
         if self.latencies_s:
             values["last_latency_ms"] = 1e3 * self.latencies_s[-1]
         if rp.fallback_in_use:
@@ -332,7 +407,6 @@ def main(argv: list[str] | None = None) -> int:
     """Console entry: ``idvd_planner --ros-args --params-file config/nodes/idvd_planner.yaml``.
     Multi-threaded, so odometry keeps flowing while a plan is solved."""
     return spin_node(IdvdPlannerNode, argv, MultiThreadedExecutor)
-
 
 
 if __name__ == "__main__":

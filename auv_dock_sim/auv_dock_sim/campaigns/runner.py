@@ -33,7 +33,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 from auv_dock_guidance.core.config import ConfigError, Scenario, load_scenario
 from auv_dock_guidance.core.generators import Generator, make_generator
@@ -41,8 +41,15 @@ from auv_dock_guidance.core.problem import energy_saving_percent
 
 from .sampling import ONLINE_TESTS, CampaignConfig, TrialDraw, apply_draw, draw_trial
 
-__all__ = ["CampaignOutcome", "CampaignSpec", "TrialStore", "campaign_client", "run_campaign",
-           "run_trial", "unique_trials"]
+__all__ = [
+    "CampaignOutcome",
+    "CampaignSpec",
+    "TrialStore",
+    "campaign_client",
+    "run_campaign",
+    "run_trial",
+    "unique_trials",
+]
 
 
 TRIALS_FILE = "trials.jsonl"
@@ -86,6 +93,17 @@ class CampaignOutcome:
     workers: int
 
 
+class _RunLog(TypedDict):
+    """One entry of ``campaign.json``'s ``runs``: when a run started, how many trials it ran, on
+    how many worker threads, its wall time (s) and whether it ran to the end."""
+
+    started_utc: str
+    trials_run: int
+    workers: int
+    wall_time_s: float
+    completed: bool
+
+
 # --------------------------------------------------------------------------------------------------
 # Worker side
 # --------------------------------------------------------------------------------------------------
@@ -100,7 +118,7 @@ def _cached[T](key: tuple[Any, ...], build: Callable[[], T]) -> T:
         cache = _LOCAL.cache = {}
     if key not in cache:
         cache[key] = build()
-    return cache[key]  # type: ignore[no-any-return]
+    return cache[key]
 
 
 def _traceback_summary(err: BaseException, frames: int = 6) -> list[str]:
@@ -115,19 +133,36 @@ def _num(value: float | None) -> float | None:
 
 
 def _base_record(spec: CampaignSpec, draw: TrialDraw) -> dict[str, Any]:
-    return {"id": f"{spec.test}-{draw.index:05d}", "index": draw.index, "test": spec.test,
-            "method": spec.method, "scenario": spec.scenario, "seed": spec.seed,
-            "draw": draw.as_dict()}
+    return {
+        "id": f"{spec.test}-{draw.index:05d}",
+        "index": draw.index,
+        "test": spec.test,
+        "method": spec.method,
+        "scenario": spec.scenario,
+        "seed": spec.seed,
+        "draw": draw.as_dict(),
+    }
 
 
-def error_record(spec: CampaignSpec, draw: TrialDraw, err: BaseException | str,
-                 summary: list[str] | None = None) -> dict[str, Any]:
+def error_record(
+    spec: CampaignSpec, draw: TrialDraw, err: BaseException | str, summary: list[str] | None = None
+) -> dict[str, Any]:
     """The record of a trial that raised (or whose worker was lost)."""
     record = _base_record(spec, draw)
     message = str(err) if isinstance(err, str) else f"{type(err).__name__}: {err}"
-    record.update({"status": "error", "docked": False, "success": False, "message": message,
-                   "error": {"type": "str" if isinstance(err, str) else type(err).__name__,
-                             "message": message, "traceback": summary or []}})
+    record.update(
+        {
+            "status": "error",
+            "docked": False,
+            "success": False,
+            "message": message,
+            "error": {
+                "type": "str" if isinstance(err, str) else type(err).__name__,
+                "message": message,
+                "traceback": summary or [],
+            },
+        }
+    )
     return record
 
 
@@ -150,35 +185,53 @@ def run_trial(spec: CampaignSpec, draw: TrialDraw) -> dict[str, Any]:
     start, cpu = time.perf_counter(), time.thread_time()
     config_dir = Path(spec.config_dir) if spec.config_dir is not None else None
     try:
-        nominal: Scenario = _cached(("scenario", spec.scenario, spec.config_dir),
-                                    lambda: load_scenario(spec.scenario, config_dir))
-        generator: Generator = _cached(("generator", spec.method, spec.config_dir),
-                                       lambda: make_generator(spec.method, config_dir))
+        nominal: Scenario = _cached(
+            ("scenario", spec.scenario, spec.config_dir),
+            lambda: load_scenario(spec.scenario, config_dir),
+        )
+        generator: Generator = _cached(
+            ("generator", spec.method, spec.config_dir),
+            lambda: make_generator(spec.method, config_dir),
+        )
         scenario = apply_draw(nominal, draw)
         if spec.test in ONLINE_TESTS:
             record = _online_record(spec, draw, scenario, generator, config_dir)
         else:
-            result = run_sitl(scenario, spec.method, config_dir=config_dir, seed=draw.sim_seed,
-                              uncertainty=draw.uncertainty, generator=generator)
+            result = run_sitl(
+                scenario,
+                spec.method,
+                config_dir=config_dir,
+                seed=draw.sim_seed,
+                uncertainty=draw.uncertainty,
+                generator=generator,
+            )
     except Exception as err:  # noqa: BLE001 -- a failing trial is data, never the campaign's end
         record = error_record(spec, draw, err, _traceback_summary(err))
     else:
         if spec.test in ONLINE_TESTS:
             return _finish(record, start, cpu)
         sitl = result.as_dict()
-        planned = result.plan.success   # a failed plan's cost is no J
+        planned = result.plan.success  # a failed plan's cost is no J
         cost = float(result.plan.cost) if planned else math.nan
         energy = nominal.objective.kind == "energy"
         record = _base_record(spec, draw)
-        record.update({
-            "status": "ok", "docked": result.docked, "success": result.success,
-            "message": result.message, "plan_success": planned, "J": _num(cost),
-            "es_percent": _num(energy_saving_percent(cost)) if energy and cost >= 0.0 else None,
-            "solve_time_s": result.plan_solve_time_s,
-            "position_error_m": result.errors.position_m if result.errors else None,
-            "heading_error_deg": math.degrees(result.errors.heading_rad) if result.errors
-            else None,
-            "sitl": sitl})
+        record.update(
+            {
+                "status": "ok",
+                "docked": result.docked,
+                "success": result.success,
+                "message": result.message,
+                "plan_success": planned,
+                "J": _num(cost),
+                "es_percent": _num(energy_saving_percent(cost)) if energy and cost >= 0.0 else None,
+                "solve_time_s": result.plan_solve_time_s,
+                "position_error_m": result.errors.position_m if result.errors else None,
+                "heading_error_deg": math.degrees(result.errors.heading_rad)
+                if result.errors
+                else None,
+                "sitl": sitl,
+            }
+        )
     return _finish(record, start, cpu)
 
 
@@ -189,8 +242,13 @@ def _finish(record: dict[str, Any], start: float, cpu: float) -> dict[str, Any]:
     return record
 
 
-def _online_record(spec: CampaignSpec, draw: TrialDraw, scenario: Scenario,
-                   generator: Generator, config_dir: Path | None) -> dict[str, Any]:
+def _online_record(
+    spec: CampaignSpec,
+    draw: TrialDraw,
+    scenario: Scenario,
+    generator: Generator,
+    config_dir: Path | None,
+) -> dict[str, Any]:
     """One online trial (:func:`auv_dock_sim.core.online.run_online`, the trial's seed for the
     USBL, navigation noise and hydrodynamics): the keys of an MC record (``J``: the last solved
     plan's cost; ``solve_time_s``: the median solve; ``sitl``: None) plus ``aim_error_m`` (the
@@ -198,34 +256,54 @@ def _online_record(spec: CampaignSpec, draw: TrialDraw, scenario: Scenario,
     solve, the verdict's capture and no-fly figures)."""
     from ..core.online import OnlineSetup, run_online
 
-    setup: OnlineSetup = _cached(("online-setup", spec.scenario, spec.config_dir),
-                                 lambda: OnlineSetup.load(scenario, config_dir))
-    result = run_online(scenario, seed=draw.sim_seed, uncertainty=draw.uncertainty,
-                        config_dir=config_dir, setup=setup, generator=generator)
+    setup: OnlineSetup = _cached(
+        ("online-setup", spec.scenario, spec.config_dir),
+        lambda: OnlineSetup.load(scenario, config_dir),
+    )
+    result = run_online(
+        scenario,
+        seed=draw.sim_seed,
+        uncertainty=draw.uncertainty,
+        config_dir=config_dir,
+        setup=setup,
+        generator=generator,
+    )
     v = result.verdict
     solves = [o for o in result.plans if o.phase == "homing"]
     accepted = [o for o in solves if o.accepted]
     cost = float(accepted[-1].result.cost) if accepted else math.nan
     times = sorted(o.solve_time_s for o in solves)
     record = _base_record(spec, draw)
-    record.update({
-        "status": "ok", "docked": v.docked, "success": v.arrived, "message": v.message,
-        "plan_success": bool(accepted), "J": _num(cost),
-        "es_percent": _num(energy_saving_percent(cost))
-        if scenario.objective.kind == "energy" and cost >= 0.0 else None,
-        "solve_time_s": times[len(times) // 2] if times else None,
-        "position_error_m": v.errors.position_m if v.errors else None,
-        "heading_error_deg": math.degrees(v.errors.heading_rad) if v.errors else None,
-        "aim_error_m": _num(result.aim_error_m),
-        "sitl": None,
-        "online": {"plans": len(result.plans), "plans_accepted": sum(o.accepted
-                                                                      for o in result.plans),
-                   "reanchors": sum(o.phase == "terminal" and o.accepted for o in result.plans),
-                   "fixes": result.fixes, "fixes_accepted": result.fixes_accepted,
-                   "max_solve_time_s": times[-1] if times else None,
-                   "capture_radial_m": _num(v.capture.radial_m),
-                   "nfz_min_clearance_m": _num(v.nfz_min_clearance_m),
-                   "tolerances": v.tolerances, "sim_time_s": result.sim_time_s}})
+    record.update(
+        {
+            "status": "ok",
+            "docked": v.docked,
+            "success": v.arrived,
+            "message": v.message,
+            "plan_success": bool(accepted),
+            "J": _num(cost),
+            "es_percent": _num(energy_saving_percent(cost))
+            if scenario.objective.kind == "energy" and cost >= 0.0
+            else None,
+            "solve_time_s": times[len(times) // 2] if times else None,
+            "position_error_m": v.errors.position_m if v.errors else None,
+            "heading_error_deg": math.degrees(v.errors.heading_rad) if v.errors else None,
+            "aim_error_m": _num(result.aim_error_m),
+            "sitl": None,
+            "online": {
+                "plans": len(result.plans),
+                "plans_accepted": sum(o.accepted for o in result.plans),
+                "reanchors": sum(o.phase == "terminal" and o.accepted for o in result.plans),
+                "fixes": result.fixes,
+                "fixes_accepted": result.fixes_accepted,
+                "max_solve_time_s": times[-1] if times else None,
+                "capture_radial_m": _num(v.capture.radial_m),
+                "nfz_min_clearance_m": _num(v.nfz_min_clearance_m),
+                "tolerances": v.tolerances,
+                "sim_time_s": result.sim_time_s,
+            },
+        }
+    )
     return record
 
 
@@ -261,7 +339,7 @@ class TrialStore:
         if tail.strip():
             try:
                 records.append(json.loads(tail))
-            except json.JSONDecodeError:   # the write an interruption cut off
+            except json.JSONDecodeError:  # the write an interruption cut off
                 with open(self.path, "r+b") as fh:
                     fh.truncate(len(body + newline))
             else:
@@ -293,8 +371,9 @@ def _exclusive(directory: Path) -> Iterator[None]:
         try:
             fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise ConfigError(directory, "", "another campaign run is writing to this "
-                              "directory") from None
+            raise ConfigError(
+                directory, "", "another campaign run is writing to this directory"
+            ) from None
         try:
             yield
         finally:
@@ -319,19 +398,27 @@ def read_meta(directory: Path) -> dict[str, Any] | None:
     return data
 
 
-def _check_resumable(directory: Path, spec: CampaignSpec, stored: int,
-                     resume: bool) -> dict[str, Any]:
+def _check_resumable(
+    directory: Path, spec: CampaignSpec, stored: int, resume: bool
+) -> dict[str, Any]:
     meta = read_meta(directory) or {}
     if stored and not resume:
-        raise ConfigError(directory / TRIALS_FILE, "", f"holds {stored} trials already; pass "
-                          "--resume to continue that campaign, or choose another --out")
+        raise ConfigError(
+            directory / TRIALS_FILE,
+            "",
+            f"holds {stored} trials already; pass "
+            "--resume to continue that campaign, or choose another --out",
+        )
     old = meta.get("spec")
     if old is not None:
         for key, value in spec.identity().items():
             if old.get(key) != value:
-                raise ConfigError(directory / META_FILE, f"spec.{key}",
-                                  f"the stored campaign has {old.get(key)!r}, this one {value!r}; "
-                                  "use another --out")
+                raise ConfigError(
+                    directory / META_FILE,
+                    f"spec.{key}",
+                    f"the stored campaign has {old.get(key)!r}, this one {value!r}; "
+                    "use another --out",
+                )
     return meta
 
 
@@ -348,8 +435,9 @@ def usable_cores() -> int:
 
 
 @contextlib.contextmanager
-def campaign_client(workers: int | None = None, scheduler: str | None = None,
-                    processes: bool = True) -> Iterator[Any]:
+def campaign_client(
+    workers: int | None = None, scheduler: str | None = None, processes: bool = True
+) -> Iterator[Any]:
     """A dask ``Client``: connected to ``scheduler`` if given, else to a new ``LocalCluster`` of
     ``workers`` (default: the cores) single-threaded worker processes, logs at ERROR only and no
     dashboard. ``processes=False`` runs the workers as threads of this process (tests)."""
@@ -361,10 +449,17 @@ def campaign_client(workers: int | None = None, scheduler: str | None = None,
         return
     n = workers if workers is not None else usable_cores()
     # no dashboard; the scheduler's small HTTP server on a free port, not on the busy 8787
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
-                      silence_logs=logging.ERROR, dashboard_address=None,
-                      scheduler_kwargs={"dashboard_address": ":0"}) as cluster, \
-            Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=processes,
+            silence_logs=logging.ERROR,
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": ":0"},
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         yield client
 
 
@@ -373,10 +468,17 @@ def worker_threads(client: Any) -> int:
     return int(sum(client.nthreads().values()))
 
 
-def run_campaign(spec: CampaignSpec, config: CampaignConfig, directory: Path, *,
-                 client: Any | None = None, workers: int | None = None,
-                 scheduler: str | None = None, resume: bool = False,
-                 progress: bool = True) -> CampaignOutcome:
+def run_campaign(
+    spec: CampaignSpec,
+    config: CampaignConfig,
+    directory: Path,
+    *,
+    client: Any | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress: bool = True,
+) -> CampaignOutcome:
     """Run (or resume) a campaign and persist every trial under ``directory``.
 
     Parameters
@@ -400,9 +502,16 @@ def run_campaign(spec: CampaignSpec, config: CampaignConfig, directory: Path, *,
         return _run_locked(spec, config, directory, client, workers, scheduler, resume, progress)
 
 
-def _run_locked(spec: CampaignSpec, config: CampaignConfig, directory: Path, client: Any | None,
-                workers: int | None, scheduler: str | None, resume: bool,
-                progress: bool) -> CampaignOutcome:
+def _run_locked(
+    spec: CampaignSpec,
+    config: CampaignConfig,
+    directory: Path,
+    client: Any | None,
+    workers: int | None,
+    scheduler: str | None,
+    resume: bool,
+    progress: bool,
+) -> CampaignOutcome:
     store = TrialStore(directory)
     stored = store.load()
     meta = _check_resumable(directory, spec, len(stored), resume)
@@ -414,8 +523,13 @@ def _run_locked(spec: CampaignSpec, config: CampaignConfig, directory: Path, cli
     todo = [i for i in range(spec.trials) if i not in done]
     records = list(stored)
     start = time.perf_counter()
-    run = {"started_utc": datetime.now(UTC).isoformat(timespec="seconds"),
-           "trials_run": 0, "workers": 0, "wall_time_s": 0.0, "completed": False}
+    run: _RunLog = {
+        "started_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+        "trials_run": 0,
+        "workers": 0,
+        "wall_time_s": 0.0,
+        "completed": False,
+    }
 
     def keep(record: dict[str, Any]) -> None:
         store.append(record)
@@ -424,23 +538,45 @@ def _run_locked(spec: CampaignSpec, config: CampaignConfig, directory: Path, cli
 
     try:
         if todo:
-            _execute(spec, config, todo, keep, run, client, workers, scheduler, progress,
-                     docked=sum(bool(r.get("docked")) for r in stored))
+            _execute(
+                spec,
+                config,
+                todo,
+                keep,
+                run,
+                client,
+                workers,
+                scheduler,
+                progress,
+                docked=sum(bool(r.get("docked")) for r in stored),
+            )
         run["completed"] = True
-    finally:   # an interrupted run is logged too (its trials are stored already)
+    finally:  # an interrupted run is logged too (its trials are stored already)
         run["wall_time_s"] = time.perf_counter() - start
         meta["runs"].append(run)
         _write_json(directory / META_FILE, meta)
-    return CampaignOutcome(spec=spec, directory=directory,
-                           records=[r for r in unique_trials(records)
-                                    if int(r["index"]) < spec.trials],
-                           ran=run["trials_run"], wall_time_s=run["wall_time_s"],
-                           workers=run["workers"])
+    return CampaignOutcome(
+        spec=spec,
+        directory=directory,
+        records=[r for r in unique_trials(records) if int(r["index"]) < spec.trials],
+        ran=run["trials_run"],
+        wall_time_s=run["wall_time_s"],
+        workers=run["workers"],
+    )
 
 
-def _execute(spec: CampaignSpec, config: CampaignConfig, todo: list[int],
-             keep: Callable[[dict[str, Any]], None], run: dict[str, Any], client: Any | None,
-             workers: int | None, scheduler: str | None, progress: bool, docked: int) -> None:
+def _execute(
+    spec: CampaignSpec,
+    config: CampaignConfig,
+    todo: list[int],
+    keep: Callable[[dict[str, Any]], None],
+    run: _RunLog,
+    client: Any | None,
+    workers: int | None,
+    scheduler: str | None,
+    progress: bool,
+    docked: int,
+) -> None:
     """Submit trials ``todo`` and ``keep`` each record as it arrives; ``run["workers"]`` is set
     to the cluster's worker thread count."""
     from distributed import as_completed
@@ -451,20 +587,27 @@ def _execute(spec: CampaignSpec, config: CampaignConfig, todo: list[int],
         if client is None:
             client = stack.enter_context(campaign_client(workers, scheduler))
         run["workers"] = worker_threads(client)
-        bar = stack.enter_context(tqdm(total=spec.trials, initial=spec.trials - len(todo),
-                                       desc=f"{spec.test} {spec.method}", unit="trial",
-                                       file=sys.stderr, disable=not progress,
-                                       dynamic_ncols=True))
-        futures = client.map(run_trial, [spec] * len(todo), [draws[i] for i in todo],
-                             pure=False)
+        bar = stack.enter_context(
+            tqdm(
+                total=spec.trials,
+                initial=spec.trials - len(todo),
+                desc=f"{spec.test} {spec.method}",
+                unit="trial",
+                file=sys.stderr,
+                disable=not progress,
+                dynamic_ncols=True,
+            )
+        )
+        futures = client.map(run_trial, [spec] * len(todo), [draws[i] for i in todo], pure=False)
         index_of = {f.key: i for f, i in zip(futures, todo)}
         try:
             for future in as_completed(futures):
                 i = index_of[future.key]
-                if future.status == "error":   # the worker was lost, or dask failed the task
+                if future.status == "error":  # the worker was lost, or dask failed the task
                     err = future.exception()
-                    record = error_record(spec, draws[i], err,
-                                          _traceback_summary(err) if err else None)
+                    record = error_record(
+                        spec, draws[i], err, _traceback_summary(err) if err else None
+                    )
                 else:
                     record = future.result()
                 future.release()
@@ -473,4 +616,4 @@ def _execute(spec: CampaignSpec, config: CampaignConfig, todo: list[int],
                 bar.set_postfix(docked=docked, refresh=False)
                 bar.update()
         finally:
-            client.cancel(futures)   # an interrupted run leaves nothing running on the cluster
+            client.cancel(futures)  # an interrupted run leaves nothing running on the cluster

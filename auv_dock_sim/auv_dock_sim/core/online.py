@@ -81,8 +81,10 @@ class OnlineSetup:
         nodes = Path(config_dir if config_dir is not None else default_config_dir()) / "nodes"
 
         def section[S](name: str, cls_: type[S]) -> S:
-            (settings,) = load_node_settings(nodes / f"{name}.yaml", f"{name}.ros__parameters",
-                                             (cls_,), partial=True)
+            settings: S  # load_node_settings gives one instance of each class, in order
+            (settings,) = load_node_settings(
+                nodes / f"{name}.yaml", f"{name}.ros__parameters", (cls_,), partial=True
+            )
             return settings
 
         estimator = section("dock_estimator", EstimatorSettings)
@@ -92,9 +94,13 @@ class OnlineSetup:
             estimator = apply_overrides(estimator, scenario.online.estimator_parameters())
             replanner = apply_overrides(replanner, scenario.online.planner)
             controller = apply_overrides(controller, scenario.online.controller)
-        return cls(estimator=estimator, replanner=replanner, controller=controller,
-                   simulator=section("vehicle_sim", SimulatorSettings),
-                   sitl=SitlSettings.load(config_dir))
+        return cls(
+            estimator=estimator,
+            replanner=replanner,
+            controller=controller,
+            simulator=section("vehicle_sim", SimulatorSettings),
+            sitl=SitlSettings.load(config_dir),
+        )
 
 
 @dataclass(frozen=True)
@@ -131,9 +137,15 @@ class OnlineResult:
         return self.verdict.docked
 
 
-def run_online(scenario: Scenario, *, seed: int = 0, uncertainty: float = 0.0,
-               config_dir: Path | None = None, setup: OnlineSetup | None = None,
-               generator: Generator | None = None) -> OnlineResult:
+def run_online(
+    scenario: Scenario,
+    *,
+    seed: int = 0,
+    uncertainty: float = 0.0,
+    config_dir: Path | None = None,
+    setup: OnlineSetup | None = None,
+    generator: Generator | None = None,
+) -> OnlineResult:
     """Fly ``scenario`` online (module docstring) and judge the arrival at its TRUE station
     (``scenario.dock``, or ``setup.simulator``'s true-dock keys); the guidance knows the station
     only from the fixes.
@@ -148,18 +160,21 @@ def run_online(scenario: Scenario, *, seed: int = 0, uncertainty: float = 0.0,
     """
     wall = time.perf_counter()
     setup = setup if setup is not None else OnlineSetup.load(scenario, config_dir)
-    sim = Simulator(scenario, dataclasses.replace(setup.simulator, seed=seed,
-                                                  uncertainty=uncertainty),
-                    setup.sitl, config_dir=config_dir)
+    sim = Simulator(
+        scenario,
+        dataclasses.replace(setup.simulator, seed=seed, uncertainty=uncertainty),
+        setup.sitl,
+        config_dir=config_dir,
+    )
     base = DockingProblem.from_scenario(scenario)
-    gen = generator if generator is not None else make_generator(setup.replanner.method,
-                                                                 config_dir)
+    gen = generator if generator is not None else make_generator(setup.replanner.method, config_dir)
     gen.nlp_for(base)
     replanner = replanner_for(base, gen, setup.replanner)
     estimator = DockEstimator(setup.estimator)
     history = NavigationHistory(setup.estimator.navigation_buffer_s)
-    controller = DockingController(setup.controller, base.vehicle,
-                                   base.vehicle.actuators.thrust_limits, base.current)
+    controller = DockingController(
+        setup.controller, base.vehicle, base.vehicle.actuators.thrust_limits, base.current
+    )
     current = (base.current.north, base.current.east, 0.0)
     thrust: Array | None = None
     delivered: list[UsblFixSample] = []
@@ -179,38 +194,58 @@ def run_online(scenario: Scenario, *, seed: int = 0, uncertainty: float = 0.0,
             update = estimator.update(_measurement(fix), history.at(fix.stamp_s), t)
             if update.accepted:
                 accepted += 1
-                replanner.update_dock(estimator.position, covariance=estimator.covariance,
-                                      stamp_s=estimator.stamp_s)
+                position = estimator.position
+                assert position is not None  # an accepted fix leaves an estimate
+                replanner.update_dock(
+                    position, covariance=estimator.covariance, stamp_s=estimator.stamp_s
+                )
                 check = True
         trigger = replanner.due(t, state) if check else None
         if trigger is not None:
             try:
                 outcome = replanner.replan(t, state, thrust, trigger)
-            except ValueError:            # the arrival time has passed
+            except ValueError:  # the arrival time has passed
                 outcome = None
             if outcome is not None and outcome.accepted:
+                assert replanner.active is not None  # an accepted attempt is the active plan
                 tr, x, u = replanner.active.reference(step_s)
                 controller.set_reference(tr, x, u, t0=outcome.t0)
                 sim.set_planned_arrival_surge(float(x[-1, 4]))
-        command = (controller.command(t, state) if controller.has_reference
-                   else controller.safe_command(t, state))
+        command = (
+            controller.command(t, state)
+            if controller.has_reference
+            else controller.safe_command(t, state)
+        )
         thrust = np.asarray(command.thrust, dtype=float)
         sim.set_command(thrust)
         delivered = sim.step()
     verdict = sim.verdict
     assert verdict is not None
     aimed = replanner.aimed_estimate
-    aim_error = (float(np.linalg.norm(aimed - sim.true_dock)) if aimed is not None
-                 else float("nan"))
+    aim_error = float(np.linalg.norm(aimed - sim.true_dock)) if aimed is not None else float("nan")
     t_hist, states = sim.history()
-    return OnlineResult(verdict=verdict, plans=list(replanner.outcomes), fixes=fixes,
-                        fixes_accepted=accepted, aim_error_m=aim_error,
-                        estimate=estimator.position, true_dock=sim.true_dock, sim_time_s=sim.t,
-                        wall_time_s=time.perf_counter() - wall, t=t_hist, states=states)
+    return OnlineResult(
+        verdict=verdict,
+        plans=list(replanner.outcomes),
+        fixes=fixes,
+        fixes_accepted=accepted,
+        aim_error_m=aim_error,
+        estimate=estimator.position,
+        true_dock=sim.true_dock,
+        sim_time_s=sim.t,
+        wall_time_s=time.perf_counter() - wall,
+        t=t_hist,
+        states=states,
+    )
 
 
 def _measurement(fix: UsblFixSample) -> UsblMeasurement:
     """The fix as the estimator receives it (as ``usbl_fix_to_measurement`` of the message)."""
-    return UsblMeasurement(fix.stamp_s, fix.slant_range_m, fix.azimuth_rad, fix.elevation_rad,
-                           range_noise_std_m=fix.range_noise_std_m,
-                           bearing_noise_std_rad=fix.bearing_noise_std_rad)
+    return UsblMeasurement(
+        fix.stamp_s,
+        fix.slant_range_m,
+        fix.azimuth_rad,
+        fix.elevation_rad,
+        range_noise_std_m=fix.range_noise_std_m,
+        bearing_noise_std_rad=fix.bearing_noise_std_rad,
+    )

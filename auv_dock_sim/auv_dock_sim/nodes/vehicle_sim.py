@@ -38,6 +38,7 @@ from pathlib import Path
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.executors import Executor, TimeoutException
+from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from auv_dock_guidance.core.config import (
@@ -51,16 +52,25 @@ from auv_dock_guidance.nodes import conversions as conv
 from auv_dock_guidance.nodes import topics
 from auv_dock_guidance.nodes.base import ManagedNode, StampOrder
 from auv_dock_guidance.nodes.entry import run_node_main
-from auv_dock_guidance.nodes.parameters import (declare_settings, given_parameters,
-                                                load_node_settings)
+from auv_dock_guidance.nodes.parameters import (
+    declare_settings,
+    given_parameters,
+    load_node_settings,
+)
 from auv_dock_msgs.msg import DockingReport, ReferenceTrajectory, UsblFix
 
 from ..core.docking import DockingVerdict
 from ..core.simulator import Simulator, SimulatorSettings
 from ..core.sitl import SitlSettings
 
-__all__ = ["VehicleSimNode", "VehicleSimNodeSettings", "drain", "main", "run_lockstep",
-           "verdict_to_msg"]
+__all__ = [
+    "VehicleSimNode",
+    "VehicleSimNodeSettings",
+    "drain",
+    "main",
+    "run_lockstep",
+    "verdict_to_msg",
+]
 
 NODE_NAME = "vehicle_sim"
 SECTION = f"{NODE_NAME}.ros__parameters"
@@ -84,34 +94,44 @@ class VehicleSimNodeSettings:
 
 def config_file(config_dir: Path | None = None) -> Path:
     """``<config_dir>/nodes/vehicle_sim.yaml``."""
-    return Path(config_dir if config_dir is not None else default_config_dir()) / "nodes" / \
-        f"{NODE_NAME}.yaml"
+    return (
+        Path(config_dir if config_dir is not None else default_config_dir())
+        / "nodes"
+        / f"{NODE_NAME}.yaml"
+    )
 
 
-def verdict_to_msg(verdict: DockingVerdict,
-                   frame_id: str = topics.MAP_NED_FRAME) -> DockingReport:
+def verdict_to_msg(verdict: DockingVerdict, frame_id: str = topics.MAP_NED_FRAME) -> DockingReport:
     """auv_dock_msgs/DockingReport carrying a core :class:`DockingVerdict` whole (``map_ned``;
     stamped with the verdict's time: the arrival, else the end of the mission)."""
     nan = math.nan
     e, w, c, station = verdict.errors, verdict.within, verdict.capture, verdict.station
     msg = DockingReport(
         arrived=verdict.arrived,
-        position_error_m=e.position_m if e else nan, heading_error_rad=e.heading_rad if e else nan,
-        surge_error_m_s=e.surge_m_s if e else nan, heave_error_m_s=e.heave_m_s if e else nan,
+        position_error_m=e.position_m if e else nan,
+        heading_error_rad=e.heading_rad if e else nan,
+        surge_error_m_s=e.surge_m_s if e else nan,
+        heave_error_m_s=e.heave_m_s if e else nan,
         yaw_rate_error_rad_s=e.yaw_rate_rad_s if e else nan,
         position_tolerance_m=station.position_tolerance_m,
         heading_tolerance_rad=station.heading_tolerance_rad,
         surge_tolerance_m_s=station.surge_tolerance_m_s,
         heave_tolerance_m_s=station.heave_tolerance_m_s,
         yaw_rate_tolerance_rad_s=station.yaw_rate_tolerance_rad_s,
-        position_ok=w.get("position_m", False), heading_ok=w.get("heading_deg", False),
-        surge_ok=w.get("surge_m_s", False), heave_ok=w.get("heave_m_s", False),
+        position_ok=w.get("position_m", False),
+        heading_ok=w.get("heading_deg", False),
+        surge_ok=w.get("surge_m_s", False),
+        heave_ok=w.get("heave_m_s", False),
         yaw_rate_ok=w.get("yaw_rate_deg_s", False),
-        capture_radial_m=c.radial_m, approach_angle_rad=math.radians(c.approach_deg),
+        capture_radial_m=c.radial_m,
+        approach_angle_rad=math.radians(c.approach_deg),
         mouth_radius_m=station.mouth_radius_m,
-        approach_tolerance_rad=0.5 * station.entrance_angle_rad, captured=c.captured,
-        nfz_min_clearance_m=verdict.nfz_min_clearance_m, success=verdict.docked,
-        message=verdict.message)
+        approach_tolerance_rad=0.5 * station.entrance_angle_rad,
+        captured=c.captured,
+        nfz_min_clearance_m=verdict.nfz_min_clearance_m,
+        success=verdict.docked,
+        message=verdict.message,
+    )
     msg.header.stamp = conv.seconds_to_time(verdict.t_s)
     msg.header.frame_id = frame_id
     return msg
@@ -135,16 +155,21 @@ class VehicleSimNode(ManagedNode):
             raise ValueError("vehicle_sim owns /clock: it must run with use_sim_time false")
         source = config_file(config_dir)
         sim_defaults, node_defaults = load_node_settings(
-            source, SECTION, (SimulatorSettings, VehicleSimNodeSettings))
+            source, SECTION, (SimulatorSettings, VehicleSimNodeSettings)
+        )
         settings: SimulatorSettings = declare_settings(self, sim_defaults, source, SECTION)
         self.node_settings: VehicleSimNodeSettings = declare_settings(
-            self, node_defaults, source, SECTION)
+            self, node_defaults, source, SECTION
+        )
         scenario = load_scenario(settings.scenario, config_dir)
         # an online scenario's sensor, with the usbl_* parameters given on the command line
         usbl = Simulator.usbl_settings(scenario, settings, given_parameters(self))
-        self.sim = Simulator(scenario, settings, SitlSettings.load(config_dir),
-                             config_dir=config_dir, usbl=usbl)
-        self._odom_every = max(1, round(settings.step_rate_hz / self.node_settings.odometry_rate_hz))
+        self.sim = Simulator(
+            scenario, settings, SitlSettings.load(config_dir), config_dir=config_dir, usbl=usbl
+        )
+        self._odom_every = max(
+            1, round(settings.step_rate_hz / self.node_settings.odometry_rate_hz)
+        )
         self.report: DockingReport | None = None
         self.fixes_published = 0
         self.steps = 0
@@ -155,28 +180,40 @@ class VehicleSimNode(ManagedNode):
         self._odom_pub = self.create_publisher(Odometry, topics.ODOMETRY, topics.RELIABLE)
         self._truth_pub = self.create_publisher(Odometry, topics.ODOMETRY_TRUTH, topics.RELIABLE)
         self._fix_pub = self.create_publisher(UsblFix, topics.USBL_FIX, topics.RELIABLE)
-        self._report_pub = self.create_publisher(DockingReport, topics.DOCKING_REPORT,
-                                                 topics.LATCHED)
-        self.create_subscription(WrenchStamped, topics.THRUST_COMMAND,
-                                 self.guarded("thrust_command", self._on_command), topics.RELIABLE)
-        self.create_subscription(ReferenceTrajectory, topics.TRAJECTORY,
-                                 self.guarded("trajectory", self._on_trajectory), topics.LATCHED)
+        self._report_pub = self.create_publisher(
+            DockingReport, topics.DOCKING_REPORT, topics.LATCHED
+        )
+        self.create_subscription(
+            WrenchStamped,
+            topics.THRUST_COMMAND,
+            self.guarded("thrust_command", self._on_command),
+            topics.RELIABLE,
+        )
+        self.create_subscription(
+            ReferenceTrajectory,
+            topics.TRAJECTORY,
+            self.guarded("trajectory", self._on_trajectory),
+            topics.LATCHED,
+        )
         self._timer = None
         self._graph_deadline: float | None = None
         self._graph_ready_since: float | None = None
         if self.node_settings.real_time_factor > 0.0:
-            self._timer = self.create_timer(self.sim.dt / self.node_settings.real_time_factor,
-                                            self.guarded("step", self._on_timer))
+            self._timer = self.create_timer(
+                self.sim.dt / self.node_settings.real_time_factor,
+                self.guarded("step", self._on_timer),
+            )
         self.get_logger().info(
             f"{scenario.name}: true station {self.sim.true_dock.tolist()} m, USBL every "
             f"{settings.usbl_period_s:g} s, timeout {self.sim.timeout_s:g} s, real-time factor "
-            f"{self.node_settings.real_time_factor:g} (0 = as fast as possible)")
+            f"{self.node_settings.real_time_factor:g} (0 = as fast as possible)"
+        )
         self.start()
 
     # -- inputs -----------------------------------------------------------------------------------
     def _on_command(self, msg: WrenchStamped) -> None:
         stamp = conv.time_to_seconds(msg.header.stamp)
-        thrust = conv.wrench_to_thrust(msg)      # ValueError: refused, the last one is held
+        thrust = conv.wrench_to_thrust(msg)  # ValueError: refused, the last one is held
         self._command_order.check(stamp, self.sim.t)
         self.sim.set_command(thrust)
         self._command_t = stamp
@@ -193,9 +230,8 @@ class VehicleSimNode(ManagedNode):
         if self.sim.k % self._odom_every == 0:
             f = self.frames
             self._odom_pub.publish(conv.state_to_odometry(*self.sim.estimate(), t, f.map, f.body))
-            if self._truth_pub.get_subscription_count() > 0:     # serialising costs ~0.1 ms
-                self._truth_pub.publish(conv.state_to_odometry(*self.sim.truth(), t, f.map,
-                                                               f.body))
+            if self._truth_pub.get_subscription_count() > 0:  # serialising costs ~0.1 ms
+                self._truth_pub.publish(conv.state_to_odometry(*self.sim.truth(), t, f.map, f.body))
         self._clock_pub.publish(Clock(clock=conv.seconds_to_time(t)))
 
     def step(self) -> bool:
@@ -208,10 +244,14 @@ class VehicleSimNode(ManagedNode):
         sound_speed = self.sim.usbl.settings.sound_speed_m_s
         sound_speed = sound_speed if math.isfinite(sound_speed) else SOUND_SPEED_M_S
         for fix in fixes:
-            msg = UsblFix(slant_range_m=fix.slant_range_m, azimuth_rad=fix.azimuth_rad,
-                          elevation_rad=fix.elevation_rad, sound_speed_m_s=sound_speed,
-                          range_noise_std_m=fix.range_noise_std_m,
-                          bearing_noise_std_rad=fix.bearing_noise_std_rad)
+            msg = UsblFix(
+                slant_range_m=fix.slant_range_m,
+                azimuth_rad=fix.azimuth_rad,
+                elevation_rad=fix.elevation_rad,
+                sound_speed_m_s=sound_speed,
+                range_noise_std_m=fix.range_noise_std_m,
+                bearing_noise_std_rad=fix.bearing_noise_std_rad,
+            )
             msg.header.stamp = conv.seconds_to_time(fix.stamp_s)
             msg.header.frame_id = self.frames.body
             self._fix_pub.publish(msg)
@@ -221,20 +261,24 @@ class VehicleSimNode(ManagedNode):
             self.report = verdict_to_msg(v, self.frames.map_ned)
             self._report_pub.publish(self.report)
             e, c = v.errors, v.capture
+            assert e is not None  # the simulator judges the flown history (judge_docking)
             self.get_logger().info(
                 f"{v.message} at t = {v.t_s:.2f} s: position {e.position_m:.3f} m, heading "
                 f"{math.degrees(e.heading_rad):.2f} deg, surge {e.surge_m_s:.3f} m/s, heave "
                 f"{e.heave_m_s:.3f} m/s, yaw rate {math.degrees(e.yaw_rate_rad_s):.2f} deg/s; "
                 f"nose {c.radial_m:.3f} m off the axis, approach {c.approach_deg:.2f} deg; "
-                f"no-fly clearance {v.nfz_min_clearance_m:.2f} m")
+                f"no-fly clearance {v.nfz_min_clearance_m:.2f} m"
+            )
         return not self.sim.done
 
     def graph_ready(self) -> bool:
         """The graph the first step needs is matched (module docstring)."""
         s = self.node_settings
-        return (self._fix_pub.get_subscription_count() >= 1
-                and self._odom_pub.get_subscription_count() >= s.await_odometry_subscribers
-                and self.count_publishers(topics.THRUST_COMMAND) >= 1)
+        return (
+            self._fix_pub.get_subscription_count() >= 1
+            and self._odom_pub.get_subscription_count() >= s.await_odometry_subscribers
+            and self.count_publishers(topics.THRUST_COMMAND) >= 1
+        )
 
     def _waiting_for_graph(self) -> bool:
         """True while the first step should still wait for the graph (logs once)."""
@@ -249,15 +293,18 @@ class VehicleSimNode(ManagedNode):
         self._graph_ready_since = None
         if self._graph_deadline is None:
             self._graph_deadline = now + self.node_settings.await_graph_s
-            self.get_logger().info(f"waiting up to {self.node_settings.await_graph_s:g} s for "
-                                   f"the estimator, planner and controller")
+            self.get_logger().info(
+                f"waiting up to {self.node_settings.await_graph_s:g} s for "
+                f"the estimator, planner and controller"
+            )
         if now < self._graph_deadline:
             return True
         self.get_logger().warning(
             f"graph incomplete after {self.node_settings.await_graph_s:g} s (USBL subscribers "
             f"{self._fix_pub.get_subscription_count()}, odometry subscribers "
             f"{self._odom_pub.get_subscription_count()}, thrust publishers "
-            f"{self.count_publishers(topics.THRUST_COMMAND)}): starting anyway")
+            f"{self.count_publishers(topics.THRUST_COMMAND)}): starting anyway"
+        )
         self._graph_deadline = math.inf
         return False
 
@@ -267,8 +314,9 @@ class VehicleSimNode(ManagedNode):
         if not self.step() and self._timer is not None:
             self._timer.cancel()
 
-    def run_until_done(self, executor: Executor, wall_timeout_s: float = math.inf,
-                       progress=None) -> DockingReport | None:
+    def run_until_done(
+        self, executor: Executor, wall_timeout_s: float = math.inf, progress=None
+    ) -> DockingReport | None:
         """Run the mission as fast as possible on ``executor`` (which holds this node and the
         rest of the graph): publish the state, spin until the command for it arrives (lockstep,
         while a thrust command publisher exists), step; until the mission ends or
@@ -284,8 +332,10 @@ class VehicleSimNode(ManagedNode):
         t = self.sim.t
         if self.count_publishers(topics.THRUST_COMMAND) == 0 and self._had_controller:
             # the controller went away mid-run: pause the mission until one is back
-            self.get_logger().warning(f"no controller at t = {t:.2f} s: pausing up to "
-                                      f"{self.node_settings.await_graph_s:g} s for one")
+            self.get_logger().warning(
+                f"no controller at t = {t:.2f} s: pausing up to "
+                f"{self.node_settings.await_graph_s:g} s for one"
+            )
             back = min(deadline, time.monotonic() + self.node_settings.await_graph_s)
             while self.count_publishers(topics.THRUST_COMMAND) == 0 and time.monotonic() < back:
                 executor.spin_once(timeout_sec=0.05)
@@ -296,9 +346,12 @@ class VehicleSimNode(ManagedNode):
         while self._command_t < t - 1e-9:
             remaining = limit - time.monotonic()
             if remaining <= 0.0:
-                self.get_logger().warning(f"no thrust command for t = {t:.2f} s within "
-                                          f"{self.node_settings.lockstep_timeout_s:g} s: holding "
-                                          f"the last", throttle_duration_sec=5.0)
+                self.get_logger().warning(
+                    f"no thrust command for t = {t:.2f} s within "
+                    f"{self.node_settings.lockstep_timeout_s:g} s: holding "
+                    f"the last",
+                    throttle_duration_sec=5.0,
+                )
                 return
             # one constant timeout: the executor keeps its generator of ready callbacks between
             # calls instead of waiting anew (the limit may be overshot by < 50 ms)
@@ -306,8 +359,9 @@ class VehicleSimNode(ManagedNode):
         drain(executor)
 
 
-def run_lockstep(executor: Executor, sims: list[VehicleSimNode],
-                 wall_timeout_s: float = math.inf, progress=None) -> list[DockingReport | None]:
+def run_lockstep(
+    executor: Executor, sims: list[VehicleSimNode], wall_timeout_s: float = math.inf, progress=None
+) -> list[DockingReport | None]:
     """Run several simulators (vehicles with their own namespaces and clocks, all on
     ``executor``) as fast as possible, each in lockstep with its controller (see
     :meth:`VehicleSimNode.run_until_done`), step by step side by side until every mission has
@@ -319,7 +373,7 @@ def run_lockstep(executor: Executor, sims: list[VehicleSimNode],
         sim.publish_state()
     executor.spin_once(timeout_sec=0.0)
     for sim in sims:
-        sim.step()       # the controller's first tick is one period after its start
+        sim.step()  # the controller's first tick is one period after its start
     while time.monotonic() < deadline:
         running = [sim for sim in sims if not sim.sim.done]
         if not running:
@@ -360,11 +414,13 @@ def main(argv: list[str] | None = None) -> int:
     return run_node_main(VehicleSimNode, argv, run=_run)
 
 
-def _run(node: VehicleSimNode, executor: Executor) -> None:
+def _run(node: Node, executor: Executor) -> None:
+    if not isinstance(node, VehicleSimNode):  # run_node_main passes the node main() made
+        raise TypeError(f"expected a VehicleSimNode, got {type(node).__name__}")
     if node.node_settings.real_time_factor > 0.0:
         executor.spin()
         return
     node.run_until_done(executor)
-    end = time.monotonic() + 1.0      # let late subscribers take the latched report
+    end = time.monotonic() + 1.0  # let late subscribers take the latched report
     while time.monotonic() < end:
         executor.spin_once(timeout_sec=0.1)

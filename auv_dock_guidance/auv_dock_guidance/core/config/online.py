@@ -26,7 +26,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .validation import (
     ANGLE_DEG,
@@ -38,8 +38,18 @@ from .validation import (
     from_mapping,
 )
 
-__all__ = ["OnlineScenario", "SOUND_SPEED_M_S", "THESIS_NOISE_COEFFICIENT", "UsblSettings",
-           "apply_overrides", "load_online", "noise_form_error"]
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+__all__ = [
+    "OnlineScenario",
+    "SOUND_SPEED_M_S",
+    "THESIS_NOISE_COEFFICIENT",
+    "UsblSettings",
+    "apply_overrides",
+    "load_online",
+    "noise_form_error",
+]
 
 #: sigma(D_r) = THESIS_NOISE_COEFFICIENT * D_r^2 (1/m^2), thesis (5-35).
 THESIS_NOISE_COEFFICIENT = 4.1e-6
@@ -47,17 +57,24 @@ THESIS_NOISE_COEFFICIENT = 4.1e-6
 SOUND_SPEED_M_S = 1500.0
 
 
-def noise_form_error(noise_coefficient: object, range_sigma_fraction: object,
-                     bearing_sigma_deg: object) -> tuple[str, str] | None:
+def noise_form_error(
+    noise_coefficient: object, range_sigma_fraction: object, bearing_sigma_deg: object
+) -> tuple[str, str] | None:
     """(key, message) when the noise keys of a USBL section do not give one noise form."""
-    if noise_coefficient is not None and (range_sigma_fraction is not None
-                                          or bearing_sigma_deg is not None):
-        return ("range_sigma_fraction", "noise_coefficient and range_sigma_fraction/"
-                "bearing_sigma_deg exclude each other: give one noise form")
+    if noise_coefficient is not None and (
+        range_sigma_fraction is not None or bearing_sigma_deg is not None
+    ):
+        return (
+            "range_sigma_fraction",
+            "noise_coefficient and range_sigma_fraction/"
+            "bearing_sigma_deg exclude each other: give one noise form",
+        )
     if (range_sigma_fraction is None) != (bearing_sigma_deg is None):
         missing = "bearing_sigma_deg" if bearing_sigma_deg is None else "range_sigma_fraction"
-        return (missing, "the range + bearing noise form needs both range_sigma_fraction and "
-                "bearing_sigma_deg")
+        return (
+            missing,
+            "the range + bearing noise form needs both range_sigma_fraction and bearing_sigma_deg",
+        )
     return None
 
 
@@ -78,15 +95,17 @@ class UsblSettings:
     range_sigma_fraction: float | None = field(default=None, metadata={"gt": 0.0, "max": 1.0})
     bearing_sigma_deg: float | None = field(default=None, metadata=ANGLE_DEG("positive", max=90.0))
     processing_delay_s: float = field(default=0.0, metadata=DURATION_S(max=60.0))
-    sound_speed_m_s: float = field(default=SOUND_SPEED_M_S,
-                                   metadata={"min": 1000.0, "max": 2000.0, "unit": "m/s"})
+    sound_speed_m_s: float = field(
+        default=SOUND_SPEED_M_S, metadata={"min": 1000.0, "max": 2000.0, "unit": "m/s"}
+    )
     dropout: float = field(default=0.0, metadata={"min": 0.0, "lt": 1.0})
     outlier_rate: float = field(default=0.0, metadata={"min": 0.0, "max": 1.0})
     max_range_m: float = field(default=math.inf, metadata=DISTANCE_M("positive"))
 
     def __post_init__(self) -> None:
-        problem = noise_form_error(self.noise_coefficient, self.range_sigma_fraction,
-                                   self.bearing_sigma_deg)
+        problem = noise_form_error(
+            self.noise_coefficient, self.range_sigma_fraction, self.bearing_sigma_deg
+        )
         if problem is not None:
             raise ValueError(problem[1])
 
@@ -98,8 +117,11 @@ class UsblSettings:
     @property
     def coefficient(self) -> float:
         """C of (5-35) (1/m^2): the given one, or the thesis's when no noise form is given."""
-        return THESIS_NOISE_COEFFICIENT if self.noise_coefficient is None \
+        return (
+            THESIS_NOISE_COEFFICIENT
+            if self.noise_coefficient is None
             else float(self.noise_coefficient)
+        )
 
     def latency_s(self, range_m: float) -> float:
         """Delay from the ping to the delivery of its fix at slant range ``range_m`` (s)."""
@@ -108,9 +130,11 @@ class UsblSettings:
     def estimator_noise(self) -> dict[str, Any]:
         """The estimator parameters that describe this sensor's noise (its noise model)."""
         if self.range_bearing:
-            return {"noise_model": "range_bearing",
-                    "range_sigma_fraction": self.range_sigma_fraction,
-                    "bearing_sigma_deg": self.bearing_sigma_deg}
+            return {
+                "noise_model": "range_bearing",
+                "range_sigma_fraction": self.range_sigma_fraction,
+                "bearing_sigma_deg": self.bearing_sigma_deg,
+            }
         return {"noise_model": "thesis", "noise_coefficient": self.coefficient}
 
 
@@ -138,13 +162,17 @@ def apply_overrides[S](settings: S, overrides: Mapping[str, Any]) -> S:
     return dataclasses.replace(settings, **own) if own else settings  # type: ignore[type-var]
 
 
-def _settings_classes() -> dict[str, tuple[type, ...]]:
+def _settings_classes() -> dict[str, tuple[type[DataclassInstance], ...]]:
     # imported here: the node settings live with their cores, which import this package
     from ..control import ControllerSettings
     from ..estimation import EstimatorSettings
     from ..replanner import ReplannerSettings
-    return {"estimator": (EstimatorSettings,), "planner": (ReplannerSettings,),
-            "controller": (ControllerSettings,)}
+
+    return {
+        "estimator": (EstimatorSettings,),
+        "planner": (ReplannerSettings,),
+        "controller": (ControllerSettings,),
+    }
 
 
 def _overrides(section: str, value: object, path: Path) -> dict[str, Any]:
@@ -152,16 +180,23 @@ def _overrides(section: str, value: object, path: Path) -> dict[str, Any]:
     if value is None:
         return {}
     if not isinstance(value, Mapping):
-        raise ConfigError(path, key, "expected a mapping of parameter names to values",
-                          value=value, has_value=True)
+        raise ConfigError(
+            path,
+            key,
+            "expected a mapping of parameter names to values",
+            value=value,
+            has_value=True,
+        )
     classes = _settings_classes()[section]
+    names = {c: {f.name for f in dataclasses.fields(c)} for c in classes}
     out: dict[str, Any] = {}
     for name, item in value.items():
-        owner = next((c for c in classes if name in c.__dataclass_fields__), None)
+        owner = next((c for c in classes if name in names[c]), None)
         if owner is None:
-            known = sorted(n for c in classes for n in c.__dataclass_fields__)
-            raise ConfigError(path, f"{key}.{name}", "unknown parameter; one of: "
-                              + ", ".join(known))
+            known = sorted(n for c in classes for n in names[c])
+            raise ConfigError(
+                path, f"{key}.{name}", "unknown parameter; one of: " + ", ".join(known)
+            )
         out[str(name)] = check_value(owner, str(name), item, path, f"{key}.{name}")
     return out
 
@@ -177,24 +212,36 @@ def load_online(value: object, path: Path) -> OnlineScenario | None:
     if value is None:
         return None
     if not isinstance(value, Mapping):
-        raise ConfigError(path, "online", "expected a mapping with usbl (and optionally "
-                          "estimator, planner)", value=value, has_value=True)
+        raise ConfigError(
+            path,
+            "online",
+            "expected a mapping with usbl (and optionally estimator, planner)",
+            value=value,
+            has_value=True,
+        )
     unknown = sorted(set(value) - {"usbl", "estimator", "planner", "controller"})
     if unknown:
-        raise ConfigError(path, f"online.{unknown[0]}", "unknown key; one of: controller, "
-                          "estimator, planner, usbl")
+        raise ConfigError(
+            path,
+            f"online.{unknown[0]}",
+            "unknown key; one of: controller, estimator, planner, usbl",
+        )
     if "usbl" not in value:
         raise ConfigError(path, "online.usbl", "missing: the sensor of an online scenario")
     usbl_raw = value["usbl"]
     if not isinstance(usbl_raw, Mapping):
-        raise ConfigError(path, "online.usbl", "expected a mapping", value=usbl_raw,
-                          has_value=True)
-    problem = noise_form_error(usbl_raw.get("noise_coefficient"),
-                               usbl_raw.get("range_sigma_fraction"),
-                               usbl_raw.get("bearing_sigma_deg"))
+        raise ConfigError(path, "online.usbl", "expected a mapping", value=usbl_raw, has_value=True)
+    problem = noise_form_error(
+        usbl_raw.get("noise_coefficient"),
+        usbl_raw.get("range_sigma_fraction"),
+        usbl_raw.get("bearing_sigma_deg"),
+    )
     if problem is not None:
         raise ConfigError(path, f"online.usbl.{problem[0]}", problem[1])
     usbl = from_mapping(UsblSettings, usbl_raw, path, "online.usbl")
-    return OnlineScenario(usbl=usbl, estimator=_overrides("estimator", value.get("estimator"), path),
-                          planner=_overrides("planner", value.get("planner"), path),
-                          controller=_overrides("controller", value.get("controller"), path))
+    return OnlineScenario(
+        usbl=usbl,
+        estimator=_overrides("estimator", value.get("estimator"), path),
+        planner=_overrides("planner", value.get("planner"), path),
+        controller=_overrides("controller", value.get("controller"), path),
+    )
