@@ -12,7 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .plots import _sphere, ned_axes  # noqa: E402
+from auv_dock_guidance.plots import _sphere, ned_axes  # noqa: E402
+
 from .recording import RecordedRun  # noqa: E402
 
 #: File names written by :func:`plot_run`, in order.
@@ -29,26 +30,48 @@ def _plan_label(run: RecordedRun, k: int) -> str:
     return f"plan {plan.plan_id} ({plan.method})"
 
 
-def _series(run: RecordedRun, path: Path, t0: float, columns: list[tuple[int, str, str, float]],
-            title: str, controls: bool = False) -> Path:
+def _series(
+    run: RecordedRun,
+    path: Path,
+    t0: float,
+    columns: list[tuple[int, str, str, float]],
+    title: str,
+    controls: bool = False,
+) -> Path:
     """One figure of state (or control) columns: each plan solid, the flown/commanded dashed."""
-    fig, axes = plt.subplots(len(columns), 1, figsize=(10, 2.6 * len(columns)), sharex=True,
-                             constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(
+        len(columns),
+        1,
+        figsize=(10, 2.6 * len(columns)),
+        sharex=True,
+        constrained_layout=True,
+        squeeze=False,
+    )
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, (col, name, unit, scale) in zip(axes[:, 0], columns):
         for k, plan in enumerate(run.plans):
             values = (plan.controls if controls else plan.states)[:, col]
-            ax.plot(plan.t - t0, scale * values, color=colours[k % len(colours)],
-                    label=_plan_label(run, k))
+            ax.plot(
+                plan.t - t0,
+                scale * values,
+                color=colours[k % len(colours)],
+                label=_plan_label(run, k),
+            )
         t, data = (run.thrust_t, run.thrust) if controls else (run.flown_t, run.flown_states)
         if len(t):
             values = data[:, col]
             if not controls and col == 3:
                 values = np.unwrap(values)
-            ax.plot(t - t0, scale * values, color="black", linestyle="--", linewidth=0.9,
-                    label="commanded" if controls else f"flown ({run.flown_topic}"
-                                                         + (", over ground)" if col in (4, 5)
-                                                            else ")"))
+            ax.plot(
+                t - t0,
+                scale * values,
+                color="black",
+                linestyle="--",
+                linewidth=0.9,
+                label="commanded"
+                if controls
+                else f"flown ({run.flown_topic}" + (", over ground)" if col in (4, 5) else ")"),
+            )
         ax.set_ylabel(f"{name} ({unit})")
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
@@ -68,13 +91,20 @@ def _paths_3d(run: RecordedRun, path: Path) -> Path:
         ax.plot(x[:, 0], x[:, 1], x[:, 2], label=_plan_label(run, k))
     if len(run.flown_states):
         x = run.flown_states
-        ax.plot(x[:, 0], x[:, 1], x[:, 2], color="black", linestyle="--",
-                label=f"flown ({run.flown_topic})")
+        ax.plot(
+            x[:, 0],
+            x[:, 1],
+            x[:, 2],
+            color="black",
+            linestyle="--",
+            label=f"flown ({run.flown_topic})",
+        )
         ax.scatter(*x[0, :3], color="tab:green", marker="o", s=40, label="start")
     if len(run.dock_estimates):
         d = run.dock_estimates
-        ax.scatter(d[:, 0], d[:, 1], d[:, 2], color="black", marker="^", s=40,
-                   label="station estimates")
+        ax.scatter(
+            d[:, 0], d[:, 1], d[:, 2], color="black", marker="^", s=40, label="station estimates"
+        )
     for center, radius in run.no_fly_zones:
         _sphere(ax, center, radius)
     ned_axes(ax)
@@ -96,13 +126,26 @@ def plot_run(run: RecordedRun, out_dir: Path) -> list[Path]:
     names = iter(FIGURES)
     return [
         _paths_3d(run, out_dir / next(names)),
-        _series(run, out_dir / next(names), t0,
-                [(3, "heading", "deg", deg), (6, "yaw rate", "deg/s", deg)],
-                "Heading and yaw rate: plans vs flown"),
-        _series(run, out_dir / next(names), t0,
-                [(4, "surge u", "m/s", 1.0), (5, "heave w", "m/s", 1.0)],
-                "Surge and heave velocities: plans vs flown"),
-        _series(run, out_dir / next(names), t0,
-                [(0, "Tu", "N", 1.0), (1, "Tw", "N", 1.0), (2, "Tr", "N m", 1.0)],
-                "Thrusts: planned vs commanded", controls=True),
+        _series(
+            run,
+            out_dir / next(names),
+            t0,
+            [(3, "heading", "deg", deg), (6, "yaw rate", "deg/s", deg)],
+            "Heading and yaw rate: plans vs flown",
+        ),
+        _series(
+            run,
+            out_dir / next(names),
+            t0,
+            [(4, "surge u", "m/s", 1.0), (5, "heave w", "m/s", 1.0)],
+            "Surge and heave velocities: plans vs flown",
+        ),
+        _series(
+            run,
+            out_dir / next(names),
+            t0,
+            [(0, "Tu", "N", 1.0), (1, "Tw", "N", 1.0), (2, "Tr", "N m", 1.0)],
+            "Thrusts: planned vs commanded",
+            controls=True,
+        ),
     ]

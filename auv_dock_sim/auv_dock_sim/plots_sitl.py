@@ -13,9 +13,9 @@ import numpy as np  # noqa: E402
 
 from auv_dock_guidance.core.config import Scenario  # noqa: E402
 from auv_dock_guidance.core.evaluation import dense_samples  # noqa: E402
+from auv_dock_guidance.plots import draw_scene  # noqa: E402
 
 from .core.sitl import SitlResult  # noqa: E402
-from .plots import draw_scene  # noqa: E402
 
 
 def plot_sitl(result: SitlResult, scenario: Scenario, path: Path) -> Path:

@@ -32,6 +32,8 @@ online:                             # docs/design.md §13
          dropout: 0.1, outlier_rate: 0.02, max_range_m: 500}
   estimator: {lock_fixes: 3}        # a consensus of the first three fixes before the filter locks
   planner:
+    arrival_standoff_m: 0.5         # estimates within ~0.1 m: a short straight leg (2 m drifts in a cross current)
+    nfz_clearance_m: 0.3            # plans keep 0.3 m more than each no-fly radius, room for tracking errors
     dock_change_sigmas: 1.0         # replan when the estimate moved > 1 sigma from the plan's ...
     sigma_shrink_ratio: 0.7         #   or its sigma shrank to 70 % of the plan's estimate's
     max_estimate_age_s: 3.0         # never on an estimate older than 3 s

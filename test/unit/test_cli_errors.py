@@ -33,6 +33,7 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         "empty_mcap": root / "empty.mcap",
         "not_mcap": root / "not.mcap",
         "campaign_file": root / "campaign.yaml",
+        "bad_online": root / "bad_online.yaml",
         "dir": root,
     }
     out["broken"].write_text("name: s1\nstart: {north_m: [\n", encoding="utf-8")
@@ -45,6 +46,9 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         own_vehicle.replace("north_m: 150", "north_m: 1.0e+308"), encoding="utf-8"
     )
     assert all("1.0e+308" in out[k].read_text() for k in ("huge_thrust", "huge_dock"))
+    out["bad_online"].write_text(
+        own_vehicle + "online: {usbl: {period_s: 1.0, dropout: 1.5}}\n", encoding="utf-8"
+    )
     with recording.McapWriter(out["empty_mcap"]):
         pass
     out["not_mcap"].write_text("not an MCAP file\n", encoding="utf-8")
@@ -151,6 +155,12 @@ CASES: list[tuple[str, list[str], tuple[str, ...]]] = [
     ("demo-scenario", ["demo", "--scenario", "nonexistent"], ("nonexistent",)),
     ("demo-huge", ["demo", "--scenario", "{huge_dock}"], ("dock.north_m", "1e+308")),
     ("demo-rtf", ["demo", "--real-time-factor", "-1"], ("--real-time-factor",)),
+    ("demo-online", ["demo", "--scenario-file", "{bad_online}"], ("online.usbl.dropout", "1.5")),
+    (
+        "campaign-online",
+        ["campaign", "--test", "online", "--scenario-file", "{bad_online}"],
+        ("bad_online.yaml", "online.usbl.dropout"),
+    ),
     ("demo-seed", ["demo", "--seed", "1.5"], ("--seed",)),
     ("no-command", ["fly"], ("fly",)),
 ]

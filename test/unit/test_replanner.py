@@ -30,8 +30,9 @@ def generator() -> IdvdGenerator:
 
 
 @pytest.fixture()
-def replanner(s5: DockingProblem, generator: IdvdGenerator,
-              settings: ReplannerSettings) -> Replanner:
+def replanner(
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> Replanner:
     return replanner_for(s5, generator, settings)
 
 
@@ -46,7 +47,8 @@ def _first_plan(replanner: Replanner, s5: DockingProblem, dock: np.ndarray) -> N
 
 
 def test_replans_on_each_estimate_and_keeps_the_arrival_time(
-        replanner: Replanner, s5: DockingProblem) -> None:
+    replanner: Replanner, s5: DockingProblem
+) -> None:
     _first_plan(replanner, s5, s5.dock_position + np.array([8.0, -3.0, 0.5]))
     first = replanner.active
     x, u = first.sample(40.0)
@@ -70,8 +72,9 @@ def test_replans_on_each_estimate_and_keeps_the_arrival_time(
     assert not replanner.fallback_in_use
 
 
-def test_infeasible_estimate_keeps_the_previous_plan(replanner: Replanner,
-                                                     s5: DockingProblem) -> None:
+def test_infeasible_estimate_keeps_the_previous_plan(
+    replanner: Replanner, s5: DockingProblem
+) -> None:
     _first_plan(replanner, s5, s5.dock_position)
     x, u = replanner.active.sample(60.0)
     replanner.update_dock(s5.dock_position + np.array([150.0, 0.0, 0.0]))  # too far for 60 s
@@ -84,8 +87,9 @@ def test_infeasible_estimate_keeps_the_previous_plan(replanner: Replanner,
     assert [o.accepted for o in replanner.outcomes] == [True, False]
 
 
-def test_deviation_interval_and_final_approach_triggers(replanner: Replanner,
-                                                        s5: DockingProblem) -> None:
+def test_deviation_interval_and_final_approach_triggers(
+    replanner: Replanner, s5: DockingProblem
+) -> None:
     _first_plan(replanner, s5, s5.dock_position)
     x, _ = replanner.active.sample(30.0)
     off = x.copy()
@@ -97,8 +101,9 @@ def test_deviation_interval_and_final_approach_triggers(replanner: Replanner,
     assert replanner.due(110.0, late) is None  # final approach: 10 s to go < 15 s
 
 
-def test_period_trigger(s5: DockingProblem, generator: IdvdGenerator,
-                        settings: ReplannerSettings) -> None:
+def test_period_trigger(
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> None:
     replanner = replanner_for(s5, generator, dataclasses.replace(settings, replan_period_s=20.0))
     _first_plan(replanner, s5, s5.dock_position)
     x, _ = replanner.active.sample(19.0)
@@ -107,8 +112,7 @@ def test_period_trigger(s5: DockingProblem, generator: IdvdGenerator,
     assert replanner.due(21.0, x) == "replan period"
 
 
-def test_start_thrust_is_clipped_into_the_bounds(replanner: Replanner,
-                                                 s5: DockingProblem) -> None:
+def test_start_thrust_is_clipped_into_the_bounds(replanner: Replanner, s5: DockingProblem) -> None:
     _first_plan(replanner, s5, s5.dock_position)
     problem = replanner.problem_at(10.0, s5.start, np.array([35.0, -25.0, 3.0]))
     np.testing.assert_allclose(problem.start_thrust, [20.0, -20.0, 3.0])
@@ -119,8 +123,9 @@ def test_start_thrust_is_clipped_into_the_bounds(replanner: Replanner,
         replanner.update_dock(np.array([np.nan, 0.0, 0.0]))
 
 
-def test_first_plan_starts_from_equilibrium_thrust(replanner: Replanner,
-                                                   s5: DockingProblem) -> None:
+def test_first_plan_starts_from_equilibrium_thrust(
+    replanner: Replanner, s5: DockingProblem
+) -> None:
     """Before any plan is flown the command (e.g. a controller's zero-thrust safe hold) says
     nothing about the cruise the plan starts from; a coasting start is not one IDVD's reference
     functions can leave within the bounds."""
@@ -134,8 +139,9 @@ def test_first_plan_starts_from_equilibrium_thrust(replanner: Replanner,
     np.testing.assert_allclose(later.start_thrust, np.zeros(3))
 
 
-def test_a_failed_first_plan_is_retried_at_the_replan_interval(replanner: Replanner,
-                                                              s5: DockingProblem) -> None:
+def test_a_failed_first_plan_is_retried_at_the_replan_interval(
+    replanner: Replanner, s5: DockingProblem
+) -> None:
     replanner.update_dock(s5.dock_position + np.array([300.0, 0.0, 0.0]))  # unreachable
     outcome = replanner.replan(0.0, s5.start, None, replanner.due(0.0, s5.start))
     assert not outcome.accepted and replanner.active is None
@@ -146,19 +152,21 @@ def test_a_failed_first_plan_is_retried_at_the_replan_interval(replanner: Replan
 
 
 def test_standoff_ends_the_plan_short_of_the_station_on_its_axis(
-        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
-    replanner = replanner_for(s5, generator,
-                              dataclasses.replace(settings, arrival_standoff_m=2.0))
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> None:
+    replanner = replanner_for(s5, generator, dataclasses.replace(settings, arrival_standoff_m=2.0))
     _first_plan(replanner, s5, s5.dock_position)
     end, _ = replanner.active.sample(120.0)
     psi = s5.arrival_heading_rad
-    np.testing.assert_allclose(end[:3], s5.dock_position - 2.0 * np.array(
-        [np.cos(psi), np.sin(psi), 0.0]), atol=1e-4)
+    np.testing.assert_allclose(
+        end[:3], s5.dock_position - 2.0 * np.array([np.cos(psi), np.sin(psi), 0.0]), atol=1e-4
+    )
     assert end[3] == pytest.approx(psi, abs=1e-6)
 
 
 def test_an_estimate_out_of_reach_in_time_is_planned_with_a_later_arrival(
-        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> None:
     """S5's plan flies near the surge bound: a station 10 m further on cannot be reached by the
     fixed arrival time; the retry arrives a step later and later replans keep that time."""
     replanner = replanner_for(s5, generator, settings)
@@ -178,8 +186,9 @@ def test_an_estimate_out_of_reach_in_time_is_planned_with_a_later_arrival(
     assert later.arrival_time_s == pytest.approx(40.0 + delay)
 
 
-def test_no_later_arrival_when_the_delay_is_off(s5: DockingProblem, generator: IdvdGenerator,
-                                                settings: ReplannerSettings) -> None:
+def test_no_later_arrival_when_the_delay_is_off(
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> None:
     replanner = replanner_for(s5, generator, dataclasses.replace(settings, max_arrival_delay_s=0.0))
     _first_plan(replanner, s5, s5.dock_position)
     x, u = replanner.active.sample(60.0)
@@ -201,15 +210,17 @@ def _as_received(replanner: Replanner) -> tuple[float, object]:
     step = replanner.settings.reference_step_s
     t = np.append(np.arange(0.0, plan.result.tf, step), plan.result.tf)
     x, u = plan.result.sample(t)
-    msg = conv.trajectory_to_msg(t, x, u, plan.t0, plan_id=plan.plan_id, method="idvd",
-                                 cost=plan.result.cost)
+    msg = conv.trajectory_to_msg(
+        t, x, u, plan.t0, plan_id=plan.plan_id, method="idvd", cost=plan.result.cost
+    )
     t0, result = conv.msg_to_trajectory_result(msg)
     assert result.sample is None and result.warm_start is None
     return t0, result
 
 
 def test_resume_rebuilds_the_flown_plan_and_continues_ids_and_clock(
-        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> None:
     before = replanner_for(s5, generator, settings)
     _first_plan(before, s5, s5.dock_position)
     x, u = before.active.sample(60.0)
@@ -219,7 +230,7 @@ def test_resume_rebuilds_the_flown_plan_and_continues_ids_and_clock(
     assert flown.plan_id == 2 and before.arrival_time_s > 120.0
     t0, result = _as_received(before)
 
-    after = replanner_for(s5, generator, settings)                       # the restarted node
+    after = replanner_for(s5, generator, settings)  # the restarted node
     after.resume(flown.plan_id, t0 + result.tf, t0=t0, result=result)
     assert after.arrival_time_s == pytest.approx(before.arrival_time_s, abs=1e-6)
     assert after.active.plan_id == 2 and after.active.t0 == pytest.approx(60.0)
@@ -237,8 +248,8 @@ def test_resume_rebuilds_the_flown_plan_and_continues_ids_and_clock(
     assert after.due(70.0, off) == "new station estimate"
     outcome = after.replan(70.0, x70, u70, "new station estimate")
     assert outcome.accepted, outcome.reason
-    assert outcome.plan_id == 3                                   # not 1: the controller flies 2
-    assert outcome.result.tf == pytest.approx(before.arrival_time_s - 70.0)   # restored arrival
+    assert outcome.plan_id == 3  # not 1: the controller flies 2
+    assert outcome.result.tf == pytest.approx(before.arrival_time_s - 70.0)  # restored arrival
     start, start_u = after.active.sample(70.0)
     np.testing.assert_allclose(start, x70, atol=1e-6)
     np.testing.assert_allclose(start_u[:2], u70[:2], atol=1e-6)  # from the last command
@@ -255,7 +266,8 @@ def test_resume_of_the_clock_and_ids_only(replanner: Replanner, s5: DockingProbl
 
 
 def test_resume_refuses_what_it_cannot_continue(
-        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> None:
     planned = replanner_for(s5, generator, settings)
     _first_plan(planned, s5, s5.dock_position)
     t0, result = _as_received(planned)
@@ -263,19 +275,22 @@ def test_resume_refuses_what_it_cannot_continue(
         planned.resume(5, 120.0)
     fresh = replanner_for(s5, generator, settings)
     for args, kwargs, match in [
-            ((0, 120.0), {}, "plan_id"),
-            ((True, 120.0), {}, "plan_id"),
-            ((3, None), {}, "free"),
-            ((3, math.nan), {}, "finite"),
-            ((3, 120.0), {"t0": t0}, "together"),
-            ((3, 125.0), {"t0": t0, "result": result}, "not at the arrival time"),
-            ((3, 120.0), {"t0": t0, "result": dataclasses.replace(result, x=result.x[:1])},
-             "K >= 2"),
-            ((3, 120.0), {"t0": t0 - 1.0, "result": dataclasses.replace(result, t=result.t + 1.0)},
-             "increase from 0")]:
+        ((0, 120.0), {}, "plan_id"),
+        ((True, 120.0), {}, "plan_id"),
+        ((3, None), {}, "free"),
+        ((3, math.nan), {}, "finite"),
+        ((3, 120.0), {"t0": t0}, "together"),
+        ((3, 125.0), {"t0": t0, "result": result}, "not at the arrival time"),
+        ((3, 120.0), {"t0": t0, "result": dataclasses.replace(result, x=result.x[:1])}, "K >= 2"),
+        (
+            (3, 120.0),
+            {"t0": t0 - 1.0, "result": dataclasses.replace(result, t=result.t + 1.0)},
+            "increase from 0",
+        ),
+    ]:
         with pytest.raises(ValueError, match=match):
             fresh.resume(*args, **kwargs)
-    assert fresh.active is None and fresh.arrival_time_s == 120.0   # nothing half-applied
+    assert fresh.active is None and fresh.arrival_time_s == 120.0  # nothing half-applied
     free = Replanner(s5, generator, settings, arrival_time_s=None)
     with pytest.raises(ValueError, match="free"):
         free.resume(3, 120.0)
@@ -284,21 +299,23 @@ def test_resume_refuses_what_it_cannot_continue(
 
 
 def test_estimate_triggers_in_sigmas_shrinkage_and_age(
-        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> None:
     """The replanning cadence follows the estimate, not the fix rate: small moves within the
     estimate's sigma do not replan, a move of several sigmas or a much smaller sigma does, and
     a stale estimate never does."""
-    tuned = dataclasses.replace(settings, dock_change_sigmas=2.0, sigma_shrink_ratio=0.5,
-                                max_estimate_age_s=3.0)
+    tuned = dataclasses.replace(
+        settings, dock_change_sigmas=2.0, sigma_shrink_ratio=0.5, max_estimate_age_s=3.0
+    )
     rp = replanner_for(s5, generator, tuned)
     dock = s5.dock_position.astype(float)
-    cov = np.diag([1.0, 1.0, 0.04])                            # 1 m sigma horizontally
-    assert rp.update_dock(dock, covariance=cov, stamp_s=0.0)   # the first one always
+    cov = np.diag([1.0, 1.0, 0.04])  # 1 m sigma horizontally
+    assert rp.update_dock(dock, covariance=cov, stamp_s=0.0)  # the first one always
     outcome = rp.replan(0.0, s5.start, None, rp.due(0.0, s5.start))
     assert outcome.accepted, outcome.reason
     x, _ = rp.active.sample(10.0)
     assert not rp.update_dock(dock + [1.5, 0.0, 0.0], covariance=cov * 0.8, stamp_s=10.0)
-    assert rp.due(10.0, x) is None                             # 1.7 sigma: no replan
+    assert rp.due(10.0, x) is None  # 1.7 sigma: no replan
     assert not rp.update_dock(dock + [1.5, 0.5, 0.0], covariance=cov * 0.8, stamp_s=11.0)
     assert rp.due(11.0, x) is None
     # moves are measured from the plan's estimate: a slow drift adds up
@@ -309,11 +326,12 @@ def test_estimate_triggers_in_sigmas_shrinkage_and_age(
     assert rp2.replan(0.0, s5.start, None, "first").accepted
     assert rp2.update_dock(dock + [0.1, 0.0, 0.0], covariance=cov * 0.2, stamp_s=10.0)
     assert rp2.due(10.0, x).startswith("station sigma 0.45 m <= 0.5 x 1.00 m")
-    assert rp2.due(13.5, x) is None                            # 3.5 s old > 3 s: stale
+    assert rp2.due(13.5, x) is None  # 3.5 s old > 3 s: stale
 
 
 def test_terminal_phase_reanchors_the_final_leg_instead_of_solving(
-        s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings) -> None:
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> None:
     from auv_dock_guidance.core.replanner import HOMING, TERMINAL
 
     tuned = dataclasses.replace(settings, terminal_range_m=30.0, max_reanchor_m=2.0)
@@ -322,7 +340,7 @@ def test_terminal_phase_reanchors_the_final_leg_instead_of_solving(
     rp.update_dock(dock)
     assert rp.replan(0.0, s5.start, None, "first").accepted
     plan = rp.active
-    t = 100.0                                   # ~25 m out, 20 s to go
+    t = 100.0  # ~25 m out, 20 s to go
     x, u = plan.sample(t)
     assert float(np.linalg.norm(x[:3] - dock)) < 30.0
     assert rp.phase(t, x) == TERMINAL and rp.phase(10.0, plan.sample(10.0)[0]) == HOMING
@@ -334,14 +352,41 @@ def test_terminal_phase_reanchors_the_final_leg_instead_of_solving(
     new = rp.active
     start, _ = new.sample(t)
     end, _ = new.sample(t + new.result.tf)
-    assert np.allclose(start[:3], x[:3], atol=1e-9)                 # continuous where it is
+    assert np.allclose(start[:3], x[:3], atol=1e-9)  # continuous where it is
     old_end, _ = plan.sample(plan.t0 + plan.result.tf)
-    assert np.allclose(end[:3], old_end[:3] + shift, atol=1e-9)     # ends on the new aim
+    assert np.allclose(end[:3], old_end[:3] + shift, atol=1e-9)  # ends on the new aim
     assert t + new.result.tf == pytest.approx(plan.t0 + plan.result.tf)  # same arrival
-    assert abs(end[3] - old_end[3]) < 1e-9                          # on the station axis
+    assert abs(end[3] - old_end[3]) < 1e-9  # on the station axis
+    # the depth shift comes with its heave: the reference's depth rate is its heave (pitch ~ 0)
+    tau = np.linspace(0.0, new.result.tf, 400)
+    states, _ = new.result.sample(tau)
+    old_states, _ = plan.result.sample(t - plan.t0 + tau)
+    extra_rate = np.gradient(states[:, 2] - old_states[:, 2], tau)
+    peak = 1.5 * abs(shift[2]) / new.result.tf  # of the smoothstep's rate
+    assert np.max(np.abs(states[:, 5] - old_states[:, 5] - extra_rate)) < 0.15 * peak
     # an estimate jump beyond max_reanchor_m is refused; the plan is kept
     t2 = t + 3.0
     x2, u2 = new.sample(t2)
     rp.update_dock(dock + np.array([4.0, 0.0, 0.0]))
     refused = rp.replan(t2, x2, u2, rp.due(t2, x2))
     assert not refused.accepted and "refused" in refused.reason and rp.active is new
+
+
+def test_nfz_clearance_inflates_the_zones_the_plans_avoid(
+    s5: DockingProblem, generator: IdvdGenerator, settings: ReplannerSettings
+) -> None:
+    tuned = dataclasses.replace(settings, nfz_clearance_m=0.3)
+    rp = replanner_for(s5, generator, tuned)
+    assert [z.radius_m for z in rp.base.no_fly_zones] == pytest.approx(
+        [z.radius_m + 0.3 for z in s5.no_fly_zones]
+    )
+    rp.update_dock(s5.dock_position)
+    outcome = rp.replan(0.0, s5.start, None, "first")
+    assert outcome.accepted, outcome.reason
+    tau = np.linspace(0.0, outcome.result.tf, 4001)
+    path, _ = outcome.result.sample(tau)
+    clearance = min(
+        float(np.min(np.linalg.norm(path[:, :3] - z.center, axis=1) - z.radius_m))
+        for z in s5.no_fly_zones
+    )
+    assert clearance >= 0.3 - 0.01

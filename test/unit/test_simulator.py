@@ -117,10 +117,12 @@ def test_an_online_scenarios_sensor_with_the_usbl_keys_given_on_the_command_line
     scenario = load_scenario("s5")
     online = scenario.online.usbl
     settings = SimulatorSettings(usbl_period_s=2.5, usbl_noise_coefficient=3e-6)
-    assert Simulator.usbl_settings(scenario, settings) == online      # the scenario's sensor
+    assert Simulator.usbl_settings(scenario, settings) == online  # the scenario's sensor
     period = Simulator.usbl_settings(scenario, settings, {"usbl_period_s"})
     assert period.period_s == 2.5 and period.range_bearing
-    assert period.dropout == online.dropout and period.processing_delay_s == online.processing_delay_s
+    assert (
+        period.dropout == online.dropout and period.processing_delay_s == online.processing_delay_s
+    )
     thesis = Simulator.usbl_settings(scenario, settings, {"usbl_noise_coefficient"})
     assert not thesis.range_bearing and thesis.coefficient == 3e-6
     offline = Simulator.usbl_settings(load_scenario("s5_thesis"), settings)

@@ -99,7 +99,8 @@ class ReplannerSettings:
     thrust bounds; keeping the old plan would then dock at the old, wrong estimate.
     ``check_points``: uniform times of the acceptance check over the plan.
     ``terminal_range_m`` (0: by time to go only), ``max_reanchor_m``: terminal homing (module
-    docstring).
+    docstring). ``nfz_clearance_m``: plans keep this much more than each no-fly radius (room
+    for the vehicle's tracking error; the zones themselves are what the verdict judges).
     """
 
     scenario: str = "s5_thesis"
@@ -122,6 +123,7 @@ class ReplannerSettings:
     arrival_delay_step_s: float = field(default=5.0, metadata=DURATION_S())
     max_arrival_delay_s: float = field(default=20.0, metadata=DURATION_S())
     terminal_range_m: float = field(default=0.0, metadata=DISTANCE_M())
+    nfz_clearance_m: float = field(default=0.0, metadata=DISTANCE_M(max=10.0))
     max_reanchor_m: float = field(default=5.0, metadata=DISTANCE_M("positive"))
 
     @classmethod
@@ -191,6 +193,14 @@ class Replanner:
         settings: ReplannerSettings,
         arrival_time_s: float | None,
     ) -> None:
+        if settings.nfz_clearance_m > 0.0:  # plan around the zones with room for tracking
+            base = dataclasses.replace(
+                base,
+                no_fly_zones=tuple(
+                    dataclasses.replace(z, radius_m=z.radius_m + settings.nfz_clearance_m)
+                    for z in base.no_fly_zones
+                ),
+            )
         self.base = base
         self.generator = generator
         self.settings = settings
@@ -418,6 +428,9 @@ class Replanner:
             s = (tau - tau0) / left
             x = np.array(x, dtype=float)
             x[:, :3] += (s * s * (3.0 - 2.0 * s))[:, None] * shift  # smoothstep 0 -> 1
+            # the depth shift's rate is heave (pitch ~ 0): without it the reference's depth and
+            # heave disagree, and the heave loop arrives still moving
+            x[:, 5] += 6.0 * s * (1.0 - s) / left * shift[2]
             t_new = tau - tau0
             moved = dataclasses.replace(
                 result,

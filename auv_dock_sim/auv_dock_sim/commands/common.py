@@ -6,11 +6,7 @@ from __future__ import annotations
 import argparse
 import math
 
-# The exit statuses, also importable from here for the sim modules that take them from
-# ``.common`` (commands/report.py, commands/demo.py, ...).
-from auv_dock_guidance.commands.common import EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED
-
-__all__ = ["EXIT_BAD_INPUT", "EXIT_OK", "EXIT_SOLVER_FAILED", "non_negative_float", "seed"]
+__all__ = ["non_negative_float", "seed"]
 
 
 def seed(text: str) -> int:

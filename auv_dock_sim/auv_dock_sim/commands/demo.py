@@ -32,28 +32,67 @@ def domain_id(text: str) -> int:
 
 
 def register(sub: Any) -> None:
-    demo = sub.add_parser("demo", help="run the online docking demo (all nodes, recorded)",
-                          description=__doc__)
-    demo.add_argument("--scenario", default="s5", metavar="NAME_OR_PATH",
-                      help="scenario (default: s5, the thesis's online scenario)")
-    demo.add_argument("--out", type=Path, default=Path("out/demo"), metavar="DIR",
-                      help="output directory: run.mcap, report.json, figures (default out/demo)")
-    demo.add_argument("--real-time-factor", type=non_negative_float, default=0.0, metavar="X",
-                      help="simulate X times faster than real time; "
-                           "0 (default) as fast as possible")
+    demo = sub.add_parser(
+        "demo", help="run the online docking demo (all nodes, recorded)", description=__doc__
+    )
+    which = demo.add_mutually_exclusive_group()
+    which.add_argument(
+        "--scenario",
+        default="s5",
+        metavar="NAME_OR_PATH",
+        help="scenario (default: s5, the thesis's online scenario with a realistic USBL; "
+        "s5_thesis: with the thesis's fix every 40 s)",
+    )
+    which.add_argument(
+        "--scenario-file",
+        type=Path,
+        metavar="PATH",
+        help="a scenario file of your own (e.g. with an online: section, docs/design.md §13)",
+    )
+    demo.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/demo"),
+        metavar="DIR",
+        help="output directory: run.mcap, report.json, figures (default out/demo)",
+    )
+    demo.add_argument(
+        "--real-time-factor",
+        type=non_negative_float,
+        default=0.0,
+        metavar="X",
+        help="simulate X times faster than real time; 0 (default) as fast as possible",
+    )
     demo.add_argument("--seed", type=seed, default=0, help="seed of noise and USBL errors")
-    demo.add_argument("--vehicles", type=positive_int, default=1, metavar="N",
-                      help="N vehicles in namespaces v1..vN, each with its own station and clock "
-                           "(default 1, in the root namespace)")
-    demo.add_argument("--domain-id", type=domain_id, default=None, metavar="ID",
-                      help="ROS domain of the demo graph (default: $ROS_DOMAIN_ID); the demo "
-                           "refuses a domain where another auv-dock graph runs")
-    demo.add_argument("--bag", action="store_true",
-                      help="record a rosbag2 bag directory DIR/run (run_0.mcap + metadata.yaml) "
-                           "instead of DIR/run.mcap")
+    demo.add_argument(
+        "--vehicles",
+        type=positive_int,
+        default=1,
+        metavar="N",
+        help="N vehicles in namespaces v1..vN, each with its own station and clock "
+        "(default 1, in the root namespace)",
+    )
+    demo.add_argument(
+        "--domain-id",
+        type=domain_id,
+        default=None,
+        metavar="ID",
+        help="ROS domain of the demo graph (default: $ROS_DOMAIN_ID); the demo "
+        "refuses a domain where another auv-dock graph runs",
+    )
+    demo.add_argument(
+        "--bag",
+        action="store_true",
+        help="record a rosbag2 bag directory DIR/run (run_0.mcap + metadata.yaml) "
+        "instead of DIR/run.mcap",
+    )
     demo.add_argument("--json", action="store_true", help="print exactly one JSON object")
-    demo.add_argument("--config-dir", type=Path, metavar="DIR",
-                      help="configuration directory (default: the repository's config/)")
+    demo.add_argument(
+        "--config-dir",
+        type=Path,
+        metavar="DIR",
+        help="configuration directory (default: the repository's config/)",
+    )
     demo.set_defaults(handler=run)
 
 
@@ -63,9 +102,17 @@ def run(args: argparse.Namespace) -> int:
     from .report import report_table
 
     try:
-        result = run_demo(args.scenario, args.out, real_time_factor=args.real_time_factor,
-                          seed=args.seed, config_dir=args.config_dir, progress=print_progress,
-                          vehicles=args.vehicles, domain_id=args.domain_id, bag=args.bag)
+        result = run_demo(
+            str(args.scenario_file) if args.scenario_file is not None else args.scenario,
+            args.out,
+            real_time_factor=args.real_time_factor,
+            seed=args.seed,
+            config_dir=args.config_dir,
+            progress=print_progress,
+            vehicles=args.vehicles,
+            domain_id=args.domain_id,
+            bag=args.bag,
+        )
     except (ValueError, RuntimeError) as err:
         print(f"\nauv-dock demo: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -79,20 +126,32 @@ def run(args: argparse.Namespace) -> int:
         print(report_table(result.summary))
         lat = report["replan_latency_ms"]
         if lat["median"] is not None:
-            print(f"replan latency: median {lat['median']:.1f} ms, max {lat['max']:.1f} ms "
-                  f"(estimate in -> trajectory out)")
-        print(f"sim {report['sim_time_s']:.1f} s in {report['wall_time_s']:.1f} s wall "
-              f"({report['real_time_factor']:.1f}x real time); "
-              f"{report['mcap']['messages']} messages in {report['mcap']['path']}")
+            print(
+                f"replan latency: median {lat['median']:.1f} ms, max {lat['max']:.1f} ms "
+                f"(estimate in -> trajectory out)"
+            )
+        print(
+            f"sim {report['sim_time_s']:.1f} s in {report['wall_time_s']:.1f} s wall "
+            f"({report['real_time_factor']:.1f}x real time); "
+            f"{report['mcap']['messages']} messages in {report['mcap']['path']}"
+        )
         if report["mcap"]["lost"]:
             print(f"LOST in recording: {report['mcap']['lost']}")
         if report["mcap"]["foreign"]:
-            print(f"FOREIGN messages in recording (another graph on the domain?): "
-                  f"{report['mcap']['foreign']}")
+            print(
+                f"FOREIGN messages in recording (another graph on the domain?): "
+                f"{report['mcap']['foreign']}"
+            )
         if len(report["vehicles"]) > 1:
             for ns, v in report["vehicles"].items():
-                print(f"{ns}: " + ("no report" if v is None else
-                                   f"{'docked' if v['docked'] else 'NOT docked'}, "
-                                   f"{v['position_error_m']:.3f} m"))
+                print(
+                    f"{ns}: "
+                    + (
+                        "no report"
+                        if v is None
+                        else f"{'docked' if v['docked'] else 'NOT docked'}, "
+                        f"{v['position_error_m']:.3f} m"
+                    )
+                )
         print(f"report: {Path(args.out) / 'report.json'}; plots: {', '.join(report['plots'])}")
     return EXIT_OK if report["docked"] else EXIT_SOLVER_FAILED

@@ -17,17 +17,28 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .common import EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED
+from auv_dock_guidance.commands.common import EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILED
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser("report", help="re-render a campaign report (or an MCAP recording's)",
-                       description="Summary and figures of a persisted campaign directory, or "
-                                   "the report of a *.mcap recording.")
-    p.add_argument("path", type=Path, metavar="PATH",
-                   help="a campaign directory (trials.jsonl), a *.mcap file or a bag directory")
-    p.add_argument("--out", type=Path, metavar="DIR",
-                   help="where the figures go (default: the campaign directory)")
+    p = sub.add_parser(
+        "report",
+        help="re-render a campaign report (or an MCAP recording's)",
+        description="Summary and figures of a persisted campaign directory, or "
+        "the report of a *.mcap recording.",
+    )
+    p.add_argument(
+        "path",
+        type=Path,
+        metavar="PATH",
+        help="a campaign directory (trials.jsonl), a *.mcap file or a bag directory",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="where the figures go (default: the campaign directory)",
+    )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object")
     p.set_defaults(handler=run)
@@ -40,8 +51,11 @@ def _fmt(value: float | None, spec: str) -> str:
 def report_table(summary: Mapping[str, Any]) -> str:
     """The docking report of :func:`auv_dock_sim.recording.summarise` as an aligned text table
     (``n/a`` for what the recording does not hold, e.g. fields older recordings lack)."""
-    e, tol, ok = (summary["errors"] or {}, summary["tolerances"] or {},
-                  summary["within_tolerances"] or {})
+    e, tol, ok = (
+        summary["errors"] or {},
+        summary["tolerances"] or {},
+        summary["within_tolerances"] or {},
+    )
     cap = summary.get("capture") or {}
 
     def err(key: str, unit: str, spec: str) -> str:
@@ -53,11 +67,13 @@ def report_table(summary: Mapping[str, Any]) -> str:
     if cap.get("captured") is None:
         capture = "n/a"
     else:
-        capture = (f"nose {_fmt(cap['radial_m'], '.3f')} m off axis (R_d "
-                   f"{_fmt(cap['mouth_radius_m'], 'g')}), approach "
-                   f"{_fmt(cap['approach_deg'], '.2f')} deg (<= "
-                   f"{_fmt(cap['approach_tolerance_deg'], '.4g')}): "
-                   f"{'captured' if cap['captured'] else 'MISSED'}")
+        capture = (
+            f"nose {_fmt(cap['radial_m'], '.3f')} m off axis (R_d "
+            f"{_fmt(cap['mouth_radius_m'], 'g')}), approach "
+            f"{_fmt(cap['approach_deg'], '.2f')} deg (<= "
+            f"{_fmt(cap['approach_tolerance_deg'], '.4g')}): "
+            f"{'captured' if cap['captured'] else 'MISSED'}"
+        )
     clearance = (summary.get("nfz") or {}).get("min_clearance_m")
     plans, mcap = summary["plans"], summary["mcap"]
     sim = summary["sim_time_s"]
@@ -70,10 +86,19 @@ def report_table(summary: Mapping[str, Any]) -> str:
         ("yaw-rate error", err("yaw_rate_deg_s", "deg/s", ".2f")),
         ("capture", capture),
         # a recording older than the field has no verdict on zones; None otherwise: no zones
-        ("no-fly zones", "n/a" if summary.get("arrived") is None else "none" if clearance is None
-         else f"min clearance {clearance:.2f} m" + (" (ENTERED)" if clearance < 0.0 else "")),
-        ("plans", f"{plans['count']} solves: {plans['accepted']} accepted, "
-                  f"{plans['rejected']} rejected ({plans['trajectories']} trajectories)"),
+        (
+            "no-fly zones",
+            "n/a"
+            if summary.get("arrived") is None
+            else "none"
+            if clearance is None
+            else f"min clearance {clearance:.2f} m" + (" (ENTERED)" if clearance < 0.0 else ""),
+        ),
+        (
+            "plans",
+            f"{plans['count']} solves: {plans['accepted']} accepted, "
+            f"{plans['rejected']} rejected ({plans['trajectories']} trajectories)",
+        ),
         ("sim time", "n/a" if sim is None else f"{sim:.1f} s"),
         ("recording", f"{mcap['path']}: {mcap['messages']} messages"),
     ]
@@ -105,8 +130,7 @@ def report_main(path: Path, out_dir: Path | None, as_json: bool) -> int:
     try:
         from ..recording import RecordingError, load_run, summarise
     except ImportError as err:
-        print(f"auv-dock: error: {path}: MCAP reports are not available ({err})",
-              file=sys.stderr)
+        print(f"auv-dock: error: {path}: MCAP reports are not available ({err})", file=sys.stderr)
         return EXIT_BAD_INPUT
     try:
         run = load_run(path)
@@ -118,8 +142,9 @@ def report_main(path: Path, out_dir: Path | None, as_json: bool) -> int:
     summary = summarise(run)
     from ..plots_recording import plot_run  # matplotlib only when a report is made
 
-    summary["plots"] = [str(p) for p in plot_run(run, path.parent if out_dir is None
-                                                  else Path(out_dir))]  # a bag: beside it
+    summary["plots"] = [
+        str(p) for p in plot_run(run, path.parent if out_dir is None else Path(out_dir))
+    ]  # a bag: beside it
     if as_json:
         print(json.dumps(summary, indent=2))
     else:
@@ -142,8 +167,10 @@ def run(args: argparse.Namespace) -> int:
     if args.path.suffix == ".mcap" or _is_bag_directory(args.path):
         return _mcap(args)
     if not args.path.is_dir():
-        print(f"auv-dock: error: {args.path}: not a campaign directory or *.mcap file",
-              file=sys.stderr)
+        print(
+            f"auv-dock: error: {args.path}: not a campaign directory or *.mcap file",
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     from ..campaigns.report import render_report
     from .campaign import summary_line
