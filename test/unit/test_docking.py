@@ -20,8 +20,13 @@ from auv_dock_guidance.core.model import equilibrium_thrust
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.result import TrajectoryResult
 from auv_dock_sim.core.closed_loop import PlantStepper
-from auv_dock_sim.core.docking import (Arrival, ArrivalDetector, DockingVerdict, judge_docking,
-                                       reduced_state)
+from auv_dock_sim.core.docking import (
+    Arrival,
+    ArrivalDetector,
+    DockingVerdict,
+    judge_docking,
+    reduced_state,
+)
 from auv_dock_sim.core.sim_params import load_sim_vehicle
 from auv_dock_sim.core.simulator import Simulator, SimulatorSettings
 from auv_dock_sim.core.sitl import SitlSettings, simulate_plan
@@ -62,8 +67,9 @@ def _glide(offset_m: float, surge_m_s: float = 0.4) -> tuple[np.ndarray, np.ndar
     return t, states
 
 
-def _judge(t: np.ndarray, states: np.ndarray, s1: Scenario, zones=(), reason: str = "",
-           surge: float = 0.4) -> DockingVerdict:
+def _judge(
+    t: np.ndarray, states: np.ndarray, s1: Scenario, zones=(), reason: str = "", surge: float = 0.4
+) -> DockingVerdict:
     detector = ArrivalDetector(np.zeros(3), 0.0, 5.0)
     arrival = None
     for k in range(1, t.size):
@@ -72,9 +78,18 @@ def _judge(t: np.ndarray, states: np.ndarray, s1: Scenario, zones=(), reason: st
             arrival = Arrival(t_arr, state, k)
             break
     target = np.array([0.0, 0.0, 0.0, 0.0, surge, 0.0, 0.0])
-    return judge_docking(t, states, arrival, target, station=s1.station, dock=np.zeros(3),
-                         arrival_heading_rad=0.0, nose_x_m=NOSE_X_M, no_fly_zones=zones,
-                         reason=reason)
+    return judge_docking(
+        t,
+        states,
+        arrival,
+        target,
+        station=s1.station,
+        dock=np.zeros(3),
+        arrival_heading_rad=0.0,
+        nose_x_m=NOSE_X_M,
+        no_fly_zones=zones,
+        reason=reason,
+    )
 
 
 def test_on_the_axis_at_the_arrival_state_is_docked(s1: Scenario) -> None:
@@ -82,7 +97,7 @@ def test_on_the_axis_at_the_arrival_state_is_docked(s1: Scenario) -> None:
     v = _judge(t, states, s1)
     assert v.arrived and v.docked and v.message == "docked"
     assert v.t_s == pytest.approx(5.0, abs=1e-9)
-    assert abs(v.state[0]) < 1e-9                        # interpolated onto the mouth plane
+    assert abs(v.state[0]) < 1e-9  # interpolated onto the mouth plane
     assert v.errors.position_m == pytest.approx(0.1, abs=1e-9)
     assert all(v.within.values()) and v.capture.captured
     assert v.capture.radial_m == pytest.approx(0.1, abs=1e-9)
@@ -111,10 +126,10 @@ def test_a_path_through_a_no_fly_sphere_is_not_docked(s1: Scenario) -> None:
 
 def test_no_arrival_is_never_docked_and_says_why(s1: Scenario) -> None:
     t, states = _glide(0.0)
-    early = t < 4.0                                   # stops about 0.4 m before the mouth plane
+    early = t < 4.0  # stops about 0.4 m before the mouth plane
     v = _judge(t[early], states[early], s1)
     assert not v.arrived and not v.docked and v.message.startswith("not docked: no arrival")
-    assert v.t_s == pytest.approx(t[early][-1])       # judged where the run ended
+    assert v.t_s == pytest.approx(t[early][-1])  # judged where the run ended
     assert v.errors.position_m == pytest.approx(-states[early][-1, 0], abs=1e-12)
     assert v.errors.position_m > 0.4
     v = _judge(t[early], states[early], s1, reason="mission timeout")
@@ -147,8 +162,7 @@ def test_plant_step_detects_the_arrival_once_and_divergence(s1: Scenario) -> Non
     start[3], start[4] = heading, 0.4
     thrust = equilibrium_thrust(0.4, 0.0, 0.0, problem.vehicle)
     x0 = initial_plant_state(start, vehicle.layout.command(thrust))
-    plant = PlantStepper(vehicle, x0, 0.05, 1, ArrivalDetector(problem.dock_position, heading,
-                                                                5.0))
+    plant = PlantStepper(vehicle, x0, 0.05, 1, ArrivalDetector(problem.dock_position, heading, 5.0))
     current = (s1.current_north_m_s, s1.current_east_m_s, 0.0)
     while plant.arrival is None and plant.k < 100:
         x_prev = plant.x
@@ -157,12 +171,13 @@ def test_plant_step_detects_the_arrival_once_and_divergence(s1: Scenario) -> Non
     assert a is not None and not plant.diverged and a.index == plant.k
     assert (a.state[:3] - problem.dock_position) @ axis == pytest.approx(0.0, abs=1e-9)
     assert plant.t - 0.05 <= a.t_s <= plant.t
-    np.testing.assert_array_equal(reduced_state(np.array(x_prev)),
-                                  np.array(x_prev)[[0, 1, 2, 5, 6, 8, 11]])
+    np.testing.assert_array_equal(
+        reduced_state(np.array(x_prev)), np.array(x_prev)[[0, 1, 2, 5, 6, 8, 11]]
+    )
     plant.step(thrust, current)
-    assert plant.arrival is a                            # the first crossing is kept
+    assert plant.arrival is a  # the first crossing is kept
     tumbling = list(plant.x)
-    tumbling[4] = 1.45                                   # pitched beyond 80 deg
+    tumbling[4] = 1.45  # pitched beyond 80 deg
     plant.x = tumbling
     plant.step(thrust, current)
     assert plant.diverged
@@ -189,10 +204,15 @@ def test_sitl_path_through_a_no_fly_sphere_is_not_docked(s1: Scenario, s1_plan) 
     path stays within about 0.1 m of it)."""
     problem, plan = s1_plan
     on_path = [float(np.interp(plan.tf - 30.0, plan.t, plan.x[:, j])) for j in range(3)]
-    zone = NoFlyZone(north_m=float(on_path[0]), east_m=float(on_path[1]),
-                     depth_m=float(on_path[2]), radius_m=1.0)
-    r = simulate_plan(dataclasses.replace(problem, no_fly_zones=(zone,)), plan,
-                      load_sim_vehicle("flinders_auv"), scenario=s1)
+    zone = NoFlyZone(
+        north_m=float(on_path[0]), east_m=float(on_path[1]), depth_m=float(on_path[2]), radius_m=1.0
+    )
+    r = simulate_plan(
+        dataclasses.replace(problem, no_fly_zones=(zone,)),
+        plan,
+        load_sim_vehicle("flinders_auv"),
+        scenario=s1,
+    )
     assert r.arrived and all(r.within.values()) and r.capture.captured, r.message
     assert r.nfz_min_clearance_m < 0.0 and not r.docked
     assert r.message == "not docked: no-fly zone entered"
@@ -202,8 +222,11 @@ def test_sitl_path_through_a_no_fly_sphere_is_not_docked(s1: Scenario, s1_plan) 
 def _simulator_before_the_mouth(scenario: Scenario, **overrides) -> Simulator:
     """The simulator with its vehicle 2 m before the scenario station's mouth on its axis, at
     the arrival surge and heading, holding the equilibrium thrust of that surge."""
-    sim = Simulator(scenario, SimulatorSettings(scenario=scenario.name, navigation_noise=False,
-                                                **overrides), SitlSettings.load())
+    sim = Simulator(
+        scenario,
+        SimulatorSettings(scenario=scenario.name, navigation_noise=False, **overrides),
+        SitlSettings.load(),
+    )
     heading = sim.arrival_heading_rad
     dock = scenario.dock.position.astype(float)
     x = list(sim.x)
@@ -227,8 +250,12 @@ def test_simulator_judges_like_the_sitl(s1: Scenario) -> None:
     side = 0.5 * (s1.station.mouth_radius_m + s1.station.position_tolerance_m) + 0.05
     true_dock = s1.dock.position + side * _across(s1.dock.arrival_heading_rad)
     v = _simulator_before_the_mouth(
-        s1, true_dock_from_scenario=False, true_dock_north_m=float(true_dock[0]),
-        true_dock_east_m=float(true_dock[1]), true_dock_depth_m=float(true_dock[2])).verdict
+        s1,
+        true_dock_from_scenario=False,
+        true_dock_north_m=float(true_dock[0]),
+        true_dock_east_m=float(true_dock[1]),
+        true_dock_depth_m=float(true_dock[2]),
+    ).verdict
     assert v.arrived and all(v.within.values()), v.message
     assert v.capture.crossed and not v.capture.captured
     assert not v.docked and v.message == "not docked: capture"
@@ -237,8 +264,9 @@ def test_simulator_judges_like_the_sitl(s1: Scenario) -> None:
 def test_simulator_path_through_a_no_fly_sphere_is_not_docked(s1: Scenario) -> None:
     heading = s1.dock.arrival_heading_rad
     before = s1.dock.position - 1.0 * np.array([math.cos(heading), math.sin(heading), 0.0])
-    zone = NoFlyZone(north_m=float(before[0]), east_m=float(before[1]),
-                     depth_m=float(before[2]), radius_m=0.3)
+    zone = NoFlyZone(
+        north_m=float(before[0]), east_m=float(before[1]), depth_m=float(before[2]), radius_m=0.3
+    )
     v = _simulator_before_the_mouth(dataclasses.replace(s1, no_fly_zones=(zone,))).verdict
     assert v.arrived and all(v.within.values()) and v.capture.captured, v.message
     assert v.nfz_min_clearance_m == pytest.approx(-0.3, abs=0.05)

@@ -37,8 +37,9 @@ STATION = np.array([180.0, 70.0, 11.0])
 
 def _sensor_of(rng: np.random.Generator, noise_coefficient: float = 4.1e-6) -> UsblSensor:
     """The simulator's USBL with (5-35) noise, fixes delivered at the ping (the thesis's)."""
-    return UsblSensor(UsblSettings(noise_coefficient=noise_coefficient, sound_speed_m_s=math.inf),
-                      rng)
+    return UsblSensor(
+        UsblSettings(noise_coefficient=noise_coefficient, sound_speed_m_s=math.inf), rng
+    )
 
 
 def _sensor(seed: int, noise_coefficient: float = 4.1e-6) -> UsblSensor:
@@ -58,8 +59,9 @@ def test_rotation_is_orthonormal_and_yaw_only_case() -> None:
         np.testing.assert_allclose(rot @ rot.T, np.eye(3), atol=1e-12)
         assert np.linalg.det(rot) == pytest.approx(1.0)
     # heading 90 deg: body x points east
-    np.testing.assert_allclose(rotation_body_to_ned(0, 0, math.pi / 2) @ [1, 0, 0], [0, 1, 0],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        rotation_body_to_ned(0, 0, math.pi / 2) @ [1, 0, 0], [0, 1, 0], atol=1e-12
+    )
 
 
 def test_line_of_sight_conventions() -> None:
@@ -76,8 +78,9 @@ def test_fix_round_trip_random() -> None:
         rho, az, el = position_to_fix(vehicle, attitude, target)
         assert rho == pytest.approx(np.linalg.norm(target - vehicle))
         assert -math.pi <= az <= math.pi and -math.pi / 2 <= el <= math.pi / 2
-        np.testing.assert_allclose(fix_to_position(vehicle, attitude, rho, az, el), target,
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            fix_to_position(vehicle, attitude, rho, az, el), target, atol=1e-9
+        )
 
 
 def test_usbl_zero_noise_round_trips_through_estimator_inverse() -> None:
@@ -89,7 +92,9 @@ def test_usbl_zero_noise_round_trips_through_estimator_inverse() -> None:
         assert f.range_noise_std_m == 0.0 and f.bearing_noise_std_rad == 0.0
         np.testing.assert_allclose(
             fix_to_position(vehicle, attitude, f.slant_range_m, f.azimuth_rad, f.elevation_rad),
-            STATION, atol=1e-9)
+            STATION,
+            atol=1e-9,
+        )
 
 
 def test_usbl_noise_statistics_follow_5_35() -> None:
@@ -97,13 +102,14 @@ def test_usbl_noise_statistics_follow_5_35() -> None:
     vehicle = STATION - np.array([40.0, 0.0, 0.0])
     model = _sensor(5)
     n = 4000
-    perceived = np.array([model.measure(0.0, vehicle, np.zeros(3), STATION).perceived_position
-                          for _ in range(n)])
+    perceived = np.array(
+        [model.measure(0.0, vehicle, np.zeros(3), STATION).perceived_position for _ in range(n)]
+    )
     sigma = relative_sigma(40.0)
     assert sigma == pytest.approx(4.1e-6 * 1600.0)
-    expected = STATION * sigma          # ~1.18, 0.46, 0.072 m
+    expected = STATION * sigma  # ~1.18, 0.46, 0.072 m
     np.testing.assert_allclose(perceived.std(axis=0), expected, rtol=0.06)
-    np.testing.assert_allclose(perceived.mean(axis=0), STATION, atol=4 * expected.max() / n ** 0.5)
+    np.testing.assert_allclose(perceived.mean(axis=0), STATION, atol=4 * expected.max() / n**0.5)
 
 
 def test_usbl_is_seeded() -> None:
@@ -116,7 +122,7 @@ def test_usbl_is_seeded() -> None:
 def test_fix_covariance_floor() -> None:
     cov = fix_covariance(np.array([180.0, 0.0, 11.0]), 40.0, min_sigma_m=0.05)
     assert cov[0, 0] == pytest.approx((180 * relative_sigma(40.0)) ** 2)
-    assert cov[1, 1] == pytest.approx(0.05 ** 2)
+    assert cov[1, 1] == pytest.approx(0.05**2)
     assert np.count_nonzero(cov - np.diag(np.diag(cov))) == 0
 
 
@@ -138,15 +144,21 @@ def test_filter_converges_and_covariance_shrinks_as_information_adds() -> None:
     est = DockEstimator(EstimatorSettings())
     errors, traces = [], []
     for k in range(30):
-        nav = _nav(10.0 * k, position=(140.0 + rng.uniform(-5, 5), 70.0 + rng.uniform(-5, 5),
-                                       10.0), attitude=(0.05, -0.03, rng.uniform(-3, 3)))
+        nav = _nav(
+            10.0 * k,
+            position=(140.0 + rng.uniform(-5, 5), 70.0 + rng.uniform(-5, 5), 10.0),
+            attitude=(0.05, -0.03, rng.uniform(-3, 3)),
+        )
         f = model.measure(nav.stamp_s, nav.position, nav.attitude, STATION)
-        upd = est.update(UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad,
-                                         f.elevation_rad), nav, now_s=nav.stamp_s)
+        upd = est.update(
+            UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad, f.elevation_rad),
+            nav,
+            now_s=nav.stamp_s,
+        )
         assert upd.accepted, upd.reason
         errors.append(np.abs(est.position - STATION))
         traces.append(np.trace(est.covariance))
-    assert np.all(np.diff(traces) < 0.0)               # static station: information only grows
+    assert np.all(np.diff(traces) < 0.0)  # static station: information only grows
     # the error sits within 4 sigma of the filter's own covariance on every axis
     assert np.all(errors[-1] < 4.0 * np.sqrt(np.diag(est.covariance)))
     assert est.accepted == 30 and est.rejected == 0
@@ -159,8 +171,11 @@ def test_filter_equals_inverse_variance_weighting_for_a_static_station() -> None
     for k, pos in enumerate([(60, 40, 10), (120, 65, 10), (165, 70, 11)]):
         nav = _nav(float(k), position=pos)
         f = model.measure(float(k), nav.position, nav.attitude, STATION)
-        upd = est.update(UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad,
-                                         f.elevation_rad), nav, now_s=float(k))
+        upd = est.update(
+            UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad, f.elevation_rad),
+            nav,
+            now_s=float(k),
+        )
         assert upd.accepted, upd.reason
         z.append(upd.measured_position)
         w.append(1.0 / np.diag(upd.measurement_covariance))
@@ -176,7 +191,8 @@ def test_random_walk_process_noise_inflates_the_covariance() -> None:
         nav = _nav(0.0)
         assert est.update(_fix_of(0.0, STATION, nav), nav, 0.0).accepted
     assert np.trace(walking.covariance_at(100.0)) == pytest.approx(
-        np.trace(static.covariance_at(100.0)) + 3.0)
+        np.trace(static.covariance_at(100.0)) + 3.0
+    )
 
 
 def test_rejections_each_with_a_reason_and_no_change() -> None:
@@ -195,15 +211,25 @@ def test_rejections_each_with_a_reason_and_no_change() -> None:
         "repeated": (_fix_of(10.0, STATION, nav), nav, 10.0),
         "no navigation state yet": (_fix_of(20.0, STATION, nav20), None, 20.0),
         "navigation state at the fix time": (_fix_of(20.0, STATION, nav20), _nav(18.0), 20.0),
-        "non-finite navigation": (_fix_of(20.0, STATION, nav20),
-                                  _nav(20.0, position=(math.nan, 0, 0)), 20.0),
+        "non-finite navigation": (
+            _fix_of(20.0, STATION, nav20),
+            _nav(20.0, position=(math.nan, 0, 0)),
+            20.0,
+        ),
         "outlier": (_fix_of(20.0, STATION + [0.0, 30.0, 0.0], nav20), nav20, 20.0),
     }
-    category = {"non-finite": PLAUSIBILITY, "inf": PLAUSIBILITY, "outside": PLAUSIBILITY,
-                "stale": STALE, "out-of-order": OUT_OF_ORDER, "repeated": OUT_OF_ORDER,
-                "no navigation state yet": NO_NAVIGATION,
-                "navigation state at the fix time": NO_NAVIGATION,
-                "non-finite navigation": NO_NAVIGATION, "outlier": GATE}
+    category = {
+        "non-finite": PLAUSIBILITY,
+        "inf": PLAUSIBILITY,
+        "outside": PLAUSIBILITY,
+        "stale": STALE,
+        "out-of-order": OUT_OF_ORDER,
+        "repeated": OUT_OF_ORDER,
+        "no navigation state yet": NO_NAVIGATION,
+        "navigation state at the fix time": NO_NAVIGATION,
+        "non-finite navigation": NO_NAVIGATION,
+        "outlier": GATE,
+    }
     for word, (fix, navigation, now) in cases.items():
         upd = est.update(fix, navigation, now)
         assert not upd.accepted, word
@@ -214,8 +240,13 @@ def test_rejections_each_with_a_reason_and_no_change() -> None:
         np.testing.assert_array_equal(est.covariance, before[1])
     assert est.rejected == len(cases)
     stats = est.stats
-    assert (stats.rejected_plausibility, stats.rejected_stale, stats.rejected_out_of_order,
-            stats.rejected_no_navigation, stats.rejected_gate) == (3, 1, 2, 3, 1)
+    assert (
+        stats.rejected_plausibility,
+        stats.rejected_stale,
+        stats.rejected_out_of_order,
+        stats.rejected_no_navigation,
+        stats.rejected_gate,
+    ) == (3, 1, 2, 3, 1)
     # and a good fix afterwards is still taken
     assert est.update(_fix_of(20.0, STATION, nav20), nav20, 20.0).accepted
 
@@ -245,28 +276,38 @@ def _shift_mahalanobis2(before: np.ndarray, after: np.ndarray, covariance: np.nd
     return float(d @ np.linalg.solve(covariance, d))
 
 
-def _noisy_fix(model: UsblSensor, nav: NavigationPose,
-               target: np.ndarray = STATION) -> UsblMeasurement:
+def _noisy_fix(
+    model: UsblSensor, nav: NavigationPose, target: np.ndarray = STATION
+) -> UsblMeasurement:
     f = model.measure(nav.stamp_s, nav.position, nav.attitude, target)
-    return UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad, f.elevation_rad,
-                           f.range_noise_std_m, f.bearing_noise_std_rad)
+    return UsblMeasurement(
+        f.stamp_s,
+        f.slant_range_m,
+        f.azimuth_rad,
+        f.elevation_rad,
+        f.range_noise_std_m,
+        f.bearing_noise_std_rad,
+    )
 
 
 def _wild_fixes(t: float, nav: NavigationPose) -> dict[str, UsblMeasurement]:
     good = _fix_of(t, STATION, nav)
-    above = _fix_of(t, STATION - [0.0, 0.0, 20.0], nav)   # station 9 m above the surface
+    above = _fix_of(t, STATION - [0.0, 0.0, 20.0], nav)  # station 9 m above the surface
     return {
         "azimuth 100 rad": UsblMeasurement(t, good.slant_range_m, 100.0, good.elevation_rad),
         "azimuth 45 (degrees sent as radians)": UsblMeasurement(t, good.slant_range_m, 45.0, 0.0),
         "NaN range": UsblMeasurement(t, math.nan, good.azimuth_rad, good.elevation_rad),
         "range 1e9": UsblMeasurement(t, 1e9, good.azimuth_rad, good.elevation_rad),
         "elevation 3 rad": UsblMeasurement(t, good.slant_range_m, good.azimuth_rad, 3.0),
-        "negative range noise": UsblMeasurement(t, good.slant_range_m, good.azimuth_rad,
-                                                good.elevation_rad, -1.0, 0.01),
-        "NaN bearing noise": UsblMeasurement(t, good.slant_range_m, good.azimuth_rad,
-                                             good.elevation_rad, 1.0, math.nan),
-        "bearing noise 1 rad": UsblMeasurement(t, good.slant_range_m, good.azimuth_rad,
-                                               good.elevation_rad, 1.0, 1.0),
+        "negative range noise": UsblMeasurement(
+            t, good.slant_range_m, good.azimuth_rad, good.elevation_rad, -1.0, 0.01
+        ),
+        "NaN bearing noise": UsblMeasurement(
+            t, good.slant_range_m, good.azimuth_rad, good.elevation_rad, 1.0, math.nan
+        ),
+        "bearing noise 1 rad": UsblMeasurement(
+            t, good.slant_range_m, good.azimuth_rad, good.elevation_rad, 1.0, 1.0
+        ),
         "station above the surface": above,
     }
 
@@ -320,7 +361,7 @@ def test_reported_noise_is_optional_and_s5_fixes_pass_with_the_defaults() -> Non
                 assert upd.accepted and upd.reason == "accepted (first fix)"
     no_noise = UsblMeasurement(0.0, 40.0, 0.0, 0.0)
     assert no_noise.range_noise_std_m is None and no_noise.bearing_noise_std_rad is None
-    exact = UsblMeasurement(0.0, 40.0, 0.0, 0.0, 0.0, 0.0)    # a noise-free simulator says 0
+    exact = UsblMeasurement(0.0, 40.0, 0.0, 0.0, 0.0, 0.0)  # a noise-free simulator says 0
     for fix in (no_noise, exact):
         est = DockEstimator(EstimatorSettings())
         assert est.update(fix, _nav(0.0), 0.0).accepted
@@ -333,7 +374,7 @@ def test_a_wrong_but_plausible_first_fix_is_relocked_onto_the_truth() -> None:
     model = _sensor(21)
     wrong = STATION + np.array([25.0, -10.0, 1.0])
     nav = _nav(0.0)
-    assert est.update(_fix_of(0.0, wrong, nav), nav, 0.0).accepted   # plausible: taken
+    assert est.update(_fix_of(0.0, wrong, nav), nav, 0.0).accepted  # plausible: taken
     np.testing.assert_allclose(est.position, wrong, atol=1e-9)
     relocked_at = None
     for k in range(1, 8):
@@ -398,10 +439,13 @@ def test_an_outlier_burst_never_moves_the_estimate_beyond_the_gate() -> None:
     counts: dict[str, int] = {}
     n_burst = 1000
     for k in range(3, 3 + n_burst):
-        nav = _nav(float(k), position=(140.0 + rng.uniform(-3, 3), 65.0 + rng.uniform(-3, 3),
-                                       10.0), attitude=(0.0, 0.0, rng.uniform(-3, 3)))
+        nav = _nav(
+            float(k),
+            position=(140.0 + rng.uniform(-3, 3), 65.0 + rng.uniform(-3, 3), 10.0),
+            attitude=(0.0, 0.0, rng.uniform(-3, 3)),
+        )
         offset = rng.normal(size=3)
-        offset *= rng.uniform(0.0, 30.0) / np.linalg.norm(offset)   # within 30 m, any direction
+        offset *= rng.uniform(0.0, 30.0) / np.linalg.norm(offset)  # within 30 m, any direction
         before, cov_before = est.position, est.covariance_at(nav.stamp_s)
         upd = est.update(_fix_of(nav.stamp_s, STATION + offset, nav), nav, nav.stamp_s)
         counts[upd.category] = counts.get(upd.category, 0) + 1
@@ -412,7 +456,10 @@ def test_an_outlier_burst_never_moves_the_estimate_beyond_the_gate() -> None:
     stats = est.stats
     assert stats.processed == 3 + n_burst and stats.relocks == 0
     assert (stats.accepted - 3, stats.rejected_gate, stats.rejected_plausibility) == (
-        counts.get(ACCEPTED, 0), counts.get(GATE, 0), counts.get(PLAUSIBILITY, 0))
+        counts.get(ACCEPTED, 0),
+        counts.get(GATE, 0),
+        counts.get(PLAUSIBILITY, 0),
+    )
     assert sum(counts.values()) == n_burst
     # the burst exercised every path: gated out, above the surface, and inside the gate
     assert min(counts.get(c, 0) for c in (ACCEPTED, GATE, PLAUSIBILITY)) > 0, counts
@@ -423,13 +470,21 @@ def test_stats_snapshot_and_settings_checks() -> None:
     snapshot = est.stats
     nav = _nav(0.0)
     est.update(_fix_of(0.0, STATION, nav), nav, 0.0)
-    assert snapshot == EstimatorStats() and est.stats.accepted == 1   # a copy, not a view
+    assert snapshot == EstimatorStats() and est.stats.accepted == 1  # a copy, not a view
     with pytest.raises(AttributeError):
         snapshot.accepted = 5  # type: ignore[misc]
-    assert est.stats.as_dict() == {"accepted": 1, "held": 0, "relocks": 0,
-                                   "rejected_plausibility": 0, "rejected_stale": 0,
-                                   "rejected_out_of_order": 0, "rejected_no_navigation": 0,
-                                   "rejected_gate": 0, "rejected": 0, "processed": 1}
+    assert est.stats.as_dict() == {
+        "accepted": 1,
+        "held": 0,
+        "relocks": 0,
+        "rejected_plausibility": 0,
+        "rejected_stale": 0,
+        "rejected_out_of_order": 0,
+        "rejected_no_navigation": 0,
+        "rejected_gate": 0,
+        "rejected": 0,
+        "processed": 1,
+    }
     assert isinstance(est.update(_fix_of(0.5, STATION, nav), nav, 0.5), EstimateUpdate)
     with pytest.raises(ValueError, match="relock_after"):
         DockEstimator(EstimatorSettings(relock_after=1))
@@ -446,20 +501,27 @@ def test_range_bearing_noise_model_is_consistent_with_range_bearing_fixes() -> N
 
     station = np.array([180.0, 70.0, 11.0])
     vehicle, att = np.array([60.0, 10.0, 8.0]), np.array([0.0, 0.05, 0.6])
-    sensor_settings = UsblSettings(period_s=1.0, range_sigma_fraction=0.001,
-                                   bearing_sigma_deg=0.5, sound_speed_m_s=_m.inf)
-    settings = EstimatorSettings(noise_model="range_bearing", range_sigma_fraction=0.001,
-                                 bearing_sigma_deg=0.5, min_sigma_m=1e-6)
+    sensor_settings = UsblSettings(
+        period_s=1.0, range_sigma_fraction=0.001, bearing_sigma_deg=0.5, sound_speed_m_s=_m.inf
+    )
+    settings = EstimatorSettings(
+        noise_model="range_bearing",
+        range_sigma_fraction=0.001,
+        bearing_sigma_deg=0.5,
+        min_sigma_m=1e-6,
+    )
     nees, rejected = [], 0
     for seed in range(150):
         sensor = UsblSensor(sensor_settings, np.random.default_rng([seed, 1]))
         est = DockEstimator(settings)
         for k in range(10):
             f = sensor.measure(float(k), vehicle, att, station)
-            up = est.update(UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad,
-                                            f.elevation_rad), NavigationPose(f.stamp_s, vehicle,
-                                                                             att), f.stamp_s)
-            rejected += not up.accepted      # the 0.999 gate rejects ~1 in 1000 good fixes
+            up = est.update(
+                UsblMeasurement(f.stamp_s, f.slant_range_m, f.azimuth_rad, f.elevation_rad),
+                NavigationPose(f.stamp_s, vehicle, att),
+                f.stamp_s,
+            )
+            rejected += not up.accepted  # the 0.999 gate rejects ~1 in 1000 good fixes
         err = est.position - station
         nees.append(float(err @ np.linalg.solve(est.covariance, err)))
     assert 2.4 < np.mean(nees) < 3.6
@@ -473,15 +535,20 @@ def test_navigation_history_interpolates_the_pose_at_a_late_fixs_ping_time() -> 
 
     history = NavigationHistory(span_s=2.0)
     assert history.at(0.0) is None
-    def yaw(t: float) -> float:
-        return 3.0 + 0.3 * t                                   # crosses +-pi at t ~ 0.47 s
 
-    for k in range(60):                                        # 20 Hz for 3 s
+    def yaw(t: float) -> float:
+        return 3.0 + 0.3 * t  # crosses +-pi at t ~ 0.47 s
+
+    for k in range(60):  # 20 Hz for 3 s
         t = 0.05 * k
-        history.append(NavigationPose(t, np.array([1.2 * t, 0.0, 10.0]),
-                                      np.array([0.0, 0.05, math.atan2(math.sin(yaw(t)),
-                                                                      math.cos(yaw(t)))])))
-    assert len(history) in (40, 41)                            # 2 s span (float edge at 0.95 s)
+        history.append(
+            NavigationPose(
+                t,
+                np.array([1.2 * t, 0.0, 10.0]),
+                np.array([0.0, 0.05, math.atan2(math.sin(yaw(t)), math.cos(yaw(t)))]),
+            )
+        )
+    assert len(history) in (40, 41)  # 2 s span (float edge at 0.95 s)
     pose = history.at(2.4371)
     assert pose.stamp_s == 2.4371
     assert pose.position == pytest.approx([1.2 * 2.4371, 0.0, 10.0])
@@ -489,6 +556,6 @@ def test_navigation_history_interpolates_the_pose_at_a_late_fixs_ping_time() -> 
     got = Rotation.from_euler("ZYX", pose.attitude[::-1])
     assert (got.inv() * expected).magnitude() < 1e-9
     assert history.at(0.1).stamp_s == pytest.approx(0.975, abs=0.03)  # before: the oldest pose
-    assert history.at(9.0).stamp_s == pytest.approx(2.95)      # after: the newest, own stamp
+    assert history.at(9.0).stamp_s == pytest.approx(2.95)  # after: the newest, own stamp
     with pytest.raises(ValueError, match="not after"):
         history.append(NavigationPose(2.95, np.zeros(3), np.zeros(3)))

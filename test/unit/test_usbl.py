@@ -16,8 +16,13 @@ STATION = np.array([180.0, 70.0, 11.0])
 
 def _poses(n: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
     rng = np.random.default_rng(seed)
-    return [(rng.uniform(-200.0, 200.0, 3) * [1, 1, 0.05] + [0, 0, 10],
-             rng.uniform([-0.3, -0.5, -math.pi], [0.3, 0.5, math.pi])) for _ in range(n)]
+    return [
+        (
+            rng.uniform(-200.0, 200.0, 3) * [1, 1, 0.05] + [0, 0, 10],
+            rng.uniform([-0.3, -0.5, -math.pi], [0.3, 0.5, math.pi]),
+        )
+        for _ in range(n)
+    ]
 
 
 def test_forward_geometry_agrees_with_the_estimators_inverse() -> None:
@@ -32,16 +37,21 @@ def test_forward_geometry_agrees_with_the_estimators_inverse() -> None:
 def test_bearings_follow_the_body_axes() -> None:
     level = np.zeros(3)
     assert body_fix(np.zeros(3), level, [10.0, 0.0, 0.0]) == pytest.approx((10.0, 0.0, 0.0))
-    _, az, _ = body_fix(np.zeros(3), level, [0.0, 10.0, 0.0])      # east: starboard
+    _, az, _ = body_fix(np.zeros(3), level, [0.0, 10.0, 0.0])  # east: starboard
     assert az == pytest.approx(math.pi / 2)
-    _, _, el = body_fix(np.zeros(3), level, [0.0, 0.0, 10.0])      # below
+    _, _, el = body_fix(np.zeros(3), level, [0.0, 0.0, 10.0])  # below
     assert el == pytest.approx(math.pi / 2)
     _, az, _ = body_fix(np.zeros(3), [0.0, 0.0, math.pi / 2], [0.0, 10.0, 0.0])  # heading east
     assert az == pytest.approx(0.0, abs=1e-12)
 
 
-def _run(settings: UsblSettings, seconds: float, dt: float = 0.05, seed: int = 1,
-         vehicle: np.ndarray | None = None) -> tuple[UsblSensor, list]:
+def _run(
+    settings: UsblSettings,
+    seconds: float,
+    dt: float = 0.05,
+    seed: int = 1,
+    vehicle: np.ndarray | None = None,
+) -> tuple[UsblSensor, list]:
     sensor = UsblSensor(settings, np.random.default_rng([seed, 1]))
     p = np.zeros(3) if vehicle is None else vehicle
     fixes = []
@@ -55,7 +65,7 @@ def _run(settings: UsblSettings, seconds: float, dt: float = 0.05, seed: int = 1
 def test_fixes_are_stamped_at_the_ping_and_delivered_after_the_acoustic_delay() -> None:
     s = UsblSettings(period_s=1.0, processing_delay_s=0.2, noise_coefficient=0.0)
     _, fixes = _run(s, 10.0)
-    assert len(fixes) == 10          # the ping at t = 10 s is not delivered yet
+    assert len(fixes) == 10  # the ping at t = 10 s is not delivered yet
     rng = float(np.linalg.norm(STATION))
     for k, (t_delivered, f) in enumerate(fixes):
         assert f.stamp_s == pytest.approx(k * 1.0)
@@ -80,8 +90,9 @@ def test_dropout_rate_and_range_limit() -> None:
 
 
 def test_outliers_are_longer_and_flagged_at_the_set_rate() -> None:
-    sensor, fixes = _run(UsblSettings(period_s=0.5, outlier_rate=0.1, noise_coefficient=0.0),
-                         1000.0)
+    sensor, fixes = _run(
+        UsblSettings(period_s=0.5, outlier_rate=0.1, noise_coefficient=0.0), 1000.0
+    )
     true = float(np.linalg.norm(STATION))
     flagged = [f for _, f in fixes if f.outlier]
     assert 0 <= sensor.outliers - len(flagged) <= sensor.pending
@@ -92,8 +103,9 @@ def test_outliers_are_longer_and_flagged_at_the_set_rate() -> None:
 
 
 def test_range_bearing_noise_has_the_data_sheet_sigmas() -> None:
-    s = UsblSettings(period_s=0.05, range_sigma_fraction=0.001, bearing_sigma_deg=0.5,
-                     sound_speed_m_s=math.inf)
+    s = UsblSettings(
+        period_s=0.05, range_sigma_fraction=0.001, bearing_sigma_deg=0.5, sound_speed_m_s=math.inf
+    )
     _, fixes = _run(s, 200.0)
     rho0, az0, el0 = body_fix(np.zeros(3), np.zeros(3), STATION)
     rho = np.array([f.slant_range_m for _, f in fixes])
@@ -106,7 +118,7 @@ def test_range_bearing_noise_has_the_data_sheet_sigmas() -> None:
 
 def test_thesis_noise_is_the_per_axis_relative_error_of_5_35() -> None:
     s = UsblSettings(period_s=0.05, sound_speed_m_s=math.inf)
-    vehicle = np.array([150.0, 40.0, 10.0])          # ~43 m from the station
+    vehicle = np.array([150.0, 40.0, 10.0])  # ~43 m from the station
     _, fixes = _run(s, 300.0, vehicle=vehicle)
     d = float(np.linalg.norm(STATION - vehicle))
     sigma = 4.1e-6 * d * d
@@ -118,8 +130,10 @@ def test_the_thesis_stream_is_not_reshuffled_by_the_event_features() -> None:
     """Dropouts and outliers change which pings give a clean fix, not the (5-35) noise of a ping:
     the offline scenarios keep their seeds' fixes."""
     plain = UsblSensor(UsblSettings(sound_speed_m_s=math.inf), np.random.default_rng([4, 1]))
-    sensor = UsblSensor(UsblSettings(dropout=0.4, outlier_rate=0.3, sound_speed_m_s=math.inf),
-                        np.random.default_rng([4, 1]))
+    sensor = UsblSensor(
+        UsblSettings(dropout=0.4, outlier_rate=0.3, sound_speed_m_s=math.inf),
+        np.random.default_rng([4, 1]),
+    )
     clean = 0
     for k in range(60):
         a = plain.measure(float(k), np.zeros(3), np.zeros(3), STATION)
@@ -143,14 +157,16 @@ def test_range_bearing_covariance_matches_the_scatter_of_simulated_fixes() -> No
     from auv_dock_guidance.core.estimation import range_bearing_covariance
 
     vehicle, att = np.array([100.0, 20.0, 9.0]), np.array([0.05, -0.1, 0.7])
-    s = UsblSettings(period_s=0.01, range_sigma_fraction=0.002, bearing_sigma_deg=1.0,
-                     sound_speed_m_s=math.inf)
+    s = UsblSettings(
+        period_s=0.01, range_sigma_fraction=0.002, bearing_sigma_deg=1.0, sound_speed_m_s=math.inf
+    )
     sensor = UsblSensor(s, np.random.default_rng([2, 1]))
     points = []
     for k in range(4000):
         f = sensor.measure(0.01 * k, vehicle, att, STATION)
-        points.append(fix_to_position(vehicle, att, f.slant_range_m, f.azimuth_rad,
-                                      f.elevation_rad))
+        points.append(
+            fix_to_position(vehicle, att, f.slant_range_m, f.azimuth_rad, f.elevation_rad)
+        )
     rho, az, el = body_fix(vehicle, att, STATION)
     cov = range_bearing_covariance(att, rho, az, el, 0.002 * rho, math.radians(1.0))
     sample = np.cov(np.array(points).T)

@@ -69,8 +69,9 @@ class SimulatorSettings:
     step_rate_hz: float = field(default=20.0, metadata=FREQUENCY_HZ())
     usbl_period_s: float = field(default=40.0, metadata=DURATION_S("positive"))
     usbl_first_fix_s: float = field(default=0.0, metadata=DURATION_S())
-    usbl_noise_coefficient: float = field(default=THESIS_NOISE_COEFFICIENT,
-                                          metadata=NOISE_COEFFICIENT_1_M2())
+    usbl_noise_coefficient: float = field(
+        default=THESIS_NOISE_COEFFICIENT, metadata=NOISE_COEFFICIENT_1_M2()
+    )
     true_dock_from_scenario: bool = True
     true_dock_north_m: float = field(default=180.0, metadata=POSITION_M())
     true_dock_east_m: float = field(default=70.0, metadata=POSITION_M())
@@ -101,28 +102,42 @@ class Simulator:
         planned value; without an arrival they are those of the state where the mission ended.
     """
 
-    def __init__(self, scenario: Scenario, settings: SimulatorSettings, sitl: SitlSettings,
-                 sim_vehicle: SimVehicleParams | None = None,
-                 config_dir: Path | None = None, usbl: UsblSettings | None = None) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        settings: SimulatorSettings,
+        sitl: SitlSettings,
+        sim_vehicle: SimVehicleParams | None = None,
+        config_dir: Path | None = None,
+        usbl: UsblSettings | None = None,
+    ) -> None:
         if sim_vehicle is None:
-            sim_vehicle = load_sim_vehicle(scenario.vehicle.source or scenario.vehicle.name,
-                                           config_dir)
+            sim_vehicle = load_sim_vehicle(
+                scenario.vehicle.source or scenario.vehicle.name, config_dir
+            )
         self.scenario, self.settings, self.sitl = scenario, settings, sitl
         rng = np.random.default_rng(settings.seed)
-        params = (perturb_hydrodynamics(sim_vehicle, settings.uncertainty, rng)
-                  if settings.uncertainty > 0.0 else sim_vehicle)
+        params = (
+            perturb_hydrodynamics(sim_vehicle, settings.uncertainty, rng)
+            if settings.uncertainty > 0.0
+            else sim_vehicle
+        )
         self.vehicle = SimulatedVehicle(params)
         self.problem = DockingProblem.from_scenario(scenario)
         self.dt = 1.0 / settings.step_rate_hz
         self.current = (scenario.current_north_m_s, scenario.current_east_m_s, 0.0)
         self._current_n = np.array(self.current)
         #: the true station at t = 0 (m, NED); it drifts at the station velocity (a moving station)
-        self.dock_start = (scenario.dock.position.astype(float)
-                           if settings.true_dock_from_scenario
-                           else np.array([settings.true_dock_north_m, settings.true_dock_east_m,
-                                          settings.true_dock_depth_m]))
-        self.station_velocity = np.array([settings.station_velocity_north_m_s,
-                                          settings.station_velocity_east_m_s, 0.0])
+        self.dock_start = (
+            scenario.dock.position.astype(float)
+            if settings.true_dock_from_scenario
+            else np.array(
+                [settings.true_dock_north_m, settings.true_dock_east_m, settings.true_dock_depth_m]
+            )
+        )
+        self.station_velocity = np.array(
+            [settings.station_velocity_north_m_s, settings.station_velocity_east_m_s, 0.0]
+        )
         self._moving = bool(np.any(self.station_velocity != 0.0))
         self.arrival_heading_rad = float(scenario.dock.arrival_heading_rad)
         if settings.mission_timeout_s > 0.0:
@@ -132,18 +147,26 @@ class Simulator:
         else:
             self.timeout_s = 300.0
         steps = int(math.ceil(self.timeout_s / self.dt)) + 2
-        self._noise = (navigation_noise(sitl.navigation_noise, steps, self.dt, rng)
-                       if settings.navigation_noise else np.zeros((steps, 7)))
-        self.usbl = UsblSensor(usbl if usbl is not None
-                               else self.usbl_settings(scenario, settings),
-                               np.random.default_rng([settings.seed, 1]))
+        self._noise = (
+            navigation_noise(sitl.navigation_noise, steps, self.dt, rng)
+            if settings.navigation_noise
+            else np.zeros((steps, 7))
+        )
+        self.usbl = UsblSensor(
+            usbl if usbl is not None else self.usbl_settings(scenario, settings),
+            np.random.default_rng([settings.seed, 1]),
+        )
         #: the fixed arrival surge, or the planned one (set_planned_arrival_surge) when free
         self.arrival_surge_m_s: float | None = scenario.arrival_surge_m_s
         self.command: Array = np.asarray(self.problem.start_thrust, dtype=float).copy()
         x0 = initial_plant_state(self.problem.start, self.vehicle.layout.command(self.command))
-        self._plant = PlantStepper(self.vehicle, x0, self.dt, sitl.substeps,
-                                   ArrivalDetector(self.dock_start, self.arrival_heading_rad,
-                                                   sitl.arrival_radius_m))
+        self._plant = PlantStepper(
+            self.vehicle,
+            x0,
+            self.dt,
+            sitl.substeps,
+            ArrivalDetector(self.dock_start, self.arrival_heading_rad, sitl.arrival_radius_m),
+        )
         self._history_t: list[float] = [0.0]
         self._history_x: list[list[float]] = [x0]
         self.verdict: DockingVerdict | None = None
@@ -221,8 +244,9 @@ class Simulator:
 
     # -- stepping ---------------------------------------------------------------------------------
     @staticmethod
-    def usbl_settings(scenario: Scenario, settings: SimulatorSettings,
-                      given: Collection[str] = ()) -> UsblSettings:
+    def usbl_settings(
+        scenario: Scenario, settings: SimulatorSettings, given: Collection[str] = ()
+    ) -> UsblSettings:
         """The sensor: ``scenario.online.usbl`` with the node keys named in ``given`` in place
         of its values (``usbl_period_s``, ``usbl_first_fix_s``; ``usbl_noise_coefficient``, which
         makes the noise (5-35)), or for an offline scenario those keys with no latency."""
@@ -233,12 +257,19 @@ class Simulator:
             if "usbl_first_fix_s" in given:
                 usbl = dataclasses.replace(usbl, first_fix_s=settings.usbl_first_fix_s)
             if "usbl_noise_coefficient" in given:
-                usbl = dataclasses.replace(usbl, noise_coefficient=settings.usbl_noise_coefficient,
-                                           range_sigma_fraction=None, bearing_sigma_deg=None)
+                usbl = dataclasses.replace(
+                    usbl,
+                    noise_coefficient=settings.usbl_noise_coefficient,
+                    range_sigma_fraction=None,
+                    bearing_sigma_deg=None,
+                )
             return usbl
-        return UsblSettings(period_s=settings.usbl_period_s, first_fix_s=settings.usbl_first_fix_s,
-                            noise_coefficient=settings.usbl_noise_coefficient,
-                            sound_speed_m_s=math.inf)
+        return UsblSettings(
+            period_s=settings.usbl_period_s,
+            first_fix_s=settings.usbl_first_fix_s,
+            noise_coefficient=settings.usbl_noise_coefficient,
+            sound_speed_m_s=math.inf,
+        )
 
     def history(self) -> tuple[Array, Array]:
         """Times (K,) and plant states (K, 17) of the mission so far."""
@@ -251,9 +282,12 @@ class Simulator:
         if self.verdict is not None:
             return []
         plant = self._plant
-        if self._moving:    # the mouth plane where the station is at the end of the step
-            plant.detector = ArrivalDetector(self._dock_at((plant.k + 1) * self.dt),
-                                             self.arrival_heading_rad, self.sitl.arrival_radius_m)
+        if self._moving:  # the mouth plane where the station is at the end of the step
+            plant.detector = ArrivalDetector(
+                self._dock_at((plant.k + 1) * self.dt),
+                self.arrival_heading_rad,
+                self.sitl.arrival_radius_m,
+            )
         plant.step(self.command, self.current)
         t = self.t
         self._history_t.append(t)
@@ -272,8 +306,15 @@ class Simulator:
         uf = self.arrival_surge_m_s if self.arrival_surge_m_s is not None else math.nan
         dock = self.true_dock
         target = np.array([*dock, self.arrival_heading_rad, uf, 0.0, 0.0])
-        return judge_docking(np.array(self._history_t), np.array(self._history_x),
-                             self._plant.arrival, target, station=self.scenario.station,
-                             dock=dock, arrival_heading_rad=self.arrival_heading_rad,
-                             nose_x_m=self.vehicle.params.nose_x_m,
-                             no_fly_zones=self.problem.no_fly_zones, reason=reason)
+        return judge_docking(
+            np.array(self._history_t),
+            np.array(self._history_x),
+            self._plant.arrival,
+            target,
+            station=self.scenario.station,
+            dock=dock,
+            arrival_heading_rad=self.arrival_heading_rad,
+            nose_x_m=self.vehicle.params.nose_x_m,
+            no_fly_zones=self.problem.no_fly_zones,
+            reason=reason,
+        )

@@ -43,8 +43,14 @@ from scipy.spatial.transform import Rotation
 
 from auv_dock_guidance.core.config import UsblSettings
 
-__all__ = ["OUTLIER_BEARING_DEG", "OUTLIER_RANGE_FACTOR", "UsblFixSample", "UsblSensor",
-           "UsblSettings", "body_fix"]
+__all__ = [
+    "OUTLIER_BEARING_DEG",
+    "OUTLIER_RANGE_FACTOR",
+    "UsblFixSample",
+    "UsblSensor",
+    "UsblSettings",
+    "body_fix",
+]
 
 Array = NDArray[np.float64]
 
@@ -88,8 +94,7 @@ def _body_to_ned(attitude: Array) -> Rotation:
     return Rotation.from_euler("ZYX", [yaw, pitch, roll])
 
 
-def body_fix(vehicle_position: Array, attitude: Array,
-             target: Array) -> tuple[float, float, float]:
+def body_fix(vehicle_position: Array, attitude: Array, target: Array) -> tuple[float, float, float]:
     """(slant range (m), azimuth (rad), elevation (rad)) of ``target`` (3,) in {n} seen from a
     transceiver at ``vehicle_position`` (3,) with ``attitude`` (roll, pitch, yaw; rad)."""
     rel = np.asarray(target, dtype=float) - np.asarray(vehicle_position, dtype=float)
@@ -100,8 +105,9 @@ def body_fix(vehicle_position: Array, attitude: Array,
     return rho, math.atan2(y, x), math.asin(max(-1.0, min(1.0, z / rho)))
 
 
-def _ned_position(vehicle_position: Array, attitude: Array, rho: float, az: float,
-                  el: float) -> Array:
+def _ned_position(
+    vehicle_position: Array, attitude: Array, rho: float, az: float, el: float
+) -> Array:
     los = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
     return np.asarray(vehicle_position, dtype=float) + rho * _body_to_ned(attitude).apply(los)
 
@@ -135,8 +141,9 @@ class UsblSensor:
         """Fixes measured but not yet delivered."""
         return len(self._pending)
 
-    def poll(self, t: float, vehicle_position: Array, attitude: Array,
-             station_position: Array) -> list[UsblFixSample]:
+    def poll(
+        self, t: float, vehicle_position: Array, attitude: Array, station_position: Array
+    ) -> list[UsblFixSample]:
         """Advance to time ``t`` (s): ping from the true pose when a ping is due, and return the
         fixes delivered by ``t`` in delivery order (call once per simulation step)."""
         if t >= self._next_ping - 1e-9:
@@ -149,8 +156,9 @@ class UsblSensor:
             out.append(heapq.heappop(self._pending)[2])
         return out
 
-    def measure(self, t: float, vehicle_position: Array, attitude: Array,
-                station_position: Array) -> UsblFixSample | None:
+    def measure(
+        self, t: float, vehicle_position: Array, attitude: Array, station_position: Array
+    ) -> UsblFixSample | None:
         """One ping at ``t`` (s): the fix of the transponder at ``station_position`` (3,) in {n}
         seen from ``vehicle_position`` (3,) with ``attitude`` (roll, pitch, yaw; rad), or None when
         no reply comes back (out of range, dropout)."""
@@ -184,8 +192,9 @@ class UsblSensor:
             assert delta is not None
             perceived = station * (1.0 + delta * sigma)
             rho, az, el = body_fix(vehicle, attitude, perceived)
-            range_std, bearing_std = self._thesis_stds(station, vehicle, perceived, true_range,
-                                                       sigma, rho)
+            range_std, bearing_std = self._thesis_stds(
+                station, vehicle, perceived, true_range, sigma, rho
+            )
         outlier = bool(u_out < s.outlier_rate)
         if outlier:
             self.outliers += 1
@@ -194,16 +203,28 @@ class UsblSensor:
             rho *= lo + (hi - lo) * shape[0]
             az = _wrap(az + spread * (2.0 * shape[1] - 1.0))
             el = max(-0.5 * math.pi, min(0.5 * math.pi, el + spread * (2.0 * shape[2] - 1.0)))
-        return UsblFixSample(stamp_s=float(t), delivery_s=float(t) + s.latency_s(true_range),
-                             slant_range_m=rho, azimuth_rad=az, elevation_rad=el,
-                             range_noise_std_m=range_std, bearing_noise_std_rad=bearing_std,
-                             true_range_m=true_range,
-                             perceived_position=_ned_position(vehicle, attitude, rho, az, el),
-                             outlier=outlier)
+        return UsblFixSample(
+            stamp_s=float(t),
+            delivery_s=float(t) + s.latency_s(true_range),
+            slant_range_m=rho,
+            azimuth_rad=az,
+            elevation_rad=el,
+            range_noise_std_m=range_std,
+            bearing_noise_std_rad=bearing_std,
+            true_range_m=true_range,
+            perceived_position=_ned_position(vehicle, attitude, rho, az, el),
+            outlier=outlier,
+        )
 
     @staticmethod
-    def _thesis_stds(station: Array, vehicle: Array, perceived: Array, true_range: float,
-                     sigma: float, rho: float) -> tuple[float, float]:
+    def _thesis_stds(
+        station: Array,
+        vehicle: Array,
+        perceived: Array,
+        true_range: float,
+        sigma: float,
+        rho: float,
+    ) -> tuple[float, float]:
         """The (5-35) covariance diag((x_d sigma)^2) as 1-sigma along the line of sight and the
         RMS across it over the range (the range + bearing equivalent of the fix)."""
         cov = np.diag((station * sigma) ** 2)
@@ -213,4 +234,3 @@ class UsblSensor:
         along = float(los @ cov @ los)
         across = max(float(np.trace(cov)) - along, 0.0)
         return math.sqrt(along), math.sqrt(0.5 * across) / rho
-

@@ -18,7 +18,7 @@ import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, TypeVar
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -63,8 +63,6 @@ __all__ = [
     "load_vehicle",
 ]
 
-T = TypeVar("T")
-
 
 # --------------------------------------------------------------------------------------------------
 # Public parameter types
@@ -104,8 +102,7 @@ class Actuators:
     @property
     def thrust_limits(self) -> NDArray[np.float64]:
         """[Tu, Tw, Tr] limits (N, N, N m), shape (3,), as the controller takes them."""
-        return np.array([self.max_surge_thrust_n, self.max_heave_thrust_n,
-                         self.max_yaw_moment_nm])
+        return np.array([self.max_surge_thrust_n, self.max_heave_thrust_n, self.max_yaw_moment_nm])
 
 
 @dataclass(frozen=True)
@@ -344,6 +341,7 @@ class Scenario:
 # YAML schemas (validated by from_mapping, then converted to the public types)
 # --------------------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class _ReducedModelYaml:
     mass_surge_kg: float = field(metadata=MASS_KG("positive"))
@@ -566,7 +564,9 @@ def _objective(value: object, path: Path) -> Objective:
     if isinstance(value, Mapping):
         raw = from_mapping(_ObjectiveYaml, value, path, "objective")
         if raw.energy == 0.0 and raw.time == 0.0:
-            raise ConfigError(path, "objective", "at least one of the weights energy, time must be > 0")
+            raise ConfigError(
+                path, "objective", "at least one of the weights energy, time must be > 0"
+            )
         return Objective(energy_weight=raw.energy, time_weight=raw.time)
     raise ConfigError(
         path,
@@ -579,7 +579,9 @@ def _no_fly_zones(value: object, path: Path) -> tuple[NoFlyZone, ...]:
     if value is None:
         return ()
     if not isinstance(value, list):
-        raise ConfigError(path, "no_fly_zones", f"expected a list of mappings, got {_describe(value)}")
+        raise ConfigError(
+            path, "no_fly_zones", f"expected a list of mappings, got {_describe(value)}"
+        )
     return tuple(
         from_mapping(NoFlyZone, item, path, f"no_fly_zones[{i}]") for i, item in enumerate(value)
     )
@@ -687,7 +689,7 @@ def load_scenario(name_or_path: str | Path, config_dir: Path | None = None) -> S
     )
 
 
-def _load_referenced(
+def _load_referenced[T](
     loader: typing.Callable[[str | Path, Path | None], T],
     ref: str,
     key: str,
