@@ -32,9 +32,26 @@ def test_s5_docks_with_every_plan_accepted_and_feasible(demo: DemoRun) -> None:
     plans = report["plans"]
     assert plans["count"] >= 3 and plans["accepted"] == plans["count"] == plans["trajectories"]
     assert len(report["replan_latency_ms"]["all"]) == plans["accepted"]
-    # the plans end at 120 s, arrival_standoff_m (2 m) short of the estimate on the station's
-    # axis; the controller flies the rest at the arrival surge (about 1 m/s)
+    # the plans end at 120 s, arrival_standoff_m (0.5 m for S5) short of the estimate on the
+    # station's axis; the controller flies the rest at the arrival surge
     assert 119.0 <= report["sim_time_s"] <= 125.0
+
+
+def test_the_graph_and_the_core_online_loop_give_the_same_outcome(demo: DemoRun) -> None:
+    """One seed, two hosts of the same core objects (docs/design.md §13): both dock, with as many
+    plans give or take 2 and position errors within 0.1 m. Not equal: on the graph a plan reaches
+    the controller after its solve's wall time (several sim steps at ~10x real time) and the
+    callbacks run in the executor's order, where the core loop applies each in the step it
+    was made."""
+    from auv_dock_guidance.core.config import load_scenario
+    from auv_dock_sim.core.online import run_online
+
+    graph = demo_report(demo)
+    core = run_online(load_scenario("s5"), seed=0)
+    assert graph["docked"] and core.docked, (graph["errors"], core.verdict.message)
+    assert core.verdict.errors is not None
+    assert abs(graph["errors"]["position_m"] - core.verdict.errors.position_m) < 0.1
+    assert abs(graph["plans"]["count"] - len(core.plans)) <= 2
 
 
 def test_recording_lost_nothing_and_decodes_without_ros(demo: DemoRun) -> None:
@@ -86,15 +103,17 @@ def test_replay_into_fresh_estimator_and_planner_reproduces_the_plans(
     from auv_dock_sim.nodes.mcap_replay import McapReplayNode
 
     sim_time = Parameter("use_sim_time", value=True)
+    scenario = Parameter("scenario", value="s5")  # the demo's (the nodes' default is s5_thesis)
     # replay runs on the wall clock: on a loaded machine a fix may be handled seconds (of sim
     # time) after its stamp, which the estimator would call stale; that is not what this tests
     estimator = DockEstimatorNode(
-        context=ros_context, parameter_overrides=[sim_time, Parameter("max_fix_age_s", value=60.0)]
+        context=ros_context,
+        parameter_overrides=[sim_time, scenario, Parameter("max_fix_age_s", value=60.0)],
     )
     # no controller here: a planner waits resume_timeout_s (wall) for one's active plan
     planner = IdvdPlannerNode(
         context=ros_context,
-        parameter_overrides=[sim_time, Parameter("resume_timeout_s", value=0.0)],
+        parameter_overrides=[sim_time, scenario, Parameter("resume_timeout_s", value=0.0)],
     )
     replay = McapReplayNode(
         context=ros_context,
