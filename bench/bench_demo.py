@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_dock_guidance.core.config import load_scenario
+from auv_dock_guidance.core.config import apply_overrides, load_scenario
 from auv_dock_guidance.core.replanner import ReplannerSettings
 from auv_dock_sim.demo import demo_report, run_demo
 
@@ -32,11 +32,13 @@ def main() -> None:
         help="configuration directory (default: the package's config/)",
     )
     args = parser.parse_args()
-    dock = load_scenario(args.scenario, args.config_dir).dock
+    scenario = load_scenario(args.scenario, args.config_dir)
+    dock = scenario.dock
     psi = dock.arrival_heading_rad
-    standoff = ReplannerSettings.load(args.config_dir).arrival_standoff_m * np.array(
-        [np.cos(psi), np.sin(psi), 0.0]
-    )
+    planner = ReplannerSettings.load(args.config_dir)
+    if scenario.online is not None:  # the planner's values for this scenario
+        planner = apply_overrides(planner, scenario.online.planner)
+    standoff = planner.arrival_standoff_m * np.array([np.cos(psi), np.sin(psi), 0.0])
     print(
         f"{'seed':>4s} {'docked':>6s} {'pos m':>6s} {'aim m':>6s} {'head deg':>8s} {'du m/s':>7s} "
         f"{'dw m/s':>7s} {'dr deg/s':>8s} {'plans':>5s} {'acc':>3s} {'lat med ms':>10s} "
@@ -81,7 +83,8 @@ def main() -> None:
         )
     print(
         f"docked {docked}/{len(rows)}; replan latency median {statistics.median(lat_all):.1f} ms "
-        f"(max {max(lat_all):.1f}) over {len(lat_all)} plans; real-time factor median "
+        f"(p99 {np.percentile(lat_all, 99):.1f}, max {max(lat_all):.1f}) over {len(lat_all)} "
+        "plans; real-time factor median "
         f"{statistics.median(r['real_time_factor'] for r in rows):.1f}"
     )
 

@@ -17,8 +17,8 @@ Per simulation step (``vehicle_sim``'s rate), in the order the graph's data flow
    is the planner's U0 for the next replan.
 
 On the graph a solve takes wall time while the simulator waits only for the controller, so a
-plan reaches the controller a few steps after its trigger; here it is flown from the step it was
-made. That is the one difference between the two hosts (docs/design.md §13).
+plan reaches the controller a few steps after its trigger, and callbacks run in the executor's
+order; here a plan is flown from the step it was made (docs/design.md §13 compares the two).
 """
 
 from __future__ import annotations
