@@ -24,7 +24,7 @@ import sys
 import typing
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, ClassVar, Literal, Protocol
+from typing import Any, Literal
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
@@ -33,6 +33,7 @@ from rclpy.parameter import Parameter
 
 from ..core.config import (
     ConfigError,
+    DataclassInstance,
     apply_overrides,
     check_value,
     describe_range,
@@ -190,13 +191,7 @@ _RCLPY_VALUE = re.compile(
 )
 
 
-class _Dataclass(Protocol):
-    """Any dataclass instance (what :func:`dataclasses.fields` takes)."""
-
-    __dataclass_fields__: ClassVar[dict[str, dataclasses.Field[Any]]]
-
-
-def declare_settings[T: _Dataclass](
+def declare_settings[T: DataclassInstance](
     node: Node, defaults: T, source: Path, section: str | None = None, prefix: str = ""
 ) -> T:
     """Declare every field of the settings ``defaults`` on ``node`` (nested dataclasses as

@@ -44,6 +44,7 @@ from .model import (
 from .online import (
     SOUND_SPEED_M_S,
     THESIS_NOISE_COEFFICIENT,
+    DataclassInstance,
     OnlineScenario,
     UsblSettings,
     apply_overrides,
@@ -85,6 +86,7 @@ from .validation import (
 )
 
 __all__ = [
+    "DataclassInstance",
     "ANGLE_DEG",
     "Actuators",
     "BODY_M",

@@ -26,7 +26,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, ClassVar, Protocol
 
 from .validation import (
     ANGLE_DEG,
@@ -38,10 +38,15 @@ from .validation import (
     from_mapping,
 )
 
-if TYPE_CHECKING:
-    from _typeshed import DataclassInstance
+
+class DataclassInstance(Protocol):
+    """Any dataclass instance (what :func:`dataclasses.fields` takes)."""
+
+    __dataclass_fields__: ClassVar[dict[str, dataclasses.Field[Any]]]
+
 
 __all__ = [
+    "DataclassInstance",
     "OnlineScenario",
     "SOUND_SPEED_M_S",
     "THESIS_NOISE_COEFFICIENT",
