@@ -19,6 +19,7 @@ idvd_planner:
                                     #   re-anchor the final leg of the active plan instead
     terminal_range_m: 0.0           # ... and inside this range of the estimated station (m; 0: by time only)
     max_reanchor_m: 5.0             # a re-anchor that would shift the aim point further is refused (m)
+    max_reanchor_rate_m_s: 0.1      # an estimate waits while the leg left would have to move faster to take it (m/s)
     nfz_clearance_m: 0.0            # plans keep this much more than each no-fly radius: room for tracking errors (m)
     reference_step_s: 0.5           # sample spacing of the published ReferenceTrajectory
     position_tolerance_m: 0.05      # acceptance: plan start/end position against X0 / Xf

@@ -368,8 +368,15 @@ def test_terminal_phase_reanchors_the_final_leg_instead_of_solving(
     t2 = t + 3.0
     x2, u2 = new.sample(t2)
     rp.update_dock(dock + np.array([4.0, 0.0, 0.0]))
-    refused = rp.replan(t2, x2, u2, rp.due(t2, x2))
+    refused = rp.replan(t2, x2, u2, "new station estimate")
     assert not refused.accepted and "refused" in refused.reason and rp.active is new
+    # near the end an estimate waits: 0.3 m in the last second would take 0.45 m/s
+    t3 = new.t0 + new.result.tf - 1.0
+    x3, _ = new.sample(t3)
+    rp.update_dock(dock + shift + np.array([0.3, 0.0, 0.0]))
+    assert rp.due(t3, x3) is None
+    rp.update_dock(dock + shift + np.array([0.02, 0.0, 0.0]))  # 0.03 m/s: in reach
+    assert rp.due(t3, x3) is not None
 
 
 def test_nfz_clearance_inflates_the_zones_the_plans_avoid(

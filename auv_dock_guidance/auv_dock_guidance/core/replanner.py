@@ -26,7 +26,10 @@ each one that raises the flag *re-anchors* the final leg of the active plan inst
 systems do on their last fixes: the rest of the plan, from now on, is shifted towards the new
 aim point (the estimate less the standoff, on the station axis) by a weight that grows smoothly
 from 0 now to 1 at the arrival, so the reference stays continuous where the vehicle is and ends
-on the new aim. A shift larger than ``max_reanchor_m`` is refused (the plan is kept): a jump
+on the new aim. An estimate is held (no re-anchor) while the leg left is too short to take its
+shift at ``max_reanchor_rate_m_s``: the thesis's 40 s schedule has a fix 0.5 s before the end,
+whose 0.2 m shift left the vehicle arriving with a heave rate out of (3-52). A shift larger than
+``max_reanchor_m`` is refused (the plan is kept): a jump
 that large is not what a converged estimate does in its last metres.
 
 Times are mission times in seconds (the ROS node passes ROS time); a plan starts at its ``t0``.
@@ -53,7 +56,14 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
-from .config import ANGLE_DEG, DISTANCE_M, DURATION_S, default_config_dir, load_settings
+from .config import (
+    ANGLE_DEG,
+    DISTANCE_M,
+    DURATION_S,
+    SPEED_M_S,
+    default_config_dir,
+    load_settings,
+)
 from .evaluation import quick_check
 from .generators import Generator, MethodName
 from .model import equilibrium_thrust
@@ -98,7 +108,8 @@ class ReplannerSettings:
     An estimate that moves the station further away can leave the arrival time out of reach of the
     thrust bounds; keeping the old plan would then dock at the old, wrong estimate.
     ``check_points``: uniform times of the acceptance check over the plan.
-    ``terminal_range_m`` (0: by time to go only), ``max_reanchor_m``: terminal homing (module
+    ``terminal_range_m`` (0: by time to go only), ``max_reanchor_m``,
+    ``max_reanchor_rate_m_s``: terminal homing (module
     docstring). ``nfz_clearance_m``: plans keep this much more than each no-fly radius (room
     for the vehicle's tracking error; the zones themselves are what the verdict judges).
     """
@@ -125,6 +136,7 @@ class ReplannerSettings:
     terminal_range_m: float = field(default=0.0, metadata=DISTANCE_M())
     nfz_clearance_m: float = field(default=0.0, metadata=DISTANCE_M(max=10.0))
     max_reanchor_m: float = field(default=5.0, metadata=DISTANCE_M("positive"))
+    max_reanchor_rate_m_s: float = field(default=0.1, metadata=SPEED_M_S("positive"))
 
     @classmethod
     def load(cls, config_dir: Path | None = None) -> ReplannerSettings:
@@ -291,9 +303,8 @@ class Replanner:
         if self.active is None:
             return "no plan yet"
         if self.phase(t, state) == TERMINAL:
-            left = self.active.t0 + self.active.result.tf - t
-            # re-anchor on a new estimate, nothing else, while a final leg is left to move
-            return self._flag if left > self.settings.reference_step_s else None
+            # re-anchor on a new estimate, nothing else, while the leg left can take the shift
+            return self._flag if self._flag is not None and self._reanchor_in_reach(t) else None
         if self._flag is not None:
             return self._flag
         if s.replan_period_s > 0.0 and t - self.active.t0 >= s.replan_period_s:
@@ -404,6 +415,18 @@ class Replanner:
         )
         self.outcomes.append(outcome)
         return outcome
+
+    def _reanchor_in_reach(self, t: float) -> bool:
+        """The active plan's leg after ``t`` is long enough to move onto the latest aim point
+        at most ``max_reanchor_rate_m_s`` (the smoothstep's peak rate is 1.5 shift / time)."""
+        plan = self.active
+        assert plan is not None
+        left = plan.t0 + plan.result.tf - t
+        if left <= self.settings.reference_step_s:
+            return False
+        end, _ = plan.sample(plan.t0 + plan.result.tf)
+        shift = float(np.linalg.norm(self.aim_point() - end[:3]))
+        return 1.5 * shift / left <= self.settings.max_reanchor_rate_m_s
 
     def _reanchor(self, t: float, trigger: str, start: float) -> PlanOutcome:
         """The active plan from ``t`` on, shifted onto the latest aim point (module docstring)."""
