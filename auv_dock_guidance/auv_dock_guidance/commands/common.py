@@ -65,9 +65,18 @@ def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def selected_scenario(args: argparse.Namespace) -> str | None:
+    """What ``--scenario NAME`` or ``--scenario-file PATH`` selects: the name, the path, or None
+    when neither was given (a command's default then applies)."""
+    if args.scenario_file is not None:
+        return str(args.scenario_file)
+    return str(args.scenario) if args.scenario is not None else None
+
+
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """The scenario the arguments of ``add_scenario_arguments`` name (ConfigError if bad)."""
-    name_or_path = args.scenario if args.scenario is not None else args.scenario_file
+    name_or_path = selected_scenario(args)
+    assert name_or_path is not None  # the group is required
     return load_scenario(name_or_path, args.config_dir)
 
 

@@ -75,6 +75,7 @@ Array = NDArray[np.float64]
 __all__ = [
     "HOMING",
     "TERMINAL",
+    "TRIGGER_PERIOD_S",
     "Plan",
     "PlanOutcome",
     "Replanner",
@@ -82,6 +83,10 @@ __all__ = [
     "node_sampler",
     "replanner_for",
 ]
+
+#: Period (s of mission time) at which the planner also checks its triggers between estimates
+#: (the ``idvd_planner`` node's timer; the online loop without ROS checks at the same times).
+TRIGGER_PERIOD_S = 0.5
 
 #: Phases of the guidance (module docstring).
 HOMING = "homing"
@@ -424,9 +429,13 @@ class Replanner:
         left = plan.t0 + plan.result.tf - t
         if left <= self.settings.reference_step_s:
             return False
-        end, _ = plan.sample(plan.t0 + plan.result.tf)
-        shift = float(np.linalg.norm(self.aim_point() - end[:3]))
+        shift = float(np.linalg.norm(self._reanchor_shift(plan)))
         return 1.5 * shift / left <= self.settings.max_reanchor_rate_m_s
+
+    def _reanchor_shift(self, plan: Plan) -> Array:
+        """From the end of ``plan`` to the latest aim point (3,) (m)."""
+        end, _ = plan.sample(plan.t0 + plan.result.tf)
+        return self.aim_point() - end[:3]
 
     def _reanchor(self, t: float, trigger: str, start: float) -> PlanOutcome:
         """The active plan from ``t`` on, shifted onto the latest aim point (module docstring)."""
@@ -439,9 +448,7 @@ class Replanner:
         plan_id = self._next_id
         self._next_id += 1
         left = result.tf - tau0
-        aim = self.aim_point()
-        x_end, _ = plan.sample(plan.t0 + result.tf)
-        shift = aim - x_end[:3]
+        shift = self._reanchor_shift(plan)
         size = float(np.linalg.norm(shift))
         accepted = left > 0.0 and size <= self.settings.max_reanchor_m
         if accepted:
@@ -469,7 +476,7 @@ class Replanner:
             )
             problem = plan.problem.with_start(
                 x[0], u[0], arrival_time_s=None if plan.problem.arrival_time_s is None else left
-            ).with_dock(aim, self.dock_heading_rad)
+            ).with_dock(self.aim_point(), self.dock_heading_rad)
             self.active = Plan(plan_id, t, problem, moved)
             self._aimed = self._latest_estimate()
             reason, out = f"final leg re-anchored by {size:.2f} m", moved

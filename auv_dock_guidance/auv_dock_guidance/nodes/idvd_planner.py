@@ -38,7 +38,13 @@ from auv_dock_msgs.msg import NoFlyZoneArray, PlannerStatus, ReferenceTrajectory
 from ..core.config import DURATION_S, default_config_dir, load_scenario
 from ..core.generators import make_generator
 from ..core.problem import DockingProblem
-from ..core.replanner import PlanOutcome, Replanner, ReplannerSettings, replanner_for
+from ..core.replanner import (
+    TRIGGER_PERIOD_S,
+    PlanOutcome,
+    Replanner,
+    ReplannerSettings,
+    replanner_for,
+)
 from . import conversions as conv
 from . import topics
 from .base import OK, WARN, ManagedNode, StampOrder
@@ -163,7 +169,9 @@ class IdvdPlannerNode(ManagedNode):
                 callback_group=self._planning,
             ),
             self.create_timer(
-                0.5, self.guarded("triggers", self._check_triggers), callback_group=self._planning
+                TRIGGER_PERIOD_S,
+                self.guarded("triggers", self._check_triggers),
+                callback_group=self._planning,
             ),
         ]
         # the wait for the controller's active plan is on wall time: its end is checked on wall

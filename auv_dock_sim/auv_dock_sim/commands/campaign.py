@@ -18,7 +18,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from auv_dock_guidance.commands.common import EXIT_OK, EXIT_SOLVER_FAILED, positive_int
+from auv_dock_guidance.commands.common import (
+    EXIT_OK,
+    EXIT_SOLVER_FAILED,
+    positive_int,
+    selected_scenario,
+)
 from auv_dock_guidance.core.generators import METHODS
 
 from .common import seed
@@ -202,7 +207,7 @@ def run(args: argparse.Namespace) -> int:
     from ..campaigns.sampling import TESTS, load_campaign_config
 
     config = load_campaign_config(args.campaign_file, args.config_dir)
-    given = str(args.scenario_file) if args.scenario_file is not None else args.scenario
+    given = selected_scenario(args)
     tests = TESTS if args.test == "all" else (args.test,)
 
     def resolved(name: str) -> str:

@@ -15,6 +15,7 @@ from auv_dock_guidance.commands.common import (
     EXIT_OK,
     EXIT_SOLVER_FAILED,
     positive_int,
+    selected_scenario,
 )
 
 from .common import non_negative_float, seed
@@ -101,9 +102,11 @@ def run(args: argparse.Namespace) -> int:
     from ..plots_recording import plot_run
     from .report import report_table
 
+    scenario = selected_scenario(args)
+    assert scenario is not None  # --scenario has a default
     try:
         result = run_demo(
-            str(args.scenario_file) if args.scenario_file is not None else args.scenario,
+            scenario,
             args.out,
             real_time_factor=args.real_time_factor,
             seed=args.seed,

@@ -48,7 +48,12 @@ from auv_dock_guidance.core.estimation import (
 from auv_dock_guidance.core.frames import water_relative_state7
 from auv_dock_guidance.core.generators import Generator, make_generator
 from auv_dock_guidance.core.problem import DockingProblem
-from auv_dock_guidance.core.replanner import PlanOutcome, ReplannerSettings, replanner_for
+from auv_dock_guidance.core.replanner import (
+    TRIGGER_PERIOD_S,
+    PlanOutcome,
+    ReplannerSettings,
+    replanner_for,
+)
 
 from .docking import DockingVerdict
 from .simulator import Simulator, SimulatorSettings
@@ -58,9 +63,6 @@ from .usbl import UsblFixSample
 __all__ = ["OnlineResult", "OnlineSetup", "run_online"]
 
 Array = NDArray[np.float64]
-
-#: The planner node's trigger timer (s of ROS time): it also checks the triggers between estimates.
-TRIGGER_PERIOD_S = 0.5
 
 
 @dataclass(frozen=True)

@@ -167,6 +167,10 @@ class VehicleSimNode(ManagedNode):
         self.sim = Simulator(
             scenario, settings, SitlSettings.load(config_dir), config_dir=config_dir, usbl=usbl
         )
+        # what the fixes say they used (the thesis's instant delivery has no finite speed)
+        self._sound_speed = (
+            usbl.sound_speed_m_s if math.isfinite(usbl.sound_speed_m_s) else SOUND_SPEED_M_S
+        )
         self._odom_every = max(
             1, round(settings.step_rate_hz / self.node_settings.odometry_rate_hz)
         )
@@ -241,14 +245,12 @@ class VehicleSimNode(ManagedNode):
         fixes = self.sim.step()
         self.steps += 1
         self.publish_state()
-        sound_speed = self.sim.usbl.settings.sound_speed_m_s
-        sound_speed = sound_speed if math.isfinite(sound_speed) else SOUND_SPEED_M_S
         for fix in fixes:
             msg = UsblFix(
                 slant_range_m=fix.slant_range_m,
                 azimuth_rad=fix.azimuth_rad,
                 elevation_rad=fix.elevation_rad,
-                sound_speed_m_s=sound_speed,
+                sound_speed_m_s=self._sound_speed,
                 range_noise_std_m=fix.range_noise_std_m,
                 bearing_noise_std_rad=fix.bearing_noise_std_rad,
             )
