@@ -1,0 +1,179 @@
+"""Side-by-side speed figures: the working tree against a baseline revision, alternating A/B.
+
+    .venv/bin/python bench/bench_vs.py [--baseline f895efb] [--rounds 3] [--figures idvd sitl demo]
+
+The baseline is unpacked with ``git archive`` into a temporary directory and imported ahead of the
+installed (editable) packages through ``PYTHONPATH``; the working tree runs the same probe the same
+way. Each probe is a fresh process, the two trees take turns (A B, B A, A B, ...), and the table
+prints each figure's median over the rounds and the speedup (baseline / tree for times, tree /
+baseline for real-time factors). Machines differ 2-4x in speed and are noisy: only the ratios of
+one run mean anything.
+
+Figures (the probes use only APIs both trees have):
+
+- ``idvd``: IDVD solve times from the default guess (cold, NLP built) on S1, S2 and S5, and the
+  S1 warm re-solve of ``bench/bench_idvd.py`` (start 10 s along the plan, dock 1 m north).
+- ``sitl``: the core SITL of S5 (plan and fly, no ROS), its real-time factor.
+- ``demo``: ``auv-dock demo --scenario s5`` seed 0 (the whole graph in one process): real-time
+  factor and replan latency (median, max). The baseline's s5 is the thesis's 40 s fix schedule
+  (today's ``s5_thesis``); the tree's is realistic USBL (1 s pings, ~40x the fixes).
+
+With both ``sitl`` and ``demo``, the graph overhead (SITL S5 real-time factor / demo real-time
+factor) is printed for each tree.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tarfile
+import tempfile
+from collections import defaultdict
+from io import BytesIO
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGES = ("auv_dock_guidance", "auv_dock_sim")
+
+PROBE_PRELUDE = """
+import json, statistics, sys, time
+def med(f, n):
+    out = []
+    for _ in range(n):
+        t = time.perf_counter(); r = f(); out.append(time.perf_counter() - t)
+    return statistics.median(out), r
+"""
+
+PROBES = {
+    "idvd": """
+import numpy as np
+from auv_dock_guidance.core.config import load_scenario
+from auv_dock_guidance.core.idvd import IdvdGenerator, IdvdSettings
+from auv_dock_guidance.core.problem import DockingProblem
+out = {}
+gen = IdvdGenerator(IdvdSettings.load())
+for name in ("s1", "s2", "s5"):
+    problem = DockingProblem.from_scenario(load_scenario(name))
+    gen.solve(problem)
+    t, plan = med(lambda: gen.solve(problem), 7)
+    out[f"IDVD {name} cold (ms)"] = 1e3 * t
+    if name == "s1":
+        x, u = plan.sample(np.array([10.0]))
+        moved = problem.with_start(x[0], u[0], arrival_time_s=problem.arrival_time_s - 10.0)
+        moved = moved.with_dock(problem.dock_position + np.array([1.0, 0.0, 0.0]))
+        gen.solve(moved, warm_start=plan)
+        t, _ = med(lambda: gen.solve(moved, warm_start=plan), 9)
+        out["IDVD s1 warm (ms)"] = 1e3 * t
+print(json.dumps(out))
+""",
+    "sitl": """
+from auv_dock_guidance.core.config import load_scenario
+from auv_dock_sim.core.sitl import run_sitl
+rtf = []
+for _ in range(3):
+    r = run_sitl(load_scenario("s5"), "idvd", seed=0)
+    rtf.append(float(r.histories["t"][-1]) / r.wall_time_s)
+print(json.dumps({"SITL s5 real-time factor": statistics.median(rtf)}))
+""",
+    "demo": """
+import tempfile
+from pathlib import Path
+from auv_dock_sim.demo import demo_report, run_demo
+with tempfile.TemporaryDirectory() as tmp:
+    r = demo_report(run_demo("s5", Path(tmp), seed=0))
+assert r["docked"] is not None
+print(json.dumps({
+    "demo s5 real-time factor": r["real_time_factor"],
+    "demo s5 replan latency median (ms)": r["replan_latency_ms"]["median"],
+    "demo s5 replan latency max (ms)": r["replan_latency_ms"]["max"],
+    "demo s5 plans": len(r["replan_latency_ms"]["all"]),
+    "demo s5 docked": float(bool(r["docked"])),
+}))
+""",
+}
+#: figures where larger is better (the others are times or counts)
+LARGER_IS_BETTER = ("real-time factor",)
+
+
+def unpack(revision: str, into: Path) -> Path:
+    """The tree of ``revision`` (``git archive``) under ``into``."""
+    archive = subprocess.run(
+        ["git", "-C", str(REPO), "archive", "--format=tar", revision],
+        check=True,
+        capture_output=True,
+    ).stdout
+    with tarfile.open(fileobj=BytesIO(archive)) as tar:
+        tar.extractall(into, filter="data")
+    return into
+
+
+def probe(tree: Path, figure: str, domain_id: int) -> dict[str, float]:
+    """Run one probe in a fresh interpreter with ``tree``'s packages first on the path."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(str(tree / p) for p in PACKAGES)
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env.pop("AUV_DOCK_CONFIG_DIR", None)  # each tree reads its own config/
+    done = subprocess.run(
+        [sys.executable, "-c", PROBE_PRELUDE + PROBES[figure]],
+        env=env,
+        cwd=tree,
+        capture_output=True,
+        text=True,
+    )
+    if done.returncode != 0:
+        raise RuntimeError(f"probe {figure} failed in {tree}:\n{done.stderr[-3000:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--baseline", default="f895efb", help="git revision (default f895efb)")
+    parser.add_argument("--rounds", type=int, default=3, help="A/B rounds (default 3)")
+    parser.add_argument(
+        "--figures", nargs="+", choices=sorted(PROBES), default=["idvd", "sitl", "demo"]
+    )
+    parser.add_argument("--domain-id", type=int, default=77, help="ROS_DOMAIN_ID of the demos")
+    args = parser.parse_args()
+    if args.rounds < 1:
+        parser.error("--rounds must be >= 1")
+    results: dict[str, dict[str, list[float]]] = {
+        "baseline": defaultdict(list),
+        "tree": defaultdict(list),
+    }
+    with tempfile.TemporaryDirectory(prefix="bench_vs_") as tmp:
+        trees = {"baseline": unpack(args.baseline, Path(tmp)), "tree": REPO}
+        for k in range(args.rounds):
+            order = ("baseline", "tree") if k % 2 == 0 else ("tree", "baseline")
+            for figure in args.figures:
+                for side in order:
+                    for name, value in probe(trees[side], figure, args.domain_id).items():
+                        results[side][name].append(value)
+            print(f"round {k + 1}/{args.rounds} done", file=sys.stderr, flush=True)
+    print(f"baseline {args.baseline} vs working tree, medians of {args.rounds} A/B rounds")
+    print(f"{'figure':40s} {'baseline':>10s} {'tree':>10s} {'speedup':>8s}")
+    medians = {side: {n: statistics.median(v) for n, v in r.items()} for side, r in results.items()}
+    for name, base in medians["baseline"].items():
+        tree = medians["tree"].get(name, float("nan"))
+        if name.endswith(("plans", "docked")):
+            ratio = ""
+        elif any(s in name for s in LARGER_IS_BETTER):
+            ratio = f"{tree / base:7.2f}x"
+        else:
+            ratio = f"{base / tree:7.2f}x"
+        print(f"{name:40s} {base:10.2f} {tree:10.2f} {ratio:>8s}")
+    sitl, demo = "SITL s5 real-time factor", "demo s5 real-time factor"
+    for side in ("baseline", "tree"):
+        m = medians[side]
+        if sitl in m and demo in m:
+            print(
+                f"graph overhead ({side}): SITL / demo real-time factor = {m[sitl] / m[demo]:.1f}"
+            )
+
+
+if __name__ == "__main__":
+    main()
