@@ -48,6 +48,21 @@ def med(f, n):
     return statistics.median(out), r
 """
 
+DEMO = """
+import tempfile
+from pathlib import Path
+from auv_dock_sim.demo import demo_report, run_demo
+with tempfile.TemporaryDirectory() as tmp:
+    r = demo_report(run_demo({scenario}, Path(tmp), seed=0))
+print(json.dumps({{
+    "demo {label} real-time factor": r["real_time_factor"],
+    "demo {label} replan latency median (ms)": r["replan_latency_ms"]["median"],
+    "demo {label} replan latency max (ms)": r["replan_latency_ms"]["max"],
+    "demo {label} plans": len(r["replan_latency_ms"]["all"]),
+    "demo {label} docked": float(bool(r["docked"])),
+}}))
+"""
+
 PROBES = {
     "idvd": """
 import numpy as np
@@ -79,21 +94,12 @@ for _ in range(3):
     rtf.append(float(r.histories["t"][-1]) / r.wall_time_s)
 print(json.dumps({"SITL s5 real-time factor": statistics.median(rtf)}))
 """,
-    "demo": """
-import tempfile
-from pathlib import Path
-from auv_dock_sim.demo import demo_report, run_demo
-with tempfile.TemporaryDirectory() as tmp:
-    r = demo_report(run_demo("s5", Path(tmp), seed=0))
-assert r["docked"] is not None
-print(json.dumps({
-    "demo s5 real-time factor": r["real_time_factor"],
-    "demo s5 replan latency median (ms)": r["replan_latency_ms"]["median"],
-    "demo s5 replan latency max (ms)": r["replan_latency_ms"]["max"],
-    "demo s5 plans": len(r["replan_latency_ms"]["all"]),
-    "demo s5 docked": float(bool(r["docked"])),
-}))
-""",
+    "demo": DEMO.format(label="s5", scenario='"s5"'),
+    # the thesis's 40 s fix schedule on both sides: the tree's s5_thesis, the baseline's s5
+    "demo-thesis": DEMO.format(
+        label="40 s fixes",
+        scenario='"s5_thesis" if Path("config/scenarios/s5_thesis.yaml").exists() else "s5"',
+    ),
 }
 #: figures where larger is better (the others are times or counts)
 LARGER_IS_BETTER = ("real-time factor",)

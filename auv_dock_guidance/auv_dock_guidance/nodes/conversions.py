@@ -27,7 +27,6 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import (
     Point,
     PointStamped,
-    Pose,
     PoseStamped,
     PoseWithCovarianceStamped,
     Quaternion,
@@ -66,6 +65,7 @@ __all__ = [
     "point_stamped_ned",
     "quaternion_enu_to_euler",
     "seconds_to_time",
+    "set_stamp",
     "state_to_odometry",
     "time_to_seconds",
     "trajectory_result_to_msg",
@@ -86,14 +86,21 @@ MAX_ANGULAR_RATE_RAD_S = 20.0
 MAX_THRUST = 1.0e5  # N or N m: far above any AUV thruster
 
 
+def _check(name: str, values: tuple[float, ...], bound: float) -> None:
+    """``ValueError`` naming ``name`` if one of ``values`` is not finite or exceeds ``bound`` in
+    magnitude (``abs(v) <= bound`` is False for NaN: one comparison per value, no array)."""
+    for v in values:
+        if not abs(v) <= bound:
+            if all(math.isfinite(w) for w in values):
+                raise ValueError(f"{name} {list(values)} beyond the plausible magnitude {bound:g}")
+            raise ValueError(f"non-finite {name} {list(values)}")
+
+
 def _checked(name: str, values: Sequence[float], bound: float) -> Array:
     """``values`` as an array, or ``ValueError`` naming ``name`` if one is not finite or
     exceeds ``bound`` in magnitude."""
     a = np.asarray(values, dtype=float)
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"non-finite {name} {a.tolist()}")
-    if np.any(np.abs(a) > bound):
-        raise ValueError(f"{name} {a.tolist()} beyond the plausible magnitude {bound:g}")
+    _check(name, tuple(a.tolist()), bound)
     return a
 
 
@@ -109,10 +116,18 @@ def time_to_seconds(stamp: Time) -> float:
 
 def seconds_to_time(t: float) -> Time:
     """Seconds (float, >= 0 and finite) -> builtin_interfaces/Time, rounded to the nanosecond."""
+    msg = Time()
+    set_stamp(msg, t)
+    return msg
+
+
+def set_stamp(stamp: Time, t: float) -> None:
+    """Set builtin_interfaces/Time ``stamp`` to ``t`` seconds (finite, >= 0), rounded to the
+    nanosecond (in place: outgoing messages of the fast loops are reused)."""
     if not (math.isfinite(t) and t >= 0.0):
         raise ValueError(f"time must be finite and >= 0, got {t}")
-    ns = round(t * 1e9)
-    return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
+    sec, ns = divmod(round(t * 1e9), 1_000_000_000)
+    stamp.sec, stamp.nanosec = sec, ns
 
 
 # --------------------------------------------------------------------------------------------------
@@ -153,6 +168,13 @@ euler_enu_to_ned = euler_ned_to_enu
 
 def euler_to_quaternion_enu(roll: float, pitch: float, yaw: float) -> Quaternion:
     """Quaternion of FLU in ENU for zyx Euler angles of FRD in NED (rad) (module docstring)."""
+    q = Quaternion()
+    _set_quaternion_enu(q, roll, pitch, yaw)
+    return q
+
+
+def _set_quaternion_enu(q: Quaternion, roll: float, pitch: float, yaw: float) -> None:
+    """Set ``q`` to :func:`euler_to_quaternion_enu` of the angles (in place)."""
     r, p, y = 0.5 * roll, -0.5 * pitch, 0.5 * (0.5 * math.pi - yaw)
     cr, sr, cp, sp, cy, sy = (
         math.cos(r),
@@ -162,12 +184,10 @@ def euler_to_quaternion_enu(roll: float, pitch: float, yaw: float) -> Quaternion
         math.cos(y),
         math.sin(y),
     )
-    return Quaternion(
-        x=sr * cp * cy - cr * sp * sy,
-        y=cr * sp * cy + sr * cp * sy,
-        z=cr * cp * sy - sr * sp * cy,
-        w=cr * cp * cy + sr * sp * sy,
-    )
+    q.x = sr * cp * cy - cr * sp * sy
+    q.y = cr * sp * cy + sr * cp * sy
+    q.z = cr * cp * sy - sr * sp * cy
+    q.w = cr * cp * cy + sr * sp * sy
 
 
 def quaternion_enu_to_euler(q: Quaternion) -> tuple[float, float, float]:
@@ -200,40 +220,44 @@ def state_to_odometry(
     t: float,
     frame_id: str = topics.MAP_FRAME,
     child_frame_id: str = topics.BODY_FRAME,
+    out: Odometry | None = None,
 ) -> Odometry:
     """nav_msgs/Odometry from the 6-DoF state: ``eta`` = [x, y, z, phi, theta, psi] in NED (m,
     rad), ``nu`` = [u, v, w, p, q, r] body FRD velocities *over ground* (m/s, rad/s), at ``t`` (s).
-    Pose in ``frame_id`` (ENU), twist in ``child_frame_id`` (FLU)."""
-    msg = Odometry()
-    msg.header.stamp = seconds_to_time(t)
+    Pose in ``frame_id`` (ENU), twist in ``child_frame_id`` (FLU). ``out``: a message to fill and
+    return instead of a new one (a publisher serialises at ``publish``, so one may be reused; its
+    covariances are left as they are)."""
+    msg = Odometry() if out is None else out
+    x, y, z, roll, pitch, yaw = (float(v) for v in eta[0:6])
+    u, v, w, p, q, r = (float(c) for c in nu[0:6])
+    set_stamp(msg.header.stamp, t)
     msg.header.frame_id = frame_id
     msg.child_frame_id = child_frame_id
-    pos = ned_to_enu(eta[0:3])
-    msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = pos.tolist()
-    msg.pose.pose.orientation = euler_to_quaternion_enu(float(eta[3]), float(eta[4]), float(eta[5]))
-    lin, ang = frd_to_flu(nu[0:3]), frd_to_flu(nu[3:6])
-    tw = msg.twist.twist
-    tw.linear.x, tw.linear.y, tw.linear.z = lin.tolist()
-    tw.angular.x, tw.angular.y, tw.angular.z = ang.tolist()
+    pose = msg.pose.pose
+    pos = pose.position
+    pos.x, pos.y, pos.z = y, x, -z  # NED -> ENU
+    _set_quaternion_enu(pose.orientation, roll, pitch, yaw)
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    lin.x, lin.y, lin.z = u, -v, -w  # FRD -> FLU
+    ang.x, ang.y, ang.z = p, -q, -r
     return msg
 
 
 def odometry_to_eta_nu(msg: Odometry) -> tuple[Array, Array]:
     """Inverse of :func:`state_to_odometry`: (eta (6,) NED, nu (6,) body FRD over ground)."""
     p, tw = msg.pose.pose.position, msg.twist.twist
-    pos = enu_to_ned(_checked("odometry position", (p.x, p.y, p.z), MAX_POSITION_M))
+    lin, ang = tw.linear, tw.angular
+    pos = (p.x, p.y, p.z)
+    _check("odometry position", pos, MAX_POSITION_M)
     roll, pitch, yaw = quaternion_enu_to_euler(msg.pose.pose.orientation)
-    lin = flu_to_frd(
-        _checked("odometry linear velocity", (tw.linear.x, tw.linear.y, tw.linear.z), MAX_SPEED_M_S)
+    v = (lin.x, lin.y, lin.z)
+    _check("odometry linear velocity", v, MAX_SPEED_M_S)
+    w = (ang.x, ang.y, ang.z)
+    _check("odometry angular velocity", w, MAX_ANGULAR_RATE_RAD_S)
+    return (
+        np.array([pos[1], pos[0], -pos[2], roll, pitch, yaw]),
+        np.array([v[0], -v[1], -v[2], w[0], -w[1], -w[2]]),
     )
-    ang = flu_to_frd(
-        _checked(
-            "odometry angular velocity",
-            (tw.angular.x, tw.angular.y, tw.angular.z),
-            MAX_ANGULAR_RATE_RAD_S,
-        )
-    )
-    return np.array([*pos, roll, pitch, yaw]), np.concatenate([lin, ang])
 
 
 def odometry_to_state7(
@@ -252,11 +276,15 @@ def odometry_to_state7(
 
 
 def thrust_to_wrench(
-    thrust: Sequence[float] | Array, t: float, frame_id: str = topics.BODY_FRAME
+    thrust: Sequence[float] | Array,
+    t: float,
+    frame_id: str = topics.BODY_FRAME,
+    out: WrenchStamped | None = None,
 ) -> WrenchStamped:
-    """[Tu, Tw, Tr] (N, N, N m; FRD) -> WrenchStamped in body FLU at ``t`` (s)."""
-    msg = WrenchStamped()
-    msg.header.stamp = seconds_to_time(t)
+    """[Tu, Tw, Tr] (N, N, N m; FRD) -> WrenchStamped in body FLU at ``t`` (s); ``out``: a
+    message to fill instead of a new one (as :func:`state_to_odometry`)."""
+    msg = WrenchStamped() if out is None else out
+    set_stamp(msg.header.stamp, t)
     msg.header.frame_id = frame_id
     msg.wrench.force.x = float(thrust[0])
     msg.wrench.force.z = -float(thrust[1])
@@ -268,15 +296,25 @@ def wrench_to_thrust(msg: WrenchStamped) -> Array:
     """Inverse of :func:`thrust_to_wrench`: [Tu, Tw, Tr] (FRD). Sway force, roll and pitch
     moments are not actuated by the reduced command and are ignored."""
     w = msg.wrench
-    return _checked("thrust command", (w.force.x, -w.force.z, -w.torque.z), MAX_THRUST)
+    thrust = (w.force.x, -w.force.z, -w.torque.z)
+    _check("thrust command", thrust, MAX_THRUST)
+    return np.array(thrust)
 
 
 def point_stamped_ned(
-    position_ned: Sequence[float] | Array, t: float, frame_id: str = topics.MAP_FRAME
+    position_ned: Sequence[float] | Array,
+    t: float,
+    frame_id: str = topics.MAP_FRAME,
+    out: PointStamped | None = None,
 ) -> PointStamped:
-    """A NED position (m) as PointStamped in ``map`` (ENU) at ``t`` (s)."""
-    e = ned_to_enu(position_ned)
-    return PointStamped(header=_header(t, frame_id), point=Point(x=e[0], y=e[1], z=e[2]))
+    """A NED position (m) as PointStamped in ``map`` (ENU) at ``t`` (s); ``out``: a message to
+    fill instead of a new one (as :func:`state_to_odometry`)."""
+    msg = PointStamped() if out is None else out
+    set_stamp(msg.header.stamp, t)
+    msg.header.frame_id = frame_id
+    pt = msg.point
+    pt.x, pt.y, pt.z = float(position_ned[1]), float(position_ned[0]), -float(position_ned[2])
+    return msg
 
 
 def dock_estimate_to_msg(
@@ -450,18 +488,17 @@ def trajectory_to_path(
     ``t0 + t`` (or ``t0``), oriented by the planned heading (level)."""
     x = np.asarray(x, dtype=float)
     path = Path(header=_header(t0, frame_id))
-    for k, row in enumerate(x):
-        e = ned_to_enu(row[0:3])
-        stamp = t0 + (float(t[k]) if t is not None else 0.0)
-        path.poses.append(
-            PoseStamped(
-                header=_header(stamp, frame_id),
-                pose=Pose(
-                    position=Point(x=e[0], y=e[1], z=e[2]),
-                    orientation=euler_to_quaternion_enu(0.0, 0.0, float(row[3])),
-                ),
-            )
-        )
+    offsets = np.zeros(len(x)) if t is None else np.asarray(t, dtype=float)
+    poses = []
+    for row, dt in zip(x.tolist(), offsets.tolist()):
+        pose = PoseStamped()  # filled in place: a path has hundreds of poses
+        set_stamp(pose.header.stamp, t0 + dt)
+        pose.header.frame_id = frame_id
+        position = pose.pose.position
+        position.x, position.y, position.z = row[1], row[0], -row[2]  # NED -> ENU
+        _set_quaternion_enu(pose.pose.orientation, 0.0, 0.0, row[3])
+        poses.append(pose)
+    path.poses = poses
     return path
 
 

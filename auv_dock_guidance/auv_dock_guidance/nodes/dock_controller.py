@@ -129,6 +129,7 @@ class DockControllerNode(ManagedNode):
         self._last_t = 0.0
         self._odometry_order = StampOrder("odometry")
         self._endpoints: list = []
+        self._thrust_msg, self._waypoint_msg = WrenchStamped(), PointStamped()
         # the thrust command is published in every lifecycle state: inactive, it is the safe one
         self._thrust_pub = self.create_publisher(
             WrenchStamped, topics.THRUST_COMMAND, topics.RELIABLE
@@ -256,12 +257,17 @@ class DockControllerNode(ManagedNode):
 
     def _publish_command(self, t: float, command: ControlCommand, reason: str) -> None:
         self.safe_reason = reason
+        # the outgoing messages are reused (publish serialises them at once)
         self._thrust_pub.publish(
-            conv.thrust_to_wrench(command.thrust, t, frame_id=self.frames.body)
+            conv.thrust_to_wrench(
+                command.thrust, t, frame_id=self.frames.body, out=self._thrust_msg
+            )
         )
         if self.active:
             self._waypoint_pub.publish(
-                conv.point_stamped_ned(command.waypoint, t, frame_id=self.frames.map)
+                conv.point_stamped_ned(
+                    command.waypoint, t, frame_id=self.frames.map, out=self._waypoint_msg
+                )
             )
         self.commands_published += 1
         if reason:

@@ -203,7 +203,8 @@ class DockEstimatorNode(ManagedNode):
             )
         )
         sd = np.sqrt(np.diag(covariance))
-        self.get_logger().info(
+        # one line per fix (1 Hz with a real USBL, ~1 ms each in rclpy): debug level
+        self.get_logger().debug(
             f"DS estimate (NED) {np.round(position, 2).tolist()} m, 1-sigma "
             f"{np.round(sd, 2).tolist()} m from a fix at {fix.slant_range_m:.1f} m; {update.reason}"
         )

@@ -45,7 +45,7 @@ from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..core.config import NoFlyZone, StationParams
-from .conversions import ned_to_enu, seconds_to_time
+from .conversions import seconds_to_time
 
 __all__ = [
     "DELETE_ALL_ID",
@@ -152,8 +152,8 @@ def diagnostic_array(stamp_s: float, statuses: Iterable[DiagnosticStatus]) -> Di
 
 
 def _point(ned: Sequence[float] | Array) -> Point:
-    e = ned_to_enu(ned)
-    return Point(x=float(e[0]), y=float(e[1]), z=float(e[2]))
+    north, east, down = (float(c) for c in ned[:3])
+    return Point(x=east, y=north, z=-down)  # ned_to_enu, without its array (hundreds a scene)
 
 
 def _finite(name: str, values: ArrayLike) -> Array:
@@ -184,7 +184,7 @@ def _funnel_points(position: Array, heading_rad: float, station: StationParams) 
         ring(throat, station.throat_radius_m, spokes),
     ):
         pairs.extend((a, b))
-    return [_point(p) for p in pairs]
+    return [_point(p) for p in np.asarray(pairs).tolist()]
 
 
 def _marker(header: Header, ns: str, marker_id: int, kind: int) -> Marker:
@@ -265,7 +265,7 @@ def scene_markers(
         if path.shape[0] >= 2:
             strip = _marker(header, NS_PLAN, 0, Marker.LINE_STRIP)
             strip.scale = Vector3(x=line_width_m)
-            strip.points = [_point(p) for p in path[:, :3]]
+            strip.points = [_point(p) for p in path[:, :3].tolist()]
             drawn[NS_PLAN].append(strip)
 
     before = _drawn_ids(previous) if previous is not None else None

@@ -180,6 +180,7 @@ class VehicleSimNode(ManagedNode):
         self._command_t = -math.inf
         self._command_order = StampOrder("thrust command")
         self._had_controller = False
+        self._odom_msg, self._truth_msg, self._clock_msg = Odometry(), Odometry(), Clock()
         self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.RELIABLE)
         self._odom_pub = self.create_publisher(Odometry, topics.ODOMETRY, topics.RELIABLE)
         self._truth_pub = self.create_publisher(Odometry, topics.ODOMETRY_TRUTH, topics.RELIABLE)
@@ -233,10 +234,16 @@ class VehicleSimNode(ManagedNode):
         t = self.sim.t
         if self.sim.k % self._odom_every == 0:
             f = self.frames
-            self._odom_pub.publish(conv.state_to_odometry(*self.sim.estimate(), t, f.map, f.body))
+            # the outgoing messages are reused (publish serialises them at once)
+            self._odom_pub.publish(
+                conv.state_to_odometry(*self.sim.estimate(), t, f.map, f.body, out=self._odom_msg)
+            )
             if self._truth_pub.get_subscription_count() > 0:  # serialising costs ~0.1 ms
-                self._truth_pub.publish(conv.state_to_odometry(*self.sim.truth(), t, f.map, f.body))
-        self._clock_pub.publish(Clock(clock=conv.seconds_to_time(t)))
+                self._truth_pub.publish(
+                    conv.state_to_odometry(*self.sim.truth(), t, f.map, f.body, out=self._truth_msg)
+                )
+        conv.set_stamp(self._clock_msg.clock, t)
+        self._clock_pub.publish(self._clock_msg)
 
     def step(self) -> bool:
         """Advance one step, publish; returns True while the mission goes on."""

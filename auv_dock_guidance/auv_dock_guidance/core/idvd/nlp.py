@@ -20,8 +20,16 @@ from numpy.typing import NDArray
 
 from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
-from .basis import Boundary, basis_matrix, boundary_matrix, coefficients, jerk_orientation
+from .basis import (
+    BasisName,
+    Boundary,
+    basis_matrix,
+    boundary_matrix,
+    coefficients,
+    jerk_orientation,
+)
 from .checks import DENSE, Checks
+from .hessian import ActiveHessian, PointKind
 from .inverse_dynamics import NodeSet, Profile, profile
 from .ops import Num, Sym
 from .speed import speed_factor_kappa
@@ -56,6 +64,21 @@ def parameter_layout(n_zones: int, n_checks: int, n_nfz_points: int) -> Paramete
         bound_checks=n_checks,  # tau_bar of the bound check points
         nfz_checks=(n_zones, n_nfz_points),
     )  # tau_bar of each zone's check points
+
+
+def bounded_quantities(at: Profile, limits: list[Any]) -> list[Any]:
+    """The bounded quantities of a profile, as the NLP constrains them: Tu, Tw, Tr and r over
+    their bounds (within [-1, 1]), and the surge u (at least the minimum surge)."""
+    return [q / lim for q, lim in zip((at.Tu, at.Tw, at.Tr, at.r), limits)] + [at.u]
+
+
+def zone_clearance(coeffs: list[Any], tau_bar: Any, zone: Any, basis: BasisName) -> Any:
+    """|P(tau_bar) - centre|^2 / (radius + margin)^2 - 1 (>= 0 outside) of a zone's parameters
+    ``zone`` = (x, y, z, radius + margin) at the points ``tau_bar``."""
+    window = basis_matrix(tau_bar, 0, basis)
+    pos = [window @ c for c in coeffs]
+    dist_sq = (pos[0] - zone[0]) ** 2 + (pos[1] - zone[1]) ** 2 + (pos[2] - zone[2]) ** 2
+    return dist_sq / zone[3] ** 2 - 1.0
 
 
 def jerk_scale(problem: DockingProblem) -> float:
@@ -122,21 +145,18 @@ class IdvdNlp:
 
         objective = cost(settings.quadrature_nodes)
 
+        limits = [p[par.index("limits", k)] for k in range(4)]
         g, lbg, ubg = [], [], []
         for at, count in ((at_nodes, n_nodes - 1), (at_checks, self.n_checks)):
-            for k, bounded in enumerate((at.Tu, at.Tw, at.Tr, at.r)):
-                g.append(bounded / p[par.index("limits", k)])
-                lbg.append(-np.ones(count))
-                ubg.append(np.ones(count))
-            g.append(at.u)
-            lbg.append(np.full(count, settings.min_surge_m_s))
-            ubg.append(np.full(count, np.inf))
+            g += bounded_quantities(at, limits)
+            lbg += [-np.ones(count)] * 4 + [np.full(count, settings.min_surge_m_s)]
+            ubg += [np.ones(count)] * 4 + [np.full(count, np.inf)]
         for m in range(self.n_zones):
-            q = p[par.row("zones", m)]
-            window = basis_matrix(p[par.row("nfz_checks", m)], 0, self.basis)
-            pos = [window @ c for c in coeffs]
-            dist_sq = (pos[0] - q[0]) ** 2 + (pos[1] - q[1]) ** 2 + (pos[2] - q[2]) ** 2
-            g.append(dist_sq / q[3] ** 2 - 1.0)
+            g.append(
+                zone_clearance(
+                    coeffs, p[par.row("nfz_checks", m)], p[par.row("zones", m)], self.basis
+                )
+            )
             lbg.append(np.zeros(self.n_nfz_points))
             ubg.append(np.full(self.n_nfz_points, np.inf))
         g_all = ca.vertcat(*g)
@@ -156,8 +176,67 @@ class IdvdNlp:
         else:
             nlp["f"] = objective + penalty
         self._nlp = nlp
+        self._kind_args = (problem, z, p, coeffs, tau_f, kappa, cur, limits)  # built on first use
+        self._hessian: ActiveHessian | None = None
         self._solvers: dict[tuple[str, bool], Any] = {}
         self.solver(settings.solver, warm=False)
+
+    def _kinds(
+        self,
+        problem: DockingProblem,
+        z: Any,
+        p: Any,
+        coeffs: list[Any],
+        tau_f: Any,
+        kappa: Any,
+        cur: tuple[Any, Any],
+        limits: list[Any],
+    ) -> list[PointKind]:
+        """The constraints of g by kind of point, for :class:`.hessian.ActiveHessian`: the bounds
+        at the interior nodes and at the check points, each zone's clearance at its points."""
+        par = self.layout
+        point = ca.SX.sym("tau_bar")
+        at = profile(
+            Sym,
+            NodeSet.make(point, self.basis),
+            coeffs,
+            tau_f,
+            kappa,
+            cur,
+            problem,
+            self.settings.smooth_abs_eps,
+        )
+        bounds = ca.vertcat(*bounded_quantities(at, limits))
+        n_int, nc, nzp = len(self.nodes.tau_bar) - 1, self.n_checks, self.n_nfz_points
+        off = 5 * n_int
+        kinds = [
+            PointKind(
+                "nodes",
+                bounds,
+                point,
+                np.arange(off).reshape(5, n_int),
+                tau=np.asarray(self.nodes.tau_bar[1:], dtype=float),
+            ),
+            PointKind(
+                "checks",
+                bounds,
+                point,
+                off + np.arange(5 * nc).reshape(5, nc),
+                tau_slice=par["bound_checks"],
+            ),
+        ]
+        off += 5 * nc
+        for m in range(self.n_zones):
+            kinds.append(
+                PointKind(
+                    f"zone{m}",
+                    zone_clearance(coeffs, point, p[par.row("zones", m)], self.basis),
+                    point,
+                    off + m * nzp + np.arange(nzp).reshape(1, nzp),
+                    tau_slice=par.row("nfz_checks", m),
+                )
+            )
+        return kinds
 
     def has_solver(self, name: SolverName, warm: bool) -> bool:
         """Whether :meth:`solver` has built solver ``name`` for ``warm`` starts yet."""
@@ -187,6 +266,16 @@ class IdvdNlp:
                     "print_time": False,
                     "error_on_fail": False,
                 }
+                if self.has_g:  # the Hessian from the non-zero multipliers' terms
+                    if self._hessian is None:
+                        self._hessian = ActiveHessian(
+                            self._nlp["x"],
+                            self._nlp["p"],
+                            self._nlp["f"],
+                            self._kinds(*self._kind_args),
+                            len(self.lbg),
+                        )
+                    opts["hess_lag"] = self._hessian
                 self._solvers[key] = ca.nlpsol("idvd_sqp", "sqpmethod", self._nlp, opts)
             else:
                 opts = {

@@ -1,0 +1,110 @@
+"""The Hessian of IDVD's Lagrangian from the terms whose multipliers are not zero.
+
+SQP's exact Hessian of L = sigma f + lam' g is two thirds of an iteration's time when CasADi
+differentiates the whole Lagrangian (S5: 352k SX instructions, ~2 ms), yet an active-set QP gives
+exact zeros to the multipliers of inactive constraints, and at an IDVD iterate almost every
+constraint is inactive (S5's optimum: 2 of 429). The constraints are the same few formulas at
+many points (each node's or check point's thrusts, yaw rate and surge; each zone check point's
+clearance), so the Hessian is assembled from one small Hessian per kind of point, evaluated (a
+CasADi ``map``) only at the points with a non-zero multiplier, plus the objective's:
+
+    H = sigma grad^2 f + sum_{points i: lam_i != 0} grad^2 (lam_i' g_i).
+
+It is the same Hessian to rounding (a unit test compares it with CasADi's own on random
+multipliers), so the SQP iterates, iterations and optima do not change.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True)
+class PointKind:
+    """One kind of constraint point: ``g(z, p, tau)`` gives its m constraints at one point
+    tau_bar; ``rows`` (m, n) the indices in the NLP's g of those constraints at its n points;
+    their tau_bar are ``tau`` (n,) numbers, or the parameters ``p[tau_slice]``."""
+
+    name: str
+    g: Any  # SX (m,) in the NLP's z, p and the point's symbol ``point``
+    point: Any  # SX scalar: tau_bar of the point
+    rows: NDArray[np.int64]
+    tau: NDArray[np.float64] | None = None
+    tau_slice: slice | None = None
+
+
+class ActiveHessian(ca.Callback):
+    """``hess_lag`` for CasADi's sqpmethod: (x, p, lam_f, lam_g) -> the Hessian of the
+    Lagrangian with respect to x (module docstring). ``z``, ``p``: the NLP's symbols;
+    ``objective``: f; ``kinds``: every constraint of g belongs to one :class:`PointKind`."""
+
+    def __init__(self, z: Any, p: Any, objective: Any, kinds: list[PointKind], n_g: int) -> None:
+        ca.Callback.__init__(self)
+        if sorted(np.concatenate([k.rows.ravel() for k in kinds]).tolist()) != list(range(n_g)):
+            raise ValueError("the point kinds must cover each constraint of g exactly once")
+        sigma = ca.SX.sym("sigma")
+        hess_f = ca.hessian(sigma * objective, z)[0]
+        lams = [ca.SX.sym(f"lam_{k.name}", k.rows.shape[0]) for k in kinds]
+        hess_k = [ca.hessian(ca.dot(lam, k.g), z)[0] for lam, k in zip(lams, kinds)]
+        sparsity = hess_f.sparsity()
+        for h in hess_k:
+            sparsity = sparsity.unite(h.sparsity())
+        self.sparsity = sparsity
+        self._objective = ca.Function("hess_f", [z, p, sigma], [ca.project(hess_f, sparsity)])
+        self._kinds = [
+            (ca.Function(f"hess_{k.name}", [z, p, k.point, lam], [ca.project(h, sparsity)]), k)
+            for k, lam, h in zip(kinds, lams, hess_k)
+        ]
+        self._n = (int(z.numel()), int(p.numel()), n_g)
+        self._maps: dict[tuple[int, int], Any] = {}
+        self.construct("idvd_hess_l", {})
+
+    # -- the Callback interface -------------------------------------------------------------------
+    def get_n_in(self) -> int:
+        return 4
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ("x", "p", "lam_f", "lam_g")[i]
+
+    def get_name_out(self, i: int) -> str:
+        return "hess_gamma_x_x"
+
+    def get_sparsity_in(self, i: int) -> Any:
+        return ca.Sparsity.dense(self._n[i] if i < 2 else (1, self._n[2])[i - 2], 1)
+
+    def get_sparsity_out(self, i: int) -> Any:
+        return self.sparsity
+
+    def eval(self, arg: Sequence[ca.DM]) -> list[Any]:
+        x, p, lam_f, lam_g = arg
+        lam = np.asarray(lam_g, dtype=float).ravel()
+        hess = self._objective(x, p, lam_f)
+        for k, (f, kind) in enumerate(self._kinds):
+            lam_points = lam[kind.rows]  # (m, n)
+            active = np.flatnonzero(np.any(lam_points != 0.0, axis=0))
+            if active.size == 0:
+                continue
+            if kind.tau is not None:
+                tau = kind.tau[active]
+            else:
+                tau = np.asarray(p, dtype=float).ravel()[kind.tau_slice][active]
+            # maps of 1, 2, 4, ... points (few to build), padded with zero multipliers
+            n = 1 << int(active.size - 1).bit_length()
+            if (k, n) not in self._maps:
+                self._maps[(k, n)] = f.map(n)
+            taus = np.full((1, n), tau[0])
+            taus[0, : active.size] = tau
+            lams = np.zeros((lam_points.shape[0], n))
+            lams[:, : active.size] = lam_points[:, active]
+            out = self._maps[(k, n)](x, p, taus, lams)
+            hess += sum(ca.horzsplit(out, self._n[0])) if n > 1 else out
+        return [hess]
