@@ -1,6 +1,7 @@
 """Side-by-side speed figures: the working tree against a baseline revision, alternating A/B.
 
-    .venv/bin/python bench/bench_vs.py [--baseline f895efb] [--rounds 3] [--figures idvd sitl demo]
+    .venv/bin/python bench/bench_vs.py [--baseline f895efb] [--rounds 3]
+        [--figures idvd sitl demo demo-thesis]
 
 The baseline is unpacked with ``git archive`` into a temporary directory and imported ahead of the
 installed (editable) packages through ``PYTHONPATH``; the working tree runs the same probe the same
@@ -17,6 +18,8 @@ Figures (the probes use only APIs both trees have):
 - ``demo``: ``auv-dock demo --scenario s5`` seed 0 (the whole graph in one process): real-time
   factor and replan latency (median, max). The baseline's s5 is the thesis's 40 s fix schedule
   (today's ``s5_thesis``); the tree's is realistic USBL (1 s pings, ~40x the fixes).
+- ``demo-thesis``: the same on the 40 s schedule on both sides (the tree's ``s5_thesis``, the
+  baseline's ``s5``): the graph's own speed, fix for fix.
 
 With both ``sitl`` and ``demo``, the graph overhead (SITL S5 real-time factor / demo real-time
 factor) is printed for each tree.
@@ -65,7 +68,8 @@ print(json.dumps({{
 
 PROBES = {
     "idvd": """
-import numpy as np
+sys.path.insert(0, "bench")  # the tree's own bench_idvd: its warm re-solve problem
+from bench_idvd import moved
 from auv_dock_guidance.core.config import load_scenario
 from auv_dock_guidance.core.idvd import IdvdGenerator, IdvdSettings
 from auv_dock_guidance.core.problem import DockingProblem
@@ -77,11 +81,9 @@ for name in ("s1", "s2", "s5"):
     t, plan = med(lambda: gen.solve(problem), 7)
     out[f"IDVD {name} cold (ms)"] = 1e3 * t
     if name == "s1":
-        x, u = plan.sample(np.array([10.0]))
-        moved = problem.with_start(x[0], u[0], arrival_time_s=problem.arrival_time_s - 10.0)
-        moved = moved.with_dock(problem.dock_position + np.array([1.0, 0.0, 0.0]))
-        gen.solve(moved, warm_start=plan)
-        t, _ = med(lambda: gen.solve(moved, warm_start=plan), 9)
+        replan = moved(problem, plan)
+        gen.solve(replan, warm_start=plan)
+        t, _ = med(lambda: gen.solve(replan, warm_start=plan), 9)
         out["IDVD s1 warm (ms)"] = 1e3 * t
 print(json.dumps(out))
 """,

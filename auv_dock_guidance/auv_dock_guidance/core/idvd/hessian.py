@@ -27,9 +27,10 @@ from numpy.typing import NDArray
 
 @dataclass(frozen=True)
 class PointKind:
-    """One kind of constraint point: ``g(z, p, tau)`` gives its m constraints at one point
-    tau_bar; ``rows`` (m, n) the indices in the NLP's g of those constraints at its n points;
-    their tau_bar are ``tau`` (n,) numbers, or the parameters ``p[tau_slice]``."""
+    """One kind of constraint point: ``g`` its m constraints at one point (SX in the NLP's z, p
+    and the point's tau_bar, the symbol ``point``); ``rows`` (m, n) the indices in the NLP's g of
+    those constraints at its n points; their tau_bar are ``tau`` (n,) numbers, or the parameters
+    ``p[tau_slice]``."""
 
     name: str
     g: Any  # SX (m,) in the NLP's z, p and the point's symbol ``point``
@@ -87,6 +88,7 @@ class ActiveHessian(ca.Callback):
     def eval(self, arg: Sequence[ca.DM]) -> list[Any]:
         x, p, lam_f, lam_g = arg
         lam = np.asarray(lam_g, dtype=float).ravel()
+        pv = np.asarray(p, dtype=float).ravel()
         hess = self._objective(x, p, lam_f)
         for k, (f, kind) in enumerate(self._kinds):
             lam_points = lam[kind.rows]  # (m, n)
@@ -96,7 +98,7 @@ class ActiveHessian(ca.Callback):
             if kind.tau is not None:
                 tau = kind.tau[active]
             else:
-                tau = np.asarray(p, dtype=float).ravel()[kind.tau_slice][active]
+                tau = pv[kind.tau_slice][active]
             # maps of 1, 2, 4, ... points (few to build), padded with zero multipliers
             n = 1 << int(active.size - 1).bit_length()
             if (k, n) not in self._maps:
