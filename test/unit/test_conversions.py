@@ -11,6 +11,7 @@ from scipy.spatial.transform import Rotation
 
 from auv_dock_guidance.core.config import NoFlyZone
 from auv_dock_guidance.core.estimation import rotation_body_to_ned
+from auv_dock_guidance.core.frames import water_relative_state7
 from auv_dock_guidance.core.result import TrajectoryResult
 from auv_dock_guidance.nodes import conversions as cv
 from auv_dock_msgs.msg import ReferenceTrajectory, UsblFix
@@ -126,6 +127,21 @@ def test_state7_removes_the_current() -> None:
     np.testing.assert_allclose(x7, [10.0, 20.0, 5.0, 0.7, 0.5, -0.05, 0.03], atol=1e-12)
     # without current the ground velocity is read back
     assert cv.odometry_to_state7(msg)[4] == pytest.approx(nu_ground[0])
+
+
+def test_water_relative_state7_against_the_rotation_matrix() -> None:
+    for angles in _angles(100):
+        eta = np.concatenate([RNG.normal(scale=50.0, size=3), angles])
+        nu = RNG.normal(scale=0.5, size=6)
+        current = RNG.normal(scale=0.3, size=3)
+        rel = nu[0:3] - rotation_body_to_ned(*angles).T @ current
+        want = [*eta[0:3], eta[5], rel[0], rel[2], nu[5]]
+        np.testing.assert_allclose(water_relative_state7(eta, nu, current), want, atol=1e-12)
+        # a horizontal current may be given as (north, east)
+        np.testing.assert_array_equal(
+            water_relative_state7(eta, nu, current[:2]),
+            water_relative_state7(eta, nu, [*current[:2], 0.0]),
+        )
 
 
 def test_wrench_round_trip_and_signs() -> None:

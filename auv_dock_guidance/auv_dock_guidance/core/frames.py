@@ -32,7 +32,13 @@ def water_relative_state7(
     """The 7-state [x, y, z, psi, u, w, r] (NED; water-relative u, w) of (3-18)-(3-21) from the
     pose ``eta`` (6,) and the body velocity over ground ``nu`` (6,), removing the current
     ``current_ned`` (m/s in {n}): nu_r = nu - R_b^n(phi, theta, psi)^T v_c."""
-    c = np.zeros(3)
-    c[: len(current_ned)] = current_ned
-    rel = nu[0:3] - rotation_body_to_ned(eta[3], eta[4], eta[5]).T @ c
-    return np.array([eta[0], eta[1], eta[2], eta[5], rel[0], rel[2], nu[5]])
+    c = [float(v) for v in current_ned] + [0.0] * (3 - len(current_ned))
+    roll, pitch, yaw = float(eta[3]), float(eta[4]), float(eta[5])
+    cf, sf = math.cos(roll), math.sin(roll)
+    ct, st = math.cos(pitch), math.sin(pitch)
+    cp, sp = math.cos(yaw), math.sin(yaw)
+    # rows 1 and 3 of R_b^n(phi, theta, psi)^T v_c (the columns of rotation_body_to_ned); one
+    # state per odometry message, so scalar arithmetic rather than a (3, 3) array
+    cu = ct * cp * c[0] + ct * sp * c[1] - st * c[2]
+    cw = (cf * st * cp + sf * sp) * c[0] + (cf * st * sp - sf * cp) * c[1] + cf * ct * c[2]
+    return np.array([eta[0], eta[1], eta[2], yaw, nu[0] - cu, nu[2] - cw, nu[5]], dtype=float)

@@ -204,9 +204,8 @@ class IdvdPlannerNode(ManagedNode):
         rp = self.replanner
         estimate = self._station
         plan = None
-        if rp is not None and rp.active is not None:
-            active = rp.active
-            plan, _ = active.sampler(np.linspace(0.0, active.result.tf, 121))
+        if rp is not None and rp.active is not None:  # the samples the controller was sent
+            _, plan, _ = rp.active.reference(self.settings.reference_step_s)
         self._markers = scene_markers(
             max(0.0, self._now()),
             self.frames.map,

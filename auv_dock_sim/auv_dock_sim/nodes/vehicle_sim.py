@@ -16,7 +16,8 @@ Pacing: ``real_time_factor`` X > 0 steps on a wall timer of period dt / X. With 
 possible) :meth:`VehicleSimNode.run_until_done` drives the executor: publish, then spin until a
 thrust command stamped at the new time has arrived (lockstep; the controller's rate should equal
 ``step_rate_hz``, at most ``lockstep_timeout_s`` of wall time per step), run every other callback
-that is ready (:func:`drain`), then step again. A controller that disappears mid-run (killed,
+that is ready (:func:`drain`; rclpy's EventsExecutor runs its events in arrival order, so one
+``spin_until_future_complete`` that the command ends does both), then step again. A controller that disappears mid-run (killed,
 restarting) pauses the lockstep for up to ``await_graph_s`` until a thrust-command publisher is
 back.
 
@@ -39,6 +40,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.executors import Executor, TimeoutException
 from rclpy.node import Node
+from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 
 from auv_dock_guidance.core.config import (
@@ -180,6 +182,8 @@ class VehicleSimNode(ManagedNode):
         self._command_t = -math.inf
         self._command_order = StampOrder("thrust command")
         self._had_controller = False
+        #: the lockstep wait on an EventsExecutor: (step time, future the command completes)
+        self._awaited: tuple[float, Future] | None = None
         self._odom_msg, self._truth_msg, self._clock_msg = Odometry(), Odometry(), Clock()
         self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.RELIABLE)
         self._odom_pub = self.create_publisher(Odometry, topics.ODOMETRY, topics.RELIABLE)
@@ -223,6 +227,10 @@ class VehicleSimNode(ManagedNode):
         self.sim.set_command(thrust)
         self._command_t = stamp
         self._had_controller = True
+        awaited = self._awaited
+        if awaited is not None and stamp >= awaited[0] - 1e-9:
+            self._awaited = None
+            awaited[1].set_result(stamp)  # ends the lockstep wait's spin (_await_command)
 
     def _on_trajectory(self, msg: ReferenceTrajectory) -> None:
         if msg.status == ReferenceTrajectory.STATUS_OK and msg.points:
@@ -352,9 +360,11 @@ class VehicleSimNode(ManagedNode):
             drain(executor)
             return
         limit = min(deadline, time.monotonic() + self.node_settings.lockstep_timeout_s)
+        events = not hasattr(executor, "wait_for_ready_callbacks")  # rclpy's EventsExecutor
         while self._command_t < t - 1e-9:
             remaining = limit - time.monotonic()
             if remaining <= 0.0:
+                self._awaited = None
                 self.get_logger().warning(
                     f"no thrust command for t = {t:.2f} s within "
                     f"{self.node_settings.lockstep_timeout_s:g} s: holding "
@@ -362,10 +372,18 @@ class VehicleSimNode(ManagedNode):
                     throttle_duration_sec=5.0,
                 )
                 return
-            # one constant timeout: the executor keeps its generator of ready callbacks between
-            # calls instead of waiting anew (the limit may be overshot by < 50 ms)
-            executor.spin_once(timeout_sec=0.05)
-        drain(executor)
+            if events:
+                # one call runs the events in arrival order until the command completes the
+                # future: a spin_once per event costs ~6 us more, an idle one ~60 us
+                future = Future()
+                self._awaited = (t, future)
+                executor.spin_until_future_complete(future, timeout_sec=remaining)
+            else:
+                # one constant timeout: the executor keeps its generator of ready callbacks
+                # between calls instead of waiting anew (the limit may be overshot by < 50 ms)
+                executor.spin_once(timeout_sec=0.05)
+        if not events:  # an EventsExecutor runs what came before the command first anyway
+            drain(executor)
 
 
 def run_lockstep(
