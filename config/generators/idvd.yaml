@@ -28,3 +28,8 @@ idvd:
   # start-dock direction); 1.0 and 0.0 give nearly the thesis-style tau_f = tf, small jerks
   guess_tau_f_fraction: 0.22   # initial tau_f / tf
   guess_end_jerk: 61.0         # initial scaled jerk at both ends, along the horizontal start-dock line
+  # a cold fixed-time SQP that fails from that guess starts once more from this one before the
+  # fallback solver (none: straight to the fallback). Measured on 150 first plans (S5 with the
+  # start and station perturbed): the SQP failed from 26 of them, 15 converged from here
+  retry_guess_tau_f_fraction: 0.30
+  retry_guess_end_jerk: 40.0

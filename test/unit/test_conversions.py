@@ -238,6 +238,15 @@ def test_path_is_enu() -> None:
         assert cv.time_to_seconds(pose.header.stamp) == pytest.approx(10.0 + tk, abs=1e-9)
 
 
+def test_path_refilled_in_place_equals_a_new_one() -> None:
+    t, x, _ = _random_plan(9)
+    out = cv.trajectory_to_path(x, 0.0, t, frame_id="other")
+    for k in (3, 9, 12):  # fewer, as many and more poses than the message holds
+        t_k, x_k, _ = _random_plan(k)
+        refilled = cv.trajectory_to_path(x_k, 5.0, t_k, out=out)
+        assert refilled is out and refilled == cv.trajectory_to_path(x_k, 5.0, t_k)
+
+
 def test_no_fly_zones_round_trip() -> None:
     zones = tuple(
         NoFlyZone(*RNG.uniform(-100, 100, 2), float(RNG.uniform(0, 20)), float(RNG.uniform(0.5, 5)))

@@ -437,18 +437,47 @@ def test_ipopt_reaches_the_sqp_optimum_on_s2(
 def test_failed_sqp_falls_back_to_ipopt(
     idvd_settings: IdvdSettings, s1_problem: DockingProblem
 ) -> None:
-    """One SQP iteration cannot converge from the default guess; IPOPT takes over from the same
+    """One SQP iteration cannot converge from either guess; IPOPT takes over from the first
     start (one pass, so the message is that solve's)."""
     gen = IdvdGenerator(dataclasses.replace(idvd_settings, sqp_max_iterations=1, check_passes=0))
     res = gen.solve(s1_problem)
     assert res.status == "Solve_Succeeded", res.message
-    assert "(ipopt; sqp returned Maximum_Iterations_Exceeded)" in res.message
+    assert (
+        "(ipopt; sqp returned Maximum_Iterations_Exceeded, sqp from the second guess returned "
+        "Maximum_Iterations_Exceeded)" in res.message
+    )
     alone = IdvdGenerator(
         dataclasses.replace(
             idvd_settings, sqp_max_iterations=1, check_passes=0, fallback_solver=None
         )
     ).solve(s1_problem)
     assert not alone.success and "Maximum_Iterations_Exceeded" in alone.message
+
+
+def test_failed_cold_sqp_tries_the_second_guess_first(
+    idvd_settings: IdvdSettings, s1_problem: DockingProblem
+) -> None:
+    """From tau_f = tf and no jerk the S1 SQP needs more than 4 iterations, from the default
+    guess 3: with the default as the second guess a cold solve converges there, to the default
+    solve's optimum, without IPOPT; without a second guess IPOPT takes over."""
+    first = dict(guess_tau_f_fraction=1.0, guess_end_jerk=0.0, sqp_max_iterations=4, check_passes=0)
+    second = dict(
+        retry_guess_tau_f_fraction=idvd_settings.guess_tau_f_fraction,
+        retry_guess_end_jerk=idvd_settings.guess_end_jerk,
+    )
+    reference = IdvdGenerator(dataclasses.replace(idvd_settings, check_passes=0)).solve(s1_problem)
+    gen = IdvdGenerator(dataclasses.replace(idvd_settings, **first, **second))
+    res = gen.solve(s1_problem)
+    assert res.success
+    assert "sqp from the second guess; sqp returned Maximum_Iterations_Exceeded" in res.message
+    assert res.cost == pytest.approx(reference.cost, rel=1e-9)
+    # a warm start never retries: it fails or converges from the previous solution
+    assert "second guess" not in gen.solve(s1_problem, warm_start=res).message
+    without = IdvdGenerator(
+        dataclasses.replace(idvd_settings, **first, retry_guess_tau_f_fraction=None)
+    ).solve(s1_problem)
+    assert "ipopt; sqp returned Maximum_Iterations_Exceeded" in without.message
+    assert "second guess" not in without.message
 
 
 def test_prepare_builds_the_fallback_solvers_before_the_first_solve(

@@ -482,22 +482,29 @@ def msg_to_trajectory_result(msg: ReferenceTrajectory) -> tuple[float, Trajector
 
 
 def trajectory_to_path(
-    x: Array, t0: float, t: Array | None = None, frame_id: str = topics.MAP_FRAME
+    x: Array,
+    t0: float,
+    t: Array | None = None,
+    frame_id: str = topics.MAP_FRAME,
+    out: Path | None = None,
 ) -> Path:
     """nav_msgs/Path (ENU, for viewers) of planned states ``x`` (K, 7) NED; poses stamped
-    ``t0 + t`` (or ``t0``), oriented by the planned heading (level)."""
+    ``t0 + t`` (or ``t0``), oriented by the planned heading (level). ``out``: a Path to refill
+    and return, its pose messages reused (as :func:`state_to_odometry`; a path has hundreds of
+    poses, and making their messages is most of the cost)."""
     x = np.asarray(x, dtype=float)
-    path = Path(header=_header(t0, frame_id))
+    path = Path() if out is None else out
+    set_stamp(path.header.stamp, t0)
+    path.header.frame_id = frame_id
     offsets = np.zeros(len(x)) if t is None else np.asarray(t, dtype=float)
-    poses = []
-    for row, dt in zip(x.tolist(), offsets.tolist()):
-        pose = PoseStamped()  # filled in place: a path has hundreds of poses
+    poses = list(path.poses[: len(x)])
+    poses += [PoseStamped() for _ in range(len(x) - len(poses))]
+    for pose, row, dt in zip(poses, x.tolist(), offsets.tolist()):
         set_stamp(pose.header.stamp, t0 + dt)
         pose.header.frame_id = frame_id
         position = pose.pose.position
         position.x, position.y, position.z = row[1], row[0], -row[2]  # NED -> ENU
         _set_quaternion_enu(pose.pose.orientation, 0.0, 0.0, row[3])
-        poses.append(pose)
     path.poses = poses
     return path
 

@@ -17,9 +17,9 @@ possible) :meth:`VehicleSimNode.run_until_done` drives the executor: publish, th
 thrust command stamped at the new time has arrived (lockstep; the controller's rate should equal
 ``step_rate_hz``, at most ``lockstep_timeout_s`` of wall time per step), run every other callback
 that is ready (:func:`drain`; rclpy's EventsExecutor runs its events in arrival order, so one
-``spin_until_future_complete`` that the command ends does both), then step again. A controller that disappears mid-run (killed,
-restarting) pauses the lockstep for up to ``await_graph_s`` until a thrust-command publisher is
-back.
+``spin_until_future_complete`` that the command ends does both), then step again. A controller
+that disappears mid-run (killed, restarting) pauses the lockstep for up to ``await_graph_s``
+until a thrust-command publisher is back.
 
 Start order: before the first step the simulator waits (at most ``await_graph_s`` of wall time;
 0: not at all) for its graph: a subscriber matched to its USBL fixes (the estimator), at least

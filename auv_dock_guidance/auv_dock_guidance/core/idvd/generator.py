@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -56,6 +57,10 @@ class IdvdSettings:
     smooth_abs_eps: float = field(default=1.0e-8, metadata={"min": 0.0})
     guess_tau_f_fraction: float = field(default=0.22, metadata={"gt": 0.0, "max": 1.0})
     guess_end_jerk: float = field(default=61.0)
+    retry_guess_tau_f_fraction: float | None = field(
+        default=0.30, metadata={"gt": 0.0, "max": 1.0, "none_word": "none"}
+    )
+    retry_guess_end_jerk: float = field(default=40.0)
 
     @classmethod
     def load(cls, config_dir: Path | None = None) -> IdvdSettings:
@@ -119,8 +124,15 @@ class IdvdGenerator:
 
     # -- solving -----------------------------------------------------------------------------
     def _initial_guess(
-        self, problem: DockingProblem, nlp: IdvdNlp
+        self, problem: DockingProblem, nlp: IdvdNlp, retry: bool = False
     ) -> tuple[NDArray[np.float64], float]:
+        """The cold start z0 and tau's scale; ``retry``: the second guess (``retry_guess_*``)."""
+        st = self.settings
+        fraction, jerk = (
+            (st.retry_guess_tau_f_fraction, st.retry_guess_end_jerk)
+            if retry and st.retry_guess_tau_f_fraction is not None
+            else (st.guess_tau_f_fraction, st.guess_end_jerk)
+        )
         z0 = np.zeros(nlp.nz)
         along = problem.dock_position[:2] - problem.start[:2]
         if problem.arrival_time_s is None:  # free time
@@ -132,14 +144,12 @@ class IdvdGenerator:
             # 0.19-0.24 and both scaled end jerks 59-68 along the start-dock direction (S1: 3 SQP
             # iterations from here, 8 from tau_f = tf and small jerks)
             tau_scale = float(problem.arrival_time_s)
-            z0[0] = self.settings.guess_tau_f_fraction
+            z0[0] = fraction
         if nlp.basis == "quintic-trig":
             if problem.free_time or not np.linalg.norm(along) > 0.0:
                 z0[1:7] = 0.01  # a small jerk, as the thesis's guesses (Table 5.1)
             else:
-                z0[1:4] = z0[4:7] = self.settings.guess_end_jerk * np.append(
-                    along / np.linalg.norm(along), 0.0
-                )
+                z0[1:4] = z0[4:7] = jerk * np.append(along / np.linalg.norm(along), 0.0)
         if nlp.free_surge:
             z0[-1] = float(
                 np.clip(
@@ -196,6 +206,23 @@ class IdvdGenerator:
             z0, lam_g0, lam_x0 = carried_over(ws, problem, nlp, tau_scale), ws.lam_g, ws.lam_x
         lbx, ubx = self._bounds(problem, nlp, tau_scale)
         z0 = np.clip(z0, lbx, ubx)
+        retry: Callable[[], tuple[dict[str, Any], Checks]] | None = None
+        if (
+            lam_x0 is None
+            and not problem.free_time
+            and self.settings.retry_guess_tau_f_fraction is not None
+        ):
+
+            def retry() -> tuple[dict[str, Any], Checks]:
+                """The second guess (the same tau scale, so the same bounds) and the checks
+                placed from it, for a cold fixed-time SQP that fails from the first."""
+                z = np.clip(self._initial_guess(problem, nlp, retry=True)[0], lbx, ubx)
+                placeholder = nlp.parameters(problem, tau_scale, nlp.placeholder_checks())
+                at = self._place_checks(
+                    problem, nlp, *self._dense_profile_and_peaks(problem, nlp, z, placeholder)
+                )
+                return {"x0": z, "p": nlp.parameters(problem, tau_scale, at)}, at
+
         p = nlp.parameters(problem, tau_scale, nlp.placeholder_checks())
         dense, peaks = self._dense_profile_and_peaks(problem, nlp, z0, p)
         checks = self._place_checks(problem, nlp, dense, peaks)
@@ -212,7 +239,11 @@ class IdvdGenerator:
                 args.update(lbg=nlp.lbg, ubg=nlp.ubg)
                 if lam_g0 is not None:
                     args["lam_g0"] = lam_g0
-            sol, stats, used = self._run_solvers(nlp, args)
+            sol, stats, used, second = self._run_solvers(nlp, args, retry)
+            retry = None  # the first pass's only
+            if second is not None:  # converged from the second guess, with its checks
+                checks = second
+                p = nlp.parameters(problem, tau_scale, checks)
             iterations += int(stats.get("iter_count", 0))
             z0 = np.asarray(sol["x"], dtype=float).ravel()
             lam_g0 = np.asarray(sol["lam_g"], dtype=float).ravel() if nlp.has_g else None
@@ -274,17 +305,34 @@ class IdvdGenerator:
         )
 
     def _run_solvers(
-        self, nlp: IdvdNlp, args: dict[str, Any]
-    ) -> tuple[dict[str, Any], dict[str, Any], str]:
-        """Solve with the configured solver, then with the fallback from the same start if the
-        first did not converge. Returns the solution, its stats and which solver gave it."""
-        names = [self.settings.solver]
+        self,
+        nlp: IdvdNlp,
+        args: dict[str, Any],
+        retry: Callable[[], tuple[dict[str, Any], Checks]] | None = None,
+    ) -> tuple[dict[str, Any], dict[str, Any], str, Checks | None]:
+        """Solve with the configured solver (again with the arguments and checks ``retry()``
+        gives if the first start failed), then with the fallback from the first start if that
+        did not converge either. Returns the solution, its stats, which solver gave it and the
+        retry's checks if the solution is the retry's (else None)."""
+        second: Checks | None = None
+
+        def second_args() -> dict[str, Any]:
+            nonlocal second
+            assert retry is not None
+            replaced, second = retry()
+            return {**args, **replaced}
+
+        attempts: list[tuple[str, str, Callable[[], dict[str, Any]]]] = [
+            (self.settings.solver, "", lambda: args)
+        ]
+        if retry is not None:
+            attempts.append((self.settings.solver, " from the second guess", second_args))
         if self.settings.fallback_solver not in (None, self.settings.solver):
-            names.append(self.settings.fallback_solver)
+            attempts.append((self.settings.fallback_solver, "", lambda: args))
         failed = []
-        for name in names:
+        for name, start, given in attempts:
             solver = nlp.solver(name, warm="lam_x0" in args)
-            sol = solver(**args)
+            sol = solver(**given())
             try:
                 stats = solver.stats()
             except RuntimeError:  # sqpmethod leaves no status when its line search gives up
@@ -294,15 +342,15 @@ class IdvdGenerator:
             status = stats.get("return_status", "unknown")
             if status == "Solve_Succeeded":  # sqpmethod can say so with success false
                 status = f"no success after {stats.get('iter_count', '?')} iterations"
-            failed.append(f"{name} returned {status}")
+            failed.append(f"{name}{start} returned {status}")
         used: str
         if not failed:
             used = name
-        elif len(failed) < len(names):
-            used = f"{name}; {', '.join(failed)}"
+        elif len(failed) < len(attempts):
+            used = f"{name}{start}; {', '.join(failed)}"
         else:
             used = ", ".join(failed)
-        return sol, stats, used
+        return sol, stats, used, second if start else None
 
     def _result(
         self,
