@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 
 from auv_dock_guidance.core.config import NoFlyZone
 from auv_dock_guidance.core.estimation import rotation_body_to_ned
-from auv_dock_guidance.core.frames import water_relative_state7
+from auv_dock_guidance.core.frames import ned_to_body, water_relative_state7
 from auv_dock_guidance.core.result import TrajectoryResult
 from auv_dock_guidance.nodes import conversions as cv
 from auv_dock_msgs.msg import ReferenceTrajectory, UsblFix
@@ -129,12 +129,14 @@ def test_state7_removes_the_current() -> None:
     assert cv.odometry_to_state7(msg)[4] == pytest.approx(nu_ground[0])
 
 
-def test_water_relative_state7_against_the_rotation_matrix() -> None:
+def test_body_velocities_against_the_rotation_matrix() -> None:
     for angles in _angles(100):
         eta = np.concatenate([RNG.normal(scale=50.0, size=3), angles])
         nu = RNG.normal(scale=0.5, size=6)
         current = RNG.normal(scale=0.3, size=3)
-        rel = nu[0:3] - rotation_body_to_ned(*angles).T @ current
+        in_body = rotation_body_to_ned(*angles).T @ current
+        np.testing.assert_allclose(ned_to_body(*angles, current), in_body, atol=1e-12)
+        rel = nu[0:3] - in_body
         want = [*eta[0:3], eta[5], rel[0], rel[2], nu[5]]
         np.testing.assert_allclose(water_relative_state7(eta, nu, current), want, atol=1e-12)
         # a horizontal current may be given as (north, east)

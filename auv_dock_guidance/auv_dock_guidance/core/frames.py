@@ -33,12 +33,22 @@ def water_relative_state7(
     pose ``eta`` (6,) and the body velocity over ground ``nu`` (6,), removing the current
     ``current_ned`` (m/s in {n}): nu_r = nu - R_b^n(phi, theta, psi)^T v_c."""
     c = [float(v) for v in current_ned] + [0.0] * (3 - len(current_ned))
-    roll, pitch, yaw = float(eta[3]), float(eta[4]), float(eta[5])
+    cu, _, cw = ned_to_body(float(eta[3]), float(eta[4]), float(eta[5]), c)
+    return np.array([eta[0], eta[1], eta[2], eta[5], nu[0] - cu, nu[2] - cw, nu[5]], dtype=float)
+
+
+def ned_to_body(
+    roll: float, pitch: float, yaw: float, v: Sequence[float]
+) -> tuple[float, float, float]:
+    """R_b^n(phi, theta, psi)^T v: a vector of {n} in {b} (the columns of
+    :func:`rotation_body_to_ned`), in scalar arithmetic: one vector per message or simulation
+    step, where a (3, 3) array costs more than the arithmetic."""
     cf, sf = math.cos(roll), math.sin(roll)
     ct, st = math.cos(pitch), math.sin(pitch)
     cp, sp = math.cos(yaw), math.sin(yaw)
-    # rows 1 and 3 of R_b^n(phi, theta, psi)^T v_c (the columns of rotation_body_to_ned); one
-    # state per odometry message, so scalar arithmetic rather than a (3, 3) array
-    cu = ct * cp * c[0] + ct * sp * c[1] - st * c[2]
-    cw = (cf * st * cp + sf * sp) * c[0] + (cf * st * sp - sf * cp) * c[1] + cf * ct * c[2]
-    return np.array([eta[0], eta[1], eta[2], yaw, nu[0] - cu, nu[2] - cw, nu[5]], dtype=float)
+    n, e, d = v
+    return (
+        ct * cp * n + ct * sp * e - st * d,
+        (sf * st * cp - cf * sp) * n + (sf * st * sp + cf * cp) * e + sf * ct * d,
+        (cf * st * cp + sf * sp) * n + (cf * st * sp - sf * cp) * e + cf * ct * d,
+    )

@@ -38,7 +38,7 @@ from auv_dock_guidance.core.config import (
     Scenario,
 )
 from auv_dock_guidance.core.estimation import THESIS_NOISE_COEFFICIENT
-from auv_dock_guidance.core.frames import rotation_body_to_ned
+from auv_dock_guidance.core.frames import ned_to_body
 from auv_dock_guidance.core.problem import DockingProblem
 
 from .closed_loop import PlantStepper
@@ -126,7 +126,6 @@ class Simulator:
         self.problem = DockingProblem.from_scenario(scenario)
         self.dt = 1.0 / settings.step_rate_hz
         self.current = (scenario.current_north_m_s, scenario.current_east_m_s, 0.0)
-        self._current_n = np.array(self.current)
         #: the true station at t = 0 (m, NED); it drifts at the station velocity (a moving station)
         self.dock_start = (
             scenario.dock.position.astype(float)
@@ -223,21 +222,23 @@ class Simulator:
     def truth(self) -> tuple[Array, Array]:
         """(eta (6,) NED, nu (6,) body FRD over ground) of the true state."""
         x = self.x
-        return self._with_ground_velocity(np.array(x[0:6]), np.array(x[6:12]))
+        return self._with_ground_velocity(x[0:6], x[6:12])
 
     def estimate(self) -> tuple[Array, Array]:
         """:meth:`truth` plus the navigation errors of this step on [x, y, z, psi, u, w, r]."""
-        n = self._noise[min(self.k, len(self._noise) - 1)]
-        eta = np.array(self.x[0:6])
-        nu = np.array(self.x[6:12])
-        eta[[0, 1, 2, 5]] += n[0:4]
-        nu[[0, 2, 5]] += n[4:7]
+        n = self._noise[min(self.k, len(self._noise) - 1)].tolist()
+        eta, nu = self.x[0:6], self.x[6:12]
+        for i, j in enumerate((0, 1, 2, 5)):
+            eta[j] += n[i]
+        for i, j in enumerate((0, 2, 5)):
+            nu[j] += n[4 + i]
         return self._with_ground_velocity(eta, nu)
 
-    def _with_ground_velocity(self, eta: Array, nu_r: Array) -> tuple[Array, Array]:
-        nu = nu_r.copy()
-        nu[0:3] += rotation_body_to_ned(eta[3], eta[4], eta[5]).T @ self._current_n
-        return eta, nu
+    def _with_ground_velocity(self, eta: list[float], nu_r: list[float]) -> tuple[Array, Array]:
+        # lists, not arrays: once per published odometry (20 Hz), where arrays cost more
+        v = ned_to_body(eta[3], eta[4], eta[5], self.current)
+        nu = [nu_r[0] + v[0], nu_r[1] + v[1], nu_r[2] + v[2], *nu_r[3:6]]
+        return np.array(eta, dtype=float), np.array(nu, dtype=float)
 
     def distance_to_dock_m(self) -> float:
         return float(np.linalg.norm(np.array(self.x[0:3]) - self.true_dock))
