@@ -322,13 +322,14 @@ class IdvdGenerator:
             replaced, second = retry()
             return {**args, **replaced}
 
-        attempts: list[tuple[str, str, Callable[[], dict[str, Any]]]] = [
+        attempts: list[tuple[SolverName, str, Callable[[], dict[str, Any]]]] = [
             (self.settings.solver, "", lambda: args)
         ]
         if retry is not None:
             attempts.append((self.settings.solver, " from the second guess", second_args))
-        if self.settings.fallback_solver not in (None, self.settings.solver):
-            attempts.append((self.settings.fallback_solver, "", lambda: args))
+        fallback = self.settings.fallback_solver
+        if fallback is not None and fallback != self.settings.solver:
+            attempts.append((fallback, "", lambda: args))
         failed = []
         for name, start, given in attempts:
             solver = nlp.solver(name, warm="lam_x0" in args)
