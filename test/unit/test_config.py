@@ -869,6 +869,7 @@ def _settings_classes() -> list[type]:
 #: Float fields that are not physical quantities: dimensionless tuning numbers of the solvers.
 _DIMENSIONLESS = {
     "guess_end_jerk",
+    "retry_guess_end_jerk",
     "free_time_max_fraction",
     "hp_max_curvature_ratio",
     "check_tolerance_global",
