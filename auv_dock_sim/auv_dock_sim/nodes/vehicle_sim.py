@@ -360,7 +360,7 @@ class VehicleSimNode(ManagedNode):
             drain(executor)
             return
         limit = min(deadline, time.monotonic() + self.node_settings.lockstep_timeout_s)
-        events = not hasattr(executor, "wait_for_ready_callbacks")  # rclpy's EventsExecutor
+        events = _is_events_executor(executor)
         while self._command_t < t - 1e-9:
             remaining = limit - time.monotonic()
             if remaining <= 0.0:
@@ -414,13 +414,19 @@ def run_lockstep(
     return [sim.report for sim in sims]
 
 
+def _is_events_executor(executor: Executor) -> bool:
+    """Whether ``executor`` is rclpy's EventsExecutor (it runs events in arrival order and has no
+    query of what is ready, unlike the waitset executors)."""
+    return not hasattr(executor, "wait_for_ready_callbacks")
+
+
 def drain(executor: Executor, limit: int = 1000) -> int:
     """Run the callbacks that are ready now (at most ``limit``), in this thread, so that no
     subscriber falls behind the stepping (a recorder with a bounded queue would lose messages);
     returns how many ran. rclpy's EventsExecutor has no such query (it runs its events in
     arrival order, so the lockstep wait already runs everything published before the command):
     one non-blocking spin there, and 0 is returned."""
-    if not hasattr(executor, "wait_for_ready_callbacks"):
+    if _is_events_executor(executor):
         executor.spin_once(timeout_sec=0.0)
         return 0
     for n in range(limit):

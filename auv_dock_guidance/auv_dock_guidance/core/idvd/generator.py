@@ -217,15 +217,10 @@ class IdvdGenerator:
                 """The second guess (the same tau scale, so the same bounds) and the checks
                 placed from it, for a cold fixed-time SQP that fails from the first."""
                 z = np.clip(self._initial_guess(problem, nlp, retry=True)[0], lbx, ubx)
-                placeholder = nlp.parameters(problem, tau_scale, nlp.placeholder_checks())
-                at = self._place_checks(
-                    problem, nlp, *self._dense_profile_and_peaks(problem, nlp, z, placeholder)
-                )
+                at = self._checks_from(problem, nlp, z, tau_scale)
                 return {"x0": z, "p": nlp.parameters(problem, tau_scale, at)}, at
 
-        p = nlp.parameters(problem, tau_scale, nlp.placeholder_checks())
-        dense, peaks = self._dense_profile_and_peaks(problem, nlp, z0, p)
-        checks = self._place_checks(problem, nlp, dense, peaks)
+        checks = self._checks_from(problem, nlp, z0, tau_scale)
         iterations, problems, moved_checks = 0, "", False
         # Bounds and zones hold at the NLP's points; between them a peak can rise higher. Each
         # pass re-places the check points at the peaks and zone passages of the last solution and
@@ -295,6 +290,13 @@ class IdvdGenerator:
         dense = nlp.profile(problem, z, p)
         peaks = bound_peaks(problem, dense, lambda tau: nlp.profile(problem, z, p, tau))
         return dense, peaks
+
+    def _checks_from(
+        self, problem: DockingProblem, nlp: IdvdNlp, z: NDArray[np.float64], tau_scale: float
+    ) -> Checks:
+        """Check points for a first solve from start ``z``: where its dense profile peaks."""
+        p = nlp.parameters(problem, tau_scale, nlp.placeholder_checks())
+        return self._place_checks(problem, nlp, *self._dense_profile_and_peaks(problem, nlp, z, p))
 
     def _place_checks(
         self, problem: DockingProblem, nlp: IdvdNlp, dense: Profile, peaks: Peaks
