@@ -14,11 +14,18 @@ Fixtures (no imports needed in tests):
 * ``ros_context``: a fresh, initialised ``rclpy.context.Context`` per test, shut down afterwards.
 * ``ros_executor``: a ``SingleThreadedExecutor`` on ``ros_context``, shut down afterwards.
 * ``spin_until``: the :func:`spin_until` helper below.
+
+Garbage is collected before every test under ``integration/`` and ``system/`` and the survivors
+frozen for its duration (:func:`_no_collector_pauses`). Otherwise the cyclic collector frees the
+earlier tests' garbage whenever it runs: in a full suite run one such collection took 1.65 s
+(38 398 objects freed) in the middle of ``test_faults``' SIGKILL case, whose in-process rig then
+fell behind a vehicle_sim running at 8x real time, and another 5.9 s.
 """
 
 from __future__ import annotations
 
 import fcntl
+import gc
 import os
 import tempfile
 import time
@@ -139,3 +146,18 @@ def ros_executor(ros_context: Context) -> Iterator[Executor]:
         yield executor
     finally:
         executor.shutdown()
+
+
+@pytest.fixture(autouse=True)
+def _no_collector_pauses(request: pytest.FixtureRequest) -> Iterator[None]:
+    """For node and graph tests: collect before the test, freeze what survives, unfreeze after
+    (module docstring). Unit tests are left alone: they time nothing against a clock."""
+    if request.node.path.parent.name not in ('integration', 'system'):
+        yield
+        return
+    gc.collect()
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
