@@ -159,6 +159,11 @@ class Plan:
     t0: float
     problem: DockingProblem
     result: TrajectoryResult
+    #: reference samples by step (:meth:`reference`), made once: the node publishes them, the
+    #: deviation trigger interpolates them every check
+    _references: dict[float, tuple[Array, Array, Array]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     @property
     def sampler(self) -> Sampler:
@@ -171,10 +176,27 @@ class Plan:
 
     def reference(self, step_s: float) -> tuple[Array, Array, Array]:
         """The plan as the controller receives it: times (K,) from ``t0`` every ``step_s`` and
-        at tf, states (K, 7) and thrusts (K, 3) there (the ReferenceTrajectory's samples)."""
-        t = np.append(np.arange(0.0, self.result.tf, step_s), self.result.tf)
-        x, u = self.sampler(t)
-        return t, x, u
+        at tf, states (K, 7) and thrusts (K, 3) there (the ReferenceTrajectory's samples).
+        Sampled once per step and shared: the arrays are read-only."""
+        cached = self._references.get(step_s)
+        if cached is None:
+            t = np.append(np.arange(0.0, self.result.tf, step_s), self.result.tf)
+            x, u = self.sampler(t)
+            cached = (t, np.array(x, dtype=float), np.array(u, dtype=float))
+            for a in cached:
+                a.setflags(write=False)
+            self._references[step_s] = cached
+        return cached
+
+    def reference_position(self, t: float, step_s: float) -> Array:
+        """Planned position (3,) at mission time t, linear between the reference samples of
+        :meth:`reference` (held at the ends). Between samples ``step_s`` apart it differs from
+        :meth:`sample` by at most step_s^2 / 8 times the path's acceleration (0.5 s and 0.15 m/s^2:
+        5 mm, against a deviation threshold of metres); it costs microseconds where an analytic
+        sample costs half a millisecond."""
+        tr, x, _ = self.reference(step_s)
+        tau = t - self.t0
+        return np.array([np.interp(tau, tr, x[:, i]) for i in range(3)])
 
     def sample(self, t: float) -> tuple[Array, Array]:
         """Planned state (7,) and thrust (3,) at mission time t (held at the ends)."""
@@ -315,8 +337,8 @@ class Replanner:
         if s.replan_period_s > 0.0 and t - self.active.t0 >= s.replan_period_s:
             return "replan period"
         if s.deviation_threshold_m > 0.0:
-            planned, _ = self.active.sample(t)
-            deviation = float(np.linalg.norm(np.asarray(state)[:3] - planned[:3]))
+            planned = self.active.reference_position(t, s.reference_step_s)
+            deviation = float(np.linalg.norm(np.asarray(state)[:3] - planned))
             if deviation > s.deviation_threshold_m:
                 return f"deviation {deviation:.2f} m from the plan"
         return None

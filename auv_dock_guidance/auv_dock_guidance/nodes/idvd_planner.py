@@ -136,6 +136,7 @@ class IdvdPlannerNode(ManagedNode):
             MarkerArray, topics.SCENE_MARKERS, topics.LATCHED
         )
         self._markers: MarkerArray | None = None
+        self._path_msg = PathMsg()
         self._endpoints = [
             self._traj_pub,
             self._path_pub,
@@ -204,9 +205,8 @@ class IdvdPlannerNode(ManagedNode):
         rp = self.replanner
         estimate = self._station
         plan = None
-        if rp is not None and rp.active is not None:
-            active = rp.active
-            plan, _ = active.sampler(np.linspace(0.0, active.result.tf, 121))
+        if rp is not None and rp.active is not None:  # the samples the controller was sent
+            _, plan, _ = rp.active.reference(self.settings.reference_step_s)
         self._markers = scene_markers(
             max(0.0, self._now()),
             self.frames.map,
@@ -346,11 +346,12 @@ class IdvdPlannerNode(ManagedNode):
                     frame_id=self.frames.map_ned,
                 )
             )
-            # latency = estimate in -> trajectory out; the viewers' Path (4 ms of message
-            # construction for 241 poses) and the status follow it
+            # latency = estimate in -> trajectory out; the viewers' Path and the status follow
             self.latencies_s.append(time.perf_counter() - started_wall)
-            self._path_pub.publish(
-                conv.trajectory_to_path(x, outcome.t0, t, frame_id=self.frames.map)
+            self._path_pub.publish(  # refilled in place (publish serialises it at once)
+                conv.trajectory_to_path(
+                    x, outcome.t0, t, frame_id=self.frames.map, out=self._path_msg
+                )
             )
             self._publish_markers()
         status = PlannerStatus(
