@@ -4,7 +4,8 @@ vehicle_sim (clock, odometry, USBL fixes) -> dock_estimator -> idvd_planner -> d
 vehicle_sim, with mcap_recorder writing every topic, on rclpy's EventsExecutor (measured: 33x real
 time against 4.6x with the SingleThreadedExecutor, back to back). As fast as possible the
 simulator steps in lockstep with the controller's commands; with a real-time factor it runs on its
-own timer.
+own timer. The nodes on one vehicle's clock share one ``/clock`` subscription
+(:func:`share_sim_clock`).
 The verdict is the one the graph published: each vehicle_sim's live DockingReport (the
 :class:`~auv_dock_sim.core.docking.DockingVerdict` whole), as a dict by the one DockingReport
 conversion, :func:`auv_dock_sim.recording.docking_report_fields`. The recording is read back for
@@ -26,6 +27,7 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from auv_dock_guidance.core.config import load_scenario
@@ -74,6 +76,25 @@ def vehicle_namespaces(vehicles: int) -> list[str]:
     return [""] if vehicles == 1 else [f"v{k + 1}" for k in range(vehicles)]
 
 
+def share_sim_clock(nodes: list[Node]) -> None:
+    """Drive the sim-time clocks of ``nodes``, which live in one process and listen to the same
+    clock topic, from one ``/clock`` subscription: the first sim-time node's time source keeps
+    its subscription and sets every other node's clock; theirs are dropped. Each rclpy node on
+    sim time subscribes by itself, so every clock message would otherwise be delivered and
+    decoded once per node (in the one-vehicle demo one subscription instead of four gave a 4.7 %
+    higher real-time factor, medians of 6 alternating runs). ``use_sim_time`` stays true on every
+    node; nodes on wall time are left alone."""
+    # rclpy keeps each node's TimeSource private and offers no shared one
+    sources = [(node, getattr(node, "_time_source", None)) for node in nodes]
+    active = [(node, ts) for node, ts in sources if ts is not None and ts.ros_time_is_active]
+    if len(active) < 2:
+        return
+    _, owner = active[0]
+    for node, source in active[1:]:
+        source.detach_node()
+        owner.attach_clock(node.get_clock())
+
+
 def run_demo(
     scenario: str = "s5",
     out_dir: Path = Path("out/demo"),
@@ -112,6 +133,7 @@ def run_demo(
     scenario_param = [Parameter("scenario", value=scenario)]
     nodes: list[Any] = []
     graphs: list[tuple[VehicleSimNode, IdvdPlannerNode]] = []
+    on_clock: list[list[Node]] = []  # per vehicle: the nodes on its clock
     try:
         refuse_if_busy(context, namespaces)
         for k, ns in enumerate(namespaces):
@@ -163,6 +185,7 @@ def run_demo(
             )
             nodes += [estimator, planner, controller]
             graphs.append((sim, planner))
+            on_clock.append([estimator, planner, controller])
         clock_remap = (
             None if vehicles == 1 else ["--ros-args", "-r", f"/clock:=/{namespaces[0]}/clock"]
         )
@@ -176,6 +199,9 @@ def run_demo(
             ],
         )
         nodes.append(recorder)
+        on_clock[0].append(recorder)
+        for group in on_clock:
+            share_sim_clock(group)
         executor = EventsExecutor(context=context)
         for node in nodes:
             executor.add_node(node)
