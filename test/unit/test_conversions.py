@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from rclpy.serialization import serialize_message
 from scipy.spatial.transform import Rotation
 
 from auv_dock_guidance.core.config import NoFlyZone
@@ -113,6 +114,33 @@ def test_odometry_round_trip_and_body_twist() -> None:
         np.testing.assert_allclose(
             cv.enu_to_ned(v_enu), rotation_body_to_ned(*eta[3:6]) @ nu[0:3], atol=1e-9
         )
+
+
+def test_odometry_read_from_its_cdr_bytes_as_from_the_message() -> None:
+    # every alignment the two strings can leave the doubles at, random values, and covariances
+    # (which the reader skips by their size)
+    for k in range(200):
+        msg = cv.state_to_odometry(
+            np.concatenate([RNG.uniform(-1e3, 1e3, 3), _angles(1)[0]]),
+            RNG.normal(size=6),
+            float(RNG.uniform(0, 1e6)),
+            frame_id="m" * (k % 13),
+            child_frame_id="b" * (k % 7),
+        )
+        msg.pose.covariance = RNG.normal(size=36)
+        msg.twist.covariance = RNG.normal(size=36)
+        raw = serialize_message(msg)
+        assert raw[:2] == b"\x00\x01"  # little-endian plain CDR: the in-place read
+        fields = cv.decode_odometry(raw)
+        assert fields == cv.odometry_fields(msg)
+        for a, b in zip(cv.odometry_to_eta_nu(fields), cv.odometry_to_eta_nu(msg), strict=True):
+            np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError, match="truncated odometry"):
+        cv.decode_odometry(raw[:-300])
+    # any other representation id goes to rclpy's deserialisation: here it reports the
+    # little-endian bytes under a big-endian id as the corrupt message they are
+    with pytest.raises(Exception, match="failed to deserialize"):  # rclpy's RMWError
+        cv.decode_odometry(b"\x00\x00" + raw[2:])
 
 
 def test_state7_removes_the_current() -> None:

@@ -13,6 +13,9 @@ here and is round-trip tested (``test/unit/test_conversions.py``).
 * Odometry (nav_msgs): pose of ``base_link`` in ``map`` (ENU), twist in ``base_link`` (FLU) over
   ground. The 7-state of the planning model (3-18)-(3-21) has *water-relative* surge and heave:
   :func:`odometry_to_state7` subtracts the current (given in {n}) rotated into the body frame.
+  The nodes subscribe to it raw and read its fields from the CDR bytes
+  (:func:`decode_odometry`): rclpy's deserialisation builds twelve Python message objects for one
+  Odometry, about 140 us, for every subscriber of every step.
 * Thrust command (geometry_msgs/WrenchStamped, body FLU): force.x = Tu (surge), force.z = -Tw
   (heave is positive down in FRD), torque.z = -Tr (yaw positive to starboard in FRD).
 """
@@ -20,7 +23,9 @@ here and is round-trip tested (``test/unit/test_conversions.py``).
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -34,6 +39,7 @@ from geometry_msgs.msg import (
 )
 from nav_msgs.msg import Odometry, Path
 from numpy.typing import NDArray
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Header
 
 from auv_dock_msgs.msg import NoFlyZone as NoFlyZoneMsg
@@ -46,6 +52,8 @@ from ..core.result import TrajectoryResult
 from . import topics
 
 __all__ = [
+    "OdometryFields",
+    "decode_odometry",
     "dock_estimate_to_msg",
     "enu_to_ned",
     "euler_enu_to_ned",
@@ -60,6 +68,7 @@ __all__ = [
     "ned_covariance_to_enu",
     "ned_to_enu",
     "no_fly_zones_to_msg",
+    "odometry_fields",
     "odometry_to_eta_nu",
     "odometry_to_state7",
     "point_stamped_ned",
@@ -193,10 +202,16 @@ def _set_quaternion_enu(q: Quaternion, roll: float, pitch: float, yaw: float) ->
 def quaternion_enu_to_euler(q: Quaternion) -> tuple[float, float, float]:
     """(roll, pitch, yaw) of FRD in NED (rad; roll, yaw in (-pi, pi]) from a quaternion of FLU in
     ENU (normalised here)."""
-    n = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+    return _quaternion_xyzw_to_euler(q.x, q.y, q.z, q.w)
+
+
+def _quaternion_xyzw_to_euler(
+    qx: float, qy: float, qz: float, qw: float
+) -> tuple[float, float, float]:
+    n = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if not n > 0.0 or not math.isfinite(n):
-        raise ValueError(f"invalid quaternion {q}")
-    x, y, z, w = q.x / n, q.y / n, q.z / n, q.w / n
+        raise ValueError(f"invalid quaternion (x={qx}, y={qy}, z={qz}, w={qw})")
+    x, y, z, w = qx / n, qy / n, qz / n, qw / n
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     pitch_enu = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
     yaw_enu = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
@@ -243,16 +258,72 @@ def state_to_odometry(
     return msg
 
 
-def odometry_to_eta_nu(msg: Odometry) -> tuple[Array, Array]:
+class OdometryFields(NamedTuple):
+    """The fields of a nav_msgs/Odometry the nodes read (its covariances and frame ids are not)."""
+
+    stamp_s: float  # header.stamp (s)
+    position: tuple[float, float, float]  # pose.pose.position, map ENU (m)
+    orientation: tuple[float, float, float, float]  # pose.pose.orientation x, y, z, w
+    linear: tuple[float, float, float]  # twist.twist.linear, base_link FLU (m/s)
+    angular: tuple[float, float, float]  # twist.twist.angular, base_link FLU (rad/s)
+
+
+def odometry_fields(msg: Odometry) -> OdometryFields:
+    """The :class:`OdometryFields` of a message."""
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    return OdometryFields(
+        time_to_seconds(msg.header.stamp),
+        (p.x, p.y, p.z),
+        (q.x, q.y, q.z, q.w),
+        (lin.x, lin.y, lin.z),
+        (ang.x, ang.y, ang.z),
+    )
+
+
+_CDR_LE = b"\x00\x01"  # the encapsulation header's representation id: plain CDR, little-endian
+_STAMP_AND_FRAME = struct.Struct("<iII")  # header.stamp sec, nanosec; frame_id length
+_LENGTH = struct.Struct("<I")
+_POSE = struct.Struct("<7d")  # position, orientation
+_TWIST = struct.Struct("<6d")  # linear, angular
+_COVARIANCE_BYTES = 36 * 8
+
+
+def decode_odometry(raw: bytes) -> OdometryFields:
+    """The :class:`OdometryFields` of a serialised nav_msgs/Odometry (a raw subscription's
+    bytes), read from the CDR without building the message. Little-endian plain CDR (what
+    ROS 2's DDS middlewares write) is read in place: the two strings are skipped by their
+    lengths, and the doubles that follow are aligned to 8 bytes from the data's start, after
+    the 4-byte encapsulation header. Any other encoding goes through rclpy's deserialisation.
+
+    Raises
+    ------
+    ValueError
+        A buffer too short for what its string lengths say.
+    """
+    if raw[:2] != _CDR_LE:
+        return odometry_fields(deserialize_message(raw, Odometry))
+    try:
+        sec, nanosec, frame_len = _STAMP_AND_FRAME.unpack_from(raw, 4)
+        o = 16 + frame_len
+        o += -o % 4
+        (child_len,) = _LENGTH.unpack_from(raw, o)
+        o += 4 + child_len
+        o += -(o - 4) % 8
+        pose = _POSE.unpack_from(raw, o)
+        twist = _TWIST.unpack_from(raw, o + _POSE.size + _COVARIANCE_BYTES)
+    except struct.error as err:
+        raise ValueError(f"truncated odometry ({len(raw)} bytes): {err}") from None
+    return OdometryFields(sec + nanosec * 1e-9, pose[0:3], pose[3:7], twist[0:3], twist[3:6])
+
+
+def odometry_to_eta_nu(odom: Odometry | OdometryFields) -> tuple[Array, Array]:
     """Inverse of :func:`state_to_odometry`: (eta (6,) NED, nu (6,) body FRD over ground)."""
-    p, tw = msg.pose.pose.position, msg.twist.twist
-    lin, ang = tw.linear, tw.angular
-    pos = (p.x, p.y, p.z)
+    f = odom if isinstance(odom, OdometryFields) else odometry_fields(odom)
+    pos, v, w = f.position, f.linear, f.angular
     _check("odometry position", pos, MAX_POSITION_M)
-    roll, pitch, yaw = quaternion_enu_to_euler(msg.pose.pose.orientation)
-    v = (lin.x, lin.y, lin.z)
+    roll, pitch, yaw = _quaternion_xyzw_to_euler(*f.orientation)
     _check("odometry linear velocity", v, MAX_SPEED_M_S)
-    w = (ang.x, ang.y, ang.z)
     _check("odometry angular velocity", w, MAX_ANGULAR_RATE_RAD_S)
     return (
         np.array([pos[1], pos[0], -pos[2], roll, pitch, yaw]),
@@ -261,7 +332,7 @@ def odometry_to_eta_nu(msg: Odometry) -> tuple[Array, Array]:
 
 
 def odometry_to_state7(
-    msg: Odometry, current_ned: Sequence[float] | Array = (0.0, 0.0, 0.0)
+    msg: Odometry | OdometryFields, current_ned: Sequence[float] | Array = (0.0, 0.0, 0.0)
 ) -> Array:
     """The 7-state [x, y, z, psi, u, w, r] (NED; water-relative u, w) of (3-18)-(3-21) from
     odometry, removing the current ``current_ned`` (m/s in {n}) from the body velocity over

@@ -166,6 +166,7 @@ class DockControllerNode(ManagedNode):
                 topics.ODOMETRY,
                 self.guarded("odometry", self._on_odometry, always=True),
                 topics.sensor_qos(self.node_settings.sensor_qos),
+                raw=True,  # read by conv.decode_odometry
             ),
             self.create_timer(
                 1.0 / self.settings.rate_hz, self.guarded("control", self._on_timer, always=True)
@@ -210,9 +211,10 @@ class DockControllerNode(ManagedNode):
             f"start {t0:.2f} s, arrival {t0 + t[-1]:.2f} s)"
         )
 
-    def _on_odometry(self, msg: Odometry) -> None:
-        state = conv.odometry_to_state7(msg, self._current)
-        stamp = conv.time_to_seconds(msg.header.stamp)
+    def _on_odometry(self, raw: bytes) -> None:
+        odometry = conv.decode_odometry(raw)
+        state = conv.odometry_to_state7(odometry, self._current)
+        stamp = odometry.stamp_s
         if self._odometry_order.check(stamp, self._now()) and self.plan_id is not None:
             # the clock went back (a restarted simulator, a replay): the traveling waypoint's
             # progress is from the old run, so fly the plan again from the vehicle's place

@@ -127,6 +127,7 @@ class DockEstimatorNode(ManagedNode):
                 topics.ODOMETRY,
                 self.guarded("odometry", self._on_odometry),
                 topics.sensor_qos(s.sensor_qos),
+                raw=True,  # read by conv.decode_odometry
             ),
             self.create_subscription(
                 UsblFix,
@@ -152,9 +153,10 @@ class DockEstimatorNode(ManagedNode):
             f"({info.total_count} in all): the queue is too short for the burst",
         )
 
-    def _on_odometry(self, msg: Odometry) -> None:
-        eta, _ = conv.odometry_to_eta_nu(msg)
-        stamp = conv.time_to_seconds(msg.header.stamp)
+    def _on_odometry(self, raw: bytes) -> None:
+        odometry = conv.decode_odometry(raw)
+        eta, _ = conv.odometry_to_eta_nu(odometry)
+        stamp = odometry.stamp_s
         if self._odometry_order.check(stamp, self._now()):
             self._navigation.clear()  # the clock went back: a new run
         elif self._navigation.latest is not None and stamp <= self._navigation.latest.stamp_s:

@@ -148,6 +148,7 @@ class IdvdPlannerNode(ManagedNode):
                 topics.ODOMETRY,
                 self.guarded("odometry", self._on_odometry),
                 topics.sensor_qos(self.node_settings.sensor_qos),
+                raw=True,  # read by conv.decode_odometry
             ),
             self.create_subscription(
                 WrenchStamped,
@@ -228,9 +229,10 @@ class IdvdPlannerNode(ManagedNode):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _on_odometry(self, msg: Odometry) -> None:
-        t = conv.time_to_seconds(msg.header.stamp)
-        state = conv.odometry_to_state7(msg, self._current)
+    def _on_odometry(self, raw: bytes) -> None:
+        odometry = conv.decode_odometry(raw)
+        t = odometry.stamp_s
+        state = conv.odometry_to_state7(odometry, self._current)
         self._odometry_order.check(t, self._now())
         if self.replanner is None:
             self.replanner = replanner_for(
