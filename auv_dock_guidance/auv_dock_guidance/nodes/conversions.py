@@ -14,8 +14,8 @@ here and is round-trip tested (``test/unit/test_conversions.py``).
   ground. The 7-state of the planning model (3-18)-(3-21) has *water-relative* surge and heave:
   :func:`odometry_to_state7` subtracts the current (given in {n}) rotated into the body frame.
   The nodes subscribe to it raw and read its fields from the CDR bytes
-  (:func:`decode_odometry`): rclpy's deserialisation builds twelve Python message objects for one
-  Odometry, about 140 us, for every subscriber of every step.
+  (:func:`decode_odometry`): rclpy's deserialisation builds eleven nested Python message objects
+  for one Odometry, about 140 us, for every subscriber of every step.
 * Thrust command (geometry_msgs/WrenchStamped, body FLU): force.x = Tu (surge), force.z = -Tw
   (heave is positive down in FRD), torque.z = -Tr (yaw positive to starboard in FRD).
 """
