@@ -15,7 +15,11 @@ Fixtures (no imports needed in tests):
 * ``ros_executor``: a ``SingleThreadedExecutor`` on ``ros_context``, shut down afterwards.
 * ``spin_until``: the :func:`spin_until` helper below.
 
-Garbage is collected before every test under ``integration/`` and ``system/`` and the survivors
+Markers (``pytest.ini``), set here from each test's directory: ``ros`` for ``integration/`` and
+``system/``, ``slow`` for ``system/`` too. ``-m "not slow"`` or ``-m "not ros"`` selects; ``make
+test`` and CI run everything.
+
+Garbage is collected before every ``ros`` test and the survivors
 frozen for its duration (:func:`_no_collector_pauses`). Otherwise the cyclic collector frees the
 earlier tests' garbage whenever it runs: in a full suite run one such collection took 1.65 s
 (38 398 objects freed) in the middle of ``test_faults``' SIGKILL case, whose in-process rig then
@@ -148,11 +152,20 @@ def ros_executor(ros_context: Context) -> Iterator[Executor]:
         executor.shutdown()
 
 
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        kind = item.path.parent.name
+        if kind in ('integration', 'system'):
+            item.add_marker(pytest.mark.ros)
+        if kind == 'system':
+            item.add_marker(pytest.mark.slow)
+
+
 @pytest.fixture(autouse=True)
 def _no_collector_pauses(request: pytest.FixtureRequest) -> Iterator[None]:
-    """For node and graph tests: collect before the test, freeze what survives, unfreeze after
-    (module docstring). Unit tests are left alone: they time nothing against a clock."""
-    if request.node.path.parent.name not in ('integration', 'system'):
+    """For ``ros`` tests: collect before the test, freeze what survives, unfreeze after (module
+    docstring). Unit tests are left alone: they time nothing against a clock."""
+    if request.node.get_closest_marker('ros') is None:
         yield
         return
     gc.collect()
