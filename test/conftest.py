@@ -19,11 +19,11 @@ Markers (``pytest.ini``), set here from each test's directory: ``ros`` for ``int
 ``system/``, ``slow`` for ``system/`` too. ``-m "not slow"`` or ``-m "not ros"`` selects; ``make
 test`` and CI run everything.
 
-Garbage is collected before every ``ros`` test and the survivors
-frozen for its duration (:func:`_no_collector_pauses`). Otherwise the cyclic collector frees the
-earlier tests' garbage whenever it runs: in a full suite run one such collection took 1.65 s
-(38 398 objects freed) in the middle of ``test_faults``' SIGKILL case, whose in-process rig then
-fell behind a vehicle_sim running at 8x real time, and another 5.9 s.
+Garbage is collected before every ``ros`` test and the survivors frozen for its duration
+(:func:`_no_collector_pauses`). Otherwise the cyclic collector frees the earlier tests' garbage
+whenever it runs: in a full suite run one such collection took 1.65 s (38 398 objects freed) in the
+middle of ``test_faults``' SIGKILL case, whose in-process rig then fell behind a vehicle_sim
+running at 8x real time, and another 5.9 s.
 """
 
 from __future__ import annotations
