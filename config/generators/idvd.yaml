@@ -16,6 +16,11 @@ idvd:
   penalty_weight: 10000.0       # k of (5-24) when constraint_handling is penalty
   solver: sqp                  # sqp (sqpmethod + DAQP, exact convexified Hessian) | ipopt
   fallback_solver: ipopt       # tried from the same start when the solver fails; none = no fallback
+  # sqp's Jacobian and Hessian compiled to C by the system compiler ($CC, else cc), once per
+  # machine, cached in $AUV_DOCK_CACHE_DIR (else ~/.cache/auv_dock): the same numbers to the bit,
+  # 2.5-3.5x faster to evaluate; false, or no compiler, = CasADi's virtual machine
+  compile_functions: true
+  compile_optimisation: 0      # the compiler's -O level: S5 compiles in ~10 s at 0, minutes at 1
   sqp_tolerance: 1.0e-6        # sqpmethod tol_pr and tol_du (S1, S2: J as with 1e-8 to 7 digits)
   sqp_max_iterations: 60       # sqpmethod max_iter (it converges in 5-15 when it converges)
   ipopt_tolerance: 1.0e-8      # IPOPT tol (1e-6 stops S2 5e-5 above the optimum)

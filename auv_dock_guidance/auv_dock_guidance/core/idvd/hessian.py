@@ -11,7 +11,8 @@ CasADi ``map``) only at the points with a non-zero multiplier, plus the objectiv
     H = sigma grad^2 f + sum_{points i: lam_i != 0} grad^2 (lam_i' g_i).
 
 It is the same Hessian to rounding (a unit test compares it with CasADi's own on random
-multipliers), so the SQP iterates, iterations and optima do not change.
+multipliers), so the SQP iterates, iterations and optima do not change. Its pieces
+(:attr:`ActiveHessian.functions`) can be swapped for compiled ones (:mod:`..compiled`).
 """
 
 from __future__ import annotations
@@ -43,7 +44,10 @@ class PointKind:
 class ActiveHessian(ca.Callback):
     """``hess_lag`` for CasADi's sqpmethod: (x, p, lam_f, lam_g) -> the Hessian of the
     Lagrangian with respect to x (module docstring). ``z``, ``p``: the NLP's symbols;
-    ``objective``: f; ``kinds``: every constraint of g belongs to one :class:`PointKind`."""
+    ``objective``: f; ``kinds``: every constraint of g belongs to one :class:`PointKind`.
+
+    :attr:`functions` are the pieces: the objective's Hessian (z, p, sigma) and each kind's at one
+    point (z, p, tau_bar, its multipliers)."""
 
     def __init__(self, z: Any, p: Any, objective: Any, kinds: list[PointKind], n_g: int) -> None:
         ca.Callback.__init__(self)
@@ -57,14 +61,22 @@ class ActiveHessian(ca.Callback):
         for h in hess_k:
             sparsity = sparsity.unite(h.sparsity())
         self.sparsity = sparsity
-        self._objective = ca.Function("hess_f", [z, p, sigma], [ca.project(hess_f, sparsity)])
-        self._kinds = [
-            (ca.Function(f"hess_{k.name}", [z, p, k.point, lam], [ca.project(h, sparsity)]), k)
-            for k, lam, h in zip(kinds, lams, hess_k)
-        ]
+        self._kinds = kinds
         self._n = (int(z.numel()), int(p.numel()), n_g)
         self._maps: dict[tuple[int, int], Any] = {}
+        self.use(
+            [ca.Function("hess_f", [z, p, sigma], [ca.project(hess_f, sparsity)])]
+            + [
+                ca.Function(f"hess_{k.name}", [z, p, k.point, lam], [ca.project(h, sparsity)])
+                for k, lam, h in zip(kinds, lams, hess_k)
+            ]
+        )
         self.construct("idvd_hess_l", {})
+
+    def use(self, functions: Sequence[ca.Function]) -> None:
+        """Evaluate with ``functions``, equivalents of :attr:`functions` (e.g. compiled)."""
+        self.functions = list(functions)
+        self._maps.clear()
 
     # -- the Callback interface -------------------------------------------------------------------
     def get_n_in(self) -> int:
@@ -87,17 +99,21 @@ class ActiveHessian(ca.Callback):
 
     def eval(self, arg: Sequence[ca.DM]) -> list[Any]:
         x, p, lam_f, lam_g = arg
-        lam = np.asarray(lam_g, dtype=float).ravel()
-        pv = np.asarray(p, dtype=float).ravel()
-        hess = self._objective(x, p, lam_f)
-        for k, (f, kind) in enumerate(self._kinds):
+        lam = np.fromiter(lam_g.nonzeros(), float, self._n[2])
+        hess = self.functions[0](x, p, lam_f)
+        if not lam.any():
+            return [hess]
+        pv = None
+        for k, (f, kind) in enumerate(zip(self.functions[1:], self._kinds)):
             lam_points = lam[kind.rows]  # (m, n)
-            active = np.flatnonzero(np.any(lam_points != 0.0, axis=0))
+            active = np.flatnonzero(lam_points.any(axis=0))
             if active.size == 0:
                 continue
             if kind.tau is not None:
                 tau = kind.tau[active]
             else:
+                if pv is None:
+                    pv = np.fromiter(p.nonzeros(), float, self._n[1])
                 tau = pv[kind.tau_slice][active]
             # maps of 1, 2, 4, ... points (few to build), padded with zero multipliers
             n = 1 << int(active.size - 1).bit_length()

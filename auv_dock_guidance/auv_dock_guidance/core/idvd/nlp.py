@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from ..compiled import compiled
 from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
 from .basis import (
@@ -178,6 +179,7 @@ class IdvdNlp:
         self._nlp = nlp
         self._kind_args = (problem, z, p, coeffs, tau_f, kappa, cur, limits)  # built on first use
         self._hessian: ActiveHessian | None = None
+        self._jac_fg: Any = None
         self._solvers: dict[tuple[str, bool], Any] = {}
         self.solver(settings.solver, warm=False)
 
@@ -266,16 +268,8 @@ class IdvdNlp:
                     "print_time": False,
                     "error_on_fail": False,
                 }
-                if self.has_g:  # the Hessian from the non-zero multipliers' terms
-                    if self._hessian is None:
-                        self._hessian = ActiveHessian(
-                            self._nlp["x"],
-                            self._nlp["p"],
-                            self._nlp["f"],
-                            self._kinds(*self._kind_args),
-                            len(self.lbg),
-                        )
-                    opts["hess_lag"] = self._hessian
+                if self.has_g:
+                    opts.update(self._sqp_functions())
                 self._solvers[key] = ca.nlpsol("idvd_sqp", "sqpmethod", self._nlp, opts)
             else:
                 opts = {
@@ -297,6 +291,27 @@ class IdvdNlp:
                     )
                 self._solvers[key] = ca.nlpsol("idvd_ipopt", "ipopt", self._nlp, opts)
         return self._solvers[key]
+
+    def _sqp_functions(self) -> dict[str, Any]:
+        """The SQP solver's ``jac_fg`` (f, its gradient, g and its Jacobian: the function sqpmethod
+        would make itself) and ``hess_lag`` (the Hessian from the non-zero multipliers' terms,
+        :class:`.hessian.ActiveHessian`), compiled to C when ``compile_functions`` is set (the
+        same numbers, faster: :mod:`..compiled`)."""
+        if self._hessian is None:
+            x, p = self._nlp["x"], self._nlp["p"]
+            oracle = ca.Function(
+                "nlp", [x, p], [self._nlp["f"], self._nlp["g"]], ["x", "p"], ["f", "g"]
+            )
+            jac_fg = oracle.factory("nlp_jac_fg", ["x", "p"], ["f", "grad:f:x", "g", "jac:g:x"])
+            hessian = ActiveHessian(
+                x, p, self._nlp["f"], self._kinds(*self._kind_args), len(self.lbg)
+            )
+            functions = [jac_fg, *hessian.functions]
+            if self.settings.compile_functions:
+                functions = compiled(functions, self.settings.compile_optimisation)
+            hessian.use(functions[1:])
+            self._jac_fg, self._hessian = functions[0], hessian
+        return {"jac_fg": self._jac_fg, "hess_lag": self._hessian}
 
     def reference(self, ops: Any, z: Any, p: Any) -> tuple[list[Any], Any, Any, Any]:
         """Coefficients of the reference functions (5-29), tau_f, kappa and tf for decision

@@ -1,0 +1,93 @@
+"""Compiled CasADi functions (core/compiled.py): the same numbers to the bit as CasADi's virtual
+machine, a cache that compiles once, and a fallback to the virtual machine without a compiler."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import subprocess
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from auv_dock_guidance.core import compiled as compiled_module
+from auv_dock_guidance.core.compiled import CACHE_DIR_ENV, compiled, compiler_command
+from auv_dock_guidance.core.config import load_scenario
+from auv_dock_guidance.core.idvd import IdvdGenerator, IdvdSettings
+from auv_dock_guidance.core.problem import DockingProblem
+
+
+def _small() -> ca.Function:
+    x = ca.SX.sym("x", 3)
+    return ca.Function("small_fn", [x], [ca.sin(x[0]) * x[1] + x[2] ** 3 / (1 + x[0] ** 2)])
+
+
+def _dense(value: ca.DM) -> np.ndarray:
+    return np.array(ca.densify(value))
+
+
+@pytest.mark.parametrize("scenario", ["s1", "s5"])
+def test_compiled_idvd_pieces_equal_the_virtual_machine_to_the_bit(scenario: str) -> None:
+    problem = DockingProblem.from_scenario(load_scenario(scenario))
+    settings = IdvdSettings.load()
+    fast = IdvdGenerator(settings)
+    slow = IdvdGenerator(dataclasses.replace(settings, compile_functions=False))
+    nlp_fast, nlp_slow = fast.nlp_for(problem), slow.nlp_for(problem)
+    jac_fast = nlp_fast._sqp_functions()["jac_fg"]
+    jac_slow = nlp_slow._sqp_functions()["jac_fg"]
+    assert jac_fast.class_name() == "External" and jac_slow.class_name() == "SXFunction"
+    plan_fast, plan_slow = fast.solve(problem), slow.solve(problem)
+    assert plan_fast.cost == plan_slow.cost and plan_fast.iterations == plan_slow.iterations
+    np.testing.assert_array_equal(plan_fast.warm_start.z, plan_slow.warm_start.z)
+    ws = plan_slow.warm_start
+    p = nlp_slow.parameters(problem, ws.tau_scale, ws.checks)
+    rng = np.random.default_rng(3)
+    n_g = len(nlp_slow.lbg)
+    for share in (0.0, 0.02, 0.3, 1.0):  # no, a few, many and all multipliers non-zero
+        z = ws.z * (1.0 + 0.05 * rng.normal(size=ws.z.size))
+        lam = rng.normal(size=n_g) * (rng.random(n_g) < share)
+        for got, want in zip(jac_fast(z, p), jac_slow(z, p)):
+            assert got.sparsity() == want.sparsity()
+            np.testing.assert_array_equal(_dense(got), _dense(want))
+        np.testing.assert_array_equal(
+            _dense(nlp_fast._hessian(z, p, 0.7, lam)), _dense(nlp_slow._hessian(z, p, 0.7, lam))
+        )
+
+
+def test_the_cache_compiles_once(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path))
+    f = _small()
+    [first] = compiled([f])
+    assert first.class_name() == "External"
+    assert len(list(tmp_path.glob("small_fn-*.so"))) == 1
+
+    def no_compiler(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a cached library was compiled again")
+
+    monkeypatch.setattr(subprocess, "Popen", no_compiler)
+    [again] = compiled([f])
+    assert again.class_name() == "External"
+    x = np.array([0.3, -1.2, 2.5])
+    assert float(again(x)) == float(first(x)) == float(f(x))
+
+
+@pytest.mark.parametrize("cc", ["/nonexistent/cc", "false"])
+def test_without_a_working_compiler_the_virtual_machine_evaluates(
+    cc: str, monkeypatch: pytest.MonkeyPatch, tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path))
+    monkeypatch.setenv("CC", cc)
+    f = _small()
+    with caplog.at_level(logging.WARNING, logger=compiled_module.__name__):
+        [same] = compiled([f])
+    assert same is f
+    assert "small_fn" in caplog.text and "virtual machine" in caplog.text
+    assert not list(tmp_path.glob("*.so"))  # nothing half-written is left to be loaded
+
+
+def test_optimisation_level_is_checked() -> None:
+    assert "-O0" in compiler_command(0)
+    with pytest.raises(ValueError, match="0-3"):
+        compiler_command(4)
