@@ -70,12 +70,14 @@ def place_checks(
     filler = np.linspace(0.0, 1.0, n_checks + 2)[1:-1]
     bound_tau = np.sort(np.concatenate([chosen, filler[len(chosen) :]]))
 
-    pos = np.stack(profile.pos, axis=1)
     nfz_tau = np.zeros((n_zones, n_nfz_points))
     margins = np.zeros(n_zones)
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pos, axis=0), axis=1))])
+    if n_zones:
+        steps = [np.diff(c) for c in profile.pos]
+        chords = np.sqrt(steps[0] ** 2 + steps[1] ** 2 + steps[2] ** 2)
+        arc = np.concatenate([[0.0], np.cumsum(chords)])
     for m, zone in enumerate(problem.no_fly_zones):
-        gap = np.linalg.norm(pos - zone.center, axis=1) - zone.radius_m
+        gap = _distances(profile, zone.center) - zone.radius_m
         near = np.flatnonzero(gap < window_margin_m)
         if near.size:
             s0, s1 = arc[near[0]], arc[near[-1]]
@@ -156,11 +158,17 @@ def dense_check(problem: DockingProblem, profile: Profile, peaks: Peaks) -> Dens
         problem
     )
     np.maximum.at(excess, peaks.quantity, peaks.ratio)
-    pos = np.stack(profile.pos, axis=1)
     depth = np.array(
-        [
-            zone.radius_m - np.min(np.linalg.norm(pos - zone.center, axis=1))
-            for zone in problem.no_fly_zones
-        ]
+        [zone.radius_m - np.min(_distances(profile, zone.center)) for zone in problem.no_fly_zones]
     )
     return DenseCheck(excess, depth)
+
+
+def _distances(profile: Profile, center: NDArray[np.float64]) -> NDArray[np.float64]:
+    """|P - center| at each of the profile's points (``np.linalg.norm(pos - center, axis=1)`` to
+    the bit, without stacking the coordinates)."""
+    x, y, z = profile.pos
+    out: NDArray[np.float64] = np.sqrt(
+        (x - center[0]) ** 2 + (y - center[1]) ** 2 + (z - center[2]) ** 2
+    )
+    return out

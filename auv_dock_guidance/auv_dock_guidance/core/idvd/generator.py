@@ -372,8 +372,7 @@ class IdvdGenerator:
     ) -> TrajectoryResult:
         cost = float(nlp.objective(z, p))
         success = success and bool(np.isfinite(cost))
-        _, tau_f, kappa, _ = nlp.reference(Num, z, p)
-        tau_f, kappa = float(tau_f), float(kappa)
+        _, tau_f, kappa = nlp.numeric_reference(z, p)
         psi0 = float(problem.start[3])
 
         def evaluate(

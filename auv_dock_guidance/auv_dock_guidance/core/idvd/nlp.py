@@ -180,6 +180,7 @@ class IdvdNlp:
         self._kind_args = (problem, z, p, coeffs, tau_f, kappa, cur, limits)  # built on first use
         self._hessian: ActiveHessian | None = None
         self._jac_fg: Any = None
+        self._last_reference: tuple[tuple[bytes, bytes], Any] | None = None
         self._solvers: dict[tuple[str, bool], Any] = {}
         self.solver(settings.solver, warm=False)
 
@@ -295,8 +296,8 @@ class IdvdNlp:
     def _sqp_functions(self) -> dict[str, Any]:
         """The SQP solver's ``jac_fg`` (f, its gradient, g and its Jacobian: the function sqpmethod
         would make itself) and ``hess_lag`` (the Hessian from the non-zero multipliers' terms,
-        :class:`.hessian.ActiveHessian`), compiled to C when ``compile_functions`` is set (the
-        same numbers, faster: :mod:`..compiled`)."""
+        :class:`.hessian.ActiveHessian`), compiled to C with the reported :attr:`objective` when
+        ``compile_functions`` is set (the same numbers, faster: :mod:`..compiled`)."""
         if self._hessian is None:
             x, p = self._nlp["x"], self._nlp["p"]
             oracle = ca.Function(
@@ -306,11 +307,11 @@ class IdvdNlp:
             hessian = ActiveHessian(
                 x, p, self._nlp["f"], self._kinds(*self._kind_args), len(self.lbg)
             )
-            functions = [jac_fg, *hessian.functions]
+            functions = [jac_fg, self.objective, *hessian.functions]
             if self.settings.compile_functions:
                 functions = compiled(functions, self.settings.compile_optimisation)
-            hessian.use(functions[1:])
-            self._jac_fg, self._hessian = functions[0], hessian
+            hessian.use(functions[2:])
+            self._jac_fg, self.objective, self._hessian = functions[0], functions[1], hessian
         return {"jac_fg": self._jac_fg, "hess_lag": self._hessian}
 
     def reference(self, ops: Any, z: Any, p: Any) -> tuple[list[Any], Any, Any, Any]:
@@ -354,13 +355,24 @@ class IdvdNlp:
     ) -> Profile:
         """The trajectory of decision vector z (numbers) at ``tau_bar`` (default: the dense
         check grid)."""
-        coeffs, tau_f, kappa, _ = self.reference(Num, z, p)
+        coeffs, tau_f, kappa = self.numeric_reference(z, p)
         cur = (problem.current.north, problem.current.east)
         if tau_bar is None:
             nodes = self.dense
         else:
             nodes = tau_bar if isinstance(tau_bar, NodeSet) else NodeSet.make(tau_bar, self.basis)
-        return profile(Num, nodes, coeffs, float(tau_f), float(kappa), cur, problem, 0.0)
+        return profile(Num, nodes, coeffs, tau_f, kappa, cur, problem, 0.0)
+
+    def numeric_reference(
+        self, z: NDArray[np.float64], p: NDArray[np.float64]
+    ) -> tuple[list[NDArray[np.float64]], float, float]:
+        """:meth:`reference` in numbers (coefficients, tau_f, kappa), kept for the last (z, p):
+        a solve evaluates the same plan's profile several times (dense grid, peaks, nodes)."""
+        key = (np.asarray(z, dtype=float).tobytes(), np.asarray(p, dtype=float).tobytes())
+        if self._last_reference is None or self._last_reference[0] != key:
+            coeffs, tau_f, kappa, _ = self.reference(Num, z, p)
+            self._last_reference = (key, (coeffs, float(tau_f), float(kappa)))
+        return self._last_reference[1]
 
     def placeholder_checks(self) -> Checks:
         """Evenly spread check points (see :meth:`.checks.Checks.placeholder`)."""
