@@ -35,12 +35,15 @@ def test_compiled_idvd_pieces_equal_the_virtual_machine_to_the_bit(scenario: str
     fast = IdvdGenerator(settings)
     slow = IdvdGenerator(dataclasses.replace(settings, compile_functions=False))
     nlp_fast, nlp_slow = fast.nlp_for(problem), slow.nlp_for(problem)
-    jac_fast = nlp_fast._sqp_functions()["jac_fg"]
-    jac_slow = nlp_slow._sqp_functions()["jac_fg"]
+    fg_fast, jac_fast = nlp_fast._fg, nlp_fast._jac_fg
+    fg_slow, jac_slow = nlp_slow._fg, nlp_slow._jac_fg
     assert jac_fast.class_name() == "External" and jac_slow.class_name() == "SXFunction"
     plan_fast, plan_slow = fast.solve(problem), slow.solve(problem)
     assert plan_fast.cost == plan_slow.cost and plan_fast.iterations == plan_slow.iterations
-    np.testing.assert_array_equal(plan_fast.warm_start.z, plan_slow.warm_start.z)
+    for name in ("z", "lam_g", "lam_x"):
+        np.testing.assert_array_equal(
+            getattr(plan_fast.warm_start, name), getattr(plan_slow.warm_start, name)
+        )
     ws = plan_slow.warm_start
     p = nlp_slow.parameters(problem, ws.tau_scale, ws.checks)
     rng = np.random.default_rng(3)
@@ -48,7 +51,7 @@ def test_compiled_idvd_pieces_equal_the_virtual_machine_to_the_bit(scenario: str
     for share in (0.0, 0.02, 0.3, 1.0):  # no, a few, many and all multipliers non-zero
         z = ws.z * (1.0 + 0.05 * rng.normal(size=ws.z.size))
         lam = rng.normal(size=n_g) * (rng.random(n_g) < share)
-        for got, want in zip(jac_fast(z, p), jac_slow(z, p)):
+        for got, want in [*zip(fg_fast(z, p), fg_slow(z, p)), *zip(jac_fast(z, p), jac_slow(z, p))]:
             assert got.sparsity() == want.sparsity()
             np.testing.assert_array_equal(_dense(got), _dense(want))
         np.testing.assert_array_equal(

@@ -179,6 +179,7 @@ class IdvdNlp:
         self._nlp = nlp
         self._kind_args = (problem, z, p, coeffs, tau_f, kappa, cur, limits)  # built on first use
         self._hessian: ActiveHessian | None = None
+        self._fg: Any = None
         self._jac_fg: Any = None
         self._last_reference: tuple[tuple[bytes, bytes], Any] | None = None
         self._solvers: dict[tuple[str, bool], Any] = {}
@@ -269,9 +270,13 @@ class IdvdNlp:
                     "print_time": False,
                     "error_on_fail": False,
                 }
+                problem: Any = self._nlp
                 if self.has_g:
-                    opts.update(self._sqp_functions())
-                self._solvers[key] = ca.nlpsol("idvd_sqp", "sqpmethod", self._nlp, opts)
+                    # (x, p) -> (f, g) with its derivatives given: no other derivative is needed;
+                    # nlp_grad (for the multipliers of p, unused here) is not made
+                    problem, derivatives = self._sqp_functions()
+                    opts.update(derivatives, no_nlp_grad=True, calc_lam_p=False)
+                self._solvers[key] = ca.nlpsol("idvd_sqp", "sqpmethod", problem, opts)
             else:
                 opts = {
                     "ipopt.print_level": 0,
@@ -293,26 +298,28 @@ class IdvdNlp:
                 self._solvers[key] = ca.nlpsol("idvd_ipopt", "ipopt", self._nlp, opts)
         return self._solvers[key]
 
-    def _sqp_functions(self) -> dict[str, Any]:
-        """The SQP solver's ``jac_fg`` (f, its gradient, g and its Jacobian: the function sqpmethod
-        would make itself) and ``hess_lag`` (the Hessian from the non-zero multipliers' terms,
+    def _sqp_functions(self) -> tuple[Any, dict[str, Any]]:
+        """The SQP solver's problem ``nlp_fg`` (x, p) -> (f, g) and its derivatives ``jac_fg`` (f,
+        its gradient, g and its Jacobian: the function sqpmethod would make itself) and
+        ``hess_lag`` (the Hessian from the non-zero multipliers' terms,
         :class:`.hessian.ActiveHessian`), compiled to C with the reported :attr:`objective` when
         ``compile_functions`` is set (the same numbers, faster: :mod:`..compiled`)."""
         if self._hessian is None:
             x, p = self._nlp["x"], self._nlp["p"]
-            oracle = ca.Function(
-                "nlp", [x, p], [self._nlp["f"], self._nlp["g"]], ["x", "p"], ["f", "g"]
+            fg = ca.Function(
+                "nlp_fg", [x, p], [self._nlp["f"], self._nlp["g"]], ["x", "p"], ["f", "g"]
             )
-            jac_fg = oracle.factory("nlp_jac_fg", ["x", "p"], ["f", "grad:f:x", "g", "jac:g:x"])
+            jac_fg = fg.factory("nlp_jac_fg", ["x", "p"], ["f", "grad:f:x", "g", "jac:g:x"])
             hessian = ActiveHessian(
                 x, p, self._nlp["f"], self._kinds(*self._kind_args), len(self.lbg)
             )
-            functions = [jac_fg, self.objective, *hessian.functions]
+            functions = [fg, jac_fg, self.objective, *hessian.functions]
             if self.settings.compile_functions:
                 functions = compiled(functions, self.settings.compile_optimisation)
-            hessian.use(functions[2:])
-            self._jac_fg, self.objective, self._hessian = functions[0], functions[1], hessian
-        return {"jac_fg": self._jac_fg, "hess_lag": self._hessian}
+            hessian.use(functions[3:])
+            self._fg, self._jac_fg, self.objective = functions[:3]
+            self._hessian = hessian
+        return self._fg, {"jac_fg": self._jac_fg, "hess_lag": self._hessian}
 
     def reference(self, ops: Any, z: Any, p: Any) -> tuple[list[Any], Any, Any, Any]:
         """Coefficients of the reference functions (5-29), tau_f, kappa and tf for decision
