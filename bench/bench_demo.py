@@ -16,6 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from auv_dock_guidance.core.config import apply_overrides, load_scenario
+from auv_dock_guidance.core.idvd import IdvdGenerator, IdvdSettings
+from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.replanner import ReplannerSettings
 from auv_dock_sim.demo import demo_report, run_demo
 
@@ -43,6 +45,11 @@ def main() -> None:
         f"{'seed':>4s} {'docked':>6s} {'pos m':>6s} {'aim m':>6s} {'head deg':>8s} {'du m/s':>7s} "
         f"{'dw m/s':>7s} {'dr deg/s':>8s} {'plans':>5s} {'acc':>3s} {'lat med ms':>10s} "
         f"{'lat max ms':>10s} {'wall s':>6s} {'x RT':>5s} {'lost':>4s}"
+    )
+    # the planner's compiled NLP functions in the cache before the first seed (no timing of the
+    # uncompiled solves of a cold cache)
+    IdvdGenerator(IdvdSettings.load(args.config_dir)).prepare(
+        DockingProblem.from_scenario(scenario), wait_for_compilation=True
     )
     rows = []
     for seed in args.seeds:

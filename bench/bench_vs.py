@@ -49,12 +49,22 @@ def med(f, n):
     for _ in range(n):
         t = time.perf_counter(); r = f(); out.append(time.perf_counter() - t)
     return statistics.median(out), r
+def compiled_first(*names):
+    # a tree with compiled NLP functions: have them in the cache before timing (no-op otherwise)
+    from auv_dock_guidance.core.config import load_scenario
+    from auv_dock_guidance.core.idvd import IdvdGenerator, IdvdSettings
+    from auv_dock_guidance.core.problem import DockingProblem
+    gen = IdvdGenerator(IdvdSettings.load())
+    for name in names:
+        nlp = gen.nlp_for(DockingProblem.from_scenario(load_scenario(name)))
+        getattr(nlp, "wait_for_compilation", lambda: None)()
 """
 
 DEMO = """
 import tempfile
 from pathlib import Path
 from auv_dock_sim.demo import demo_report, run_demo
+compiled_first("s5", "s5_thesis" if Path("config/scenarios/s5_thesis.yaml").exists() else "s5")
 with tempfile.TemporaryDirectory() as tmp:
     r = demo_report(run_demo({scenario}, Path(tmp), seed=0))
 print(json.dumps({{
@@ -74,6 +84,7 @@ from auv_dock_guidance.core.config import load_scenario
 from auv_dock_guidance.core.idvd import IdvdGenerator, IdvdSettings
 from auv_dock_guidance.core.problem import DockingProblem
 out = {}
+compiled_first("s1", "s2", "s5")
 gen = IdvdGenerator(IdvdSettings.load())
 for name in ("s1", "s2", "s5"):
     problem = DockingProblem.from_scenario(load_scenario(name))
@@ -90,6 +101,7 @@ print(json.dumps(out))
     "sitl": """
 from auv_dock_guidance.core.config import load_scenario
 from auv_dock_sim.core.sitl import run_sitl
+compiled_first("s5")
 rtf = []
 for _ in range(3):
     r = run_sitl(load_scenario("s5"), "idvd", seed=0)

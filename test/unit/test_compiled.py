@@ -35,6 +35,8 @@ def test_compiled_idvd_pieces_equal_the_virtual_machine_to_the_bit(scenario: str
     fast = IdvdGenerator(settings)
     slow = IdvdGenerator(dataclasses.replace(settings, compile_functions=False))
     nlp_fast, nlp_slow = fast.nlp_for(problem), slow.nlp_for(problem)
+    nlp_fast.wait_for_compilation()
+    assert nlp_fast.compiled and not nlp_slow.compiled
     fg_fast, jac_fast = nlp_fast._fg, nlp_fast._jac_fg
     fg_slow, jac_slow = nlp_slow._fg, nlp_slow._jac_fg
     assert jac_fast.class_name() == "External" and jac_slow.class_name() == "SXFunction"
@@ -57,6 +59,24 @@ def test_compiled_idvd_pieces_equal_the_virtual_machine_to_the_bit(scenario: str
         np.testing.assert_array_equal(
             _dense(nlp_fast._hessian(z, p, 0.7, lam)), _dense(nlp_slow._hessian(z, p, 0.7, lam))
         )
+
+
+def test_a_structure_not_in_the_cache_solves_at_once_and_compiles_in_the_background(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path))
+    problem = DockingProblem.from_scenario(load_scenario("s1"))
+    gen = IdvdGenerator(IdvdSettings.load())
+    nlp = gen.nlp_for(problem)
+    assert not nlp.compiled  # compiling takes seconds; the solve does not wait for it
+    first = gen.solve(problem)
+    nlp.wait_for_compilation()
+    assert nlp.compiled and len(list(tmp_path.glob("*.so"))) == 3 + len(nlp._hessian.functions)
+    again = gen.solve(problem)
+    assert (again.cost, again.iterations) == (first.cost, first.iterations)
+    np.testing.assert_array_equal(again.x, first.x)
+    # a new generator in this process (or another) loads the libraries at once
+    assert IdvdGenerator(IdvdSettings.load()).nlp_for(problem).compiled
 
 
 def test_the_cache_compiles_once(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:

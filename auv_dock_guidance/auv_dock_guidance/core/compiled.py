@@ -7,11 +7,15 @@ same numbers to the bit: the generated code performs the virtual machine's opera
 and the compiler may not contract them into fused multiply-adds (``-ffp-contract=off``, no
 fast-math). So compiling changes how fast, never what.
 
-:func:`compiled` keys a function by the SHA-256 of its serialisation, the compiler command and the
-CasADi version; a library already in the cache directory is loaded (milliseconds), a missing one is
-generated and compiled there first (seconds, in parallel for several functions, under a file lock
-so concurrent processes compile it once). Any failure to compile or load (no compiler, a read-only
-cache) logs one warning and returns the functions themselves, evaluated by the virtual machine.
+:func:`compile_functions` keys each function by the SHA-256 of its serialisation, the compiler
+command and the CasADi version. If every library is in the cache directory it loads them at once
+(milliseconds). Otherwise a background thread has them generated and compiled (seconds) by a helper
+process (``python -m auv_dock_guidance.core.compiled``: at low priority, the compilers in
+parallel, under a file lock so concurrent processes compile each once, in a session of its own so
+it finishes even if the caller is stopped) while the caller goes on with the functions themselves;
+:meth:`Compilation.result` then gives the compiled ones. Any failure (no compiler, a
+read-only cache) logs one warning and leaves the functions themselves, evaluated by the virtual
+machine.
 
 The cache directory is ``$AUV_DOCK_CACHE_DIR``, else ``$XDG_CACHE_HOME/auv_dock``, else
 ``~/.cache/auv_dock``; the compiler is ``$CC``, else ``cc``.
@@ -19,13 +23,17 @@ The cache directory is ``$AUV_DOCK_CACHE_DIR``, else ``$XDG_CACHE_HOME/auv_dock`
 
 from __future__ import annotations
 
+import argparse
 import fcntl
 import hashlib
 import logging
 import os
 import shlex
+import shutil
 import subprocess
+import sys
 import tempfile
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -35,6 +43,7 @@ CACHE_DIR_ENV = "AUV_DOCK_CACHE_DIR"
 #: flags every compilation gets: position-independent code, and no contraction of a * b + c into
 #: one rounding (which would make compiled results differ from the virtual machine's)
 REQUIRED_FLAGS = ("-fPIC", "-shared", "-ffp-contract=off")
+NICENESS = 10  # the compilers yield the CPU to the vehicle's own work
 
 _log = logging.getLogger(__name__)
 
@@ -54,64 +63,155 @@ def compiler_command(optimisation: int) -> list[str]:
     return [*shlex.split(os.environ.get("CC") or "cc"), f"-O{optimisation}", *REQUIRED_FLAGS]
 
 
-def _library_path(function: ca.Function, command: Sequence[str], directory: Path) -> Path:
-    digest = hashlib.sha256()
-    for part in (ca.CasadiMeta.version(), " ".join(command), function.serialize()):
-        digest.update(part.encode())
-        digest.update(b"\0")
-    return directory / f"{function.name()}-{digest.hexdigest()[:24]}.so"
+class Compilation:
+    """Compiled equivalents of some functions, ready now or being compiled in the background."""
+
+    def __init__(self, functions: Sequence[ca.Function], optimisation: int) -> None:
+        self.functions = list(functions)
+        self._result: list[ca.Function] | None = None
+        self._paths: list[Path] = []
+        self._thread: threading.Thread | None = None
+        try:
+            command = compiler_command(optimisation)
+            directory = cache_dir()
+            directory.mkdir(parents=True, exist_ok=True)
+            serialised = [f.serialize() for f in self.functions]
+            self._paths = [
+                _library_path(s, f.name(), command, directory)
+                for s, f in zip(serialised, self.functions)
+            ]
+            if all(p.exists() for p in self._paths):
+                self._load()
+            else:
+                self._thread = threading.Thread(
+                    target=self._compile,
+                    args=(serialised, command, directory),
+                    name="compile-" + self.functions[0].name(),
+                    daemon=True,
+                )
+                self._thread.start()
+        except (OSError, ValueError) as err:
+            self._fail(err)
+
+    def ready(self) -> bool:
+        """Whether :meth:`result` returns without waiting."""
+        return self._thread is None or not self._thread.is_alive()
+
+    def result(self) -> list[ca.Function]:
+        """The compiled functions (waiting for them if needed), or the functions themselves if
+        compiling failed."""
+        if self._thread is not None:
+            self._thread.join()
+        if self._result is None:  # the thread has finished: its libraries are in the cache
+            self._load()
+        assert self._result is not None
+        return self._result
+
+    def _compile(self, serialised: list[str], command: list[str], directory: Path) -> None:
+        """Have the helper process compile the missing libraries, and wait for it."""
+        try:
+            jobs = Path(tempfile.mkdtemp(prefix="jobs-", dir=directory))
+            for k, (text, path) in enumerate(zip(serialised, self._paths)):
+                (jobs / f"{k}.casadi").write_text(text)
+                (jobs / f"{k}.target").write_text(str(path))
+            # its own session: it finishes (and fills the cache) even if this process is stopped
+            done = subprocess.run(
+                [sys.executable, "-m", __name__, str(jobs), "--", *command],
+                capture_output=True,
+                text=True,
+                start_new_session=True,
+            )
+            if done.returncode != 0:
+                raise RuntimeError((done.stdout + done.stderr).strip()[-1000:])
+        except (OSError, RuntimeError) as err:
+            self._fail(err)
+
+    def _load(self) -> None:
+        if self._result is not None:
+            return
+        try:
+            self._result = [
+                ca.external(f.name(), str(p)) for f, p in zip(self.functions, self._paths)
+            ]
+        except RuntimeError as err:
+            self._fail(err)
+
+    def _fail(self, err: Exception) -> None:
+        _log.warning(
+            "compiling %s failed (%s); evaluating them in CasADi's virtual machine instead",
+            ", ".join(f.name() for f in self.functions),
+            err,
+        )
+        self._result = list(self.functions)
+
+
+def compile_functions(functions: Sequence[ca.Function], optimisation: int = 0) -> Compilation:
+    """Start compiling ``functions`` (module docstring)."""
+    return Compilation(functions, optimisation)
 
 
 def compiled(functions: Sequence[ca.Function], optimisation: int = 0) -> list[ca.Function]:
-    """``functions`` compiled to C (module docstring), in order; on any failure to compile or load
-    them, ``functions`` themselves (one warning says why)."""
-    command = compiler_command(optimisation)
-    directory = cache_dir()
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        paths = [_library_path(f, command, directory) for f in functions]
-        with open(directory / ".lock", "a") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)  # one process compiles; the others then load
-            missing = [(f, p) for f, p in zip(functions, paths) if not p.exists()]
-            if missing:
-                _compile(missing, command, directory)
-        return [ca.external(f.name(), str(p)) for f, p in zip(functions, paths)]
-    except (OSError, RuntimeError, subprocess.SubprocessError) as err:
-        _log.warning(
-            "compiling %s failed (%s); evaluating them in CasADi's virtual machine instead",
-            ", ".join(f.name() for f in functions),
-            err,
-        )
-        return list(functions)
+    """``functions`` compiled (waiting for the compiler if they are not cached), or themselves if
+    compiling fails."""
+    return compile_functions(functions, optimisation).result()
 
 
-def _compile(
-    jobs: Sequence[tuple[ca.Function, Path]], command: Sequence[str], directory: Path
-) -> None:
-    """Generate and compile each (function, library) of ``jobs``, the compilers running in
-    parallel; each library appears under its name only when complete."""
-    _log.info(
-        "compiling %s to C (once per machine, cached in %s)",
-        ", ".join(f.name() for f, _ in jobs),
-        directory,
-    )
-    with tempfile.TemporaryDirectory(dir=directory) as tmp:
-        running = []
-        for function, path in jobs:
-            source = Path(tmp) / f"{function.name()}.c"
-            generator = ca.CodeGenerator(source.name, {"with_header": False})
-            generator.add(function)
-            source.write_text(generator.dump())
-            partial = Path(tmp) / path.name
-            argv = [*command, str(source), "-o", str(partial), "-lm"]
+def _library_path(serialised: str, name: str, command: Sequence[str], directory: Path) -> Path:
+    digest = hashlib.sha256()
+    for part in (ca.CasadiMeta.version(), " ".join(command), serialised):
+        digest.update(part.encode())
+        digest.update(b"\0")
+    return directory / f"{name}-{digest.hexdigest()[:24]}.so"
+
+
+def _build(jobs: Path, command: Sequence[str]) -> list[str]:
+    """Generate C for each ``jobs/<k>.casadi`` whose library ``jobs/<k>.target`` is missing and
+    compile them in parallel; each library appears under its name only when complete. Returns
+    the failures."""
+    running = []
+    for serialised in sorted(jobs.glob("*.casadi")):
+        target = Path(serialised.with_suffix(".target").read_text())
+        if target.exists():  # compiled meanwhile by another process
+            continue
+        generator = ca.CodeGenerator("generated.c", {"with_header": False})
+        generator.add(ca.Function.deserialize(serialised.read_text()))
+        source = serialised.with_suffix(".c")
+        source.write_text(generator.dump())
+        partial = serialised.with_suffix(".so")
+        argv = [*command, str(source), "-o", str(partial), "-lm"]
+        try:
             proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-            running.append((proc, partial, path, argv))
-        failures = []
-        for proc, partial, path, argv in running:
-            output = proc.communicate()[0].decode(errors="replace").strip()
-            if proc.returncode != 0:
-                failures.append(f"{' '.join(argv)} exited {proc.returncode}: {output[-500:]}")
-            else:
-                os.replace(partial, path)
-        if failures:
-            raise RuntimeError("; ".join(failures))
+        except OSError as err:
+            return [f"{command[0]}: {err}"]
+        running.append((proc, partial, target))
+    failures = []
+    for proc, partial, target in running:
+        output = proc.communicate()[0].decode(errors="replace").strip()
+        if proc.returncode != 0:
+            failures.append(f"{target.name}: {command[0]} exit {proc.returncode}: {output[-400:]}")
+        else:
+            os.replace(partial, target)
+    return failures
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """The helper process (module docstring): compile the jobs of a directory, under the cache's
+    lock, at low priority; the directory is removed at the end."""
+    parser = argparse.ArgumentParser(description="compile serialised CasADi functions")
+    parser.add_argument("jobs", type=Path, help="directory of <k>.casadi and <k>.target files")
+    parser.add_argument("command", nargs="+", help="the compiler and its flags")
+    args = parser.parse_args(argv)
+    os.nice(NICENESS)
+    try:
+        with open(args.jobs.parent / ".lock", "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)  # one process compiles; the others then load
+            failures = _build(args.jobs, args.command)
+    finally:
+        shutil.rmtree(args.jobs, ignore_errors=True)
+    for failure in failures:
+        print(failure, file=sys.stderr)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -112,14 +112,18 @@ class IdvdGenerator:
             self._nlps[key] = IdvdNlp(problem, self.settings, self._n_nodes(problem))
         return self._nlps[key]
 
-    def prepare(self, problem: DockingProblem) -> None:
+    def prepare(self, problem: DockingProblem, wait_for_compilation: bool = False) -> None:
         """Build everything a first solve of ``problem``'s structure and a failed solve's fallback
         need: the NLP with the configured solver and the fallback solver for cold and warm starts
-        (about 0.5 s each on S5), so an online plan whose SQP fails does not wait for its build."""
+        (about 0.5 s each on S5), so an online plan whose SQP fails does not wait for its build.
+        ``wait_for_compilation``: also wait for functions not yet in the compiled cache (seconds,
+        once per machine; a benchmark's figures should not include the uncompiled solves)."""
         nlp = self.nlp_for(problem)
         if self.settings.fallback_solver is not None:
             for warm in (False, True):
                 nlp.solver(self.settings.fallback_solver, warm=warm)
+        if wait_for_compilation:
+            nlp.wait_for_compilation()
 
     def n_decision_variables(self, problem: DockingProblem) -> int:
         return self.nlp_for(problem).nz

@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from ..compiled import compiled
+from ..compiled import Compilation, compile_functions
 from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
 from .basis import (
@@ -180,6 +180,7 @@ class IdvdNlp:
         self._kind_args = (problem, z, p, coeffs, tau_f, kappa, cur, limits)  # built on first use
         self._hessian: ActiveHessian | None = None
         self._fg: Any = None
+        self._compilation: Compilation | None = None
         self._jac_fg: Any = None
         self._last_reference: tuple[tuple[bytes, bytes], Any] | None = None
         self._solvers: dict[tuple[str, bool], Any] = {}
@@ -251,6 +252,10 @@ class IdvdNlp:
         primal and dual values (SQP always takes them; IPOPT ignores the multipliers unless
         ``warm_start_init_point`` is set)."""
         key = (name, warm and name == "ipopt")
+        if self._compilation is not None and self._compilation.ready():
+            self._use(self._compilation.result())  # the same numbers, faster
+            self._compilation = None
+            self._solvers.pop(("sqp", False), None)
         if key not in self._solvers:
             settings = self.settings
             if name == "sqp":
@@ -302,24 +307,44 @@ class IdvdNlp:
         """The SQP solver's problem ``nlp_fg`` (x, p) -> (f, g) and its derivatives ``jac_fg`` (f,
         its gradient, g and its Jacobian: the function sqpmethod would make itself) and
         ``hess_lag`` (the Hessian from the non-zero multipliers' terms,
-        :class:`.hessian.ActiveHessian`), compiled to C with the reported :attr:`objective` when
-        ``compile_functions`` is set (the same numbers, faster: :mod:`..compiled`)."""
+        :class:`.hessian.ActiveHessian`). With ``compile_functions`` they and the reported
+        :attr:`objective` are compiled to C (:mod:`..compiled`: the same numbers, faster), from
+        the cache at once or, until the background compiler has them, as they are."""
         if self._hessian is None:
             x, p = self._nlp["x"], self._nlp["p"]
             fg = ca.Function(
                 "nlp_fg", [x, p], [self._nlp["f"], self._nlp["g"]], ["x", "p"], ["f", "g"]
             )
             jac_fg = fg.factory("nlp_jac_fg", ["x", "p"], ["f", "grad:f:x", "g", "jac:g:x"])
-            hessian = ActiveHessian(
+            self._hessian = ActiveHessian(
                 x, p, self._nlp["f"], self._kinds(*self._kind_args), len(self.lbg)
             )
-            functions = [fg, jac_fg, self.objective, *hessian.functions]
+            functions = [fg, jac_fg, self.objective, *self._hessian.functions]
+            self._use(functions)
             if self.settings.compile_functions:
-                functions = compiled(functions, self.settings.compile_optimisation)
-            hessian.use(functions[3:])
-            self._fg, self._jac_fg, self.objective = functions[:3]
-            self._hessian = hessian
+                compilation = compile_functions(functions, self.settings.compile_optimisation)
+                if compilation.ready():
+                    self._use(compilation.result())
+                else:
+                    self._compilation = compilation
         return self._fg, {"jac_fg": self._jac_fg, "hess_lag": self._hessian}
+
+    def _use(self, functions: list[Any]) -> None:
+        """Evaluate with ``functions`` (in the order of :meth:`_sqp_functions`' list)."""
+        assert self._hessian is not None
+        self._fg, self._jac_fg, self.objective = functions[:3]
+        self._hessian.use(functions[3:])
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the SQP's functions are compiled to C (not while they are being compiled)."""
+        return self._jac_fg is not None and self._jac_fg.class_name() == "External"
+
+    def wait_for_compilation(self) -> None:
+        """Wait for a background compilation (if any) and use its functions from now on."""
+        if self._compilation is not None:
+            self._compilation.result()
+            self.solver("sqp", warm=False)  # swaps them in
 
     def reference(self, ops: Any, z: Any, p: Any) -> tuple[list[Any], Any, Any, Any]:
         """Coefficients of the reference functions (5-29), tau_f, kappa and tf for decision
