@@ -11,7 +11,6 @@ import statistics
 import sys
 from typing import Any
 
-from auv_dock_guidance.core.evaluation import evaluate
 from auv_dock_guidance.core.generators import METHODS, make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 
@@ -84,6 +83,8 @@ def compare_row(problem: DockingProblem, method: str, args: argparse.Namespace) 
     generator.nlp_for(problem)
     results = [generator.solve(problem) for _ in range(args.repeat)]
     result = results[-1]
+    from auv_dock_guidance.core.evaluation import evaluate  # scipy: not for a bad argument's exit
+
     ev = evaluate(problem, result)
     ps = pseudospectral_report(result)
     times = [r.solve_time_s for r in results]

@@ -12,12 +12,14 @@ import json
 import statistics
 import sys
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from auv_dock_guidance.core.evaluation import Evaluation, evaluate
 from auv_dock_guidance.core.generators import METHODS, make_generator
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.result import TrajectoryResult
+
+if TYPE_CHECKING:
+    from auv_dock_guidance.core.evaluation import Evaluation
 
 from .common import (
     EXIT_BAD_INPUT,
@@ -267,6 +269,8 @@ def run(args: argparse.Namespace) -> int:
     build_time = time.perf_counter() - start
     results = [generator.solve(problem) for _ in range(args.repeat)]
     result = results[-1]
+    from auv_dock_guidance.core.evaluation import evaluate  # scipy: not for a bad argument's exit
+
     evaluation = evaluate(problem, result)
     report = plan_report(
         scenario.name, problem, result, evaluation, [r.solve_time_s for r in results], build_time
