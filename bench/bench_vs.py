@@ -15,6 +15,9 @@ Figures (the probes use only APIs both trees have):
 - ``idvd``: IDVD solve times from the default guess (cold, NLP built) on S1, S2 and S5, and the
   S1 warm re-solve of ``bench/bench_idvd.py`` (start 10 s along the plan, dock 1 m north).
 - ``sitl``: the core SITL of S5 (plan and fly, no ROS), its real-time factor.
+- ``start``: IDVD's S5 NLP with its SQP built (``nlp_for``), and what the planner node's
+  configure builds (``IdvdGenerator.prepare``: also IPOPT for cold and warm starts, where the tree
+  has it), in a warm process, the compiled functions cached.
 - ``demo``: ``auv-dock demo --scenario s5`` seed 0 (the whole graph in one process): real-time
   factor and replan latency (median, max). The baseline's s5 is the thesis's 40 s fix schedule
   (today's ``s5_thesis``); the tree's is realistic USBL (1 s pings, ~40x the fixes).
@@ -107,6 +110,19 @@ for _ in range(3):
     r = run_sitl(load_scenario("s5"), "idvd", seed=0)
     rtf.append(float(r.histories["t"][-1]) / r.wall_time_s)
 print(json.dumps({"SITL s5 real-time factor": statistics.median(rtf)}))
+""",
+    "start": """
+from auv_dock_guidance.core.config import load_scenario
+from auv_dock_guidance.core.idvd import IdvdGenerator, IdvdSettings
+from auv_dock_guidance.core.problem import DockingProblem
+compiled_first("s5")  # and the process warm: imports done, the solver plug-ins loaded
+problem = DockingProblem.from_scenario(load_scenario("s5"))
+t, _ = med(lambda: IdvdGenerator(IdvdSettings.load()).nlp_for(problem), 3)
+out = {"IDVD s5 NLP build (ms)": 1e3 * t}
+if hasattr(IdvdGenerator, "prepare"):  # the NLP, its SQP and IPOPT for cold and warm starts
+    t, _ = med(lambda: IdvdGenerator(IdvdSettings.load()).prepare(problem), 3)
+    out["planner prepare s5 (ms)"] = 1e3 * t
+print(json.dumps(out))
 """,
     "demo": DEMO.format(label="s5", scenario='"s5"'),
     # the thesis's 40 s fix schedule on both sides: the tree's s5_thesis, the baseline's s5

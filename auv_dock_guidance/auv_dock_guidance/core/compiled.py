@@ -34,7 +34,7 @@ import subprocess
 import sys
 import tempfile
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import casadi as ca
@@ -64,10 +64,24 @@ def compiler_command(optimisation: int) -> list[str]:
 
 
 class Compilation:
-    """Compiled equivalents of some functions, ready now or being compiled in the background."""
+    """Compiled equivalents of some functions, ready now or being compiled in the background.
 
-    def __init__(self, functions: Sequence[ca.Function], optimisation: int) -> None:
-        self.functions = list(functions)
+    ``names`` and ``build`` (a callable making the functions) describe them; the cache key of
+    each is ``key`` and its name, or (``key`` None) its own serialisation. With a key, a cache hit
+    never builds the functions: the key must determine them completely (:func:`derived`).
+    """
+
+    def __init__(
+        self,
+        names: Sequence[str],
+        build: Callable[[], Sequence[ca.Function]],
+        optimisation: int,
+        key: str | None = None,
+    ) -> None:
+        self.names = list(names)
+        self._build = build
+        #: the functions themselves while they are being compiled (None on a cache hit)
+        self.functions: list[ca.Function] | None = None
         self._result: list[ca.Function] | None = None
         self._paths: list[Path] = []
         self._thread: threading.Thread | None = None
@@ -75,23 +89,37 @@ class Compilation:
             command = compiler_command(optimisation)
             directory = cache_dir()
             directory.mkdir(parents=True, exist_ok=True)
-            serialised = [f.serialize() for f in self.functions]
+            serialised = None
+            if key is None:
+                serialised = [f.serialize() for f in self._built()]
+                texts = serialised
+            else:
+                texts = [key] * len(self.names)
             self._paths = [
-                _library_path(s, f.name(), command, directory)
-                for s, f in zip(serialised, self.functions)
+                _library_path(text, name, command, directory)
+                for text, name in zip(texts, self.names)
             ]
             if all(p.exists() for p in self._paths):
                 self._load()
             else:
+                if serialised is None:
+                    serialised = [f.serialize() for f in self._built()]
                 self._thread = threading.Thread(
                     target=self._compile,
                     args=(serialised, command, directory),
-                    name="compile-" + self.functions[0].name(),
+                    name="compile-" + self.names[0],
                     daemon=True,
                 )
                 self._thread.start()
         except (OSError, ValueError) as err:
             self._fail(err)
+
+    def _built(self) -> list[ca.Function]:
+        if self.functions is None:
+            self.functions = list(self._build())
+            if [f.name() for f in self.functions] != self.names:
+                raise ValueError(f"built {[f.name() for f in self.functions]}, not {self.names}")
+        return self.functions
 
     def ready(self) -> bool:
         """Whether :meth:`result` returns without waiting."""
@@ -130,24 +158,35 @@ class Compilation:
         if self._result is not None:
             return
         try:
-            self._result = [
-                ca.external(f.name(), str(p)) for f, p in zip(self.functions, self._paths)
-            ]
+            self._result = [ca.external(n, str(p)) for n, p in zip(self.names, self._paths)]
         except RuntimeError as err:
             self._fail(err)
 
     def _fail(self, err: Exception) -> None:
         _log.warning(
             "compiling %s failed (%s); evaluating them in CasADi's virtual machine instead",
-            ", ".join(f.name() for f in self.functions),
+            ", ".join(self.names),
             err,
         )
-        self._result = list(self.functions)
+        self._result = self._built()
 
 
 def compile_functions(functions: Sequence[ca.Function], optimisation: int = 0) -> Compilation:
-    """Start compiling ``functions`` (module docstring)."""
-    return Compilation(functions, optimisation)
+    """Start compiling ``functions``, each keyed by its serialisation (module docstring)."""
+    return Compilation([f.name() for f in functions], lambda: functions, optimisation)
+
+
+def compile_derived(
+    names: Sequence[str],
+    build: Callable[[], Sequence[ca.Function]],
+    key: str,
+    optimisation: int = 0,
+) -> Compilation:
+    """Start compiling the functions ``build()`` makes, called ``names``, keyed by ``key``: a
+    text that determines them completely (e.g. the serialisation of the functions they are
+    derived from and the code that derives them), so a cache hit neither builds nor serialises
+    them."""
+    return Compilation(names, build, optimisation, key)
 
 
 def compiled(functions: Sequence[ca.Function], optimisation: int = 0) -> list[ca.Function]:
@@ -156,9 +195,9 @@ def compiled(functions: Sequence[ca.Function], optimisation: int = 0) -> list[ca
     return compile_functions(functions, optimisation).result()
 
 
-def _library_path(serialised: str, name: str, command: Sequence[str], directory: Path) -> Path:
+def _library_path(text: str, name: str, command: Sequence[str], directory: Path) -> Path:
     digest = hashlib.sha256()
-    for part in (ca.CasadiMeta.version(), " ".join(command), serialised):
+    for part in (ca.CasadiMeta.version(), " ".join(command), name, text):
         digest.update(part.encode())
         digest.update(b"\0")
     return directory / f"{name}-{digest.hexdigest()[:24]}.so"

@@ -12,7 +12,7 @@ CasADi ``map``) only at the points with a non-zero multiplier, plus the objectiv
 
 It is the same Hessian to rounding (a unit test compares it with CasADi's own on random
 multipliers), so the SQP iterates, iterations and optima do not change. Its pieces
-(:attr:`ActiveHessian.functions`) can be swapped for compiled ones (:mod:`..compiled`).
+(:func:`hessian_pieces`) can be swapped for compiled ones (:mod:`..compiled`).
 """
 
 from __future__ import annotations
@@ -41,40 +41,45 @@ class PointKind:
     tau_slice: slice | None = None
 
 
+def hessian_pieces(z: Any, p: Any, objective: Any, kinds: list[PointKind]) -> list[ca.Function]:
+    """The pieces of :class:`ActiveHessian`: the objective's Hessian (z, p, sigma) and each
+    kind's at one point (z, p, tau_bar, its multipliers), all on the union of their sparsities.
+    ``z``, ``p``: the NLP's symbols; ``objective``: f."""
+    sigma = ca.SX.sym("sigma")
+    hess_f = ca.hessian(sigma * objective, z)[0]
+    lams = [ca.SX.sym(f"lam_{k.name}", k.rows.shape[0]) for k in kinds]
+    hess_k = [ca.hessian(ca.dot(lam, k.g), z)[0] for lam, k in zip(lams, kinds)]
+    sparsity = hess_f.sparsity()
+    for h in hess_k:
+        sparsity = sparsity.unite(h.sparsity())
+    return [ca.Function("hess_f", [z, p, sigma], [ca.project(hess_f, sparsity)])] + [
+        ca.Function(f"hess_{k.name}", [z, p, k.point, lam], [ca.project(h, sparsity)])
+        for k, lam, h in zip(kinds, lams, hess_k)
+    ]
+
+
 class ActiveHessian(ca.Callback):
     """``hess_lag`` for CasADi's sqpmethod: (x, p, lam_f, lam_g) -> the Hessian of the
-    Lagrangian with respect to x (module docstring). ``z``, ``p``: the NLP's symbols;
-    ``objective``: f; ``kinds``: every constraint of g belongs to one :class:`PointKind`.
+    Lagrangian with respect to x (module docstring), from ``functions``, the pieces of
+    :func:`hessian_pieces` (or equivalents, e.g. compiled) for ``kinds``: every constraint of g
+    belongs to one :class:`PointKind`. ``shape``: the sizes of z, p and g."""
 
-    :attr:`functions` are the pieces: the objective's Hessian (z, p, sigma) and each kind's at one
-    point (z, p, tau_bar, its multipliers)."""
-
-    def __init__(self, z: Any, p: Any, objective: Any, kinds: list[PointKind], n_g: int) -> None:
+    def __init__(
+        self, kinds: list[PointKind], functions: Sequence[ca.Function], shape: tuple[int, int, int]
+    ) -> None:
         ca.Callback.__init__(self)
+        n_g = shape[2]
         if sorted(np.concatenate([k.rows.ravel() for k in kinds]).tolist()) != list(range(n_g)):
             raise ValueError("the point kinds must cover each constraint of g exactly once")
-        sigma = ca.SX.sym("sigma")
-        hess_f = ca.hessian(sigma * objective, z)[0]
-        lams = [ca.SX.sym(f"lam_{k.name}", k.rows.shape[0]) for k in kinds]
-        hess_k = [ca.hessian(ca.dot(lam, k.g), z)[0] for lam, k in zip(lams, kinds)]
-        sparsity = hess_f.sparsity()
-        for h in hess_k:
-            sparsity = sparsity.unite(h.sparsity())
-        self.sparsity = sparsity
+        self.sparsity = functions[0].sparsity_out(0)
         self._kinds = kinds
-        self._n = (int(z.numel()), int(p.numel()), n_g)
+        self._n = shape
         self._maps: dict[tuple[int, int], Any] = {}
-        self.use(
-            [ca.Function("hess_f", [z, p, sigma], [ca.project(hess_f, sparsity)])]
-            + [
-                ca.Function(f"hess_{k.name}", [z, p, k.point, lam], [ca.project(h, sparsity)])
-                for k, lam, h in zip(kinds, lams, hess_k)
-            ]
-        )
+        self.use(functions)
         self.construct("idvd_hess_l", {})
 
     def use(self, functions: Sequence[ca.Function]) -> None:
-        """Evaluate with ``functions``, equivalents of :attr:`functions` (e.g. compiled)."""
+        """Evaluate with ``functions``, equivalents of the pieces (e.g. compiled)."""
         self.functions = list(functions)
         self._maps.clear()
 

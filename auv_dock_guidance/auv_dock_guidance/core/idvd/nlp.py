@@ -12,15 +12,18 @@ check points) is an NLP parameter, so one NLP per problem structure serves all r
 
 from __future__ import annotations
 
+import hashlib
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from ..compiled import Compilation, compile_functions
+from ..compiled import Compilation, compile_derived
 from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
+from . import hessian as _hessian_module
 from .basis import (
     BasisName,
     Boundary,
@@ -30,13 +33,18 @@ from .basis import (
     jerk_orientation,
 )
 from .checks import DENSE, Checks
-from .hessian import ActiveHessian, PointKind
+from .hessian import ActiveHessian, PointKind, hessian_pieces
 from .inverse_dynamics import NodeSet, Profile, profile
 from .ops import Num, Sym
 from .speed import speed_factor_kappa
 
 if TYPE_CHECKING:
     from .generator import IdvdSettings
+
+#: the code that derives the SQP's Jacobian and Hessian pieces (part of their compiled cache key)
+_DERIVATION_SOURCE = hashlib.sha256(
+    Path(__file__).read_bytes() + Path(_hessian_module.__file__).read_bytes()
+).hexdigest()
 
 #: sqp: CasADi sqpmethod, exact Hessian convexified by eigenvalue clipping, dense QPs by DAQP;
 #: ipopt: interior point (MUMPS). Measured on S1-S3 (README): sqp 4-10x faster at equal optima.
@@ -315,19 +323,42 @@ class IdvdNlp:
             fg = ca.Function(
                 "nlp_fg", [x, p], [self._nlp["f"], self._nlp["g"]], ["x", "p"], ["f", "g"]
             )
-            jac_fg = fg.factory("nlp_jac_fg", ["x", "p"], ["f", "grad:f:x", "g", "jac:g:x"])
-            self._hessian = ActiveHessian(
-                x, p, self._nlp["f"], self._kinds(*self._kind_args), len(self.lbg)
-            )
-            functions = [fg, jac_fg, self.objective, *self._hessian.functions]
-            self._use(functions)
+            kinds = self._kinds(*self._kind_args)
+            objective = self.objective
+
+            def build() -> list[Any]:
+                jac_fg = fg.factory("nlp_jac_fg", ["x", "p"], ["f", "grad:f:x", "g", "jac:g:x"])
+                return [fg, jac_fg, objective, *hessian_pieces(x, p, self._nlp["f"], kinds)]
+
             if self.settings.compile_functions:
-                compilation = compile_functions(functions, self.settings.compile_optimisation)
+                names = ["nlp_fg", "nlp_jac_fg", "objective", "hess_f"]
+                names += [f"hess_{k.name}" for k in kinds]
+                compilation = compile_derived(
+                    names,
+                    build,
+                    self._derivation_key(fg, kinds),
+                    self.settings.compile_optimisation,
+                )
                 if compilation.ready():
-                    self._use(compilation.result())
+                    functions = compilation.result()
                 else:
-                    self._compilation = compilation
+                    assert compilation.functions is not None  # built for the compiler
+                    functions, self._compilation = compilation.functions, compilation
+            else:
+                functions = build()
+            shape = (int(x.numel()), int(p.numel()), len(self.lbg))
+            self._hessian = ActiveHessian(kinds, functions[3:], shape)
+            self._use(functions)
         return self._fg, {"jac_fg": self._jac_fg, "hess_lag": self._hessian}
+
+    def _derivation_key(self, fg: Any, kinds: list[PointKind]) -> str:
+        """What determines the SQP's functions: the problem (f and g), the reported objective,
+        the constraints of each kind of point, and the code that derives the Jacobian and the
+        Hessian pieces from them (this module and :mod:`.hessian`)."""
+        x, p = self._nlp["x"], self._nlp["p"]
+        parts = [fg.serialize(), self.objective.serialize(), _DERIVATION_SOURCE]
+        parts += [ca.Function(f"g_{k.name}", [x, p, k.point], [k.g]).serialize() for k in kinds]
+        return "\0".join(parts)
 
     def _use(self, functions: list[Any]) -> None:
         """Evaluate with ``functions`` (in the order of :meth:`_sqp_functions`' list)."""
