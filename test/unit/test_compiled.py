@@ -13,7 +13,12 @@ import numpy as np
 import pytest
 
 from auv_dock_guidance.core import compiled as compiled_module
-from auv_dock_guidance.core.compiled import CACHE_DIR_ENV, compiled, compiler_command
+from auv_dock_guidance.core.compiled import (
+    CACHE_DIR_ENV,
+    compile_derived,
+    compiled,
+    compiler_command,
+)
 from auv_dock_guidance.core.config import load_scenario
 from auv_dock_guidance.core.idvd import IdvdGenerator, IdvdSettings
 from auv_dock_guidance.core.problem import DockingProblem
@@ -94,6 +99,26 @@ def test_the_cache_compiles_once(monkeypatch: pytest.MonkeyPatch, tmp_path: Path
     assert again.class_name() == "External"
     x = np.array([0.3, -1.2, 2.5])
     assert float(again(x)) == float(first(x)) == float(f(x))
+
+
+def test_a_keyed_cache_hit_does_not_build_the_functions(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path))
+    builds = []
+
+    def build() -> list[ca.Function]:
+        builds.append(1)
+        return [_small()]
+
+    first = compile_derived(["small_fn"], build, key="the small function, version 1")
+    assert first.result()[0].class_name() == "External" and len(builds) == 1
+    again = compile_derived(["small_fn"], build, key="the small function, version 1")
+    assert again.ready() and again.result()[0].class_name() == "External"
+    assert len(builds) == 1  # loaded by its key, never built
+    other = compile_derived(["small_fn"], build, key="the small function, version 2")
+    other.result()
+    assert len(builds) == 2 and len(list(tmp_path.glob("small_fn-*.so"))) == 2
 
 
 @pytest.mark.parametrize("cc", ["/nonexistent/cc", "false"])

@@ -8,14 +8,15 @@ and the compiler may not contract them into fused multiply-adds (``-ffp-contract
 fast-math). So compiling changes how fast, never what.
 
 :func:`compile_functions` keys each function by the SHA-256 of its serialisation, the compiler
-command and the CasADi version. If every library is in the cache directory it loads them at once
-(milliseconds). Otherwise a background thread has them generated and compiled (seconds) by a helper
-process (``python -m auv_dock_guidance.core.compiled``: at low priority, the compilers in
-parallel, under a file lock so concurrent processes compile each once, in a session of its own so
-it finishes even if the caller is stopped) while the caller goes on with the functions themselves;
-:meth:`Compilation.result` then gives the compiled ones. Any failure (no compiler, a
-read-only cache) logs one warning and leaves the functions themselves, evaluated by the virtual
-machine.
+command and the CasADi version; :func:`compile_derived` by a key the caller gives (what the
+functions are derived from and the code deriving them), so a cache hit does not even build them.
+If every library is in the cache directory they are loaded at once (milliseconds). Otherwise a
+background thread has them generated and compiled (seconds) by a helper process (``python -m
+auv_dock_guidance.core.compiled``: at low priority, the compilers in parallel, under a file lock
+so concurrent processes compile each once, in a session of its own so it finishes even if the
+caller is stopped) while the caller goes on with the functions themselves;
+:meth:`Compilation.result` then gives the compiled ones. Any failure (no compiler, a read-only
+cache) logs one warning and leaves the functions themselves, evaluated by the virtual machine.
 
 The cache directory is ``$AUV_DOCK_CACHE_DIR``, else ``$XDG_CACHE_HOME/auv_dock``, else
 ``~/.cache/auv_dock``; the compiler is ``$CC``, else ``cc``.
