@@ -366,3 +366,26 @@ def test_init_output_is_kept_unless_an_error_replaces_it() -> None:
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     assert run.stderr.splitlines() == ["written during init", "after init"], run.stderr
+
+
+def test_a_sigint_between_two_waits_is_a_clean_stop() -> None:
+    """A SIGINT that shuts the context down while the executor builds its next wait set makes
+    rclpy raise RCLError ("context is not valid"), not ExternalShutdownException (seen once in
+    CI, from dock_controller): the node's main still stops with status 0, no traceback."""
+    script = textwrap.dedent("""
+        import sys
+        import rclpy
+        from rclpy.node import Node
+        from auv_dock_guidance.nodes.entry import run_node_main
+
+        def stop_between_waits(node, executor):
+            node.create_timer(0.01, lambda: None)
+            executor.spin_once(timeout_sec=0.05)
+            rclpy.shutdown()  # what the SIGINT handler does
+            executor._spin_once_impl(0.05)  # the executor's next wait set, as in spin()
+
+        sys.exit(run_node_main(lambda: Node("sigint_race"), ["x"], run=stop_between_waits))
+    """)
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert "Traceback" not in run.stderr, run.stderr

@@ -318,6 +318,11 @@ def run_node_main(
         raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except _rclpy.RCLError:
+        # a SIGINT that shuts the context down while the executor builds its next wait set
+        # surfaces as "context is not valid" instead of ExternalShutdownException: still a stop
+        if rclpy.ok():
+            raise
     finally:
         # shutting down already: a SIGINT from now on (a second Ctrl-C, or a supervisor's stop
         # racing the node's own exit) must not turn a clean exit into death by signal; this is a
