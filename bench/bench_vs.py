@@ -14,7 +14,7 @@ Figures (the probes use only APIs both trees have):
 
 - ``idvd``: IDVD solve times from the default guess (cold, NLP built) on S1, S2 and S5, and the
   S1 warm re-solve of ``bench/bench_idvd.py`` (start 10 s along the plan, dock 1 m north).
-- ``sitl``: the core SITL of S5 (plan and fly, no ROS), its real-time factor.
+- ``sitl``: the core SITL of S1 and S5 (plan and fly, no ROS), their real-time factors.
 - ``start``: IDVD's S5 NLP with its SQP built (``nlp_for``), and what the planner node's
   configure builds (``IdvdGenerator.prepare``: also IPOPT for cold and warm starts, where the tree
   has it), in a warm process, the compiled functions cached.
@@ -104,12 +104,15 @@ print(json.dumps(out))
     "sitl": """
 from auv_dock_guidance.core.config import load_scenario
 from auv_dock_sim.core.sitl import run_sitl
-compiled_first("s5")
-rtf = []
-for _ in range(3):
-    r = run_sitl(load_scenario("s5"), "idvd", seed=0)
-    rtf.append(float(r.histories["t"][-1]) / r.wall_time_s)
-print(json.dumps({"SITL s5 real-time factor": statistics.median(rtf)}))
+compiled_first("s1", "s5")
+out = {}
+for name in ("s1", "s5"):
+    rtf = []
+    for _ in range(3):
+        r = run_sitl(load_scenario(name), "idvd", seed=0)
+        rtf.append(float(r.histories["t"][-1]) / r.wall_time_s)
+    out[f"SITL {name} real-time factor"] = statistics.median(rtf)
+print(json.dumps(out))
 """,
     "start": """
 from auv_dock_guidance.core.config import load_scenario
