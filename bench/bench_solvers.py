@@ -69,6 +69,20 @@ def quiet_stdout() -> Iterator[None]:
             os.close(saved)
 
 
+def blocksqp(nlp: Any, tol: float) -> Any:
+    """The blocksqp solver of ``nlp``, to tolerance ``tol`` (optimality and feasibility)."""
+    opts = {
+        **QUIET,
+        "print_header": False,
+        "print_iteration": False,
+        "linsol": "mumps",  # its default, MA27, is not in the wheels
+        "opttol": tol,
+        "nlinfeastol": tol,
+        "max_iter": 200,
+    }
+    return ca.nlpsol("s", "blocksqp", nlp._nlp, opts)
+
+
 def idvd_solvers(nlp: Any) -> dict[str, Callable[[], Any]]:
     """IDVD's NLP: its own SQP (DAQP, compiled active Hessian), the same SQP with other QP
     solvers and CasADi's own exact Hessian, IPOPT and blocksqp."""
@@ -99,20 +113,7 @@ def idvd_solvers(nlp: Any) -> dict[str, Callable[[], Any]]:
             },
         ),
         "ipopt (fallback)": lambda: nlp.solver("ipopt", warm=False),
-        "blocksqp": lambda: ca.nlpsol(
-            "s",
-            "blocksqp",
-            nlp._nlp,
-            {
-                **QUIET,
-                "print_header": False,
-                "print_iteration": False,
-                "linsol": "mumps",  # its default, MA27, is not in the wheels
-                "opttol": tol,
-                "nlinfeastol": tol,
-                "max_iter": 200,
-            },
-        ),
+        "blocksqp": lambda: blocksqp(nlp, tol),
     }
 
 
@@ -153,20 +154,7 @@ def ps_solvers(nlp: Any) -> dict[str, Callable[[], Any]]:
                 "fatrop": {"print_level": 0, "tol": 1e-8},
             },
         ),
-        "blocksqp": lambda: ca.nlpsol(
-            "s",
-            "blocksqp",
-            nlp._nlp,
-            {
-                **QUIET,
-                "print_header": False,
-                "print_iteration": False,
-                "linsol": "mumps",
-                "opttol": 1e-8,
-                "nlinfeastol": 1e-8,
-                "max_iter": 200,
-            },
-        ),
+        "blocksqp": lambda: blocksqp(nlp, 1e-8),
     }
 
 

@@ -16,7 +16,6 @@ from auv_dock_guidance.core import compiled as compiled_module
 from auv_dock_guidance.core.compiled import (
     CACHE_DIR_ENV,
     compile_derived,
-    compiled,
     compiler_command,
 )
 from auv_dock_guidance.core.config import load_scenario
@@ -87,7 +86,7 @@ def test_a_structure_not_in_the_cache_solves_at_once_and_compiles_in_the_backgro
 def test_the_cache_compiles_once(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path))
     f = _small()
-    [first] = compiled([f])
+    [first] = compile_derived(["small_fn"], lambda: [f], key="the small function").result()
     assert first.class_name() == "External"
     assert len(list(tmp_path.glob("small_fn-*.so"))) == 1
 
@@ -95,7 +94,7 @@ def test_the_cache_compiles_once(monkeypatch: pytest.MonkeyPatch, tmp_path: Path
         raise AssertionError("a cached library was compiled again")
 
     monkeypatch.setattr(subprocess, "Popen", no_compiler)
-    [again] = compiled([f])
+    [again] = compile_derived(["small_fn"], lambda: [f], key="the small function").result()
     assert again.class_name() == "External"
     x = np.array([0.3, -1.2, 2.5])
     assert float(again(x)) == float(first(x)) == float(f(x))
@@ -129,7 +128,7 @@ def test_without_a_working_compiler_the_virtual_machine_evaluates(
     monkeypatch.setenv("CC", cc)
     f = _small()
     with caplog.at_level(logging.WARNING, logger=compiled_module.__name__):
-        [same] = compiled([f])
+        [same] = compile_derived(["small_fn"], lambda: [f], key="the small function").result()
     assert same is f
     assert "small_fn" in caplog.text and "virtual machine" in caplog.text
     assert not list(tmp_path.glob("*.so"))  # nothing half-written is left to be loaded

@@ -7,11 +7,11 @@ same numbers to the bit: the generated code performs the virtual machine's opera
 and the compiler may not contract them into fused multiply-adds (``-ffp-contract=off``, no
 fast-math). So compiling changes how fast, never what.
 
-:func:`compile_functions` keys each function by the SHA-256 of its serialisation, the compiler
-command and the CasADi version; :func:`compile_derived` by a key the caller gives (what the
-functions are derived from and the code deriving them), so a cache hit does not even build them.
-If every library is in the cache directory they are loaded at once (milliseconds). Otherwise a
-background thread has them generated and compiled (seconds) by a helper process (``python -m
+:func:`compile_derived` keys each function by the SHA-256 of the compiler command, the CasADi
+version, its name and a key the caller gives: what the functions are derived from and the code
+deriving them, so a cache hit does not even build them. If every library is in the cache
+directory they are loaded at once (milliseconds). Otherwise a background thread has them
+generated and compiled (seconds) by a helper process (``python -m
 auv_dock_guidance.core.compiled``: at low priority, the compilers in parallel, under a file lock
 so concurrent processes compile each once, in a session of its own so it finishes even if the
 caller is stopped) while the caller goes on with the functions themselves;
@@ -68,16 +68,16 @@ class Compilation:
     """Compiled equivalents of some functions, ready now or being compiled in the background.
 
     ``names`` and ``build`` (a callable making the functions) describe them; the cache key of
-    each is ``key`` and its name, or (``key`` None) its own serialisation. With a key, a cache hit
-    never builds the functions: the key must determine them completely (:func:`derived`).
+    each is ``key`` and its name, so a cache hit never builds them: the key must determine them
+    completely (:func:`compile_derived`).
     """
 
     def __init__(
         self,
         names: Sequence[str],
         build: Callable[[], Sequence[ca.Function]],
+        key: str,
         optimisation: int,
-        key: str | None = None,
     ) -> None:
         self.names = list(names)
         self._build = build
@@ -90,24 +90,13 @@ class Compilation:
             command = compiler_command(optimisation)
             directory = cache_dir()
             directory.mkdir(parents=True, exist_ok=True)
-            serialised = None
-            if key is None:
-                serialised = [f.serialize() for f in self._built()]
-                texts = serialised
-            else:
-                texts = [key] * len(self.names)
-            self._paths = [
-                _library_path(text, name, command, directory)
-                for text, name in zip(texts, self.names)
-            ]
+            self._paths = [_library_path(key, name, command, directory) for name in self.names]
             if all(p.exists() for p in self._paths):
                 self._load()
             else:
-                if serialised is None:
-                    serialised = [f.serialize() for f in self._built()]
                 self._thread = threading.Thread(
                     target=self._compile,
-                    args=(serialised, command, directory),
+                    args=([f.serialize() for f in self._built()], command, directory),
                     name="compile-" + self.names[0],
                     daemon=True,
                 )
@@ -138,6 +127,7 @@ class Compilation:
 
     def _compile(self, serialised: list[str], command: list[str], directory: Path) -> None:
         """Have the helper process compile the missing libraries, and wait for it."""
+        jobs: Path | None = None
         try:
             jobs = Path(tempfile.mkdtemp(prefix="jobs-", dir=directory))
             for k, (text, path) in enumerate(zip(serialised, self._paths)):
@@ -154,6 +144,9 @@ class Compilation:
                 raise RuntimeError((done.stdout + done.stderr).strip()[-1000:])
         except (OSError, RuntimeError) as err:
             self._fail(err)
+        finally:  # the helper removes its jobs itself, unless it never started
+            if jobs is not None:
+                shutil.rmtree(jobs, ignore_errors=True)
 
     def _load(self) -> None:
         if self._result is not None:
@@ -172,11 +165,6 @@ class Compilation:
         self._result = self._built()
 
 
-def compile_functions(functions: Sequence[ca.Function], optimisation: int = 0) -> Compilation:
-    """Start compiling ``functions``, each keyed by its serialisation (module docstring)."""
-    return Compilation([f.name() for f in functions], lambda: functions, optimisation)
-
-
 def compile_derived(
     names: Sequence[str],
     build: Callable[[], Sequence[ca.Function]],
@@ -187,18 +175,12 @@ def compile_derived(
     text that determines them completely (e.g. the serialisation of the functions they are
     derived from and the code that derives them), so a cache hit neither builds nor serialises
     them."""
-    return Compilation(names, build, optimisation, key)
+    return Compilation(names, build, key, optimisation)
 
 
-def compiled(functions: Sequence[ca.Function], optimisation: int = 0) -> list[ca.Function]:
-    """``functions`` compiled (waiting for the compiler if they are not cached), or themselves if
-    compiling fails."""
-    return compile_functions(functions, optimisation).result()
-
-
-def _library_path(text: str, name: str, command: Sequence[str], directory: Path) -> Path:
+def _library_path(key: str, name: str, command: Sequence[str], directory: Path) -> Path:
     digest = hashlib.sha256()
-    for part in (ca.CasadiMeta.version(), " ".join(command), name, text):
+    for part in (ca.CasadiMeta.version(), " ".join(command), name, key):
         digest.update(part.encode())
         digest.update(b"\0")
     return directory / f"{name}-{digest.hexdigest()[:24]}.so"
