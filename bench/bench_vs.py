@@ -15,9 +15,10 @@ Figures (the probes use only APIs both trees have):
 - ``idvd``: IDVD solve times from the default guess (cold, NLP built) on S1, S2 and S5, and the
   S1 warm re-solve of ``bench/bench_idvd.py`` (start 10 s along the plan, dock 1 m north).
 - ``sitl``: the core SITL of S1 and S5 (plan and fly, no ROS), their real-time factors.
-- ``start``: IDVD's S5 NLP with its SQP built (``nlp_for``), and what the planner node's
-  configure builds (``IdvdGenerator.prepare``: also IPOPT for cold and warm starts, where the tree
-  has it), in a warm process, the compiled functions cached.
+- ``start``: IDVD's S5 NLP with its SQP built (``nlp_for``), and what the planner node builds
+  before it plans (``IdvdGenerator.prepare``, f895efb's ``nlp_for(problem, fallback=True)``: also
+  IPOPT for cold and warm starts), and the planner node's construction until it is configured
+  and active, in a warm process, the compiled functions cached.
 - ``demo``: ``auv-dock demo --scenario s5`` seed 0 (the whole graph in one process): real-time
   factor and replan latency (median, max). The baseline's s5 is the thesis's 40 s fix schedule
   (today's ``s5_thesis``); the tree's is realistic USBL (1 s pings, ~40x the fixes).
@@ -59,8 +60,9 @@ def compiled_first(*names):
     from auv_dock_guidance.core.problem import DockingProblem
     gen = IdvdGenerator(IdvdSettings.load())
     for name in names:
-        nlp = gen.nlp_for(DockingProblem.from_scenario(load_scenario(name)))
-        getattr(nlp, "wait_for_compilation", lambda: None)()
+        problem = DockingProblem.from_scenario(load_scenario(name))
+        if hasattr(gen.nlp_for(problem), "wait_for_compilation"):  # the SQP's and IPOPT's
+            gen.prepare(problem, wait_for_compilation=True)
 """
 
 DEMO = """
@@ -122,9 +124,27 @@ compiled_first("s5")  # and the process warm: imports done, the solver plug-ins 
 problem = DockingProblem.from_scenario(load_scenario("s5"))
 t, _ = med(lambda: IdvdGenerator(IdvdSettings.load()).nlp_for(problem), 3)
 out = {"IDVD s5 NLP build (ms)": 1e3 * t}
-if hasattr(IdvdGenerator, "prepare"):  # the NLP, its SQP and IPOPT for cold and warm starts
-    t, _ = med(lambda: IdvdGenerator(IdvdSettings.load()).prepare(problem), 3)
-    out["planner prepare s5 (ms)"] = 1e3 * t
+# what the planner node builds at start: the NLP, its SQP and IPOPT for cold and warm starts
+if hasattr(IdvdGenerator, "prepare"):
+    prepare = lambda: IdvdGenerator(IdvdSettings.load()).prepare(problem)
+else:  # f895efb: the planner node's constructor calls nlp_for(base, fallback=True)
+    prepare = lambda: IdvdGenerator(IdvdSettings.load()).nlp_for(problem, fallback=True)
+t, _ = med(prepare, 3)
+out["planner prepare s5 (ms)"] = 1e3 * t
+# the planner node itself (s5, the default scenario): constructed until configured and active
+import rclpy
+from rclpy.context import Context
+from auv_dock_guidance.nodes.idvd_planner import IdvdPlannerNode
+starts = []
+for _ in range(3):
+    context = Context()
+    rclpy.init(context=context)
+    t = time.perf_counter()
+    node = IdvdPlannerNode(context=context)
+    starts.append(time.perf_counter() - t)
+    node.destroy_node()
+    rclpy.shutdown(context=context)
+out["planner node start s5 (ms)"] = 1e3 * statistics.median(starts)
 print(json.dumps(out))
 """,
     "demo": DEMO.format(label="s5", scenario='"s5"'),

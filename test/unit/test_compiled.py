@@ -65,6 +65,30 @@ def test_compiled_idvd_pieces_equal_the_virtual_machine_to_the_bit(scenario: str
         )
 
 
+def test_a_prepared_ipopt_fallback_is_compiled_and_gives_the_virtual_machines_plans() -> None:
+    """``prepare`` (an online planner's configure) has the IPOPT fallback's functions compiled too;
+    a plan the fallback makes (one SQP iteration cannot converge), cold and warm (the dock moved
+    1 m), is that of an uncompiled fallback to the bit."""
+    problem = DockingProblem.from_scenario(load_scenario("s1"))
+    settings = dataclasses.replace(IdvdSettings.load(), sqp_max_iterations=1, check_passes=0)
+    fast = IdvdGenerator(settings)
+    slow = IdvdGenerator(dataclasses.replace(settings, compile_functions=False))
+    fast.prepare(problem, wait_for_compilation=True)
+    slow.prepare(problem)
+    for gen, kind in ((fast, "External"), (slow, "SXFunction")):
+        problem_function, options = gen.nlp_for(problem)._ipopt_functions(True)
+        for f in (problem_function, options["grad_f"], options["jac_g"], options["hess_lag"]):
+            assert f.class_name() == kind
+    cold = [gen.solve(problem) for gen in (fast, slow)]
+    moved = problem.with_dock(problem.dock_position + np.array([1.0, 0.0, 0.0]))
+    warm = [gen.solve(moved, warm_start=res) for gen, res in zip((fast, slow), cold)]
+    for a, b in (cold, warm):
+        assert "(ipopt; sqp returned Maximum_Iterations_Exceeded" in a.message and a.success
+        assert (a.cost, a.iterations, a.message) == (b.cost, b.iterations, b.message)
+        for name in ("z", "lam_g", "lam_x"):
+            np.testing.assert_array_equal(getattr(a.warm_start, name), getattr(b.warm_start, name))
+
+
 def test_a_structure_not_in_the_cache_solves_at_once_and_compiles_in_the_background(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:

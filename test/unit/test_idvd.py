@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import casadi as ca
 import numpy as np
 import pytest
 from numpy.polynomial import polynomial as npoly
@@ -432,6 +433,30 @@ def test_ipopt_reaches_the_sqp_optimum_on_s2(
     assert res.success, res.message
     assert "(ipopt)" in res.message
     assert res.cost == pytest.approx(s2_result.cost, rel=1e-6)
+
+
+@pytest.mark.parametrize("scenario", ["s1_problem", "s2_problem"])
+def test_ipopt_on_shared_derivatives_equals_ipopt_deriving_its_own(
+    idvd_settings: IdvdSettings, scenario: str, request: pytest.FixtureRequest
+) -> None:
+    """IPOPT's cold and warm solvers share one set of derivative functions (made with IPOPT's
+    own factory calls); solved with them, cold and warm plans are those of solvers that derive
+    their own, to the bit."""
+    problem = request.getfixturevalue(scenario)
+    settings = dataclasses.replace(idvd_settings, solver="ipopt", fallback_solver=None)
+    shared, own = IdvdGenerator(settings), IdvdGenerator(settings)
+    nlp = own.nlp_for(problem)
+    for warm in (False, True):
+        nlp._solvers[("ipopt", warm)] = ca.nlpsol(
+            "reference", "ipopt", nlp._nlp, nlp.ipopt_options(warm)
+        )
+    cold = [gen.solve(problem) for gen in (shared, own)]
+    warm = [gen.solve(problem, warm_start=res) for gen, res in zip((shared, own), cold)]
+    for a, b in (cold, warm):
+        assert "(ipopt)" in a.message and a.success
+        assert (a.cost, a.iterations) == (b.cost, b.iterations)
+        for name in ("z", "lam_g", "lam_x"):
+            assert np.array_equal(getattr(a.warm_start, name), getattr(b.warm_start, name))
 
 
 def test_failed_sqp_falls_back_to_ipopt(

@@ -115,15 +115,19 @@ class IdvdGenerator:
     def prepare(self, problem: DockingProblem, wait_for_compilation: bool = False) -> None:
         """Build everything a first solve of ``problem``'s structure and a failed solve's fallback
         need: the NLP with the configured solver and the fallback solver for cold and warm starts
-        (about 0.5 s each on S5), so an online plan whose SQP fails does not wait for its build.
+        (sharing their derivatives: 0.3 s on S5, milliseconds once compiled), so an online plan
+        whose SQP fails does not wait for its build.
         ``wait_for_compilation``: also wait for functions not yet in the compiled cache (seconds,
         once per machine; a benchmark's figures should not include the uncompiled solves)."""
         nlp = self.nlp_for(problem)
-        if self.settings.fallback_solver is not None:
-            for warm in (False, True):
-                nlp.solver(self.settings.fallback_solver, warm=warm)
-        if wait_for_compilation:
-            nlp.wait_for_compilation()
+        fallback = self.settings.fallback_solver
+        builds = ["fallback", "wait", "fallback"] if wait_for_compilation else ["fallback"]
+        for step in builds:  # after the wait, the fallback solvers again on compiled functions
+            if step == "wait":
+                nlp.wait_for_compilation()
+            elif fallback is not None:
+                for warm in (False, True):
+                    nlp.solver(fallback, warm=warm, compile_ipopt=True)
 
     def n_decision_variables(self, problem: DockingProblem) -> int:
         return self.nlp_for(problem).nz

@@ -192,6 +192,8 @@ class IdvdNlp:
         self._jac_fg: Any = None
         self._last_reference: tuple[tuple[bytes, bytes], Any] | None = None
         self._solvers: dict[tuple[str, bool], Any] = {}
+        self._ipopt_problem: tuple[Any, dict[str, Any]] | None = None
+        self._ipopt_compilation: Compilation | None = None
         self.solver(settings.solver, warm=False)
 
     def _kinds(
@@ -255,10 +257,12 @@ class IdvdNlp:
         """Whether :meth:`solver` has built solver ``name`` for ``warm`` starts yet."""
         return (name, warm and name == "ipopt") in self._solvers
 
-    def solver(self, name: SolverName, warm: bool) -> Any:
+    def solver(self, name: SolverName, warm: bool, compile_ipopt: bool = False) -> Any:
         """The CasADi solver ``name``, built on first use; ``warm`` means it is started from given
         primal and dual values (SQP always takes them; IPOPT ignores the multipliers unless
-        ``warm_start_init_point`` is set)."""
+        ``warm_start_init_point`` is set). ``compile_ipopt``: if IPOPT's functions are made now,
+        compile them too (:meth:`_ipopt_functions`; what an online planner's ``prepare`` asks
+        for, not a one-off fallback)."""
         key = (name, warm and name == "ipopt")
         if self._compilation is not None and self._compilation.ready():
             self._use(self._compilation.result())  # the same numbers, faster
@@ -291,25 +295,75 @@ class IdvdNlp:
                     opts.update(derivatives, no_nlp_grad=True, calc_lam_p=False)
                 self._solvers[key] = ca.nlpsol("idvd_sqp", "sqpmethod", problem, opts)
             else:
-                opts = {
-                    "ipopt.print_level": 0,
-                    "print_time": False,
-                    "ipopt.sb": "yes",
-                    "ipopt.tol": settings.ipopt_tolerance,
-                    "ipopt.max_iter": settings.ipopt_max_iterations,
-                    "ipopt.max_wall_time": settings.ipopt_max_wall_time_s,
-                }
-                if key[1]:
-                    opts.update(
-                        {
-                            "ipopt.warm_start_init_point": "yes",
-                            "ipopt.mu_init": 1e-6,
-                            "ipopt.warm_start_bound_push": 1e-9,
-                            "ipopt.warm_start_mult_bound_push": 1e-9,
-                        }
-                    )
-                self._solvers[key] = ca.nlpsol("idvd_ipopt", "ipopt", self._nlp, opts)
+                problem, derivatives = self._ipopt_functions(compile_ipopt)
+                opts = {**self.ipopt_options(key[1]), **derivatives}
+                self._solvers[key] = ca.nlpsol("idvd_ipopt", "ipopt", problem, opts)
         return self._solvers[key]
+
+    def ipopt_options(self, warm: bool) -> dict[str, Any]:
+        """IPOPT's options; ``warm``: started from the given primal and dual values."""
+        settings = self.settings
+        opts: dict[str, Any] = {
+            "ipopt.print_level": 0,
+            "print_time": False,
+            "ipopt.sb": "yes",
+            "ipopt.tol": settings.ipopt_tolerance,
+            "ipopt.max_iter": settings.ipopt_max_iterations,
+            "ipopt.max_wall_time": settings.ipopt_max_wall_time_s,
+        }
+        if warm:
+            opts.update(
+                {
+                    "ipopt.warm_start_init_point": "yes",
+                    "ipopt.mu_init": 1e-6,
+                    "ipopt.warm_start_bound_push": 1e-9,
+                    "ipopt.warm_start_mult_bound_push": 1e-9,
+                }
+            )
+        return opts
+
+    def _ipopt_functions(self, compile_them: bool) -> tuple[Any, dict[str, Any]]:
+        """IPOPT's problem (x, p) -> (f, g) and the derivatives it would make itself
+        (``grad_f``, ``jac_g``, ``hess_lag``: the same ``factory`` calls, so the same numbers),
+        made once and shared by the cold- and the warm-start solver. With ``compile_them`` and
+        ``compile_functions`` they are compiled to C like the SQP's (:meth:`_sqp_functions`),
+        from the cache at once; on a miss (S5's Hessian of the Lagrangian: ~20 s of compiling)
+        the solvers built until :meth:`wait_for_compilation` evaluate them as they are."""
+        if self._ipopt_problem is None:
+            x, p = self._nlp["x"], self._nlp["p"]
+            outputs = [self._nlp["f"], self._nlp.get("g", ca.SX(0, 1))]
+            nlp = ca.Function("ipopt_nlp", [x, p], outputs, ["x", "p"], ["f", "g"])
+
+            def build() -> list[Any]:
+                hess = ["triu:hess:gamma:x:x"]
+                return [
+                    nlp,
+                    nlp.factory("nlp_grad_f", ["x", "p"], ["f", "grad:f:x"]),
+                    nlp.factory("nlp_jac_g", ["x", "p"], ["g", "jac:g:x"]),
+                    nlp.factory(
+                        "nlp_hess_l", ["x", "p", "lam:f", "lam:g"], hess, {"gamma": ["f", "g"]}
+                    ),
+                ]
+
+            if compile_them and self.settings.compile_functions:
+                compilation = compile_derived(
+                    ["ipopt_nlp", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l"],
+                    build,
+                    "\0".join([nlp.serialize(), _DERIVATION_SOURCE]),
+                    self.settings.compile_optimisation,
+                )
+                if compilation.ready():
+                    functions = compilation.result()
+                else:
+                    assert compilation.functions is not None  # built for the compiler
+                    functions, self._ipopt_compilation = compilation.functions, compilation
+            else:
+                functions = build()
+            options: dict[str, Any] = dict(zip(("grad_f", "jac_g", "hess_lag"), functions[1:]))
+            # a compiled problem has no derivatives: the multipliers of p (unused) are not made
+            options.update(no_nlp_grad=True, calc_lam_p=False)
+            self._ipopt_problem = functions[0], options
+        return self._ipopt_problem
 
     def _sqp_functions(self) -> tuple[Any, dict[str, Any]]:
         """The SQP solver's problem ``nlp_fg`` (x, p) -> (f, g) and its derivatives ``jac_fg`` (f,
@@ -372,10 +426,15 @@ class IdvdNlp:
         return self._jac_fg is not None and self._jac_fg.class_name() == "External"
 
     def wait_for_compilation(self) -> None:
-        """Wait for a background compilation (if any) and use its functions from now on."""
+        """Wait for background compilations (if any) and use their functions from now on (IPOPT
+        solvers are rebuilt on their next use)."""
         if self._compilation is not None:
             self._compilation.result()
             self.solver("sqp", warm=False)  # swaps them in
+        if self._ipopt_compilation is not None:
+            self._ipopt_compilation.result()
+            self._ipopt_compilation = self._ipopt_problem = None
+            self._solvers = {k: v for k, v in self._solvers.items() if k[0] != "ipopt"}
 
     def reference(self, ops: Any, z: Any, p: Any) -> tuple[list[Any], Any, Any, Any]:
         """Coefficients of the reference functions (5-29), tau_f, kappa and tf for decision
