@@ -166,6 +166,18 @@ def plan_report(
         "reintegration_max_deviation_m": ev.reintegration_max_deviation_m,
         "decision": dict(result.decision),
         **pseudospectral_report(result),
+        **intercept_report(problem, result),
+    }
+
+
+def intercept_report(problem: DockingProblem, result: TrajectoryResult) -> dict[str, Any]:
+    """A moving station's velocity and where the plan meets it (nothing for one at rest)."""
+    if problem.dock_velocity is None:
+        return {}
+    return {
+        "station_velocity_m_s": problem.dock_velocity[:2].tolist(),
+        "intercept_position_m": problem.dock_position_at(result.tf).tolist(),
+        "arrival_surge_relative_m_s": float(result.x[-1, 4]) - problem.station_axis_speed(),
     }
 
 
@@ -185,6 +197,19 @@ def _table(report: dict[str, Any]) -> str:
         ("ES", f"{report['es_percent']:.2f} %"),
         ("arrival time tf", f"{report['tf_s']:.2f} s"),
         ("arrival surge", f"{report['arrival_surge_m_s']:.3f} m/s"),
+        *(
+            [
+                (
+                    "intercept",
+                    "station at ({:.2f}, {:.2f}, {:.2f}) m, ".format(
+                        *report["intercept_position_m"]
+                    )
+                    + f"arrival surge {report['arrival_surge_relative_m_s']:.3f} m/s relative",
+                )
+            ]
+            if "intercept_position_m" in report
+            else []
+        ),
         (
             "solve time",
             f"{1e3 * report['solve_time_s']:.1f} ms median of "
@@ -263,6 +288,10 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     scenario = scenario_from_args(args)
     problem = DockingProblem.from_scenario(scenario)
+    reason = problem.no_intercept_reason()
+    if reason is not None:
+        print(f"auv-dock plan: no intercept: {reason}", file=sys.stderr)
+        return EXIT_SOLVER_FAILED
     generator = make_generator(args.method, args.config_dir, nodes=args.nodes, **options)
     start = time.perf_counter()
     generator.nlp_for(problem)

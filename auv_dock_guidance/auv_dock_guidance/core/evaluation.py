@@ -117,9 +117,13 @@ def constraint_violations(
     return violation, clearance
 
 
-def _target(problem: DockingProblem, x: NDArray[np.float64]) -> NDArray[np.float64]:
-    """X(tf) of the problem, with the plan's own arrival surge when it is free."""
-    return problem.final_state(float(x[-1, 4]) if problem.free_arrival_surge else None)
+def _target(
+    problem: DockingProblem, t: NDArray[np.float64], x: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """X(tf) of the problem, with the plan's own arrival surge when it is free (relative to the
+    station) and a moving station where it is at the plan's own tf."""
+    relative_surge = float(x[-1, 4]) - problem.station_axis_speed()
+    return problem.final_state(relative_surge if problem.free_arrival_surge else None, float(t[-1]))
 
 
 @dataclass(frozen=True)
@@ -143,7 +147,7 @@ def quick_check(
         violation,
         clearance,
         StateErrors.between(x[0], problem.start),
-        StateErrors.between(x[-1], _target(problem, x)),
+        StateErrors.between(x[-1], _target(problem, t, x)),
     )
 
 
@@ -172,7 +176,7 @@ def evaluate(
     thrust_sq = np.sum(u**2, axis=1)
     energy = problem.energy_index(tf, float(simpson(thrust_sq, x=t)))
     violation, clearance = constraint_violations(problem, t, x, u)
-    target = _target(problem, x)
+    target = _target(problem, t, x)
     control = CubicSpline(t, u, axis=0)
     sol = solve_ivp(
         lambda tt, xx: reduced_dynamics(xx, control(tt), problem.vehicle, problem.current),

@@ -24,6 +24,11 @@ class DockingProblem:
     Path constraints: |Tu| <= Tu_max, |Tw| <= Tw_max, |Tr| <= Tr_max,
     |r| <= r_max (3-42); outside every no-fly sphere (3-43).
 
+    A moving station (thesis 6.3.4, docs/design.md §17) moves with constant velocity v from
+    ``dock_position`` at t0: the vehicle intercepts it at x_d + v tf, and its arrival surge is
+    relative to the station, u_f = u(tf) - v . a with a the unit axis (cos psi_f, sin psi_f, 0),
+    the thesis's u_f for a station at rest.
+
     Attributes
     ----------
     start : (7,) X0 = [x, y, z, psi, u, w, r] in {n} (m, rad, m/s, rad/s).
@@ -32,6 +37,8 @@ class DockingProblem:
     arrival_heading_rad : psi_f = psi_d - pi, the funnel axis heading the vehicle must arrive with.
     arrival_surge_m_s : u_f, or None when free.
     arrival_time_s : tf measured from the start, or None when free.
+    dock_velocity : (3,) the station's velocity in {n} (m/s), or None for a station at rest (the
+        thesis's problem; a zero velocity plans the same intercept with the moving form).
     """
 
     name: str
@@ -47,6 +54,7 @@ class DockingProblem:
     objective: Objective
     no_fly_zones: tuple[NoFlyZone, ...] = ()
     formulation: str = "7-state"
+    dock_velocity: NDArray[np.float64] | None = None
 
     @classmethod
     def from_scenario(cls, scenario: Scenario) -> DockingProblem:
@@ -67,6 +75,7 @@ class DockingProblem:
             objective=scenario.objective,
             no_fly_zones=tuple(scenario.no_fly_zones),
             formulation=scenario.formulation,
+            dock_velocity=scenario.dock.velocity,
         )
 
     # -- re-targeting (receding horizon) ---------------------------------------------------------
@@ -87,14 +96,22 @@ class DockingProblem:
         )
 
     def with_dock(
-        self, position: NDArray[np.float64], arrival_heading_rad: float | None = None
+        self,
+        position: NDArray[np.float64],
+        arrival_heading_rad: float | None = None,
+        velocity: NDArray[np.float64] | None = None,
     ) -> DockingProblem:
-        """A copy with a new dock estimate."""
+        """A copy with a new dock estimate (position at the start, and for a moving station its
+        velocity: default the present one)."""
         heading = self.arrival_heading_rad if arrival_heading_rad is None else arrival_heading_rad
+        if velocity is not None and self.dock_velocity is None:
+            raise ValueError("a station at rest has no velocity to estimate")
+        moved = self.dock_velocity if velocity is None else np.asarray(velocity, float).copy()
         return dataclasses.replace(
             self,
             dock_position=np.asarray(position, float).copy(),
             arrival_heading_rad=float(heading),
+            dock_velocity=moved,
         )
 
     # -- boundary conditions ----------------------------------------------------------------------
@@ -110,21 +127,88 @@ class DockingProblem:
         """[udot0, wdot0, rdot0] from U0 through (3-19), (3-21); zero at equilibrium."""
         return body_accelerations(self.start, self.start_thrust, self.vehicle, self.current)
 
-    def final_state(self, arrival_surge_m_s: float | None = None) -> NDArray[np.float64]:
-        """X(tf) = [x_d, y_d, z_d, psi_f, u_f, 0, 0]; pass u_f when it is free."""
+    @property
+    def moving_dock(self) -> bool:
+        """Whether the station is planned as moving (``dock_velocity`` given, even zero)."""
+        return self.dock_velocity is not None
+
+    def dock_position_at(self, t: float) -> NDArray[np.float64]:
+        """Where the station is ``t`` seconds after the start: x_d + v t."""
+        if self.dock_velocity is None:
+            return self.dock_position.copy()
+        return self.dock_position + self.dock_velocity * t
+
+    def station_axis_speed(self) -> float:
+        """The station's speed along the arrival axis, v . a (0 at rest)."""
+        if self.dock_velocity is None:
+            return 0.0
+        psi = self.arrival_heading_rad
+        return float(self.dock_velocity[0] * np.cos(psi) + self.dock_velocity[1] * np.sin(psi))
+
+    def final_state(
+        self, arrival_surge_m_s: float | None = None, arrival_time_s: float | None = None
+    ) -> NDArray[np.float64]:
+        """X(tf) = [x_d + v tf, y_d + v tf, z_d + v tf, psi_f, u_f + v . a, 0, 0]; pass u_f
+        (relative to the station) when it is free and tf when it is free and the station
+        moves."""
         uf = self.arrival_surge_m_s if self.arrival_surge_m_s is not None else arrival_surge_m_s
         if uf is None:
             raise ValueError("arrival surge is free: pass the planned value")
-        return np.array([*self.dock_position, wrap_angle(self.arrival_heading_rad), uf, 0.0, 0.0])
+        tf = self.arrival_time_s if self.arrival_time_s is not None else arrival_time_s
+        if tf is None and self.moving_dock:
+            raise ValueError("arrival time is free and the station moves: pass the planned tf")
+        position = self.dock_position_at(tf if tf is not None else 0.0)
+        surge = uf + self.station_axis_speed()
+        return np.array([*position, wrap_angle(self.arrival_heading_rad), surge, 0.0, 0.0])
 
-    def final_thrust(self, arrival_surge_m_s: float | None = None) -> NDArray[np.float64]:
-        """Arrival thrust (4-8): holds u_f against drag, zero heave force and yaw moment."""
-        uf = self.final_state(arrival_surge_m_s)[4]
+    def final_thrust(
+        self, arrival_surge_m_s: float | None = None, arrival_time_s: float | None = None
+    ) -> NDArray[np.float64]:
+        """Arrival thrust (4-8): holds u(tf) against drag, zero heave force and yaw moment."""
+        uf = self.final_state(arrival_surge_m_s, arrival_time_s)[4]
         return equilibrium_thrust(uf, 0.0, 0.0, self.vehicle)
 
     @property
     def straight_distance_m(self) -> float:
-        return float(np.linalg.norm(self.dock_position - self.start[:3]))
+        """From the start to the station: where it is at the fixed tf if it moves, at t0 if the
+        time is free."""
+        tf = self.arrival_time_s if self.arrival_time_s is not None else 0.0
+        return float(np.linalg.norm(self.dock_position_at(tf) - self.start[:3]))
+
+    def no_intercept_reason(self) -> str | None:
+        """Why the vehicle cannot meet a moving station at the fixed tf (None if it may): the
+        station is then farther than the vehicle can go, at the speed its surge bound holds plus
+        the current, straight."""
+        if self.dock_velocity is None or self.arrival_time_s is None:
+            return None
+        tf = float(self.arrival_time_s)
+        reach = (
+            self.vehicle.max_surge_m_s(self.limits.surge_thrust_n)
+            + float(np.hypot(self.current.north, self.current.east))
+        ) * tf
+        distance = self.straight_distance_m
+        if distance <= reach:
+            return None
+        return (
+            f"at tf = {tf:g} s the station is {distance:.1f} m from the start, farther than the "
+            f"{reach:.1f} m the vehicle can cover"
+        )
+
+    def intercept_time_s(self, speed_m_s: float) -> float | None:
+        """The earliest t >= 0 at which a straight run at ``speed_m_s`` over ground from the
+        start meets the station (|x_d + v t - x0| = speed t), None if it never does."""
+        d = self.dock_position - self.start[:3]
+        v = np.zeros(3) if self.dock_velocity is None else self.dock_velocity
+        # (v.v - s^2) t^2 + 2 d.v t + d.d = 0
+        a, b, c = float(v @ v) - speed_m_s**2, 2.0 * float(d @ v), float(d @ d)
+        if abs(a) < 1e-12:
+            return c / -b if b < 0.0 else None
+        disc = b * b - 4.0 * a * c
+        if disc < 0.0:
+            return None
+        roots = [(-b - np.sqrt(disc)) / (2.0 * a), (-b + np.sqrt(disc)) / (2.0 * a)]
+        times = [float(t) for t in roots if t >= 0.0]
+        return min(times) if times else None
 
     @property
     def thrust_limits(self) -> NDArray[np.float64]:

@@ -145,6 +145,14 @@ class VehicleParams:
     actuators: Actuators
     source: Path | None = None
 
+    def max_surge_m_s(self, surge_thrust_n: float) -> float:
+        """The surge speed a thrust of ``surge_thrust_n`` holds against drag (3-19):
+        (X_u + X_u|u| u) u + T = 0 for u > 0."""
+        a, b = -self.x_uu, -self.x_u  # the drag is a u^2 + b u with a, b >= 0
+        if a == 0.0:
+            return surge_thrust_n / b if b > 0.0 else math.inf
+        return (-b + math.sqrt(b * b + 4.0 * a * surge_thrust_n)) / (2.0 * a)
+
 
 @dataclass(frozen=True)
 class StationParams:
@@ -244,12 +252,23 @@ class StartState:
 
 @dataclass(frozen=True)
 class DockPose:
-    """Docking-station pose: position NED (m) and heading psi_d (rad), the direction the mouth faces."""
+    """Docking-station pose: position NED (m) and heading psi_d (rad), the direction the mouth faces;
+    for a moving station (towed, docs/design.md §17) its constant velocity in {n} (m/s), the position
+    being the one at t = 0. ``velocity`` None: a station at rest."""
 
     north_m: float
     east_m: float
     depth_m: float
     heading_rad: float
+    velocity_ne_m_s: tuple[float, float] | None = None
+
+    @property
+    def velocity(self) -> NDArray[np.float64] | None:
+        """[v_n, v_e, 0] (m/s), or None for a station at rest (no velocity, or a zero one:
+        planned as the thesis's station, the same plans)."""
+        if self.velocity_ne_m_s is None or not any(self.velocity_ne_m_s):
+            return None
+        return np.array([*self.velocity_ne_m_s, 0.0])
 
     @property
     def arrival_heading_rad(self) -> float:
@@ -411,6 +430,7 @@ class _DockYaml:
     east_m: float = field(metadata=POSITION_M())
     depth_m: float = field(metadata=DEPTH_M())
     heading_deg: float = field(metadata=ANGLE_DEG())
+    velocity_m_s: _CurrentYaml | None = None  # {north, east}: a moving (towed) station
 
 
 @dataclass(frozen=True)
@@ -650,11 +670,13 @@ def load_scenario(name_or_path: str | Path, config_dir: Path | None = None) -> S
         heave_m_s=raw.start.heave_m_s,
         yaw_rate_rad_s=math.radians(raw.start.yaw_rate_deg_s),
     )
+    moving = raw.dock.velocity_m_s
     dock = DockPose(
         north_m=raw.dock.north_m,
         east_m=raw.dock.east_m,
         depth_m=raw.dock.depth_m,
         heading_rad=math.radians(raw.dock.heading_deg),
+        velocity_ne_m_s=(moving.north, moving.east) if moving is not None else None,
     )
     _check_outside(zones, start.position, "start", path)
     _check_outside(zones, dock.position, "dock", path)
@@ -662,6 +684,8 @@ def load_scenario(name_or_path: str | Path, config_dir: Path | None = None) -> S
     vehicle = _load_referenced(load_vehicle, raw.vehicle, "vehicle", path, config_dir)
     station = _load_referenced(load_station, raw.station, "station", path, config_dir)
     lim = raw.limits
+    if moving is not None:
+        _check_station_speed(math.hypot(moving.north, moving.east), vehicle, lim, path)
     return Scenario(
         name=raw.name,
         description=raw.description,
@@ -687,6 +711,21 @@ def load_scenario(name_or_path: str | Path, config_dir: Path | None = None) -> S
         source=path,
         online=load_online(raw.online, path),
     )
+
+
+def _check_station_speed(
+    speed: float, vehicle: VehicleParams, limits: _LimitsYaml, path: Path
+) -> None:
+    """A moving station must be slower than the surge speed the thrust bound can hold."""
+    fastest = vehicle.max_surge_m_s(limits.surge_thrust_n)
+    if speed >= fastest:
+        raise ConfigError(
+            path,
+            "dock.velocity_m_s",
+            f"the station's speed {format_number(speed)} m/s cannot be beaten: the surge bound "
+            f"{format_number(limits.surge_thrust_n)} N holds {format_number(fastest)} m/s at most "
+            "against drag",
+        )
 
 
 def _load_referenced[T](

@@ -103,6 +103,7 @@ class IdvdGenerator:
             problem.free_arrival_surge,
             len(problem.no_fly_zones),
             self._n_nodes(problem),
+            problem.moving_dock,
         )
 
     def nlp_for(self, problem: DockingProblem) -> IdvdNlp:
@@ -144,17 +145,19 @@ class IdvdGenerator:
             else (st.guess_tau_f_fraction, st.guess_end_jerk)
         )
         z0 = np.zeros(nlp.nz)
-        along = problem.dock_position[:2] - problem.start[:2]
         if problem.arrival_time_s is None:  # free time
-            v0 = np.hypot(problem.start[4], problem.start[5])
-            tau_scale = problem.straight_distance_m / max(v0, 0.5)
+            speed = max(float(np.hypot(problem.start[4], problem.start[5])), 0.5)
+            intercept = problem.intercept_time_s(speed) if problem.moving_dock else None
+            tau_scale = intercept if intercept is not None else problem.straight_distance_m / speed
             z0[0] = 1.0
+            along = problem.dock_position_at(tau_scale)[:2] - problem.start[:2]
         else:
             # where the fixed-time optima lie (S1, S2, S5 and S5's online plans): tau_f / tf
             # 0.19-0.24 and both scaled end jerks 59-68 along the start-dock direction (S1: 3 SQP
             # iterations from here, 8 from tau_f = tf and small jerks)
             tau_scale = float(problem.arrival_time_s)
             z0[0] = fraction
+            along = problem.dock_position_at(tau_scale)[:2] - problem.start[:2]
         if nlp.basis == "quintic-trig":
             if problem.free_time or not np.linalg.norm(along) > 0.0:
                 z0[1:7] = 0.01  # a small jerk, as the thesis's guesses (Table 5.1)

@@ -53,8 +53,11 @@ SolverName = Literal["sqp", "ipopt"]
 REPORT_QUADRATURE_NODES = 80  # Gauss-Legendre nodes of a result's reported cost
 
 
-def parameter_layout(n_zones: int, n_checks: int, n_nfz_points: int) -> ParameterLayout:
-    """The blocks of the NLP's parameter vector, in order."""
+def parameter_layout(
+    n_zones: int, n_checks: int, n_nfz_points: int, moving_dock: bool = False
+) -> ParameterLayout:
+    """The blocks of the NLP's parameter vector, in order (a moving station's velocity last)."""
+    moving: dict[str, int] = {"dock_velocity": 3} if moving_dock else {}
     return ParameterLayout.of(
         p0=3,
         v0=3,
@@ -71,8 +74,9 @@ def parameter_layout(n_zones: int, n_checks: int, n_nfz_points: int) -> Paramete
         jerk_scale=1,  # L of the scaled jerks (jerk_scale)
         zones=(n_zones, 4),  # (x, y, z, radius + margin) per zone
         bound_checks=n_checks,  # tau_bar of the bound check points
-        nfz_checks=(n_zones, n_nfz_points),
-    )  # tau_bar of each zone's check points
+        nfz_checks=(n_zones, n_nfz_points),  # tau_bar of each zone's check points
+        **moving,  # v of the station (its position at tf: pf + v tf)
+    )
 
 
 def bounded_quantities(at: Profile, limits: list[Any]) -> list[Any]:
@@ -103,6 +107,7 @@ class IdvdNlp:
         self.basis = settings.basis
         self.free_time = problem.free_time
         self.free_surge = problem.free_arrival_surge
+        self.moving_dock = problem.moving_dock
         self.n_zones = len(problem.no_fly_zones)
         self.ainv = np.linalg.inv(boundary_matrix(self.basis))
         self.names = ["tau_f"]
@@ -116,7 +121,9 @@ class IdvdNlp:
         self.nz = len(self.names)
         self.n_checks = settings.bound_check_points
         self.n_nfz_points = settings.nfz_points_per_zone
-        self.layout = parameter_layout(self.n_zones, self.n_checks, self.n_nfz_points)
+        self.layout = parameter_layout(
+            self.n_zones, self.n_checks, self.n_nfz_points, self.moving_dock
+        )
         self.np = self.layout.size
         self.nodes = NodeSet.make(np.linspace(0.0, 1.0, n_nodes), self.basis)
         self.dense = NodeSet.make(DENSE, self.basis)
@@ -449,6 +456,12 @@ class IdvdNlp:
             kappa = speed_factor_kappa(tau_f, tf)
         psi_f = p[par.index("psi_f")]
         uf = z[self.names.index("arrival_surge")] if self.free_surge else p[par.index("u_f")]
+        pf = p[par["pf"]]
+        if self.moving_dock:
+            # the intercept: the station at tf, arrived at with u_f relative to it
+            vd = p[par["dock_velocity"]]
+            pf = pf + vd * tf
+            uf = uf + (vd[0] * ops.cos(psi_f) + vd[1] * ops.sin(psi_f))
         cx, cy = p[par.index("current", 0)], p[par.index("current", 1)]
         vf = [uf * ops.cos(psi_f) + cx, uf * ops.sin(psi_f) + cy, 0.0]
         jerk0 = jerkf = [0.0, 0.0, 0.0]
@@ -459,7 +472,7 @@ class IdvdNlp:
             jerkf = [z[4] * js, z[5] * js, z[6] * js]
         bc = Boundary(
             p0=p[par["p0"]],
-            pf=p[par["pf"]],
+            pf=pf,
             v0=p[par["v0"]],
             vf=vf,
             a0=p[par["a0"]],
@@ -540,6 +553,7 @@ class IdvdNlp:
             ],
             bound_checks=checks.bound_tau,
             nfz_checks=checks.nfz_tau,
+            **({"dock_velocity": problem.dock_velocity} if self.moving_dock else {}),
         )
 
     def with_limits(

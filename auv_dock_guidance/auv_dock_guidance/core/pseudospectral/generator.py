@@ -582,7 +582,11 @@ class PseudospectralGenerator:
             iterations=iterations,
             n_decision_variables=nlp.n_z,
             sample=sample,
-            decision={"tf": tf, "arrival_surge": float(sol.x[4, -1])},
+            # the arrival surge relative to the station (u(tf) at rest)
+            decision={
+                "tf": tf,
+                "arrival_surge": float(sol.x[4, -1]) - problem.station_axis_speed(),
+            },
             warm_start=_Warm(self.method, structure, sol),
             diagnostics=diagnostics,
         )
@@ -625,15 +629,18 @@ def _straight_guess(problem: DockingProblem, structure: Structure) -> tuple[Traj
     x0 = problem.start
     distance = problem.straight_distance_m
     if problem.arrival_time_s is None:  # free time
-        tf = distance / max(float(np.hypot(x0[4], x0[5])), 0.5)
+        speed = max(float(np.hypot(x0[4], x0[5])), 0.5)
+        intercept = problem.intercept_time_s(speed) if problem.moving_dock else None
+        tf = intercept if intercept is not None else distance / speed
     else:
         tf = float(problem.arrival_time_s)
     uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else max(x0[4], 0.3)
     psi_f = problem.arrival_heading_rad
     psi_f = x0[3] + float(wrap_angle(psi_f - x0[3]))
-    xf = np.array([*problem.dock_position, psi_f, uf, 0.0, 0.0])
+    # the station where the guess meets it, u_f relative to it
+    xf = np.array([*problem.dock_position_at(tf), psi_f, uf + problem.station_axis_speed(), 0, 0])
     t0 = problem.start_thrust
-    tfin = problem.final_thrust(uf)
+    tfin = problem.final_thrust(uf, tf)
 
     def at(s: FloatArray) -> tuple[FloatArray, FloatArray]:
         s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)

@@ -44,8 +44,9 @@ THRUST_SCALE = np.array([10.0, 10.0, 10.0])
 RATE_SCALE = np.array([0.5, 0.5, 0.5])
 
 
-def parameter_layout(n_zones: int) -> ParameterLayout:
-    """The blocks of the NLP's parameter vector, in order."""
+def parameter_layout(n_zones: int, moving_dock: bool = False) -> ParameterLayout:
+    """The blocks of the NLP's parameter vector, in order (a moving station's velocity last)."""
+    moving: dict[str, int] = {"dock_velocity": 3} if moving_dock else {}
     return ParameterLayout.of(
         x0=7,
         thrust0=3,  # X0 and U0 (4-7)
@@ -57,8 +58,9 @@ def parameter_layout(n_zones: int) -> ParameterLayout:
         surge_thrust_max=1,  # T_u_max, the normaliser of (4-9)
         energy_weight=1,
         time_weight=1,
-        zones=(n_zones, 4),
-    )  # (x, y, z, radius + margin) per zone
+        zones=(n_zones, 4),  # (x, y, z, radius + margin) per zone
+        **moving,  # v of the station (its position at tf: pf + v tf)
+    )
 
 
 @dataclass(frozen=True)
@@ -73,6 +75,7 @@ class Structure:
     nfz_per_gap: int
     nfz_max_spacing: float
     smooth_eps: float
+    moving_dock: bool = False
 
     @classmethod
     def of(
@@ -87,6 +90,7 @@ class Structure:
             nfz_per_gap,
             nfz_max_spacing,
             smooth_eps,
+            problem.moving_dock,
         )
 
     @property
@@ -104,7 +108,7 @@ class Structure:
     @property
     def parameter_layout(self) -> ParameterLayout:
         """The layout of the parameter vector of this structure's NLPs (any grid)."""
-        return parameter_layout(self.n_zones)
+        return parameter_layout(self.n_zones, self.moving_dock)
 
 
 def dynamics(structure: Structure, x: Any, u: Any, current: Current) -> Any:
@@ -164,9 +168,16 @@ class PsNlp:
         bc = [(x0[:7] - p[par["x0"]]) / sx[:7]]
         if structure.ten_state:
             bc.append((x0[7:10] - p[par["thrust0"]]) / sx[7:10])
-        bc.append((xl[:4] - ca.vertcat(p[par["pf"]], p[par["psi_f"]])) / sx[:4])
+        pf, psi_f = p[par["pf"]], p[par.index("psi_f")]
+        surge_f = p[par.index("u_f")]
+        if structure.moving_dock:
+            # the intercept: the station at tf, arrived at with u_f relative to it
+            vd = p[par["dock_velocity"]]
+            pf = pf + vd * tf
+            surge_f = surge_f + vd[0] * ca.cos(psi_f) + vd[1] * ca.sin(psi_f)
+        bc.append((xl[:4] - ca.vertcat(pf, psi_f)) / sx[:4])
         if not structure.free_surge:
-            bc.append((xl[4] - p[par.index("u_f")]) / sx[4])
+            bc.append((xl[4] - surge_f) / sx[4])
         bc.append(xl[5:7] / sx[5:7])
         if structure.ten_state:
             # (4-8): the arrival thrust holds u(tf) against drag, no heave force or yaw moment
@@ -278,6 +289,7 @@ class PsNlp:
                 [zone.north_m, zone.east_m, zone.depth_m, zone.radius_m + nfz_margin_m]
                 for zone in problem.no_fly_zones
             ],
+            **({"dock_velocity": problem.dock_velocity} if self.structure.moving_dock else {}),
         )
 
     def bounds(
@@ -301,8 +313,8 @@ class PsNlp:
             ul[:], uu[:] = -vmax[:, None], vmax[:, None]
         else:
             ul[:], uu[:] = -tmax[:, None], tmax[:, None]
-        if self.structure.free_surge:
-            xl[4, -1], xu[4, -1] = surge_range
+        if self.structure.free_surge:  # relative to a moving station (v . a is constant)
+            xl[4, -1], xu[4, -1] = np.asarray(surge_range) + problem.station_axis_speed()
         lo: list[FloatArray | list[float]] = [
             (xl / sx[:, None]).ravel(order="F"),
             (ul / su[:, None]).ravel(order="F"),
