@@ -1,9 +1,11 @@
 """Figures of a recorded online run (thesis Figs 5.30-5.37): every received plan and the flown path
-in 3D with the no-fly spheres, heading and yaw rate, surge and heave velocities, planned and
-commanded thrusts. Input is a :class:`auv_dock_sim.recording.RecordedRun` (NED / FRD, seconds)."""
+in 3D with the no-fly spheres (and a moving station's track), heading and yaw rate, surge and
+heave velocities, planned and commanded thrusts. Input is a
+:class:`auv_dock_sim.recording.RecordedRun` (NED / FRD, seconds)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -11,6 +13,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
 
 from auv_dock_guidance.plots import _sphere, ned_axes  # noqa: E402
 
@@ -83,12 +86,19 @@ def _series(
     return path
 
 
-def _paths_3d(run: RecordedRun, path: Path) -> Path:
+def _paths_3d(run: RecordedRun, path: Path, station: StationTrack | None) -> Path:
     fig = plt.figure(figsize=(10, 8), constrained_layout=True)
     ax = fig.add_subplot(projection="3d")
     for k, plan in enumerate(run.plans):
         x = plan.states
         ax.plot(x[:, 0], x[:, 1], x[:, 2], label=_plan_label(run, k))
+    if station is not None and len(run.flown_t):
+        # a moving station: its true track over the mission, and where each plan meets it
+        t = np.array([run.flown_t[0], run.flown_t[-1]]) - station.t0_s
+        track = station.start[None, :] + t[:, None] * station.velocity[None, :]
+        ax.plot(*track.T, color="tab:red", linewidth=2.0, label="station track (true)")
+        ends = np.array([plan.states[-1, :3] for plan in run.plans]).reshape(-1, 3)
+        ax.scatter(*ends.T, color="tab:red", marker="x", s=30, label="planned intercepts")
     if len(run.flown_states):
         x = run.flown_states
         ax.plot(
@@ -116,16 +126,27 @@ def _paths_3d(run: RecordedRun, path: Path) -> Path:
     return path
 
 
-def plot_run(run: RecordedRun, out_dir: Path) -> list[Path]:
+@dataclass(frozen=True)
+class StationTrack:
+    """A moving station's true track: at ``start`` (3,) (m, NED) at ROS time ``t0_s``, moving at
+    ``velocity`` (3,) (m/s)."""
+
+    start: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    t0_s: float = 0.0
+
+
+def plot_run(run: RecordedRun, out_dir: Path, station: StationTrack | None = None) -> list[Path]:
     """Write :data:`FIGURES` of ``run`` into ``out_dir`` (created); returns their paths.
-    Plans are solid lines (one colour each); the flown path and the commanded thrusts dashed."""
+    Plans are solid lines (one colour each); the flown path and the commanded thrusts dashed;
+    a moving ``station``'s track and each plan's intercept of it in red."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = _time_origin(run)
     deg = float(np.degrees(1.0))
     names = iter(FIGURES)
     return [
-        _paths_3d(run, out_dir / next(names)),
+        _paths_3d(run, out_dir / next(names), station),
         _series(
             run,
             out_dir / next(names),

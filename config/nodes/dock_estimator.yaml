@@ -21,6 +21,10 @@ dock_estimator:
     bearing_sigma_deg: 0.5          # range_bearing: 1-sigma of azimuth and of elevation (deg)
     min_sigma_m: 0.02               # floor of each axis's fix standard deviation (m)
     process_noise_m2_s: 0.0         # random-walk process noise of the station position (m^2/s per axis; 0 = static station)
+    motion_model: static            # static (position + random walk) | constant_velocity (a towed station: position and
+                                    #   horizontal velocity, p += v dt; core/estimation.py docstring)
+    acceleration_noise_m2_s3: 1.0e-4  # constant_velocity: white-noise acceleration PSD per horizontal axis (m^2/s^3)
+    velocity_prior_sigma_m_s: 1.0   # constant_velocity: 1-sigma per horizontal axis of the zero velocity a lock starts from (m/s)
     gate_probability: 0.999         # outlier gate: chi-square quantile (3 DoF) of the innovation's squared Mahalanobis distance
     max_fix_age_s: 5.0              # a fix older than this when processed is stale (s)
     max_navigation_lag_s: 1.0       # the navigation pose used must be this close to the fix's stamp (s)

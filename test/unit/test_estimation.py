@@ -559,3 +559,281 @@ def test_navigation_history_interpolates_the_pose_at_a_late_fixs_ping_time() -> 
     assert history.at(9.0).stamp_s == pytest.approx(2.95)  # after: the newest, own stamp
     with pytest.raises(ValueError, match="not after"):
         history.append(NavigationPose(2.95, np.zeros(3), np.zeros(3)))
+
+
+# -- constant-velocity (moving station) model ------------------------------------------------------
+
+TOWED_START = np.array([170.0, 80.0, 11.0])
+TOWED_VELOCITY = np.array([0.4, -0.2, 0.0])  # m/s: a station towed behind a ship
+TOWED_VEHICLE = _nav(0.0, position=(150.0, 70.0, 8.0), attitude=(0.0, 0.0, 0.3))
+RANGE_SIGMA_FRACTION, BEARING_SIGMA_DEG = 0.001, 0.5
+
+
+def _towed_settings(**kw) -> EstimatorSettings:
+    """Constant velocity (unless ``motion_model`` is given) and range + bearing fixes with the
+    noise of :func:`_range_bearing_fix` (no floor)."""
+    kw.setdefault("motion_model", "constant_velocity")
+    return EstimatorSettings(
+        noise_model="range_bearing",
+        range_sigma_fraction=RANGE_SIGMA_FRACTION,
+        bearing_sigma_deg=BEARING_SIGMA_DEG,
+        min_sigma_m=1e-6,
+        **kw,
+    )
+
+
+def _range_bearing_fix(rng: np.random.Generator, t: float, target: np.ndarray) -> UsblMeasurement:
+    """A fix of ``target`` from the fixed vehicle pose with Gaussian range and bearing noise."""
+    rho, az, el = position_to_fix(TOWED_VEHICLE.position, TOWED_VEHICLE.attitude, target)
+    bearing = math.radians(BEARING_SIGMA_DEG)
+    return UsblMeasurement(
+        t,
+        rho * (1.0 + RANGE_SIGMA_FRACTION * rng.normal()),
+        az + bearing * rng.normal(),
+        el + bearing * rng.normal(),
+    )
+
+
+def _at(t: float) -> NavigationPose:
+    return NavigationPose(t, TOWED_VEHICLE.position, TOWED_VEHICLE.attitude)
+
+
+def test_constant_velocity_tracks_a_towed_station_the_static_model_lags() -> None:
+    """60 fixes at 1 Hz of a station at (0.4, -0.2) m/s: the constant-velocity filter's velocity
+    converges (within 3 sigma and 5 cm/s) and its position follows the station and predicts it
+    ahead; the static filter on the same fixes stays behind, its error growing with v t."""
+    rng = np.random.default_rng(31)
+    cv = DockEstimator(_towed_settings())
+    static = DockEstimator(_towed_settings(motion_model="static"))
+    assert cv.velocity is None and cv.position_at(0.0) is None and cv.covariance_at(0.0) is None
+    cv_errors, static_errors = [], []
+    for k in range(61):
+        t = float(k)
+        truth = TOWED_START + TOWED_VELOCITY * t
+        fix = _range_bearing_fix(rng, t, truth)
+        cv.update(fix, _at(t), t)
+        static.update(fix, _at(t), t)
+        cv_errors.append(np.linalg.norm(cv.position_at(t) - truth))
+        static_errors.append(np.linalg.norm(static.position_at(t) - truth))
+    assert cv.stats.accepted == 61 and cv.stamp_s == 60.0
+    # the velocity: [v_n, v_e, 0], within 3 sigma of its own covariance and a few cm/s
+    v, v_cov = cv.velocity, cv.velocity_covariance
+    assert v.shape == (3,) and v_cov.shape == (3, 3) and v[2] == 0.0
+    assert np.all(v_cov[2] == 0.0) and np.all(v_cov[:, 2] == 0.0)
+    sd = np.sqrt(np.diag(v_cov)[:2])
+    assert np.all(np.abs(v - TOWED_VELOCITY)[:2] < 3.0 * sd), (v, sd)
+    assert np.all(np.abs(v - TOWED_VELOCITY) < 0.05), v
+    # the position follows the station (after the first few fixes), and 10 s ahead of the last
+    # fix the prediction is within 3 sigma of the predicted covariance, which has grown
+    assert max(cv_errors[10:]) < 0.6, cv_errors
+    ahead = cv.position_at(70.0) - (TOWED_START + TOWED_VELOCITY * 70.0)
+    cov_ahead = cv.covariance_at(70.0)
+    assert float(ahead @ np.linalg.solve(cov_ahead, ahead)) < 14.2  # chi-square 3 DoF, 0.997
+    grown = np.diag(cov_ahead) - np.diag(cv.covariance)
+    assert np.all(grown[:2] > 0.0) and grown[2] == 0.0  # the depth is constant
+    np.testing.assert_array_equal(cv.position_at(60.0), cv.position)  # at stamp_s: itself
+    np.testing.assert_array_equal(cv.covariance_at(60.0), cv.covariance)
+    np.testing.assert_array_equal(cv.position_at(50.0), cv.position)  # not back in time
+    # the static model lags: its error grows about with |v| t, to over 20 m at 60 s
+    assert static.velocity is None and static.velocity_covariance is None
+    np.testing.assert_array_equal(static.position_at(70.0), static.position)
+    assert static_errors[60] > 20.0 and static_errors[60] > 50.0 * cv_errors[60]
+    assert static_errors[20] < static_errors[40] < static_errors[60]
+
+
+def test_constant_velocity_estimation_error_is_consistent_with_its_covariance() -> None:
+    """NEES over 50 seeded runs of a station that moves as the model says (its velocity a random
+    walk of the filter's acceleration noise): the position (3 DoF) and horizontal velocity
+    (2 DoF) errors normalised by their covariances sum to the state dimension 5 on average. A
+    station at exactly constant velocity gives about 3 (the acceleration noise is then
+    conservative), ten times the acceleration noise in the truth about 20."""
+    settings = _towed_settings()
+    a, dt = settings.acceleration_noise_m2_s3, 1.0
+    q_axis = a * np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]])
+    nees_position, nees_velocity = [], []
+    for seed in range(50):
+        rng = np.random.default_rng([seed, 23])
+        est = DockEstimator(settings)
+        position, velocity = TOWED_START.copy(), TOWED_VELOCITY[:2].copy()
+        truth = {}
+        for k in range(61):
+            t = k * dt
+            if k:
+                for axis in range(2):
+                    w = rng.multivariate_normal(np.zeros(2), q_axis)
+                    position[axis] += velocity[axis] * dt + w[0]
+                    velocity[axis] += w[1]
+            truth[t] = (position.copy(), velocity.copy())
+            est.update(_range_bearing_fix(rng, t, position), _at(t), t)
+        true_position, true_velocity = truth[est.stamp_s]
+        e_p = est.position - true_position
+        e_v = est.velocity[:2] - true_velocity
+        nees_position.append(float(e_p @ np.linalg.solve(est.covariance, e_p)))
+        nees_velocity.append(float(e_v @ np.linalg.solve(est.velocity_covariance[:2, :2], e_v)))
+    total = np.mean(nees_position) + np.mean(nees_velocity)
+    assert 0.7 * 5 <= total <= 1.4 * 5, (np.mean(nees_position), np.mean(nees_velocity))
+    assert 0.6 * 2 <= np.mean(nees_velocity) <= 1.5 * 2
+
+
+def test_constant_velocity_gate_rejects_an_outlier_off_the_track() -> None:
+    rng = np.random.default_rng(32)
+    est = DockEstimator(_towed_settings())
+    for k in range(30):
+        t = float(k)
+        fix = _range_bearing_fix(rng, t, TOWED_START + TOWED_VELOCITY * t)
+        assert est.update(fix, _at(t), t).accepted
+    before = (est.position, est.covariance, est.velocity, est.velocity_covariance, est.stamp_s)
+    t = 30.0
+    off_track = TOWED_START + TOWED_VELOCITY * t + np.array([-12.0, 25.0, 0.0])
+    upd = est.update(_range_bearing_fix(rng, t, off_track), _at(t), t)
+    assert not upd.accepted and upd.category == GATE and "outlier" in upd.reason, upd.reason
+    assert upd.mahalanobis2 > est.gate
+    for was, now in zip(
+        before, (est.position, est.covariance, est.velocity, est.velocity_covariance, est.stamp_s)
+    ):
+        np.testing.assert_array_equal(now, was)
+    # the next fix on the track is taken (the outlier started no relock)
+    t = 31.0
+    upd = est.update(_range_bearing_fix(rng, t, TOWED_START + TOWED_VELOCITY * t), _at(t), t)
+    assert upd.accepted and upd.category == ACCEPTED, upd.reason
+    assert est.stats.rejected_gate == 1 and est.stats.relocks == 0 and est.candidates == 0
+
+
+def test_constant_velocity_lock_prior_and_closed_form_prediction() -> None:
+    """A lock on one fix: position z +- R, velocity 0 +- velocity_prior_sigma_m_s; predicted
+    T later the position covariance is R + (sigma_v^2 T^2 + a T^3/3) on the horizontal axes
+    + q T on all three. Predictions compose: over 3 s then 2 s equals over 5 s, which holds
+    only with the white-noise-acceleration model's cross terms a dt^2/2."""
+    settings = _towed_settings(
+        process_noise_m2_s=0.002, acceleration_noise_m2_s3=0.01, velocity_prior_sigma_m_s=0.5
+    )
+    est = DockEstimator(settings)
+    upd = est.update(
+        _range_bearing_fix(np.random.default_rng(34), 10.0, TOWED_START), _at(10.0), 10.0
+    )
+    assert upd.accepted and upd.reason == "accepted (first fix)"
+    np.testing.assert_array_equal(est.position, upd.measured_position)
+    np.testing.assert_array_equal(est.covariance, upd.measurement_covariance)
+    np.testing.assert_array_equal(est.velocity, np.zeros(3))
+    np.testing.assert_array_equal(est.velocity_covariance, np.diag([0.25, 0.25, 0.0]))
+    horizontal = 0.25 * 4.0**2 + 0.01 * 4.0**3 / 3.0
+    np.testing.assert_allclose(
+        est.covariance_at(14.0),
+        upd.measurement_covariance
+        + np.diag([horizontal, horizontal, 0.0])
+        + 0.002 * 4.0 * np.eye(3),
+        rtol=1e-12,
+    )
+    np.testing.assert_array_equal(est.position_at(14.0), est.position)  # velocity 0
+    motion = est._motion  # the 5-state prediction itself (the public API predicts one step)
+    x = np.array([1.0, 2.0, 3.0, 0.4, -0.2])
+    a = np.random.default_rng(35).normal(size=(5, 5))
+    p = a @ a.T
+    twice = motion.predict(*motion.predict(x, p, 3.0), 2.0)
+    once = motion.predict(x, p, 5.0)
+    np.testing.assert_allclose(twice[0], once[0], rtol=1e-12)
+    np.testing.assert_allclose(twice[1], once[1], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(once[0], [3.0, 1.0, 3.0, 0.4, -0.2], rtol=1e-12)
+
+
+def _reference_static_run(fixes: list[tuple[float, np.ndarray, np.ndarray]], q: float) -> list:
+    """The static filter written out as before the motion models (random walk, Joseph form)."""
+    x, p, t, out = fixes[0][1], fixes[0][2], fixes[0][0], []
+    out.append((x, p))
+    for stamp, z, r in fixes[1:]:
+        p = p + np.eye(3) * q * (stamp - t)
+        innovation = z - x
+        s_mat = p + r
+        gain = np.linalg.solve(s_mat, p).T
+        ikh = np.eye(3) - gain
+        x, p, t = x + gain @ innovation, ikh @ p @ ikh.T + gain @ r @ gain.T, stamp
+        out.append((x, p))
+    return out
+
+
+def test_static_model_is_bit_identical_to_the_default_and_to_the_random_walk_filter() -> None:
+    """``motion_model: static`` is the default, and its numbers are the random-walk filter's to
+    the bit: positions, covariances, predictions, reasons (lock, gate, relock) and counters."""
+    assert EstimatorSettings().motion_model == "static"
+    common = {  # range + bearing: full covariances, where the arithmetic shows
+        "noise_model": "range_bearing",
+        "range_sigma_fraction": RANGE_SIGMA_FRACTION,
+        "bearing_sigma_deg": BEARING_SIGMA_DEG,
+        "process_noise_m2_s": 0.01,
+        "lock_fixes": 2,
+    }
+    runs = []
+    for settings in (
+        EstimatorSettings(**common),
+        EstimatorSettings(motion_model="static", **common),
+    ):
+        rng, est, run = np.random.default_rng(33), DockEstimator(settings), []
+        for k in range(40):
+            t = 2.0 * k
+            target = TOWED_START + ([8.0, -5.0, 0.5] if 15 <= k < 19 else 0.0)  # off and back
+            upd = est.update(_range_bearing_fix(rng, t, target), _at(t), t)
+            run.append(
+                (
+                    upd.reason,
+                    upd.category,
+                    upd.measured_position,
+                    upd.measurement_covariance,
+                    est.position,
+                    est.covariance,
+                    est.position_at(t + 3.0),
+                    est.covariance_at(t + 3.0),
+                )
+            )
+        assert est.velocity is None and est.velocity_covariance is None
+        runs.append((run, est.stats))
+    (default, default_stats), (explicit, explicit_stats) = runs
+    assert default_stats == explicit_stats and default_stats.relocks == 2
+    for a, b in zip(default, explicit, strict=True):
+        assert a[:2] == b[:2]
+        for u, v in zip(a[2:], b[2:]):
+            if u is None:
+                assert v is None
+            else:
+                np.testing.assert_array_equal(u, v)  # NaN == NaN here, else bit for bit
+    # every accepted update after the last relock equals the written-out filter started at it
+    start = next(i for i, a in enumerate(default) if "relock 2" in a[0])
+    tail = [(2.0 * i, a[2], a[3]) for i, a in enumerate(default) if i > start]
+    assert all(a[1] == ACCEPTED for a in default[start + 1 :])
+    reference = _reference_static_run(
+        [(2.0 * start, default[start][4], default[start][5]), *tail], 0.01
+    )
+    for (x, p), a in zip(reference[1:], default[start + 1 :], strict=True):
+        np.testing.assert_array_equal(x, a[4])
+        np.testing.assert_array_equal(p, a[5])
+
+
+def test_motion_model_settings_are_validated(tmp_path) -> None:
+    """A negative acceleration noise, a zero velocity prior and an unknown model are
+    ConfigErrors naming the file's key; the shipped file loads with the defaults."""
+    from auv_dock_guidance.core.config import ConfigError, default_config_dir, load_node_settings
+
+    shipped = (default_config_dir() / "nodes" / "dock_estimator.yaml").read_text()
+    section = "dock_estimator.ros__parameters"
+    for old, new, message in (
+        ("acceleration_noise_m2_s3: 1.0e-4", "acceleration_noise_m2_s3: -1.0e-4", "must be >= 0"),
+        ("velocity_prior_sigma_m_s: 1.0", "velocity_prior_sigma_m_s: 0.0", "must be > 0"),
+        (
+            "motion_model: static",
+            "motion_model: towed",
+            "expected one of static, constant_velocity",
+        ),
+    ):
+        assert old in shipped
+        path = tmp_path / "dock_estimator.yaml"
+        path.write_text(shipped.replace(old, new))
+        key = new.split(":")[0]
+        with pytest.raises(ConfigError, match=rf"{section}\.{key}: {message}"):
+            load_node_settings(path, section, (EstimatorSettings,), partial=True)
+    (loaded,) = load_node_settings(
+        default_config_dir() / "nodes" / "dock_estimator.yaml",
+        section,
+        (EstimatorSettings,),
+        partial=True,
+    )
+    assert loaded.motion_model == "static" and loaded.acceleration_noise_m2_s3 == 1.0e-4
+    assert loaded.velocity_prior_sigma_m_s == 1.0

@@ -177,7 +177,7 @@ def intercept_report(problem: DockingProblem, result: TrajectoryResult) -> dict[
     return {
         "station_velocity_m_s": problem.dock_velocity[:2].tolist(),
         "intercept_position_m": problem.dock_position_at(result.tf).tolist(),
-        "arrival_surge_relative_m_s": float(result.x[-1, 4]) - problem.station_axis_speed(),
+        "arrival_surge_relative_m_s": float(result.x[-1, 4]) - problem.arrival_surge_offset(),
     }
 
 

@@ -30,12 +30,32 @@ only by the range error, wide across it by rho sigma_bearing, and independent of
 origin is. The covariance the filter uses for a fix is the one :meth:`DockEstimator.update` returns
 and the one the node publishes the fused result of.
 
-Filter. The DS is static or drifts slowly: state p_DS with a random-walk process noise q (m^2/s per
-axis, 0 = static station), a linear Kalman filter with the fix position as a direct measurement
-(equivalently an information filter of successive fixes), Joseph-form covariance update. Gating:
-the innovation's squared Mahalanobis distance against the chi-square quantile of 3 degrees of
-freedom (``gate_probability``). Rejected inputs leave the estimate untouched and come back with a
-reason and a category (:data:`REJECTION_CATEGORIES`, counted in :class:`EstimatorStats`):
+Filter. A linear Kalman filter with the fix position as a direct measurement, H = [I3 0], and a
+Joseph-form covariance update, over one of two motion models (``motion_model``):
+
+* ``static`` (the default): the DS is static or drifts slowly. State x = p_DS (3), transition
+  x <- x, process noise a random walk of q = ``process_noise_m2_s`` (m^2/s per axis, 0 = static
+  station): P <- P + q dt I3. With q = 0 the filter is an information filter of successive fixes
+  (their information-weighted mean).
+* ``constant_velocity``: a station towed behind a ship, at a (nearly) constant horizontal
+  velocity. State x = [p_n, p_e, p_d, v_n, v_e] (5; the depth stays constant, no vertical
+  velocity), transition p <- p + v dt, F(dt) = [[I3, dt E], [0, I2]] with E = [[1, 0], [0, 1],
+  [0, 0]]. Process noise: the discrete white-noise-acceleration model of power spectral density
+  a = ``acceleration_noise_m2_s3`` (m^2/s^3) on each horizontal axis, a [[dt^3/3, dt^2/2],
+  [dt^2/2, dt]] on (p_i, v_i) for i = n, e, plus the random walk q dt on the three position
+  axes; P <- F P F^T + Q(dt). A filter starts (on the first fix of a lock or a relock, or on the
+  prior) with the velocity 0 +- ``velocity_prior_sigma_m_s`` per horizontal axis, uncorrelated
+  with the position; the fixes after it give it a velocity.
+
+:attr:`DockEstimator.position` and :attr:`~DockEstimator.covariance` are the estimate at the last
+accepted fix (:attr:`~DockEstimator.stamp_s`); :meth:`~DockEstimator.position_at` and
+:meth:`~DockEstimator.covariance_at` predict them to a later time (for the constant-velocity
+model with the velocity's uncertainty and the acceleration noise), and
+:attr:`~DockEstimator.velocity` is the velocity estimate (None for the static model). Gating,
+for both models: the squared Mahalanobis distance of the 3-DoF position innovation against the
+chi-square quantile of 3 degrees of freedom at ``gate_probability``. Rejected inputs leave the
+estimate untouched and come back with a reason and a category (:data:`REJECTION_CATEGORIES`,
+counted in :class:`EstimatorStats`):
 
 * ``plausibility``, applied to every fix, the first included: non-finite values; a slant range
   outside [``min_range_m``, ``max_range_m``]; an azimuth outside [-pi, pi] or an elevation outside
@@ -54,21 +74,23 @@ reason and a category (:data:`REJECTION_CATEGORIES`, counted in :class:`Estimato
 * ``gate``: the chi-square outlier gate.
 
 Lock and re-lock (beyond the thesis, which initialises on its first fix and never rejects one). A
-set of fixes is *mutually consistent* when a fresh filter run over them (in stamp order, random
-walk between their stamps) has a sum of squared normalised innovations within the chi-square
-quantile of 3 (n - 1) degrees of freedom at ``gate_probability`` (for a static station this sum
-is the weighted least-squares residual of the n fixes about their fused position). The run of
-candidate fixes is kept mutually consistent by dropping its oldest members when a new one does
-not fit. Without an estimate (no prior), the filter initialises on ``lock_fixes`` mutually
-consistent plausible fixes (the fixes before are *held*); the default 1 initialises on the
-first plausible fix, as the thesis does, because S5 has a fix only every 40 s (three per
-mission) and a delayed first estimate would delay the first plan. Once the filter runs, a
-plausible but wrong first fix (or prior) would make the gate reject every good fix after it, so
-``relock_after`` (default 3; 0 = never) consecutive gate-rejected fixes that are mutually
-consistent re-initialise the filter on them (counted as a relock and said in the update's
-reason). A fix the gate accepts ends the run; fixes rejected for other reasons neither extend nor
-end it. Random outliers are not consistent with each other and never re-lock the filter; a
-persistent, self-consistent offset does (the station moved, or the first lock was wrong).
+set of fixes is *mutually consistent* when a fresh filter run over them (in stamp order, predicted
+by the motion model between their stamps, from the velocity prior for ``constant_velocity``) has a
+sum of squared normalised innovations within the chi-square quantile of 3 (n - 1) degrees of
+freedom at ``gate_probability`` (for a static station this sum is the weighted least-squares
+residual of the n fixes about their fused position; under ``constant_velocity`` the velocity prior
+makes the fresh filter proper from its first fix, so the same quantile applies). The run of
+candidate fixes is kept mutually consistent by dropping its oldest members when a new one does not
+fit. Without an estimate (no prior), the filter initialises on ``lock_fixes`` mutually consistent
+plausible fixes (the fixes before are *held*); the default 1 initialises on the first plausible
+fix, as the thesis does, because S5 has a fix only every 40 s (three per mission) and a delayed
+first estimate would delay the first plan. Once the filter runs, a plausible but wrong first fix
+(or prior) would make the gate reject every good fix after it, so ``relock_after`` (default 3; 0 =
+never) consecutive gate-rejected fixes that are mutually consistent re-initialise the filter on
+them (counted as a relock and said in the update's reason). A fix the gate accepts ends the run;
+fixes rejected for other reasons neither extend nor end it. Random outliers are not consistent with
+each other and never re-lock the filter; a persistent, self-consistent offset does (the station
+moved, or the first lock was wrong).
 """
 
 from __future__ import annotations
@@ -91,11 +113,13 @@ from .config import (
     DISTANCE_M,
     DURATION_S,
     NOISE_COEFFICIENT_1_M2,
+    SPEED_M_S,
     THESIS_NOISE_COEFFICIENT,
 )
 from .frames import rotation_body_to_ned
 
 NoiseModel = Literal["thesis", "range_bearing"]
+MotionModel = Literal["static", "constant_velocity"]
 
 __all__ = [
     "ACCEPTED",
@@ -337,6 +361,12 @@ class EstimatorSettings:
     bearing_sigma_deg: float = field(default=0.5, metadata=ANGLE_DEG("positive", max=90.0))
     min_sigma_m: float = field(default=0.02, metadata=DISTANCE_M("positive"))
     process_noise_m2_s: float = field(default=0.0, metadata=DIFFUSION_M2_S())
+    # the station's motion (module docstring): static (+ random walk) or constant velocity
+    motion_model: MotionModel = "static"
+    acceleration_noise_m2_s3: float = field(  # 100: a velocity walk of 10 m/s per sqrt(s)
+        default=1.0e-4, metadata={"min": 0.0, "max": 100.0, "unit": "m^2/s^3"}
+    )
+    velocity_prior_sigma_m_s: float = field(default=1.0, metadata=SPEED_M_S("positive"))
     gate_probability: float = field(default=0.999, metadata={"gt": 0.0, "lt": 1.0})
     max_fix_age_s: float = field(default=5.0, metadata=DURATION_S("positive"))
     max_navigation_lag_s: float = field(default=1.0, metadata=DURATION_S("positive"))
@@ -422,26 +452,69 @@ class _Candidate(NamedTuple):
 
 
 def _kalman_step(x: Array, p: Array, z: Array, r: Array) -> tuple[Array, Array, float]:
-    """One update with a direct position measurement z of covariance r: (x+, P+ in Joseph form,
-    squared Mahalanobis distance of the innovation)."""
-    innovation = z - x
-    s_mat = p + r
+    """One update of the state x (n,) with a direct position measurement z (3,) of covariance r,
+    H = [I3 0]: (x+, P+ in Joseph form, squared Mahalanobis distance of the innovation)."""
+    innovation = z - x[:3]
+    s_mat = p[:3, :3] + r
     d2 = float(innovation @ np.linalg.solve(s_mat, innovation))
-    gain = np.linalg.solve(s_mat, p).T  # P S^-1 (P, S symmetric)
-    ikh = np.eye(3) - gain
+    gain = np.linalg.solve(s_mat, p[:3]).T  # P H^T S^-1 (P, S symmetric), (n, 3)
+    ikh = np.eye(x.shape[0])
+    ikh[:, :3] -= gain  # I - K H
     return x + gain @ innovation, ikh @ p @ ikh.T + gain @ r @ gain.T, d2
 
 
-def _fuse(run: list[_Candidate], process_noise_m2_s: float) -> tuple[Array, Array, float, float]:
-    """A fresh filter over ``run`` in stamp order: (position, covariance, last stamp, sum of the
+class _Motion:
+    """The motion model of ``settings.motion_model`` (module docstring), its matrices built once:
+    the state dimension (3 static, 5 constant velocity), the start of a filter on a fix and the
+    prediction over dt."""
+
+    def __init__(self, settings: EstimatorSettings) -> None:
+        self.moving = settings.motion_model == "constant_velocity"
+        n = 5 if self.moving else 3
+        self.dim = n
+        self._walk = np.zeros((n, n))  # random walk q I3 on the position
+        self._walk[:3, :3] = np.eye(3) * settings.process_noise_m2_s
+        shift = np.zeros((n, n))  # A: d(p_n, p_e)/dt = (v_n, v_e); F(dt) = I + dt A (A^2 = 0)
+        if self.moving:
+            shift[0, 3] = shift[1, 4] = 1.0
+        self._shift = shift
+        a = settings.acceleration_noise_m2_s3  # Q = a (dt^3/3 A A^T + dt^2/2 (A + A^T) + dt A^T A)
+        self._q3, self._q2, self._q1 = (
+            a * shift @ shift.T,
+            a * (shift + shift.T),
+            a * shift.T @ shift,
+        )
+        self._velocity_prior = np.eye(2) * settings.velocity_prior_sigma_m_s**2
+
+    def start(self, position: Array, covariance: Array) -> tuple[Array, Array]:
+        """The state and covariance of a filter started on a position (a fix, the prior) of
+        covariance (3, 3): velocity 0 +- ``velocity_prior_sigma_m_s`` (constant velocity)."""
+        if not self.moving:
+            return position, covariance
+        x, p = np.zeros(5), np.zeros((5, 5))
+        x[:3], p[:3, :3], p[3:, 3:] = position, covariance, self._velocity_prior
+        return x, p
+
+    def predict(self, x: Array, p: Array, dt: float) -> tuple[Array, Array]:
+        """(x, P) predicted over ``dt`` >= 0 s: x <- F x, P <- F P F^T + Q(dt)."""
+        walk = self._walk * dt
+        if not self.moving:  # F = I: the random walk alone, as the static filter always did
+            return x, p + walk
+        f = np.eye(5) + dt * self._shift
+        q = walk + dt**3 / 3.0 * self._q3 + dt**2 / 2.0 * self._q2 + dt * self._q1
+        return f @ x, f @ p @ f.T + q
+
+
+def _fuse(run: list[_Candidate], motion: _Motion) -> tuple[Array, Array, float, float]:
+    """A fresh filter over ``run`` in stamp order: (state, covariance, last stamp, sum of the
     squared normalised innovations, chi-square with 3 (n - 1) DoF if they are consistent)."""
     ordered = sorted(run, key=lambda c: c.stamp_s)
-    x, p, t = ordered[0].position, ordered[0].covariance, ordered[0].stamp_s
+    x, p = motion.start(ordered[0].position, ordered[0].covariance)
+    t = ordered[0].stamp_s
     nis = 0.0
     for c in ordered[1:]:
-        x, p, d2 = _kalman_step(
-            x, p + np.eye(3) * process_noise_m2_s * (c.stamp_s - t), c.position, c.covariance
-        )
+        x, p = motion.predict(x, p, c.stamp_s - t)
+        x, p, d2 = _kalman_step(x, p, c.position, c.covariance)
         nis += d2
         t = c.stamp_s
     return x, p, t, nis
@@ -452,7 +525,8 @@ class DockEstimator:
 
     Parameters
     ----------
-    settings : noise model, process noise, gate, rejection windows, lock and relock.
+    settings : noise model, motion model, process noise, gate, rejection windows, lock and
+        relock.
     prior_position : (3,) a prior DS position in {n} (m), e.g. the mission plan's; used with
         ``settings.prior_sigma_m`` (> 0) per axis. Without a prior (or with prior_sigma_m = 0) the
         lock on ``lock_fixes`` plausible fixes initialises the estimate.
@@ -471,13 +545,14 @@ class DockEstimator:
         if settings.relock_after == 1:
             raise ValueError("relock_after must be 0 (never) or >= 2: one fix tests no consensus")
         self.settings = settings
+        self._motion = _Motion(settings)
         self._gate = float(chi2.ppf(settings.gate_probability, df=3))
         # threshold of a run of n candidates at index n - 1 (3 (n - 1) DoF; one fix always fits)
         self._consistency = [math.inf] + [
             float(chi2.ppf(settings.gate_probability, df=3 * k))
             for k in range(1, max(settings.lock_fixes, settings.relock_after))
         ]
-        self._x: Array | None = None
+        self._x: Array | None = None  # state (3,) or (5,) (module docstring)
         self._p: Array | None = None
         self._t: float | None = None  # time of the estimate (last accepted fix)
         self._run: list[_Candidate] = []  # mutually consistent lock / relock candidates
@@ -487,8 +562,9 @@ class DockEstimator:
             prior = np.asarray(prior_position, dtype=float).reshape(3)
             if not np.all(np.isfinite(prior)):
                 raise ValueError(f"non-finite prior position {prior_position!r}")
-            self._x = prior.copy()
-            self._p = np.eye(3) * settings.prior_sigma_m**2
+            self._x, self._p = self._motion.start(
+                prior.copy(), np.eye(3) * settings.prior_sigma_m**2
+            )
 
     @property
     def gate(self) -> float:
@@ -527,25 +603,57 @@ class DockEstimator:
 
     @property
     def position(self) -> Array | None:
-        """(3,) DS position estimate in {n} (m), None before the first fix (and without a prior)."""
-        return None if self._x is None else self._x.copy()
+        """(3,) DS position estimate in {n} at :attr:`stamp_s` (m), None before the first fix
+        (and without a prior)."""
+        return None if self._x is None else self._x[:3].copy()
 
     @property
     def covariance(self) -> Array | None:
         """(3, 3) covariance of :attr:`position` at :attr:`stamp_s` (m^2)."""
-        return None if self._p is None else self._p.copy()
+        return None if self._p is None else self._p[:3, :3].copy()
+
+    @property
+    def velocity(self) -> Array | None:
+        """(3,) DS velocity estimate [v_n, v_e, 0] in {n} (m/s; the depth is constant), None for
+        the static model and before the first estimate."""
+        if self._x is None or not self._motion.moving:
+            return None
+        return np.array([self._x[3], self._x[4], 0.0])
+
+    @property
+    def velocity_covariance(self) -> Array | None:
+        """(3, 3) covariance of :attr:`velocity` ((m/s)^2; zero vertical row and column), None
+        like :attr:`velocity`."""
+        if self._p is None or not self._motion.moving:
+            return None
+        cov = np.zeros((3, 3))
+        cov[:2, :2] = self._p[3:, 3:]
+        return cov
 
     @property
     def stamp_s(self) -> float | None:
         """Time of the last accepted fix (s), None before it."""
         return self._t
 
-    def covariance_at(self, t: float) -> Array | None:
-        """Covariance propagated to time ``t`` by the random walk (m^2)."""
-        if self._p is None:
+    def _predicted(self, t: float) -> tuple[Array, Array] | None:
+        """The state and covariance predicted to ``t`` (s), never back before :attr:`stamp_s`."""
+        if self._x is None or self._p is None:
             return None
         dt = max(0.0, t - self._t) if self._t is not None else 0.0
-        return self._p + np.eye(3) * self.settings.process_noise_m2_s * dt
+        return self._motion.predict(self._x, self._p, dt)
+
+    def position_at(self, t: float) -> Array | None:
+        """(3,) DS position predicted to time ``t`` (s) by the motion model (m): the estimate
+        itself for the static model, and for any ``t`` not after :attr:`stamp_s`."""
+        predicted = self._predicted(t)
+        return None if predicted is None else predicted[0][:3].copy()
+
+    def covariance_at(self, t: float) -> Array | None:
+        """(3, 3) covariance of :meth:`position_at` ``t`` (m^2): propagated by the random walk
+        (static) or, for the constant-velocity model, with the velocity's uncertainty and the
+        acceleration noise too."""
+        predicted = self._predicted(t)
+        return None if predicted is None else predicted[1][:3, :3].copy()
 
     def fix_covariance(self, attitude: Array, fix: UsblMeasurement, position: Array) -> Array:
         """The covariance (3, 3) the filter gives ``fix``, whose DS position is ``position``:
@@ -670,9 +778,9 @@ class DockEstimator:
         candidate = _Candidate(fix.stamp_s, z, r)
         if self._x is None or self._p is None:
             return self._lock(candidate)
-        p = self.covariance_at(fix.stamp_s)
-        assert p is not None
-        x_new, p_new, d2 = _kalman_step(self._x, p, z, r)
+        predicted = self._predicted(fix.stamp_s)
+        assert predicted is not None
+        x_new, p_new, d2 = _kalman_step(*predicted, z, r)
         if d2 > self._gate:
             return self._gate_reject(candidate, d2)
         self._run.clear()  # the gate took a fix: a relock run is no longer consecutive
@@ -682,10 +790,10 @@ class DockEstimator:
 
     def _extend_run(self, candidate: _Candidate) -> tuple[Array, Array, float, float]:
         """Append ``candidate`` to the run, dropping the oldest members until the run is mutually
-        consistent; returns the run's fused (position, covariance, stamp, chi-square)."""
+        consistent; returns the run's fused (state, covariance, stamp, chi-square)."""
         self._run.append(candidate)
         while True:
-            fused = _fuse(self._run, self.settings.process_noise_m2_s)
+            fused = _fuse(self._run, self._motion)
             if fused[3] <= self._consistency[len(self._run) - 1]:
                 return fused
             del self._run[0]

@@ -122,7 +122,7 @@ def _target(
 ) -> NDArray[np.float64]:
     """X(tf) of the problem, with the plan's own arrival surge when it is free (relative to the
     station) and a moving station where it is at the plan's own tf."""
-    relative_surge = float(x[-1, 4]) - problem.station_axis_speed()
+    relative_surge = float(x[-1, 4]) - problem.arrival_surge_offset()
     return problem.final_state(relative_surge if problem.free_arrival_surge else None, float(t[-1]))
 
 

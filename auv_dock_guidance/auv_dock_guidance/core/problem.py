@@ -26,8 +26,9 @@ class DockingProblem:
 
     A moving station (thesis 6.3.4, docs/design.md §17) moves with constant velocity v from
     ``dock_position`` at t0: the vehicle intercepts it at x_d + v tf, and its arrival surge is
-    relative to the station, u_f = u(tf) - v . a with a the unit axis (cos psi_f, sin psi_f, 0),
-    the thesis's u_f for a station at rest.
+    its closing speed along the axis a = (cos psi_f, sin psi_f, 0), relative to the station:
+    u_f = u(tf) + (c - v) . a, with u the surge through the water and c the current. (For a
+    station at rest the thesis's u_f is the surge through the water, u(tf).)
 
     Attributes
     ----------
@@ -138,19 +139,22 @@ class DockingProblem:
             return self.dock_position.copy()
         return self.dock_position + self.dock_velocity * t
 
-    def station_axis_speed(self) -> float:
-        """The station's speed along the arrival axis, v . a (0 at rest)."""
+    def arrival_surge_offset(self) -> float:
+        """u(tf) - u_f: what the surge through the water adds to the arrival surge, (v - c) . a
+        for a moving station (its speed through the water along the axis), 0 at rest."""
         if self.dock_velocity is None:
             return 0.0
         psi = self.arrival_heading_rad
-        return float(self.dock_velocity[0] * np.cos(psi) + self.dock_velocity[1] * np.sin(psi))
+        return float(
+            (self.dock_velocity[0] - self.current.north) * np.cos(psi)
+            + (self.dock_velocity[1] - self.current.east) * np.sin(psi)
+        )
 
     def final_state(
         self, arrival_surge_m_s: float | None = None, arrival_time_s: float | None = None
     ) -> NDArray[np.float64]:
-        """X(tf) = [x_d + v tf, y_d + v tf, z_d + v tf, psi_f, u_f + v . a, 0, 0]; pass u_f
-        (relative to the station) when it is free and tf when it is free and the station
-        moves."""
+        """X(tf) = [x_d + v tf, psi_f, u_f + (v - c) . a, 0, 0]; pass u_f (relative to a
+        moving station) when it is free, and tf when it is free and the station moves."""
         uf = self.arrival_surge_m_s if self.arrival_surge_m_s is not None else arrival_surge_m_s
         if uf is None:
             raise ValueError("arrival surge is free: pass the planned value")
@@ -158,7 +162,7 @@ class DockingProblem:
         if tf is None and self.moving_dock:
             raise ValueError("arrival time is free and the station moves: pass the planned tf")
         position = self.dock_position_at(tf if tf is not None else 0.0)
-        surge = uf + self.station_axis_speed()
+        surge = uf + self.arrival_surge_offset()
         return np.array([*position, wrap_angle(self.arrival_heading_rad), surge, 0.0, 0.0])
 
     def final_thrust(

@@ -248,8 +248,12 @@ class Replanner:
         self.dock_position: Array | None = None
         self.dock_covariance: Array | None = None
         self.dock_stamp_s: float | None = None
+        #: a moving station's estimated velocity (3,) and its covariance (docs/design.md §17)
+        self.dock_velocity: Array | None = None
+        self.dock_velocity_covariance: Array | None = None
         self.dock_heading_rad: float = base.arrival_heading_rad
-        self._aimed: tuple[Array, float] | None = None  # estimate of the active plan, its sigma
+        #: the estimate the active plan aims at: position, largest sigma, stamp, velocity
+        self._aimed: tuple[Array, float, float | None, Array | None] | None = None
         self.outcomes: list[PlanOutcome] = []
         self._flag: str | None = None
         self._last_attempt_t = -math.inf
@@ -263,35 +267,63 @@ class Replanner:
         *,
         covariance: Array | None = None,
         stamp_s: float | None = None,
+        velocity: Array | None = None,
+        velocity_covariance: Array | None = None,
     ) -> bool:
-        """A new station estimate (with its covariance (3, 3) and time, when known); raises the
-        flag if it differs enough from the estimate the active plan aims at (module docstring)
-        or is the first. Returns whether it does."""
+        """A new station estimate (with its covariance (3, 3) and time, when known; for a moving
+        station its velocity (3,) and that's covariance, the position being the one at
+        ``stamp_s``); raises the flag if it differs enough from the estimate the active plan
+        aims at (module docstring) or is the first. Returns whether it does."""
         position = np.asarray(position, dtype=float)
         if not np.all(np.isfinite(position)):
             raise ValueError(f"station estimate is not finite: {position}")
-        if covariance is not None:
-            covariance = np.asarray(covariance, dtype=float).reshape(3, 3)
-            if not np.all(np.isfinite(covariance)) or np.any(np.diag(covariance) < 0.0):
-                raise ValueError("station covariance is not finite and non-negative")
-        why = self._estimate_change(position, covariance)
+        covariance = _checked_covariance(covariance, "station covariance")
+        if velocity is not None:
+            if not self.base.moving_dock:
+                raise ValueError("a station velocity for a mission planned with one at rest")
+            if stamp_s is None:
+                raise ValueError("a station velocity needs the estimate's stamp")
+            velocity = np.asarray(velocity, dtype=float).reshape(3)
+            if not np.all(np.isfinite(velocity)):
+                raise ValueError(f"station velocity is not finite: {velocity}")
+        velocity_covariance = _checked_covariance(velocity_covariance, "velocity covariance")
+        stamp = None if stamp_s is None else float(stamp_s)
+        why = self._estimate_change(position, covariance, stamp, velocity, velocity_covariance)
         self.dock_position = position.copy()
         self.dock_covariance = None if covariance is None else covariance.copy()
-        self.dock_stamp_s = None if stamp_s is None else float(stamp_s)
+        self.dock_stamp_s = stamp
+        self.dock_velocity = None if velocity is None else velocity.copy()
+        self.dock_velocity_covariance = (
+            None if velocity_covariance is None else velocity_covariance.copy()
+        )
         if arrival_heading_rad is not None:
             self.dock_heading_rad = float(arrival_heading_rad)
         if why is not None and (self.active is None or self.settings.replan_on_estimate):
             self._flag = why
         return why is not None
 
-    def _estimate_change(self, position: Array, covariance: Array | None) -> str | None:
-        """Why the estimate ``position`` should be planned for (None: it need not)."""
+    def _estimate_change(
+        self,
+        position: Array,
+        covariance: Array | None,
+        stamp_s: float | None = None,
+        velocity: Array | None = None,
+        velocity_covariance: Array | None = None,
+    ) -> str | None:
+        """Why the estimate ``position`` should be planned for (None: it need not). A moving
+        station's estimates are compared where they put the station at the active plan's
+        arrival, with the position covariance grown by the velocity's over the time to it."""
         s = self.settings
-        reference = (
-            self._aimed[0]
-            if self._aimed is not None and self.active is not None
-            else self.dock_position
-        )
+        reference: Array | None = self.dock_position
+        spread = covariance  # of the offset compared (a moving station's: at the arrival)
+        if self._aimed is not None and self.active is not None:
+            reference = self._aimed[0]
+            if velocity is not None and stamp_s is not None:
+                arrival = self.active.t0 + self.active.result.tf
+                position = position + velocity * (arrival - stamp_s)
+                reference = _predicted(self._aimed[0], self._aimed[3], self._aimed[2], arrival)
+                if covariance is not None and velocity_covariance is not None:
+                    spread = covariance + (arrival - stamp_s) ** 2 * velocity_covariance
         if reference is None:
             return "new station estimate"
         offset = position - reference
@@ -305,8 +337,8 @@ class Replanner:
         distance = float(np.linalg.norm(offset))
         if distance <= s.dock_change_threshold_m:
             return None
-        if s.dock_change_sigmas > 0.0 and covariance is not None:
-            sigmas = math.sqrt(float(offset @ np.linalg.pinv(covariance) @ offset))
+        if s.dock_change_sigmas > 0.0 and spread is not None:
+            sigmas = math.sqrt(float(offset @ np.linalg.pinv(spread) @ offset))
             if sigmas <= s.dock_change_sigmas:
                 return None
             return f"station estimate moved {distance:.2f} m ({sigmas:.1f} sigma)"
@@ -352,31 +384,40 @@ class Replanner:
         if (
             s.terminal_range_m > 0.0
             and self.dock_position is not None
-            and float(np.linalg.norm(np.asarray(state, dtype=float)[:3] - self.dock_position))
+            and float(np.linalg.norm(np.asarray(state, dtype=float)[:3] - self.station_at(t)))
             < s.terminal_range_m
         ):
             return TERMINAL
         return HOMING
 
-    @property
-    def aimed_estimate(self) -> Array | None:
-        """The station estimate the active plan aims at (None before the first plan)."""
-        return None if self._aimed is None else self._aimed[0].copy()
-
-    def aim_point(self) -> Array:
-        """Where plans end: the latest estimate less the standoff on the station axis (m)."""
+    def station_at(self, t: float | None) -> Array:
+        """The estimated station at mission time ``t``: the latest estimate, moved on at its
+        velocity for a moving station (``t`` None: the estimate itself)."""
         if self.dock_position is None:
             raise RuntimeError("no station estimate yet")
-        axis = np.array([math.cos(self.dock_heading_rad), math.sin(self.dock_heading_rad), 0.0])
-        return self.dock_position - self.settings.arrival_standoff_m * axis
+        return _predicted(self.dock_position, self.dock_velocity, self.dock_stamp_s, t)
 
-    def _latest_estimate(self) -> tuple[Array, float]:
-        """The latest station estimate and its largest standard deviation (inf without a
-        covariance): what a plan accepted now aims at."""
+    def aimed_station_at(self, t: float) -> Array | None:
+        """Where the estimate the active plan aims at puts the station at mission time ``t``
+        (for a station at rest: that estimate; None before the first plan)."""
+        if self._aimed is None:
+            return None
+        return _predicted(self._aimed[0], self._aimed[3], self._aimed[2], t)
+
+    def aim_point(self, t: float | None = None) -> Array:
+        """Where plans end: the latest estimate less the standoff on the station axis (m); for
+        a moving station where the estimate puts it at mission time ``t``."""
+        axis = np.array([math.cos(self.dock_heading_rad), math.sin(self.dock_heading_rad), 0.0])
+        return self.station_at(t) - self.settings.arrival_standoff_m * axis
+
+    def _latest_estimate(self) -> tuple[Array, float, float | None, Array | None]:
+        """The latest station estimate, its largest standard deviation (inf without a
+        covariance), its stamp and velocity: what a plan accepted now aims at."""
         if self.dock_position is None:
             raise RuntimeError("no station estimate yet")
         sigma = math.inf if self.dock_covariance is None else _largest_sigma(self.dock_covariance)
-        return self.dock_position.copy(), sigma
+        velocity = None if self.dock_velocity is None else self.dock_velocity.copy()
+        return self.dock_position.copy(), sigma, self.dock_stamp_s, velocity
 
     # -- replanning ----------------------------------------------------------------------------
     def problem_at(
@@ -395,8 +436,16 @@ class Replanner:
         tf = None if self.arrival_time_s is None else self.arrival_time_s + delay_s - t
         if tf is not None and tf <= 0.0:
             raise ValueError(f"the arrival time has passed ({tf:.2f} s to go)")
-        problem = self.base.with_start(state, u0, arrival_time_s=tf)
-        return problem.with_dock(self.aim_point(), self.dock_heading_rad)
+        return self._aiming(self.base.with_start(state, u0, arrival_time_s=tf), t)
+
+    def _aiming(self, problem: DockingProblem, t: float) -> DockingProblem:
+        """``problem`` (starting at mission time ``t``) ending at the latest aim point; for a
+        moving station the intercept of the estimated one, from where it is at ``t`` (velocity
+        0 until one is estimated)."""
+        if not self.base.moving_dock:
+            return problem.with_dock(self.aim_point(), self.dock_heading_rad)
+        velocity = self.dock_velocity if self.dock_velocity is not None else np.zeros(3)
+        return problem.with_dock(self.aim_point(t), self.dock_heading_rad, velocity)
 
     def replan(
         self, t: float, state: Array, thrust: Array | None, trigger: str = "requested"
@@ -455,9 +504,11 @@ class Replanner:
         return 1.5 * shift / left <= self.settings.max_reanchor_rate_m_s
 
     def _reanchor_shift(self, plan: Plan) -> Array:
-        """From the end of ``plan`` to the latest aim point (3,) (m)."""
-        end, _ = plan.sample(plan.t0 + plan.result.tf)
-        return self.aim_point() - end[:3]
+        """From the end of ``plan`` to the latest aim point (3,) (m) (a moving station's where
+        the estimate puts it at that end)."""
+        arrival = plan.t0 + plan.result.tf
+        end, _ = plan.sample(arrival)
+        return self.aim_point(arrival) - end[:3]
 
     def _reanchor(self, t: float, trigger: str, start: float) -> PlanOutcome:
         """The active plan from ``t`` on, shifted onto the latest aim point (module docstring)."""
@@ -496,9 +547,12 @@ class Replanner:
                 iterations=0,
                 warm_start=None,
             )
-            problem = plan.problem.with_start(
-                x[0], u[0], arrival_time_s=None if plan.problem.arrival_time_s is None else left
-            ).with_dock(self.aim_point(), self.dock_heading_rad)
+            problem = self._aiming(
+                plan.problem.with_start(
+                    x[0], u[0], arrival_time_s=None if plan.problem.arrival_time_s is None else left
+                ),
+                t,
+            )
             self.active = Plan(plan_id, t, problem, moved)
             self._aimed = self._latest_estimate()
             reason, out = f"final leg re-anchored by {size:.2f} m", moved
@@ -592,7 +646,11 @@ class Replanner:
             # the problem the plan solved: from its first node to its last, in its own time
             problem = self.base.with_start(
                 x[0], u[0], arrival_time_s=None if arrival_time_s is None else result.tf
-            ).with_dock(x[-1, 0:3], float(x[-1, 3]))
+            ).with_dock(
+                x[-1, 0:3],
+                float(x[-1, 3]),
+                np.zeros(3) if self.base.moving_dock else None,  # ends where it ends
+            )
             active = Plan(int(plan_id), float(t0), problem, result)
         self.active = active
         self.arrival_time_s = None if arrival_time_s is None else float(arrival_time_s)
@@ -639,6 +697,26 @@ class Replanner:
     def fallback_in_use(self) -> bool:
         """The last attempt was rejected and an older plan is flown."""
         return bool(self.outcomes) and not self.outcomes[-1].accepted and self.active is not None
+
+
+def _checked_covariance(covariance: Array | None, what: str) -> Array | None:
+    """A (3, 3) covariance as an array, or ValueError if it is not finite and non-negative."""
+    if covariance is None:
+        return None
+    covariance = np.asarray(covariance, dtype=float).reshape(3, 3)
+    if not np.all(np.isfinite(covariance)) or np.any(np.diag(covariance) < 0.0):
+        raise ValueError(f"{what} is not finite and non-negative")
+    return covariance
+
+
+def _predicted(
+    position: Array, velocity: Array | None, stamp_s: float | None, t: float | None
+) -> Array:
+    """``position`` (at ``stamp_s``) moved on to ``t`` at ``velocity`` (a copy; unchanged
+    without a velocity or a time)."""
+    if velocity is None or stamp_s is None or t is None:
+        return position.copy()
+    return position + velocity * (t - stamp_s)
 
 
 def _largest_sigma(covariance: Array) -> float:

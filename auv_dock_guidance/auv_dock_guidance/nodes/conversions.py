@@ -35,6 +35,8 @@ from geometry_msgs.msg import (
     PoseStamped,
     PoseWithCovarianceStamped,
     Quaternion,
+    TwistWithCovarianceStamped,
+    Vector3,
     WrenchStamped,
 )
 from nav_msgs.msg import Odometry, Path
@@ -428,6 +430,44 @@ def msg_to_dock_estimate(msg: PoseWithCovarianceStamped) -> tuple[float, Array, 
         ned_covariance_to_enu(cov),
         heading,
     )
+
+
+def dock_velocity_to_msg(
+    velocity_ned: Sequence[float] | Array,
+    covariance_ned: Array,
+    t: float,
+    frame_id: str = topics.MAP_FRAME,
+) -> TwistWithCovarianceStamped:
+    """A moving station's velocity estimate as TwistWithCovarianceStamped in ``map`` (ENU; the
+    linear block, the angular one zero), stamped ``t`` as the pose estimate it belongs to."""
+    msg = TwistWithCovarianceStamped()
+    msg.header = _header(t, frame_id)
+    e = ned_to_enu(velocity_ned)
+    msg.twist.twist.linear = Vector3(x=e[0], y=e[1], z=e[2])
+    cov = np.zeros((6, 6))
+    cov[:3, :3] = ned_covariance_to_enu(covariance_ned)
+    msg.twist.covariance = cov.ravel().tolist()
+    return msg
+
+
+def msg_to_dock_velocity(msg: TwistWithCovarianceStamped) -> tuple[float, Array, Array]:
+    """Inverse of :func:`dock_velocity_to_msg`: (t (s), velocity (3,) NED, covariance (3, 3) NED).
+
+    Raises
+    ------
+    ValueError
+        A non-finite or implausible velocity (beyond :data:`MAX_SPEED_M_S`) or covariance.
+    """
+    v = msg.twist.twist.linear
+    cov = np.asarray(msg.twist.covariance, dtype=float).reshape(6, 6)[:3, :3]
+    if (
+        not np.all(np.isfinite(cov))
+        or np.any(np.diag(cov) < 0.0)
+        or np.any(np.abs(cov) > MAX_SPEED_M_S**2)
+    ):
+        raise ValueError(f"invalid station velocity covariance diagonal {np.diag(cov).tolist()}")
+    velocity = _checked("station velocity", (v.x, v.y, v.z), MAX_SPEED_M_S)
+    return time_to_seconds(msg.header.stamp), enu_to_ned(velocity), ned_covariance_to_enu(cov)
 
 
 def usbl_fix_to_measurement(msg: UsblFix) -> UsblMeasurement:

@@ -6,7 +6,10 @@ Subscribes ``auv_dock_msgs/UsblFix`` (:data:`topics.USBL_FIX`) and ``nav_msgs/Od
 matches reliable and best-effort drivers); publishes ``geometry_msgs/PoseWithCovarianceStamped``
 on :data:`topics.DOCK_ESTIMATE` (``map``, ENU; reliable, transient local) after each accepted
 fix: the filtered position with its covariance and, as orientation, the station heading (the
-scenario's, or ``station_heading_deg``; the USBL gives position only). Each rejected fix is
+scenario's, or ``station_heading_deg``; the USBL gives position only). With the
+constant-velocity model (a moving station, docs/design.md §17) it first publishes the velocity
+estimate as ``geometry_msgs/TwistWithCovarianceStamped`` on :data:`topics.DOCK_VELOCITY`, with
+the pose's stamp. Each rejected fix is
 counted and logged (rate-limited) with the estimator's reason. The fix queue keeps every fix
 until it is processed (``fix_queue_depth: 0``, KEEP_ALL), so a burst is never dropped unseen;
 fixes the middleware reports lost (gaps of a best-effort stream) are counted (diagnostics
@@ -20,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from geometry_msgs.msg import PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from rclpy.event_handler import QoSMessageLostInfo, SubscriptionEventCallbacks
 
@@ -119,9 +122,18 @@ class DockEstimatorNode(ManagedNode):
         self._pub = self.create_lifecycle_publisher(
             PoseWithCovarianceStamped, topics.DOCK_ESTIMATE, topics.LATCHED
         )
+        #: a moving station's velocity (motion_model constant_velocity), before each pose
+        self._velocity_pub = (
+            self.create_lifecycle_publisher(
+                TwistWithCovarianceStamped, topics.DOCK_VELOCITY, topics.LATCHED
+            )
+            if self.filter_settings.motion_model == "constant_velocity"
+            else None
+        )
         lost = SubscriptionEventCallbacks(message_lost=self._on_fixes_lost)
         self._endpoints = [
             self._pub,
+            *([self._velocity_pub] if self._velocity_pub is not None else []),
             self.create_subscription(
                 Odometry,
                 topics.ODOMETRY,
@@ -195,6 +207,14 @@ class DockEstimatorNode(ManagedNode):
             return
         position, covariance = self.estimator.position, self.estimator.covariance
         assert position is not None and covariance is not None
+        velocity, velocity_cov = self.estimator.velocity, self.estimator.velocity_covariance
+        if self._velocity_pub is not None and velocity is not None and velocity_cov is not None:
+            # first: a planner holds a moving station's pose until its velocity is there
+            self._velocity_pub.publish(
+                conv.dock_velocity_to_msg(
+                    velocity, velocity_cov, fix.stamp_s, frame_id=self.frames.map
+                )
+            )
         self._pub.publish(
             conv.dock_estimate_to_msg(
                 position,

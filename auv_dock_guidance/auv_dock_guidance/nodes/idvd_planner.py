@@ -23,10 +23,10 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
-from geometry_msgs.msg import PoseWithCovarianceStamped, WrenchStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -73,6 +73,17 @@ class IdvdPlannerNodeSettings:
     )
 
 
+class StationEstimate(NamedTuple):
+    """A station estimate as received (NED): position and covariance at ``stamp_s``, and a moving
+    station's velocity and its covariance."""
+
+    position: np.ndarray
+    covariance: np.ndarray
+    stamp_s: float
+    velocity: np.ndarray | None = None
+    velocity_covariance: np.ndarray | None = None
+
+
 class IdvdPlannerNode(ManagedNode):
     """The planner node; ``config_dir`` overrides the configuration directory (tests, demo)."""
 
@@ -102,7 +113,11 @@ class IdvdPlannerNode(ManagedNode):
         self._t_state = 0.0
         self._estimate_wall: float | None = None
         #: an estimate (position, covariance, stamp) that came before any odometry
-        self._pending: tuple[np.ndarray, np.ndarray, float] | None = None
+        self._pending: StationEstimate | None = None
+        #: a moving station's last velocity estimate (stamp, velocity, covariance; NED), and a
+        #: pose estimate held until the velocity stamped with it has come (docs/design.md §17)
+        self._velocity: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._held: StationEstimate | None = None
         self._active_plan: ReferenceTrajectory | None = None  # the controller's, before resuming
         self._station: tuple[np.ndarray, float] | None = None  # last estimate: position, psi_d
         self._configured_wall = 0.0
@@ -170,6 +185,19 @@ class IdvdPlannerNode(ManagedNode):
                 topics.LATCHED,
                 callback_group=self._planning,
             ),
+            *(
+                [
+                    self.create_subscription(
+                        TwistWithCovarianceStamped,
+                        topics.DOCK_VELOCITY,
+                        self.guarded("dock_velocity", self._on_velocity),
+                        topics.LATCHED,
+                        callback_group=self._planning,
+                    )
+                ]
+                if base.moving_dock
+                else []
+            ),
             self.create_timer(
                 TRIGGER_PERIOD_S,
                 self.guarded("triggers", self._check_triggers),
@@ -224,6 +252,7 @@ class IdvdPlannerNode(ManagedNode):
         self.release(self._endpoints)
         self.replanner = None
         self._state = self._thrust = self._pending = self._active_plan = None
+        self._velocity = self._held = None
 
     # -- inputs ----------------------------------------------------------------------------------
     def _now(self) -> float:
@@ -274,14 +303,47 @@ class IdvdPlannerNode(ManagedNode):
     def _on_estimate(self, msg: PoseWithCovarianceStamped) -> None:
         stamp, position, covariance, heading = conv.msg_to_dock_estimate(msg)
         self._station = (position, heading)
+        estimate = StationEstimate(position, covariance, stamp)
+        if self._base.moving_dock:
+            velocity = self._velocity
+            if velocity is None or velocity[0] != stamp:
+                if self._held is None:
+                    self.get_logger().info(
+                        f"a moving station: its pose estimate waits for the velocity stamped "
+                        f"with it on {topics.DOCK_VELOCITY} (dock_estimator's motion_model "
+                        "must be constant_velocity)"
+                    )
+                self._held = estimate
+                return
+            estimate = estimate._replace(velocity=velocity[1], velocity_covariance=velocity[2])
+        self._take_estimate(estimate)
+
+    def _on_velocity(self, msg: TwistWithCovarianceStamped) -> None:
+        self._velocity = conv.msg_to_dock_velocity(msg)
+        held = self._held
+        if held is not None and held.stamp_s == self._velocity[0]:
+            self._held = None
+            self._take_estimate(
+                held._replace(velocity=self._velocity[1], velocity_covariance=self._velocity[2])
+            )
+
+    def _take_estimate(self, estimate: StationEstimate) -> None:
         if self.replanner is None:
             self.get_logger().info("station estimate before any odometry: waiting")
-            self._pending = (position, covariance, stamp)
+            self._pending = estimate
             return
-        # ValueError: rejected and counted
-        self.replanner.update_dock(position, covariance=covariance, stamp_s=stamp)
-        self._estimate_wall = time.perf_counter()
+        self._update_dock(self.replanner, estimate)  # ValueError: rejected and counted
         self._check_triggers()
+
+    def _update_dock(self, rp: Replanner, estimate: StationEstimate) -> None:
+        rp.update_dock(
+            estimate.position,
+            covariance=estimate.covariance,
+            stamp_s=estimate.stamp_s,
+            velocity=estimate.velocity,
+            velocity_covariance=estimate.velocity_covariance,
+        )
+        self._estimate_wall = time.perf_counter()
 
     @property
     def awaiting_resume(self) -> bool:
@@ -311,10 +373,8 @@ class IdvdPlannerNode(ManagedNode):
         if rp is None or self._state is None:
             return
         if self._pending is not None:
-            position, covariance, stamp = self._pending
-            rp.update_dock(position, covariance=covariance, stamp_s=stamp)
-            self._pending = None
-            self._estimate_wall = time.perf_counter()
+            pending, self._pending = self._pending, None
+            self._update_dock(rp, pending)
         if self.awaiting_resume:
             return
         trigger = rp.due(self._t_state, self._state)

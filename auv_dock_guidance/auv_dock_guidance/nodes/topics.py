@@ -81,6 +81,8 @@ ODOMETRY_TRUTH = "auv/odometry/ground_truth"  # nav_msgs/Odometry (vehicle_sim o
 USBL_FIX = "auv/usbl_fix"  # auv_dock_msgs/UsblFix
 THRUST_COMMAND = "auv/thrust_command"  # geometry_msgs/WrenchStamped, body FLU
 DOCK_ESTIMATE = "dock/pose_estimate"  # geometry_msgs/PoseWithCovarianceStamped, map
+DOCK_VELOCITY = "dock/velocity_estimate"  # geometry_msgs/TwistWithCovarianceStamped, map: a
+#   moving station's velocity, stamped as the pose estimate it goes with (published first)
 TRAJECTORY = "planner/trajectory"  # auv_dock_msgs/ReferenceTrajectory (NED)
 PLANNED_PATH = "planner/path"  # nav_msgs/Path, map (for viewers)
 PLANNER_STATUS = "planner/status"  # auv_dock_msgs/PlannerStatus
@@ -95,6 +97,7 @@ DOCKING_REPORT = "auv/docking_report"  # auv_dock_msgs/DockingReport
 LATCHED_TOPICS = frozenset(
     {
         DOCK_ESTIMATE,
+        DOCK_VELOCITY,
         TRAJECTORY,
         PLANNED_PATH,
         NO_FLY_ZONES,

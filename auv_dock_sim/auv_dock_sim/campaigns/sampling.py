@@ -237,7 +237,8 @@ def draw_trial(
 
 
 def apply_draw(scenario: Scenario, draw: TrialDraw) -> Scenario:
-    """The scenario of one trial: nominal start/dock pose plus the offsets, current replaced.
+    """The scenario of one trial: nominal start/dock pose plus the offsets, current replaced. A
+    moving (towed) station's velocity turns with its heading: it is towed along its axis.
 
     Raises
     ------
@@ -259,6 +260,7 @@ def apply_draw(scenario: Scenario, draw: TrialDraw) -> Scenario:
         east_m=d.east_m + do[1],
         depth_m=d.depth_m + do[2],
         heading_rad=d.heading_rad + do[3],
+        velocity_ne_m_s=_turned(d.velocity_ne_m_s, do[3]),
     )
     if start.depth_m < 0.0 or dock.depth_m < 0.0:
         raise ValueError(
@@ -273,3 +275,11 @@ def apply_draw(scenario: Scenario, draw: TrialDraw) -> Scenario:
     return dataclasses.replace(
         scenario, start=start, dock=dock, current_north_m_s=cx, current_east_m_s=cy
     )
+
+
+def _turned(velocity: tuple[float, float] | None, angle_rad: float) -> tuple[float, float] | None:
+    """A horizontal velocity (north, east) turned by ``angle_rad`` (about down, as headings)."""
+    if velocity is None:
+        return None
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return (c * velocity[0] - s * velocity[1], s * velocity[0] + c * velocity[1])

@@ -98,8 +98,10 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from auv_dock_guidance.core.config import load_scenario
+
     from ..demo import demo_report, print_progress, run_demo
-    from ..plots_recording import plot_run
+    from ..plots_recording import StationTrack, plot_run
     from .report import report_table
 
     scenario = selected_scenario(args)
@@ -121,7 +123,10 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     print(file=sys.stderr)
     report = demo_report(result)
-    report["plots"] = [str(p) for p in plot_run(result.recording, args.out)]
+    dock = load_scenario(scenario, args.config_dir).dock  # a moving one from t = 0 (sim clock)
+    velocity = dock.velocity
+    station = StationTrack(dock.position, velocity) if velocity is not None else None
+    report["plots"] = [str(p) for p in plot_run(result.recording, args.out, station)]
     (Path(args.out) / "report.json").write_text(json.dumps(report, indent=2) + "\n")
     if args.json:
         print(json.dumps(report, indent=2))

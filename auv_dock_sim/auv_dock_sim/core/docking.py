@@ -101,6 +101,37 @@ class ArrivalDetector:
         return t_prev + frac * dt, a + frac * (b - a)
 
 
+class MovingArrivalDetector(ArrivalDetector):
+    """:class:`ArrivalDetector` of a station moving at ``velocity`` (3,) from ``dock_start``
+    (docs/design.md §17), judged in its frame: :meth:`move_to` puts the mouth plane where the
+    station is at the end of a step, and :meth:`crossing` takes the step's first state against
+    the station where it was then."""
+
+    __slots__ = ("start", "velocity")
+
+    def __init__(
+        self, dock_start: Array, velocity: Array, arrival_heading_rad: float, radius_m: float
+    ) -> None:
+        super().__init__(dock_start, arrival_heading_rad, radius_m)
+        self.start = self.dock.copy()
+        self.velocity = np.asarray(velocity, dtype=float).copy()
+
+    def move_to(self, t: float) -> None:
+        """The station at time ``t`` (s)."""
+        self.dock = self.start + self.velocity * t
+        self._dx, self._dy, self._dz = (float(a) for a in self.dock)
+
+    def crossing(
+        self, x_prev: Sequence[float], x: Sequence[float], t_prev: float, dt: float
+    ) -> tuple[float, Array]:
+        # x_prev against the station at t_prev = x_prev + v dt against it at t_prev + dt
+        shifted = [x_prev[0] + self.velocity[0] * dt, x_prev[1] + self.velocity[1] * dt]
+        s0, s1 = self.signed_distance(shifted), self.signed_distance(x)
+        frac = s0 / (s0 - s1) if s1 != s0 and s0 < 0.0 else 1.0
+        a, b = np.array(x_prev[0:12]), np.array(x[0:12])
+        return t_prev + frac * dt, a + frac * (b - a)
+
+
 @dataclass(frozen=True)
 class Capture:
     """Geometric capture check at the nose's crossing of the mouth plane (docs/design.md §5).
@@ -296,6 +327,7 @@ def judge_docking(
     nose_x_m: float,
     no_fly_zones: Sequence[NoFlyZone] = (),
     reason: str = "",
+    station_velocity: Array | None = None,
 ) -> DockingVerdict:
     """The :class:`DockingVerdict` of a flown state history.
 
@@ -310,20 +342,31 @@ def judge_docking(
     nose_x_m : the nose's distance ahead of the origin on the body x axis.
     no_fly_zones : the spheres the path must stay out of.
     reason : why the run ended (divergence, timeout, no arrival); the message then.
+    station_velocity : (3,) a moving station's velocity (docs/design.md §17): the arrival and
+        the capture are judged in its frame, positions relative to it (``dock`` and the
+        target's position are then its position at t = 0; the target surge is relative to the
+        water, u_f + v . a); the no-fly zones stay where they are.
     """
     states = np.asarray(states)[:, :12]
+    ground = states
     if arrival is not None:
         t_s, state = arrival.t_s, arrival.state
     else:
         finite = np.nonzero(np.all(np.isfinite(states), axis=1))[0]
         t_s, state = float(t[-1]), states[finite[-1] if finite.size else -1]
+    if station_velocity is not None:
+        v = np.asarray(station_velocity, dtype=float)
+        states = states.copy()
+        states[:, :3] -= np.asarray(t, dtype=float)[:, None] * v
+        state = np.array(state, dtype=float)
+        state[:3] -= t_s * v
     errors = StateErrors.between(reduced_state(state), target)
     within = enabling_conditions(errors, station)
     axis = np.array([math.cos(arrival_heading_rad), math.sin(arrival_heading_rad), 0.0])
     capture = capture_check(
         states, t, dock, axis, nose_x_m, station.mouth_radius_m, 0.5 * station.entrance_angle_rad
     )
-    clearance = nfz_min_clearance(states[:, :3], no_fly_zones)
+    clearance = nfz_min_clearance(ground[:, :3], no_fly_zones)
     arrived = arrival is not None
     docked = arrived and all(within.values()) and capture.captured and clearance >= 0.0
     message = reason

@@ -199,7 +199,11 @@ def run_online(
                 position = estimator.position
                 assert position is not None  # an accepted fix leaves an estimate
                 replanner.update_dock(
-                    position, covariance=estimator.covariance, stamp_s=estimator.stamp_s
+                    position,
+                    covariance=estimator.covariance,
+                    stamp_s=estimator.stamp_s,
+                    velocity=estimator.velocity,
+                    velocity_covariance=estimator.velocity_covariance,
                 )
                 check = True
         trigger = replanner.due(t, state) if check else None
@@ -223,7 +227,7 @@ def run_online(
         delivered = sim.step()
     verdict = sim.verdict
     assert verdict is not None
-    aimed = replanner.aimed_estimate
+    aimed = replanner.aimed_station_at(sim.t)
     aim_error = float(np.linalg.norm(aimed - sim.true_dock)) if aimed is not None else float("nan")
     t_hist, states = sim.history()
     return OnlineResult(

@@ -42,7 +42,7 @@ from auv_dock_guidance.core.frames import ned_to_body
 from auv_dock_guidance.core.problem import DockingProblem
 
 from .closed_loop import PlantStepper
-from .docking import ArrivalDetector, DockingVerdict, judge_docking
+from .docking import ArrivalDetector, DockingVerdict, MovingArrivalDetector, judge_docking
 from .environment import navigation_noise, perturb_hydrodynamics
 from .sim_params import SimVehicleParams, load_sim_vehicle
 from .sitl import SitlSettings
@@ -134,8 +134,13 @@ class Simulator:
                 [settings.true_dock_north_m, settings.true_dock_east_m, settings.true_dock_depth_m]
             )
         )
-        self.station_velocity = np.array(
-            [settings.station_velocity_north_m_s, settings.station_velocity_east_m_s, 0.0]
+        velocity = scenario.dock.velocity if settings.true_dock_from_scenario else None
+        self.station_velocity = (
+            velocity
+            if velocity is not None
+            else np.array(
+                [settings.station_velocity_north_m_s, settings.station_velocity_east_m_s, 0.0]
+            )
         )
         self._moving = bool(np.any(self.station_velocity != 0.0))
         self.arrival_heading_rad = float(scenario.dock.arrival_heading_rad)
@@ -164,7 +169,14 @@ class Simulator:
             x0,
             self.dt,
             sitl.substeps,
-            ArrivalDetector(self.dock_start, self.arrival_heading_rad, sitl.arrival_radius_m),
+            MovingArrivalDetector(
+                self.dock_start,
+                self.station_velocity,
+                self.arrival_heading_rad,
+                sitl.arrival_radius_m,
+            )
+            if self._moving
+            else ArrivalDetector(self.dock_start, self.arrival_heading_rad, sitl.arrival_radius_m),
         )
         self._history_t: list[float] = [0.0]
         self._history_x: list[list[float]] = [x0]
@@ -180,9 +192,18 @@ class Simulator:
         self.command = thrust.copy()
 
     def set_planned_arrival_surge(self, surge_m_s: float) -> None:
-        """The plan's u_f, judged against at arrival when the scenario leaves it free."""
+        """The plan's arrival surge through the water, judged against at arrival when the
+        scenario leaves u_f free (a moving station's u_f relative to it, with its true
+        velocity: docs/design.md §17)."""
         if self.scenario.arrival_surge_m_s is None and math.isfinite(surge_m_s):
-            self.arrival_surge_m_s = float(surge_m_s)
+            self.arrival_surge_m_s = float(surge_m_s) - self._surge_offset()
+
+    def _surge_offset(self) -> float:
+        """u(tf) - u_f, (v - c) . a for a moving station (0 at rest)."""
+        if not self._moving:
+            return 0.0
+        psi, v, c = self.arrival_heading_rad, self.station_velocity, self.current
+        return float((v[0] - c[0]) * math.cos(psi) + (v[1] - c[1]) * math.sin(psi))
 
     # -- state ------------------------------------------------------------------------------------
     @property
@@ -283,12 +304,8 @@ class Simulator:
         if self.verdict is not None:
             return []
         plant = self._plant
-        if self._moving:  # the mouth plane where the station is at the end of the step
-            plant.detector = ArrivalDetector(
-                self._dock_at((plant.k + 1) * self.dt),
-                self.arrival_heading_rad,
-                self.sitl.arrival_radius_m,
-            )
+        if isinstance(plant.detector, MovingArrivalDetector):  # where the station is at its end
+            plant.detector.move_to((plant.k + 1) * self.dt)
         plant.step(self.command, self.current)
         t = self.t
         self._history_t.append(t)
@@ -305,7 +322,9 @@ class Simulator:
     def _judge(self, reason: str) -> DockingVerdict:
         """The verdict of the history so far (``reason``: why it ended without an arrival)."""
         uf = self.arrival_surge_m_s if self.arrival_surge_m_s is not None else math.nan
-        dock = self.true_dock
+        # a moving station's arrival in its frame (docs/design.md §17), u_f relative to it
+        dock = self.dock_start if self._moving else self.true_dock
+        uf += self._surge_offset()
         target = np.array([*dock, self.arrival_heading_rad, uf, 0.0, 0.0])
         return judge_docking(
             np.array(self._history_t),
@@ -318,4 +337,5 @@ class Simulator:
             nose_x_m=self.vehicle.params.nose_x_m,
             no_fly_zones=self.problem.no_fly_zones,
             reason=reason,
+            station_velocity=self.station_velocity if self._moving else None,
         )

@@ -457,12 +457,12 @@ class IdvdNlp:
         psi_f = p[par.index("psi_f")]
         uf = z[self.names.index("arrival_surge")] if self.free_surge else p[par.index("u_f")]
         pf = p[par["pf"]]
+        cx, cy = p[par.index("current", 0)], p[par.index("current", 1)]
         if self.moving_dock:
-            # the intercept: the station at tf, arrived at with u_f relative to it
+            # the intercept: the station at tf, closed on at u_f relative to it
             vd = p[par["dock_velocity"]]
             pf = pf + vd * tf
-            uf = uf + (vd[0] * ops.cos(psi_f) + vd[1] * ops.sin(psi_f))
-        cx, cy = p[par.index("current", 0)], p[par.index("current", 1)]
+            uf = uf + ((vd[0] - cx) * ops.cos(psi_f) + (vd[1] - cy) * ops.sin(psi_f))
         vf = [uf * ops.cos(psi_f) + cx, uf * ops.sin(psi_f) + cy, 0.0]
         jerk0 = jerkf = [0.0, 0.0, 0.0]
         if self.basis == "quintic-trig":

@@ -585,7 +585,7 @@ class PseudospectralGenerator:
             # the arrival surge relative to the station (u(tf) at rest)
             decision={
                 "tf": tf,
-                "arrival_surge": float(sol.x[4, -1]) - problem.station_axis_speed(),
+                "arrival_surge": float(sol.x[4, -1]) - problem.arrival_surge_offset(),
             },
             warm_start=_Warm(self.method, structure, sol),
             diagnostics=diagnostics,
@@ -638,7 +638,7 @@ def _straight_guess(problem: DockingProblem, structure: Structure) -> tuple[Traj
     psi_f = problem.arrival_heading_rad
     psi_f = x0[3] + float(wrap_angle(psi_f - x0[3]))
     # the station where the guess meets it, u_f relative to it
-    xf = np.array([*problem.dock_position_at(tf), psi_f, uf + problem.station_axis_speed(), 0, 0])
+    xf = np.array([*problem.dock_position_at(tf), psi_f, uf + problem.arrival_surge_offset(), 0, 0])
     t0 = problem.start_thrust
     tfin = problem.final_thrust(uf, tf)
 

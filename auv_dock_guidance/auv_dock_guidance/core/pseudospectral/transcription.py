@@ -172,9 +172,9 @@ class PsNlp:
         surge_f = p[par.index("u_f")]
         if structure.moving_dock:
             # the intercept: the station at tf, arrived at with u_f relative to it
-            vd = p[par["dock_velocity"]]
+            vd, cur = p[par["dock_velocity"]], p[par["current"]]
             pf = pf + vd * tf
-            surge_f = surge_f + vd[0] * ca.cos(psi_f) + vd[1] * ca.sin(psi_f)
+            surge_f = surge_f + (vd[0] - cur[0]) * ca.cos(psi_f) + (vd[1] - cur[1]) * ca.sin(psi_f)
         bc.append((xl[:4] - ca.vertcat(pf, psi_f)) / sx[:4])
         if not structure.free_surge:
             bc.append((xl[4] - surge_f) / sx[4])
@@ -313,8 +313,8 @@ class PsNlp:
             ul[:], uu[:] = -vmax[:, None], vmax[:, None]
         else:
             ul[:], uu[:] = -tmax[:, None], tmax[:, None]
-        if self.structure.free_surge:  # relative to a moving station (v . a is constant)
-            xl[4, -1], xu[4, -1] = np.asarray(surge_range) + problem.station_axis_speed()
+        if self.structure.free_surge:  # relative to a moving station ((v - c) . a is constant)
+            xl[4, -1], xu[4, -1] = np.asarray(surge_range) + problem.arrival_surge_offset()
         lo: list[FloatArray | list[float]] = [
             (xl / sx[:, None]).ravel(order="F"),
             (ul / su[:, None]).ravel(order="F"),
