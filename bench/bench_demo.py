@@ -65,8 +65,16 @@ def main() -> None:
         }
         rows.append(r)
         plans = run.recording.plans  # the accepted ones
+        # the true station where the last plan ends (a moving one at that time)
         est = (
-            float(np.linalg.norm(plans[-1].states[-1, :3] + standoff - dock.position))
+            float(
+                np.linalg.norm(
+                    plans[-1].states[-1, :3]
+                    + standoff
+                    - dock.position
+                    - (0.0 if dock.velocity is None else dock.velocity * plans[-1].t[-1])
+                )
+            )
             if plans
             else float("nan")
         )

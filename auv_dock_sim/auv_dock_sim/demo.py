@@ -209,14 +209,13 @@ def run_demo(
         _await_graph(executor, recorder, sims, [planner for _, planner in graphs])
 
         first_sim, first_planner = graphs[0]
-        first_dock = first_sim.sim.true_dock
         last_report = [-1.0]
 
         def on_step(node: VehicleSimNode) -> None:
             t = node.sim.t
             if progress is not None and node is first_sim and t - last_report[0] >= 1.0:
                 last_report[0] = t
-                distance = float(np.linalg.norm(node.sim.truth()[0][:3] - first_dock))
+                distance = float(np.linalg.norm(node.sim.truth()[0][:3] - node.sim.true_dock))
                 progress(
                     t,
                     distance,

@@ -15,7 +15,7 @@ vehicle_sim:
     true_dock_north_m: 180.0
     true_dock_east_m: 70.0
     true_dock_depth_m: 11.0
-    station_velocity_north_m_s: 0.0 # a moving station drifts at this velocity from its t = 0 position (m/s)
+    station_velocity_north_m_s: 0.0 # the true station moves at this velocity from its t = 0 position (m/s); 0, 0: the scenario's dock.velocity_m_s (at rest without one)
     station_velocity_east_m_s: 0.0
     mission_timeout_s: 0.0          # 0: the scenario's arrival time + sitl.yaml arrival_margin_s (300 s if free)
     navigation_noise: true          # false: exact navigation (the estimate is the truth)

@@ -134,14 +134,11 @@ class Simulator:
                 [settings.true_dock_north_m, settings.true_dock_east_m, settings.true_dock_depth_m]
             )
         )
-        velocity = scenario.dock.velocity if settings.true_dock_from_scenario else None
-        self.station_velocity = (
-            velocity
-            if velocity is not None
-            else np.array(
-                [settings.station_velocity_north_m_s, settings.station_velocity_east_m_s, 0.0]
-            )
+        drift = np.array(
+            [settings.station_velocity_north_m_s, settings.station_velocity_east_m_s, 0.0]
         )
+        towed = scenario.dock.velocity  # the scenario's, unless the settings give a velocity
+        self.station_velocity = towed if towed is not None and not np.any(drift) else drift
         self._moving = bool(np.any(self.station_velocity != 0.0))
         self.arrival_heading_rad = float(scenario.dock.arrival_heading_rad)
         if settings.mission_timeout_s > 0.0:
