@@ -29,6 +29,7 @@ from auv_dock_guidance.core.config import (
 )
 from auv_dock_guidance.core.evaluation import evaluate
 from auv_dock_guidance.core.generators import METHODS, make_generator
+from auv_dock_guidance.core.guidance import ReferencePath
 from auv_dock_guidance.core.model import equilibrium_thrust
 from auv_dock_guidance.core.problem import DockingProblem
 from auv_dock_guidance.core.replanner import ReplannerSettings, replanner_for
@@ -314,3 +315,23 @@ def test_a_moving_stations_estimates_are_compared_where_they_put_it_at_the_arriv
     assert replanner.replan(4.0, moving.start.copy(), None, "first").accepted
     assert not replanner.update_dock(estimate + velocity, stamp_s=5.0, velocity=velocity)
     assert replanner.update_dock(estimate + velocity, stamp_s=5.0, velocity=velocity + [0.05, 0, 0])
+
+
+def test_the_final_leg_extension_stays_on_the_axis_of_a_station_moving_across_it(
+    moving: DockingProblem,
+) -> None:
+    """A plan ending on the axis heading north; a station moving east across that axis: each
+    extension row is where the axis line has moved by then (and along the axis nothing changes)."""
+    t = np.linspace(0.0, 10.0, 11)
+    x = np.zeros((11, 7))
+    x[:, 0], x[:, 2], x[:, 4] = 0.5 * t, 5.0, 0.5
+    u = np.tile(equilibrium_thrust(0.5, 0.0, 0.0, moving.vehicle), (11, 1))
+    common = dict(vehicle=moving.vehicle, current=moving.current, step_s=0.5, extension_m=5.0)
+    across = ReferencePath(t, x, u, **common, station_velocity=np.array([0.3, 0.2, 0.0]))
+    still = ReferencePath(t, x, u, **common)
+    along = ReferencePath(t, x, u, **common, station_velocity=np.array([0.3, 0.0, 0.0]))
+    end = across.plan_end_index
+    tau = across.times[end:] - across.times[end]
+    np.testing.assert_allclose(across.states[end:, 1], 0.2 * tau, atol=1e-12)  # east with it
+    np.testing.assert_allclose(across.states[end:, 0], still.states[end:, 0], atol=1e-12)
+    np.testing.assert_array_equal(along.states, still.states)

@@ -295,13 +295,15 @@ class DockingController:
         u: NDArray[np.float64],
         t0: float = 0.0,
         dock_heading_rad: float | None = None,
+        station_velocity: NDArray[np.float64] | None = None,
     ) -> None:
         """Fly a new reference: node times ``t`` (K,) in s relative to ``t0`` (the absolute time of
         the plan's start), states ``x`` (K, 7), thrusts ``u`` (K, 3).
 
         The reference is interpolated once (:class:`.guidance.ReferencePath`) and its final leg is
         extended by ``final_leg_extension_m`` along ``dock_heading_rad`` (default: the reference's
-        final heading) so the waypoint can run past the end (thesis 4.6.2). The waypoint's progress
+        final heading) so the waypoint can run past the end (thesis 4.6.2), for a moving station
+        (``station_velocity``) along its axis as that moves. The waypoint's progress
         restarts and the previous reference is dropped; the integrators carry over (bumpless
         replanning, Fig. 5.29: a replan starts from the current state and command).
 
@@ -320,6 +322,7 @@ class DockingController:
                 step_s=self.settings.reference_step_s,
                 extension_m=self.settings.final_leg_extension_m,
                 dock_heading_rad=dock_heading_rad,
+                station_velocity=station_velocity,
             ),
             t0,
         )

@@ -61,6 +61,9 @@ class ReferencePath:
     dock_heading_rad : heading of the extension (the funnel axis the vehicle arrives along); None for
         the reference's final heading.
     sampler : ``sample(t) -> (x, u)`` evaluating the plan densely (``TrajectoryResult.sample``).
+    station_velocity : (3,) a moving station's velocity (docs/design.md §17): the extension then
+        also moves with its component across the axis, so it stays on the axis of the station
+        (along the axis the station's motion only changes when the vehicle meets it).
 
     Raises
     ------
@@ -80,6 +83,7 @@ class ReferencePath:
         extension_m: float,
         dock_heading_rad: float | None = None,
         sampler: Sampler | None = None,
+        station_velocity: NDArray[np.float64] | None = None,
     ) -> None:
         t = np.asarray(t, dtype=float).ravel()
         x = np.asarray(x, dtype=float)
@@ -127,7 +131,12 @@ class ReferencePath:
         n_ext = int(math.ceil(extension_m / (speed * step) - 1e-9)) if extension_m > 0 else 0
         j = np.arange(1, n_ext + 1, dtype=float)[:, None]
         x_ext = np.empty((n_ext, 7))
-        x_ext[:, 0:3] = final[0:3] + j * (speed * step) * axis
+        across = np.zeros(3)
+        if station_velocity is not None:  # the axis line of a moving station moves across itself
+            v = np.asarray(station_velocity, dtype=float).reshape(3)
+            across = v - float(v[0] * axis[0] + v[1] * axis[1]) * axis
+            across[2] = 0.0
+        x_ext[:, 0:3] = final[0:3] + j * step * (speed * axis + across)
         x_ext[:, 3] = heading
         x_ext[:, 4] = surge_f
         x_ext[:, 5:7] = 0.0
@@ -167,6 +176,7 @@ class ReferencePath:
         step_s: float,
         extension_m: float,
         dock_heading_rad: float | None = None,
+        station_velocity: NDArray[np.float64] | None = None,
     ) -> ReferencePath:
         """The path of a generator's result, sampled with its own ``sample`` when it has one."""
         return cls(
@@ -179,6 +189,7 @@ class ReferencePath:
             extension_m=extension_m,
             dock_heading_rad=dock_heading_rad,
             sampler=result.sample,
+            station_velocity=station_velocity,
         )
 
     def __len__(self) -> int:

@@ -14,7 +14,9 @@ command (``zero`` or ``station_keeping``). A wall-clock watchdog publishes the s
 when no odometry or no clock tick has come for ``watchdog_timeout_s`` of wall time (a dead
 simulator or navigation stops the sim clock too, and with it the control timer). A trajectory
 with a new ``plan_id`` and status OK replaces the reference; the core carries its integrators
-over (bumpless replanning).
+over (bumpless replanning). For a moving station (the scenario's ``dock.velocity_m_s``) it
+also subscribes the estimator's velocity (:data:`topics.DOCK_VELOCITY`): a plan's final-leg
+extension moves with the station across its axis (docs/design.md §17).
 
 Parameters: the gains of ``config/nodes/dock_controller.yaml`` (``ControllerSettings``) plus the
 node-level :class:`DockControllerNodeSettings` (not in that file, whose section the core loader
@@ -30,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from geometry_msgs.msg import PointStamped, WrenchStamped
+from geometry_msgs.msg import PointStamped, TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 
 from auv_dock_msgs.msg import ReferenceTrajectory
@@ -118,6 +120,8 @@ class DockControllerNode(ManagedNode):
         self.settings = settings
         self._scenario = scenario
         self._current = np.array([scenario.current_north_m_s, scenario.current_east_m_s, 0.0])
+        #: a moving station's latest velocity estimate (NED, m/s); None at rest or before one
+        self.station_velocity: np.ndarray | None = None
         self.plan_id: int | None = None
         self.safe_reason = "no plan"
         self.commands_published = 0
@@ -168,6 +172,18 @@ class DockControllerNode(ManagedNode):
                 topics.sensor_qos(self.node_settings.sensor_qos),
                 raw=True,  # read by conv.decode_odometry
             ),
+            *(
+                [
+                    self.create_subscription(
+                        TwistWithCovarianceStamped,
+                        topics.DOCK_VELOCITY,
+                        self.guarded("dock_velocity", self._on_velocity),
+                        topics.LATCHED,
+                    )
+                ]
+                if scenario.dock.velocity is not None
+                else []
+            ),
             self.create_timer(
                 1.0 / self.settings.rate_hz, self.guarded("control", self._on_timer, always=True)
             ),
@@ -202,7 +218,8 @@ class DockControllerNode(ManagedNode):
             )
             return
         t0, t, x, u = conv.msg_to_trajectory(msg)
-        self.controller.set_reference(t, x, u, t0=t0)  # ValueError: rejected, plan kept
+        # ValueError: rejected, plan kept
+        self.controller.set_reference(t, x, u, t0=t0, station_velocity=self.station_velocity)
         self.plan_id = int(msg.plan_id)
         self._flying = msg
         self._active_plan_pub.publish(msg)
@@ -210,6 +227,9 @@ class DockControllerNode(ManagedNode):
             f"flying plan {msg.plan_id} ({msg.method}, {len(t)} points, "
             f"start {t0:.2f} s, arrival {t0 + t[-1]:.2f} s)"
         )
+
+    def _on_velocity(self, msg: TwistWithCovarianceStamped) -> None:
+        _, self.station_velocity, _ = conv.msg_to_dock_velocity(msg)  # for the next plan
 
     def _on_odometry(self, raw: bytes) -> None:
         odometry = conv.decode_odometry(raw)
@@ -219,7 +239,7 @@ class DockControllerNode(ManagedNode):
             # the clock went back (a restarted simulator, a replay): the traveling waypoint's
             # progress is from the old run, so fly the plan again from the vehicle's place
             t0, t, x, u = conv.msg_to_trajectory(self._flying)
-            self.controller.set_reference(t, x, u, t0=t0)
+            self.controller.set_reference(t, x, u, t0=t0, station_velocity=self.station_velocity)
         self._state, self._state_t = state, stamp
         self._odometry_wall = time.monotonic()
 

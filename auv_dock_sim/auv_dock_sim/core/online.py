@@ -215,7 +215,9 @@ def run_online(
             if outcome is not None and outcome.accepted:
                 assert replanner.active is not None  # an accepted attempt is the active plan
                 tr, x, u = replanner.active.reference(step_s)
-                controller.set_reference(tr, x, u, t0=outcome.t0)
+                controller.set_reference(
+                    tr, x, u, t0=outcome.t0, station_velocity=replanner.dock_velocity
+                )
                 sim.set_planned_arrival_surge(float(x[-1, 4]))
         command = (
             controller.command(t, state)
