@@ -156,3 +156,22 @@ def test_replay_into_fresh_estimator_and_planner_reproduces_the_plans(
         # clock, so on a loaded machine that can be some odometry samples later
         assert mine.t0 == pytest.approx(theirs.t[0], abs=1.0)
         assert mine.result.cost == pytest.approx(theirs.cost, rel=0.02)
+
+
+def test_s6_the_towed_station_is_docked_at_on_the_graph(
+    tmp_path: Path, private_domain_id: int
+) -> None:
+    """The moving station end to end on the graph (docs/design.md §17): the estimator's velocity
+    reaches the planner, the plans intercept the station where it will be, and the simulator
+    judges the arrival in the station's frame."""
+    from auv_dock_guidance.core.config import load_scenario
+
+    run = run_demo("s6", tmp_path, seed=0, domain_id=private_domain_id)
+    report = demo_report(run)
+    assert report["docked"], run.summary
+    assert run.recorded.get("/dock/velocity_estimate", 0) == run.recorded["/dock/pose_estimate"]
+    dock = load_scenario("s6").dock
+    assert dock.velocity is not None
+    last = run.recording.plans[-1]  # ends the standoff short of the station at its arrival
+    station = dock.position + dock.velocity * last.t[-1]
+    assert float(np.linalg.norm(last.states[-1, :3] - station)) < 0.5 + 0.2
