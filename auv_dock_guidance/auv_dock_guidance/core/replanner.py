@@ -32,6 +32,11 @@ whose 0.2 m shift left the vehicle arriving with a heave rate out of (3-52). A s
 ``max_reanchor_m`` is refused (the plan is kept): a jump
 that large is not what a converged estimate does in its last metres.
 
+A moving station (docs/design.md §17). Its estimates come with a velocity; every plan is the
+intercept of the station as the latest estimate predicts it (from where it is at the plan's
+start, at its velocity), estimates are compared where they put the station at the active plan's
+arrival, and a re-anchor moves the final leg onto where the latest one puts it at the plan's end.
+
 Times are mission times in seconds (the ROS node passes ROS time); a plan starts at its ``t0``.
 
 Restart. Plan ids number the attempts (accepted or not) from 1, and the controller ignores a
@@ -248,9 +253,8 @@ class Replanner:
         self.dock_position: Array | None = None
         self.dock_covariance: Array | None = None
         self.dock_stamp_s: float | None = None
-        #: a moving station's estimated velocity (3,) and its covariance (docs/design.md §17)
+        #: a moving station's estimated velocity (3,) (docs/design.md §17)
         self.dock_velocity: Array | None = None
-        self.dock_velocity_covariance: Array | None = None
         self.dock_heading_rad: float = base.arrival_heading_rad
         #: the estimate the active plan aims at: position, largest sigma, stamp, velocity
         self._aimed: tuple[Array, float, float | None, Array | None] | None = None
@@ -271,7 +275,7 @@ class Replanner:
         velocity_covariance: Array | None = None,
     ) -> bool:
         """A new station estimate (with its covariance (3, 3) and time, when known; for a moving
-        station its velocity (3,) and that's covariance, the position being the one at
+        station its velocity (3,) and its covariance, the position being the one at
         ``stamp_s``); raises the flag if it differs enough from the estimate the active plan
         aims at (module docstring) or is the first. Returns whether it does."""
         position = np.asarray(position, dtype=float)
@@ -293,9 +297,6 @@ class Replanner:
         self.dock_covariance = None if covariance is None else covariance.copy()
         self.dock_stamp_s = stamp
         self.dock_velocity = None if velocity is None else velocity.copy()
-        self.dock_velocity_covariance = (
-            None if velocity_covariance is None else velocity_covariance.copy()
-        )
         if arrival_heading_rad is not None:
             self.dock_heading_rad = float(arrival_heading_rad)
         if why is not None and (self.active is None or self.settings.replan_on_estimate):

@@ -344,8 +344,8 @@ def judge_docking(
     reason : why the run ended (divergence, timeout, no arrival); the message then.
     station_velocity : (3,) a moving station's velocity (docs/design.md §17): the arrival and
         the capture are judged in its frame, positions relative to it (``dock`` and the
-        target's position are then its position at t = 0; the target surge is relative to the
-        water, u_f + v . a); the no-fly zones stay where they are.
+        target's position are then its position at t = 0; the target surge is the one through
+        the water, u_f + (v - c) . a); the no-fly zones stay where they are.
     """
     states = np.asarray(states)[:, :12]
     ground = states
