@@ -39,7 +39,7 @@ class DockingProblem:
     arrival_surge_m_s : u_f, or None when free.
     arrival_time_s : tf measured from the start, or None when free.
     dock_velocity : (3,) the station's velocity in {n} (m/s), or None for a station at rest (the
-        thesis's problem; a zero velocity plans the same intercept with the moving form).
+        thesis's problem, with u_f the surge through the water).
     """
 
     name: str
