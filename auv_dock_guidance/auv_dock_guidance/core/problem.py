@@ -198,6 +198,13 @@ class DockingProblem:
             f"{reach:.1f} m the vehicle can cover"
         )
 
+    def straight_run_time_s(self) -> float:
+        """How long a straight run at the start's speed (at least 0.5 m/s) takes to meet the
+        station (to reach it, at rest): the generators' guess of a free tf."""
+        speed = max(float(np.hypot(self.start[4], self.start[5])), 0.5)
+        intercept = self.intercept_time_s(speed) if self.moving_dock else None
+        return intercept if intercept is not None else self.straight_distance_m / speed
+
     def intercept_time_s(self, speed_m_s: float) -> float | None:
         """The earliest t >= 0 at which a straight run at ``speed_m_s`` over ground from the
         start meets the station (|x_d + v t - x0| = speed t), None if it never does."""

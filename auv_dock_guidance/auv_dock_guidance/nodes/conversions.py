@@ -405,31 +405,35 @@ def dock_estimate_to_msg(
     e = ned_to_enu(position_ned)
     msg.pose.pose.position = Point(x=e[0], y=e[1], z=e[2])
     msg.pose.pose.orientation = euler_to_quaternion_enu(0.0, 0.0, heading_rad)
+    msg.pose.covariance = _linear_block_enu(covariance_ned)
+    return msg
+
+
+def _linear_block_enu(covariance_ned: Array) -> list[float]:
+    """A (3, 3) NED covariance as the row-major 6 x 6 covariance of a pose or twist message
+    (ENU, the angular block zero)."""
     cov = np.zeros((6, 6))
     cov[:3, :3] = ned_covariance_to_enu(covariance_ned)
-    msg.pose.covariance = cov.ravel().tolist()
-    return msg
+    return cov.ravel().tolist()
+
+
+def _linear_block_ned(covariance: Sequence[float], name: str, bound: float) -> Array:
+    """The (3, 3) NED linear block of a message's 6 x 6 ENU covariance, or ValueError naming
+    ``name`` if it is not finite, has a negative variance or an entry beyond ``bound``^2."""
+    cov = np.asarray(covariance, dtype=float).reshape(6, 6)[:3, :3]
+    if not np.all(np.isfinite(cov)) or np.any(np.diag(cov) < 0.0) or np.any(np.abs(cov) > bound**2):
+        raise ValueError(f"invalid {name} diagonal {np.diag(cov).tolist()}")
+    return ned_covariance_to_enu(cov)
 
 
 def msg_to_dock_estimate(msg: PoseWithCovarianceStamped) -> tuple[float, Array, Array, float]:
     """Inverse of :func:`dock_estimate_to_msg`: (t (s), position (3,) NED, covariance (3, 3)
     NED, heading psi_d (rad))."""
     p = msg.pose.pose.position
-    cov = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)[:3, :3]
-    if (
-        not np.all(np.isfinite(cov))
-        or np.any(np.diag(cov) < 0.0)
-        or np.any(np.abs(cov) > MAX_POSITION_M**2)
-    ):
-        raise ValueError(f"invalid station covariance diagonal {np.diag(cov).tolist()}")
+    cov = _linear_block_ned(msg.pose.covariance, "station covariance", MAX_POSITION_M)
     _, _, heading = quaternion_enu_to_euler(msg.pose.pose.orientation)
     position = _checked("station position", (p.x, p.y, p.z), MAX_POSITION_M)
-    return (
-        time_to_seconds(msg.header.stamp),
-        enu_to_ned(position),
-        ned_covariance_to_enu(cov),
-        heading,
-    )
+    return time_to_seconds(msg.header.stamp), enu_to_ned(position), cov, heading
 
 
 def dock_velocity_to_msg(
@@ -444,9 +448,7 @@ def dock_velocity_to_msg(
     msg.header = _header(t, frame_id)
     e = ned_to_enu(velocity_ned)
     msg.twist.twist.linear = Vector3(x=e[0], y=e[1], z=e[2])
-    cov = np.zeros((6, 6))
-    cov[:3, :3] = ned_covariance_to_enu(covariance_ned)
-    msg.twist.covariance = cov.ravel().tolist()
+    msg.twist.covariance = _linear_block_enu(covariance_ned)
     return msg
 
 
@@ -459,15 +461,9 @@ def msg_to_dock_velocity(msg: TwistWithCovarianceStamped) -> tuple[float, Array,
         A non-finite or implausible velocity (beyond :data:`MAX_SPEED_M_S`) or covariance.
     """
     v = msg.twist.twist.linear
-    cov = np.asarray(msg.twist.covariance, dtype=float).reshape(6, 6)[:3, :3]
-    if (
-        not np.all(np.isfinite(cov))
-        or np.any(np.diag(cov) < 0.0)
-        or np.any(np.abs(cov) > MAX_SPEED_M_S**2)
-    ):
-        raise ValueError(f"invalid station velocity covariance diagonal {np.diag(cov).tolist()}")
+    cov = _linear_block_ned(msg.twist.covariance, "station velocity covariance", MAX_SPEED_M_S)
     velocity = _checked("station velocity", (v.x, v.y, v.z), MAX_SPEED_M_S)
-    return time_to_seconds(msg.header.stamp), enu_to_ned(velocity), ned_covariance_to_enu(cov)
+    return time_to_seconds(msg.header.stamp), enu_to_ned(velocity), cov
 
 
 def usbl_fix_to_measurement(msg: UsblFix) -> UsblMeasurement:

@@ -95,10 +95,14 @@ class ArrivalDetector:
         """Time and (12,) state where the straight line from ``x_prev`` (at ``t_prev``) to ``x``
         (``dt`` later, :meth:`reached`) meets the mouth plane; ``x`` itself when ``x_prev`` was
         already on/past the plane (it came inside the radius from the side)."""
-        s0, s1 = self.signed_distance(x_prev), self.signed_distance(x)
+        s0, s1 = self._previous_distance(x_prev, dt), self.signed_distance(x)
         frac = s0 / (s0 - s1) if s1 != s0 and s0 < 0.0 else 1.0
         a, b = np.array(x_prev[0:12]), np.array(x[0:12])
         return t_prev + frac * dt, a + frac * (b - a)
+
+    def _previous_distance(self, x_prev: Sequence[float], dt: float) -> float:
+        """:meth:`signed_distance` of a step's first state, ``dt`` before the plane's time."""
+        return self.signed_distance(x_prev)
 
 
 class MovingArrivalDetector(ArrivalDetector):
@@ -121,15 +125,10 @@ class MovingArrivalDetector(ArrivalDetector):
         self.dock = self.start + self.velocity * t
         self._dx, self._dy, self._dz = (float(a) for a in self.dock)
 
-    def crossing(
-        self, x_prev: Sequence[float], x: Sequence[float], t_prev: float, dt: float
-    ) -> tuple[float, Array]:
+    def _previous_distance(self, x_prev: Sequence[float], dt: float) -> float:
         # x_prev against the station at t_prev = x_prev + v dt against it at t_prev + dt
         shifted = [x_prev[0] + self.velocity[0] * dt, x_prev[1] + self.velocity[1] * dt]
-        s0, s1 = self.signed_distance(shifted), self.signed_distance(x)
-        frac = s0 / (s0 - s1) if s1 != s0 and s0 < 0.0 else 1.0
-        a, b = np.array(x_prev[0:12]), np.array(x[0:12])
-        return t_prev + frac * dt, a + frac * (b - a)
+        return self.signed_distance(shifted)
 
 
 @dataclass(frozen=True)

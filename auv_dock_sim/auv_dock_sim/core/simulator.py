@@ -140,6 +140,14 @@ class Simulator:
         towed = scenario.dock.velocity  # the scenario's, unless the settings give a velocity
         self.station_velocity = towed if towed is not None and not np.any(drift) else drift
         self._moving = bool(np.any(self.station_velocity != 0.0))
+        #: u(tf) - u_f of the true station, (v - c) . a if it moves (docs/design.md §17)
+        self._surge_offset = (
+            dataclasses.replace(
+                self.problem, dock_velocity=self.station_velocity
+            ).arrival_surge_offset()
+            if self._moving
+            else 0.0
+        )
         self.arrival_heading_rad = float(scenario.dock.arrival_heading_rad)
         if settings.mission_timeout_s > 0.0:
             self.timeout_s = settings.mission_timeout_s
@@ -193,14 +201,7 @@ class Simulator:
         scenario leaves u_f free (a moving station's u_f relative to it, with its true
         velocity: docs/design.md §17)."""
         if self.scenario.arrival_surge_m_s is None and math.isfinite(surge_m_s):
-            self.arrival_surge_m_s = float(surge_m_s) - self._surge_offset()
-
-    def _surge_offset(self) -> float:
-        """u(tf) - u_f, (v - c) . a for a moving station (0 at rest)."""
-        if not self._moving:
-            return 0.0
-        psi, v, c = self.arrival_heading_rad, self.station_velocity, self.current
-        return float((v[0] - c[0]) * math.cos(psi) + (v[1] - c[1]) * math.sin(psi))
+            self.arrival_surge_m_s = float(surge_m_s) - self._surge_offset
 
     # -- state ------------------------------------------------------------------------------------
     @property
@@ -321,7 +322,7 @@ class Simulator:
         uf = self.arrival_surge_m_s if self.arrival_surge_m_s is not None else math.nan
         # a moving station's arrival in its frame (docs/design.md §17), u_f relative to it
         dock = self.dock_start if self._moving else self.true_dock
-        uf += self._surge_offset()
+        uf += self._surge_offset
         target = np.array([*dock, self.arrival_heading_rad, uf, 0.0, 0.0])
         return judge_docking(
             np.array(self._history_t),

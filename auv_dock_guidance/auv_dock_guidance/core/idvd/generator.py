@@ -146,9 +146,7 @@ class IdvdGenerator:
         )
         z0 = np.zeros(nlp.nz)
         if problem.arrival_time_s is None:  # free time
-            speed = max(float(np.hypot(problem.start[4], problem.start[5])), 0.5)
-            intercept = problem.intercept_time_s(speed) if problem.moving_dock else None
-            tau_scale = intercept if intercept is not None else problem.straight_distance_m / speed
+            tau_scale = problem.straight_run_time_s()
             z0[0] = 1.0
             along = problem.dock_position_at(tau_scale)[:2] - problem.start[:2]
         else:

@@ -13,6 +13,7 @@ check points) is an NLP parameter, so one NLP per problem structure serves all r
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -353,17 +354,11 @@ class IdvdNlp:
                 ]
 
             if compile_them and self.settings.compile_functions:
-                compilation = compile_derived(
+                functions, self._ipopt_compilation = self._compiled(
                     ["ipopt_nlp", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l"],
                     build,
                     "\0".join([nlp.serialize(), _DERIVATION_SOURCE]),
-                    self.settings.compile_optimisation,
                 )
-                if compilation.ready():
-                    functions = compilation.result()
-                else:
-                    assert compilation.functions is not None  # built for the compiler
-                    functions, self._ipopt_compilation = compilation.functions, compilation
             else:
                 functions = build()
             options: dict[str, Any] = dict(zip(("grad_f", "jac_g", "hess_lag"), functions[1:]))
@@ -394,23 +389,27 @@ class IdvdNlp:
             if self.settings.compile_functions:
                 names = ["nlp_fg", "nlp_jac_fg", "objective", "hess_f"]
                 names += [f"hess_{k.name}" for k in kinds]
-                compilation = compile_derived(
-                    names,
-                    build,
-                    self._derivation_key(fg, kinds),
-                    self.settings.compile_optimisation,
+                functions, self._compilation = self._compiled(
+                    names, build, self._derivation_key(fg, kinds)
                 )
-                if compilation.ready():
-                    functions = compilation.result()
-                else:
-                    assert compilation.functions is not None  # built for the compiler
-                    functions, self._compilation = compilation.functions, compilation
             else:
                 functions = build()
             shape = (int(x.numel()), int(p.numel()), len(self.lbg))
             self._hessian = ActiveHessian(kinds, functions[3:], shape)
             self._use(functions)
         return self._fg, {"jac_fg": self._jac_fg, "hess_lag": self._hessian}
+
+    def _compiled(
+        self, names: list[str], build: Callable[[], list[Any]], key: str
+    ) -> tuple[list[Any], Compilation | None]:
+        """The functions ``build`` makes, compiled (:func:`..compiled.compile_derived`): the
+        compiled ones from the cache and None, or, while they are being compiled, the functions
+        themselves and the compilation to swap in later."""
+        compilation = compile_derived(names, build, key, self.settings.compile_optimisation)
+        if compilation.ready():
+            return compilation.result(), None
+        assert compilation.functions is not None  # built for the compiler
+        return compilation.functions, compilation
 
     def _derivation_key(self, fg: Any, kinds: list[PointKind]) -> str:
         """What determines the SQP's functions: the problem (f and g), the reported objective,

@@ -627,11 +627,8 @@ def _straight_guess(problem: DockingProblem, structure: Structure) -> tuple[Traj
     """Straight line from start to dock at constant speed; heading, surge and thrust blended
     linearly between the boundary values (the naive guess the thesis warns about)."""
     x0 = problem.start
-    distance = problem.straight_distance_m
     if problem.arrival_time_s is None:  # free time
-        speed = max(float(np.hypot(x0[4], x0[5])), 0.5)
-        intercept = problem.intercept_time_s(speed) if problem.moving_dock else None
-        tf = intercept if intercept is not None else distance / speed
+        tf = problem.straight_run_time_s()
     else:
         tf = float(problem.arrival_time_s)
     uf = problem.arrival_surge_m_s if problem.arrival_surge_m_s is not None else max(x0[4], 0.3)
