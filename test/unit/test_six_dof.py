@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +39,7 @@ from auv_dock_sim.core.six_dof import (
     six_dof_rhs,
 )
 from auv_dock_sim.core.thrusters import ThrusterLayout
-from auv_dock_sim.core.vehicle import SimulatedVehicle, initial_plant_state
+from auv_dock_sim.core.vehicle import SimulatedVehicle, initial_plant_state, plant_rhs
 
 VEHICLE_FILE = Path(__file__).resolve().parents[2] / "config" / "vehicles" / "flinders_auv.yaml"
 
@@ -330,6 +331,31 @@ def test_rk4_at_the_control_period_agrees_with_solve_ivp(sim: SimVehicleParams) 
     np.testing.assert_allclose(x, sol.y[:, -1], atol=1e-6)
     assert np.linalg.norm(np.array(x[:3]) - x0[:3]) > 5.0
     assert abs(x[5] - x0[5]) > 0.1
+
+
+def test_vehicle_step_is_rk4_of_the_python_rhs_to_the_bit(sim: SimVehicleParams) -> None:
+    """The CasADi step (its buffer, the SX graph built from :func:`plant_rhs`) gives the numbers
+    RK4 over the Python right-hand side gives, to the bit, on random states, commands and
+    currents, a perturbed vehicle and 1 or 3 substeps; a pickled vehicle steps the same."""
+    rng = np.random.default_rng(5)
+    vehicle = SimulatedVehicle(perturb_hydrodynamics(sim, 0.2, rng))
+    k, layout = vehicle.coefficients, vehicle.layout
+    for substeps in (1, 3):
+        for _ in range(20):
+            x = rng.normal(0.0, 0.3, 17).tolist()
+            command = rng.uniform(-20.0, 20.0, 5).tolist()
+            current = rng.normal(0.0, 0.2, 3).tolist()
+            h = float(rng.uniform(0.01, 0.1))
+
+            def f(_t: float, s, command=command, current=current) -> list[float]:
+                return plant_rhs(s, command, k, layout, current)
+
+            expected, dt = x, h / substeps
+            for _ in range(substeps):
+                expected = rk4_step(f, 0.0, expected, dt)
+            assert vehicle.step(0.0, x, command, current, h, substeps) == expected
+    copy = pickle.loads(pickle.dumps(vehicle))
+    assert copy.step(0.0, x, command, current, h, 3) == vehicle.step(0.0, x, command, current, h, 3)
 
 
 def test_rk4_step_matches_the_exponential() -> None:

@@ -39,6 +39,8 @@ def _abs(a: Any, smooth_eps: float) -> Any:
     """|a|, or the smooth sqrt(a^2 + eps) used inside optimisers (docs/design.md §2)."""
     if smooth_eps > 0.0:
         return (a * a + smooth_eps) ** 0.5
+    if isinstance(a, float):  # the controller's per-step floats: the builtin is 5x numpy's
+        return abs(a)
     return ca.fabs(a) if _is_symbolic(a) else np.abs(a)
 
 

@@ -16,6 +16,7 @@ by the origin's path (clearance >= 0, the spheres as the planner treats them).
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -50,7 +51,12 @@ REDUCED_STATE_INDICES = (0, 1, 2, 5, 6, 8, 11)
 
 def reduced_state(state12: ArrayLike) -> Array:
     """The 7-state [x, y, z, psi, u, w, r] of 6-DoF state(s) (last axis >= 12)."""
+    if isinstance(state12, list):  # one plant state, as the simulation loop holds it
+        return np.array(_pick_reduced(state12))
     return np.asarray(state12)[..., list(REDUCED_STATE_INDICES)]
+
+
+_pick_reduced = operator.itemgetter(*REDUCED_STATE_INDICES)
 
 
 @dataclass(frozen=True)

@@ -29,8 +29,9 @@ they agree.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -358,15 +359,21 @@ def six_dof_rhs(
     cn: float = 0.0,
     ce: float = 0.0,
     cd: float = 0.0,
+    cos: Callable[[Any], Any] = math.cos,
+    sin: Callable[[Any], Any] = math.sin,
 ) -> list[float]:
     """:func:`six_dof_dynamics` in scalar arithmetic: ``d s / dt`` (12 floats) for the state ``s``
     (12 floats), generalised thrust ``tau`` (6 floats) and the current (cn, ce, cd) in {n} (m/s).
+
+    Only ``+ - * /``, ``abs``, ``cos`` and ``sin`` touch the scalars, so CasADi SX symbols (with
+    ``casadi.cos``/``casadi.sin``) build the same operations in the same order
+    (:func:`auv_dock_sim.core.vehicle.plant_step_function`).
     """
     _, _, _, phi, theta, psi, u, v, w, p, q, r = s
     tx, ty, tz, tk, tm, tn = tau
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
+    cf, sf = cos(phi), sin(phi)
+    ct, st = cos(theta), sin(theta)
+    cp, sp = cos(psi), sin(psi)
 
     # (3-1)-(3-4): eta_dot = J(eta) nu + current
     xd = ct * cp * u + (sf * st * cp - cf * sp) * v + (cf * st * cp + sf * sp) * w + cn

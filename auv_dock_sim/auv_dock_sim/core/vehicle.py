@@ -2,13 +2,24 @@
 (:mod:`.thrusters`) through their first-order lag, integrated with RK4 (:mod:`.integrators`).
 
 Plant state (17,): the 12 states of :mod:`.six_dof` followed by the five actual thrusts (N).
+
+A control step is :func:`plant_rhs` under :func:`.integrators.rk4_step`, built once as a CasADi SX
+function of the state, command, current, coefficients and step (:func:`plant_step_function`) and
+evaluated through its buffer, without converting arguments on each call: 10 us a step against
+80 us in Python, and the same numbers to the bit, since the SX graph holds the Python code's
+operations in its order (docs/design.md §4).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
-from collections.abc import Sequence
+import threading
+from collections.abc import Callable, Sequence
+from typing import Any
 
+import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
@@ -17,9 +28,25 @@ from .sim_params import SimVehicleParams
 from .six_dof import SixDofCoefficients, six_dof_rhs
 from .thrusters import N_THRUSTERS, ThrusterLayout
 
-__all__ = ["PLANT_STATES", "SimulatedVehicle", "initial_plant_state", "nose_position", "plant_rhs"]
+__all__ = [
+    "PLANT_STATES",
+    "SimulatedVehicle",
+    "initial_plant_state",
+    "nose_position",
+    "plant_parameters",
+    "plant_rhs",
+    "plant_step_function",
+]
 
 PLANT_STATES = 12 + N_THRUSTERS
+#: the thruster layout's numbers the plant uses (:meth:`.ThrusterLayout.wrench` and the lag)
+_LAYOUT_PLANT_FIELDS = (
+    "lateral_fore_x_m",
+    "lateral_aft_x_m",
+    "vertical_fore_x_m",
+    "vertical_aft_x_m",
+    "time_constant_s",
+)
 
 
 def plant_rhs(
@@ -28,10 +55,13 @@ def plant_rhs(
     k: SixDofCoefficients,
     layout: ThrusterLayout,
     current: Sequence[float],
+    cos: Callable[[Any], Any] = math.cos,
+    sin: Callable[[Any], Any] = math.sin,
 ) -> list[float]:
     """d/dt of the plant state: (3-17) with tau = L_c T (3-16) and T_dot = (T_cmd - T) / tau_T."""
     thrusts = x[12:]
-    body = six_dof_rhs(x[:12], layout.wrench(thrusts), k, current[0], current[1], current[2])
+    tau = layout.wrench(thrusts)
+    body = six_dof_rhs(x[:12], tau, k, current[0], current[1], current[2], cos, sin)
     inv_tau = 1.0 / layout.time_constant_s
     t0, t1, t2, t3, t4 = thrusts
     c0, c1, c2, c3, c4 = command
@@ -43,6 +73,89 @@ def plant_rhs(
         (c4 - t4) * inv_tau,
     )
     return body
+
+
+def plant_parameters(k: SixDofCoefficients, layout: ThrusterLayout) -> list[float]:
+    """The parameter vector of :func:`plant_step_function`: ``k``'s fields, then the layout's."""
+    return [getattr(k, f.name) for f in dataclasses.fields(k)] + [
+        getattr(layout, name) for name in _LAYOUT_PLANT_FIELDS
+    ]
+
+
+def plant_step_function(substeps: int) -> ca.Function:
+    """``plant_step(x, command, current, parameters, h) -> x(t + h)``: ``substeps`` RK4 steps of
+    :func:`plant_rhs` under the held command, as a CasADi SX function (one per process and
+    ``substeps``; the vehicle's numbers are the argument :func:`plant_parameters`)."""
+    with _BUILD_LOCK:  # campaign trials run in threads; building SX graphs is not thread-safe
+        return _plant_step_function(substeps)
+
+
+_BUILD_LOCK = threading.Lock()
+
+
+@functools.cache
+def _plant_step_function(substeps: int) -> ca.Function:
+    names = [f.name for f in dataclasses.fields(SixDofCoefficients)]
+    x = ca.SX.sym("x", PLANT_STATES)
+    command = ca.SX.sym("command", N_THRUSTERS)
+    current = ca.SX.sym("current", 3)
+    p = ca.SX.sym("parameters", len(names) + len(_LAYOUT_PLANT_FIELDS))
+    h = ca.SX.sym("h")
+    # the scalar code runs on SX entries as it does on floats
+    entries: list[Any] = ca.vertsplit(p)
+    k = SixDofCoefficients(**{name: entries[i] for i, name in enumerate(names)})
+    # unused by the plant: its commands come saturated, the pitch hold is the allocation's
+    layout = ThrusterLayout(
+        **{name: entries[len(names) + i] for i, name in enumerate(_LAYOUT_PLANT_FIELDS)},
+        max_thrust_n=(math.nan, math.nan, math.nan, math.nan, math.nan),
+        pitch_stiffness_nm_rad=math.nan,
+        pitch_damping_nm_s_rad=math.nan,
+    )
+    cmd: list[Any] = ca.vertsplit(command)
+    cur: list[Any] = ca.vertsplit(current)
+
+    def f(_t: float, s: Sequence[Any]) -> list[Any]:
+        return plant_rhs(s, cmd, k, layout, cur, ca.cos, ca.sin)
+
+    state: list[Any] = ca.vertsplit(x)
+    dt: Any = h / substeps
+    for _ in range(substeps):
+        state = rk4_step(f, 0.0, state, dt)
+    return ca.Function(
+        "plant_step",
+        [x, command, current, p, h],
+        [ca.vertcat(*state)],
+        ["x", "command", "current", "parameters", "h"],
+        ["x_next"],
+    )
+
+
+class _PlantStep:
+    """:func:`plant_step_function` evaluated through its buffer: arguments are copied into arrays
+    it reads in place, so a call converts nothing (not picklable; a vehicle makes its own)."""
+
+    __slots__ = ("_eval", "_buffer", "_x", "_command", "_current", "_parameters", "_h", "_out")
+
+    def __init__(self, parameters: Sequence[float], substeps: int) -> None:
+        self._buffer, self._eval = plant_step_function(substeps).buffer()
+        self._x, self._out = np.zeros(PLANT_STATES), np.zeros(PLANT_STATES)
+        self._command, self._current = np.zeros(N_THRUSTERS), np.zeros(3)
+        self._parameters, self._h = np.array(parameters, dtype=float), np.zeros(1)
+        args = (self._x, self._command, self._current, self._parameters, self._h)
+        # the memoryview gives its size too (the stubs' separate size argument is not accepted)
+        for i, a in enumerate(args):
+            self._buffer.set_arg(i, memoryview(a))  # type: ignore[call-arg]
+        self._buffer.set_res(0, memoryview(self._out))  # type: ignore[call-arg]
+
+    def __call__(
+        self, x: Sequence[float], command: Sequence[float], current: Sequence[float], h: float
+    ) -> list[float]:
+        self._x[:] = x
+        self._command[:] = command
+        self._current[:] = current
+        self._h[0] = h
+        self._eval()
+        return self._out.tolist()
 
 
 class SimulatedVehicle:
@@ -58,6 +171,10 @@ class SimulatedVehicle:
         self.params = params
         self.coefficients = SixDofCoefficients.from_params(params)
         self.layout = ThrusterLayout.from_params(params)
+        self._steps: dict[int, _PlantStep] = {}  # by substeps, made at first use
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "_steps": {}}  # the buffers are remade where it is unpickled
 
     def rhs(
         self, x: Sequence[float], command: Sequence[float], current: Sequence[float]
@@ -74,17 +191,13 @@ class SimulatedVehicle:
         h: float,
         substeps: int = 1,
     ) -> list[float]:
-        """The plant state ``h`` seconds later (``substeps`` RK4 steps), under the saturated
-        thruster ``command`` (5 floats, N) and the current (3 floats, m/s in {n})."""
-        k, layout = self.coefficients, self.layout
-
-        def f(_t: float, s: Sequence[float]) -> list[float]:
-            return plant_rhs(s, command, k, layout, current)
-
-        dt = h / substeps
-        for j in range(substeps):
-            x = rk4_step(f, t + j * dt, x, dt)
-        return list(x)
+        """The plant state ``h`` seconds later (``substeps`` RK4 steps of :func:`plant_rhs`), under
+        the saturated thruster ``command`` (5 floats, N) and the current (3 floats, m/s in {n})."""
+        step = self._steps.get(substeps)
+        if step is None:
+            parameters = plant_parameters(self.coefficients, self.layout)
+            step = self._steps[substeps] = _PlantStep(parameters, substeps)
+        return step(x, command, current, h)
 
 
 def initial_plant_state(state7: NDArray[np.float64], thrusts: Sequence[float]) -> list[float]:
