@@ -39,7 +39,14 @@ from auv_dock_sim.core.six_dof import (
     six_dof_rhs,
 )
 from auv_dock_sim.core.thrusters import ThrusterLayout
-from auv_dock_sim.core.vehicle import SimulatedVehicle, initial_plant_state, plant_rhs
+from auv_dock_sim.core.vehicle import (
+    SimulatedVehicle,
+    _plant_step_compilation,
+    initial_plant_state,
+    plant_parameters,
+    plant_rhs,
+    plant_step_function,
+)
 
 VEHICLE_FILE = Path(__file__).resolve().parents[2] / "config" / "vehicles" / "flinders_auv.yaml"
 
@@ -356,6 +363,22 @@ def test_vehicle_step_is_rk4_of_the_python_rhs_to_the_bit(sim: SimVehicleParams)
             assert vehicle.step(0.0, x, command, current, h, substeps) == expected
     copy = pickle.loads(pickle.dumps(vehicle))
     assert copy.step(0.0, x, command, current, h, 3) == vehicle.step(0.0, x, command, current, h, 3)
+
+
+def test_compiled_plant_step_is_the_virtual_machines_to_the_bit(sim: SimVehicleParams) -> None:
+    """The plant step compiled to C (waited for) gives the SX function's numbers, to the bit."""
+    rng = np.random.default_rng(6)
+    parameters = plant_parameters(
+        SixDofCoefficients.from_params(sim), ThrusterLayout.from_params(sim)
+    )
+    for substeps in (1, 2):
+        function = plant_step_function(substeps)
+        (compiled,) = _plant_step_compilation(substeps).result()
+        assert compiled.is_a("External")
+        for _ in range(20):
+            args = (rng.normal(0.0, 0.3, 17), rng.uniform(-20.0, 20.0, 5), rng.normal(0.0, 0.2, 3))
+            expected = function(*args, parameters, 0.05).nonzeros()
+            assert compiled(*args, parameters, 0.05).nonzeros() == expected
 
 
 def test_rk4_step_matches_the_exponential() -> None:

@@ -89,14 +89,22 @@ class ThrusterLayout:
 
     def saturate(self, thrusts: Sequence[float]) -> list[float]:
         """Each thrust clipped at +- its saturation."""
-        return [min(max(t, -lim), lim) for t, lim in zip(thrusts, self.max_thrust_n)]
+        t0, t1, t2, t3, t4 = thrusts
+        m0, m1, m2, m3, m4 = self.max_thrust_n
+        return [
+            min(max(t0, -m0), m0),
+            min(max(t1, -m1), m1),
+            min(max(t2, -m2), m2),
+            min(max(t3, -m3), m3),
+            min(max(t4, -m4), m4),
+        ]
 
     def command(
         self, generalised: Iterable[float], theta: float = 0.0, q: float = 0.0
     ) -> list[float]:
         """Saturated thruster commands for a generalised command [Tu, Tw, Tr] (N, N, N m), with the
         pitch hold's moment for the pitch angle ``theta`` (rad) and rate ``q`` (rad/s)."""
-        tu, tw, tr = (float(a) for a in generalised)
+        tu, tw, tr = map(float, generalised)
         pitch = -self.pitch_stiffness_nm_rad * theta - self.pitch_damping_nm_s_rad * q
         t = self.allocate(tu, tw, tr, pitch)
         # The vertical pair serves the pitch hold first: when a thruster would saturate, the heave

@@ -4,10 +4,12 @@
 Plant state (17,): the 12 states of :mod:`.six_dof` followed by the five actual thrusts (N).
 
 A control step is :func:`plant_rhs` under :func:`.integrators.rk4_step`, built once as a CasADi SX
-function of the state, command, current, coefficients and step (:func:`plant_step_function`) and
-evaluated through its buffer, without converting arguments on each call: 10 us a step against
-80 us in Python, and the same numbers to the bit, since the SX graph holds the Python code's
-operations in its order (docs/design.md §4).
+function of the state, command, current, coefficients and step (:func:`plant_step_function`),
+compiled to C in the background like the planner's functions
+(:mod:`auv_dock_guidance.core.compiled`), and evaluated through its buffer, without converting
+arguments on each call. It gives the numbers the Python code gives, to the bit: the SX graph holds
+that code's operations in its order, and the compiled code performs them in that order too. A
+vehicle made before the compiled step is ready uses the virtual machine's (docs/design.md §4).
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
+
+from auv_dock_guidance.core.compiled import Compilation, compile_derived
 
 from .integrators import rk4_step
 from .sim_params import SimVehicleParams
@@ -90,7 +94,21 @@ def plant_step_function(substeps: int) -> ca.Function:
         return _plant_step_function(substeps)
 
 
+def _fastest_plant_step(substeps: int) -> ca.Function:
+    """The compiled :func:`plant_step_function` if it is ready, else the function itself (the
+    first call in a process starts compiling it, unless the cache has it)."""
+    with _BUILD_LOCK:
+        compilation = _plant_step_compilation(substeps)
+        return compilation.result()[0] if compilation.ready() else _plant_step_function(substeps)
+
+
 _BUILD_LOCK = threading.Lock()
+
+
+@functools.cache
+def _plant_step_compilation(substeps: int) -> Compilation:
+    function = _plant_step_function(substeps)
+    return compile_derived([function.name()], lambda: [function], key=function.serialize())
 
 
 @functools.cache
@@ -137,7 +155,7 @@ class _PlantStep:
     __slots__ = ("_eval", "_buffer", "_x", "_command", "_current", "_parameters", "_h", "_out")
 
     def __init__(self, parameters: Sequence[float], substeps: int) -> None:
-        self._buffer, self._eval = plant_step_function(substeps).buffer()
+        self._buffer, self._eval = _fastest_plant_step(substeps).buffer()
         self._x, self._out = np.zeros(PLANT_STATES), np.zeros(PLANT_STATES)
         self._command, self._current = np.zeros(N_THRUSTERS), np.zeros(3)
         self._parameters, self._h = np.array(parameters, dtype=float), np.zeros(1)
