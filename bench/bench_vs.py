@@ -1,7 +1,7 @@
 """Side-by-side speed figures: the working tree against a baseline revision, alternating A/B.
 
     .venv/bin/python bench/bench_vs.py [--baseline f895efb] [--rounds 3]
-        [--figures idvd sitl demo demo-thesis]
+        [--figures idvd sitl plan compare campaign start demo demo-thesis]
 
 The baseline is unpacked with ``git archive`` into a temporary directory and imported ahead of the
 installed (editable) packages through ``PYTHONPATH``; the working tree runs the same probe the same
@@ -15,6 +15,12 @@ Figures (the probes use only APIs both trees have):
 - ``idvd``: IDVD solve times from the default guess (cold, NLP built) on S1, S2 and S5, and the
   S1 warm re-solve of ``bench/bench_idvd.py`` (start 10 s along the plan, dock 1 m north).
 - ``sitl``: the core SITL of S1 and S5 (plan and fly, no ROS), their real-time factors.
+- ``plan``: ``auv-dock plan`` solve times: hp-LGR S1 (its meshes built inside the call) and IDVD
+  S5 cold (``--repeat 5``).
+- ``compare``: the wall clock of ``auv-dock compare --scenario s2`` (all four methods).
+- ``campaign``: the wall clock of the 200-trial MC1 campaign on 2 worker processes
+  (``auv-dock campaign --test mc1 --trials 200 --workers 2 --no-figures``), cluster start
+  included.
 - ``start``: IDVD's S5 NLP with its SQP built (``nlp_for``), and what the planner node builds
   before it plans (``IdvdGenerator.prepare``, f895efb's ``nlp_for(problem, fallback=True)``: also
   IPOPT for cold and warm starts), and the planner node's construction until it is configured
@@ -53,6 +59,25 @@ def med(f, n):
     for _ in range(n):
         t = time.perf_counter(); r = f(); out.append(time.perf_counter() - t)
     return statistics.median(out), r
+def command(name, *argv):
+    # an auv-dock sub-command run in this process, through the register/run both trees have
+    # (f895efb kept them all in auv_dock_sim.commands); returns its stdout
+    import argparse, contextlib, importlib, io
+    for package in ("auv_dock_guidance.commands", "auv_dock_sim.commands"):
+        try:
+            module = importlib.import_module(f"{package}.{name}")
+            break
+        except ModuleNotFoundError:
+            continue
+    parser = argparse.ArgumentParser()
+    module.register(parser.add_subparsers(dest="command"))
+    args = parser.parse_args([name, *argv])
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        status = module.run(args)
+    if status != 0:
+        raise SystemExit(f"{name} {argv}: exit {status}: {out.getvalue()[-2000:]}")
+    return out.getvalue()
 def compiled_first(*names):
     # a tree with compiled NLP functions: have them in the cache before timing (no-op otherwise)
     from auv_dock_guidance.core.config import load_scenario
@@ -146,6 +171,30 @@ for _ in range(3):
     rclpy.shutdown(context=context)
 out["planner node start s5 (ms)"] = 1e3 * statistics.median(starts)
 print(json.dumps(out))
+""",
+    "plan": """
+compiled_first("s1", "s5")
+report = json.loads(command("plan", "--scenario", "s1", "--method", "lgr-hp", "--json"))
+out = {"hp-LGR s1 plan solve (ms)": 1e3 * report["solve_time_s"]}
+report = json.loads(command("plan", "--scenario", "s5", "--repeat", "5", "--json"))
+out["IDVD s5 plan cold (ms)"] = 1e3 * report["solve_time_s"]
+print(json.dumps(out))
+""",
+    "compare": """
+compiled_first("s2")
+t = time.perf_counter()
+command("compare", "--scenario", "s2", "--json")
+print(json.dumps({"compare s2 wall (s)": time.perf_counter() - t}))
+""",
+    # the 200-trial MC1 campaign on 2 worker processes, their start included
+    "campaign": """
+import tempfile
+compiled_first("s1")
+with tempfile.TemporaryDirectory() as out:
+    t = time.perf_counter()
+    command("campaign", "--test", "mc1", "--trials", "200", "--workers", "2", "--out", out,
+            "--no-figures", "--json")
+    print(json.dumps({"MC1 200 trials, 2 workers (s)": time.perf_counter() - t}))
 """,
     "demo": DEMO.format(label="s5", scenario='"s5"'),
     # the thesis's 40 s fix schedule on both sides: the tree's s5_thesis, the baseline's s5

@@ -8,6 +8,7 @@ Each scenario is solved once per module (fixtures); tests treat the results as r
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -152,6 +153,26 @@ def test_warm_resolve_builds_nothing_and_is_faster(
         assert again.diagnostics["build_time_s"] == 0.0
         assert again.iterations < cold.iterations, method
         assert again.cost == pytest.approx(cold.cost, rel=1e-6)
+
+
+def test_ipopt_on_shared_derivatives_equals_ipopt_deriving_its_own(
+    settings: PseudospectralSettings, generators: dict, s1: DockingProblem, s1_plans: dict
+) -> None:
+    """An NLP's cold and warm solvers share one set of derivative functions (IPOPT's own factory
+    calls): LGL's cold and warm plans are those of solvers deriving their own, to the bit."""
+    own = PseudospectralGenerator("lgl", settings)
+    nlp, _ = own._nlp(own.initial_grid(s1), own._structure(s1), ())
+    nlp._cold = ca.nlpsol("reference", "ipopt", nlp._nlp, nlp.ipopt_options(warm=False))
+    nlp._warm = ca.nlpsol("reference_warm", "ipopt", nlp._nlp, nlp.ipopt_options(warm=True))
+    shared_cold = s1_plans["lgl"][0]
+    own_cold = own.solve(s1)
+    pairs = [
+        (shared_cold, own_cold),
+        (generators["lgl"].solve(s1, warm_start=shared_cold), own.solve(s1, warm_start=own_cold)),
+    ]
+    for a, b in pairs:
+        assert a.success and (a.cost, a.iterations) == (b.cost, b.iterations)
+        assert np.array_equal(a.x, b.x) and np.array_equal(a.u, b.u)
 
 
 def test_straight_guess_is_recorded_and_reaches_the_optimum(

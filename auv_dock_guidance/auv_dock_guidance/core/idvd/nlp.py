@@ -21,7 +21,9 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import ipopt
 from ..compiled import Compilation, compile_derived
+from ..ipopt import derivative_options, ipopt_derivatives, ipopt_problem
 from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
 from . import hessian as _hessian_module
@@ -42,9 +44,10 @@ from .speed import speed_factor_kappa
 if TYPE_CHECKING:
     from .generator import IdvdSettings
 
-#: the code that derives the SQP's Jacobian and Hessian pieces (part of their compiled cache key)
+#: the code that derives the SQP's Jacobian and Hessian pieces and IPOPT's derivatives (part of
+#: their compiled cache key)
 _DERIVATION_SOURCE = hashlib.sha256(
-    Path(__file__).read_bytes() + Path(_hessian_module.__file__).read_bytes()
+    b"".join(Path(f).read_bytes() for f in (__file__, _hessian_module.__file__, ipopt.__file__))
 ).hexdigest()
 
 #: sqp: CasADi sqpmethod, exact Hessian convexified by eigenvalue clipping, dense QPs by DAQP;
@@ -338,20 +341,11 @@ class IdvdNlp:
         from the cache at once; on a miss (S5's Hessian of the Lagrangian: ~20 s of compiling)
         the solvers built until :meth:`wait_for_compilation` evaluate them as they are."""
         if self._ipopt_problem is None:
-            x, p = self._nlp["x"], self._nlp["p"]
-            outputs = [self._nlp["f"], self._nlp.get("g", ca.SX(0, 1))]
-            nlp = ca.Function("ipopt_nlp", [x, p], outputs, ["x", "p"], ["f", "g"])
+            g = self._nlp.get("g", ca.SX(0, 1))
+            nlp = ipopt_problem(self._nlp["x"], self._nlp["p"], self._nlp["f"], g)
 
             def build() -> list[Any]:
-                hess = ["triu:hess:gamma:x:x"]
-                return [
-                    nlp,
-                    nlp.factory("nlp_grad_f", ["x", "p"], ["f", "grad:f:x"]),
-                    nlp.factory("nlp_jac_g", ["x", "p"], ["g", "jac:g:x"]),
-                    nlp.factory(
-                        "nlp_hess_l", ["x", "p", "lam:f", "lam:g"], hess, {"gamma": ["f", "g"]}
-                    ),
-                ]
+                return [nlp, *ipopt_derivatives(nlp)]
 
             if compile_them and self.settings.compile_functions:
                 functions, self._ipopt_compilation = self._compiled(
@@ -361,10 +355,7 @@ class IdvdNlp:
                 )
             else:
                 functions = build()
-            options: dict[str, Any] = dict(zip(("grad_f", "jac_g", "hess_lag"), functions[1:]))
-            # a compiled problem has no derivatives: the multipliers of p (unused) are not made
-            options.update(no_nlp_grad=True, calc_lam_p=False)
-            self._ipopt_problem = functions[0], options
+            self._ipopt_problem = functions[0], derivative_options(functions[1:])
         return self._ipopt_problem
 
     def _sqp_functions(self) -> tuple[Any, dict[str, Any]]:

@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..config import VehicleParams
+from ..ipopt import derivative_options, ipopt_derivatives, ipopt_problem
 from ..model import Current, hydrodynamic_forces, reduced_dynamics, ten_state_dynamics
 from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
@@ -211,26 +212,26 @@ class PsNlp:
         nlp = {"x": z, "p": p, "f": objective, "g": ca.vertcat(*g)}
         self._nlp = nlp
         self._options = dict(ipopt_options)
+        self._ipopt: tuple[ca.Function, dict[str, Any]] | None = None
         self._cold: Any = None
         self._warm: Any = None
 
-    # -- solvers (each nlpsol derives its own Jacobian and Hessian: built only when needed; an hp
-    # mesh after the first is only ever solved warm) -----------------------------------------
+    # -- solvers (built only when needed, an hp mesh after the first being only ever solved warm;
+    # a second one shares the first's derivatives) ---------------------------------------------
     def has_solver(self, warm: bool) -> bool:
         return (self._warm if warm else self._cold) is not None
 
-    @property
-    def solver(self) -> Any:
-        """IPOPT from a primal guess (built on first use)."""
-        if self._cold is None:
-            self._cold = ca.nlpsol("ps", "ipopt", self._nlp, self._options)
-        return self._cold
+    def _ipopt_problem(self) -> tuple[ca.Function, dict[str, Any]]:
+        """IPOPT's problem and its derivatives' options, derived once for both solvers."""
+        if self._ipopt is None:
+            nlp = ipopt_problem(self._nlp["x"], self._nlp["p"], self._nlp["f"], self._nlp["g"])
+            self._ipopt = nlp, derivative_options(ipopt_derivatives(nlp))
+        return self._ipopt
 
-    @property
-    def warm_solver(self) -> Any:
-        """IPOPT taking primal and dual starting values (built on first use)."""
-        if self._warm is None:
-            opts = dict(self._options)
+    def ipopt_options(self, warm: bool) -> dict[str, Any]:
+        """IPOPT's options; ``warm``: started from the given primal and dual values."""
+        opts = dict(self._options)
+        if warm:
             opts.update(
                 {
                     "ipopt.warm_start_init_point": "yes",
@@ -239,7 +240,25 @@ class PsNlp:
                     "ipopt.warm_start_mult_bound_push": 1e-9,
                 }
             )
-            self._warm = ca.nlpsol("ps_warm", "ipopt", self._nlp, opts)
+        return opts
+
+    def _build(self, warm: bool) -> Any:
+        problem, derivatives = self._ipopt_problem()
+        options = {**self.ipopt_options(warm), **derivatives}
+        return ca.nlpsol("ps_warm" if warm else "ps", "ipopt", problem, options)
+
+    @property
+    def solver(self) -> Any:
+        """IPOPT from a primal guess (built on first use)."""
+        if self._cold is None:
+            self._cold = self._build(warm=False)
+        return self._cold
+
+    @property
+    def warm_solver(self) -> Any:
+        """IPOPT taking primal and dual starting values (built on first use)."""
+        if self._warm is None:
+            self._warm = self._build(warm=True)
         return self._warm
 
     # -- packing ------------------------------------------------------------------------------
