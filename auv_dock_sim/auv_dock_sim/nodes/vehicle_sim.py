@@ -347,16 +347,18 @@ class VehicleSimNode(ManagedNode):
 
     def _await_command(self, executor: Executor, deadline: float) -> None:
         t = self.sim.t
-        if self.count_publishers(topics.THRUST_COMMAND) == 0 and self._had_controller:
+        controllers = self.count_publishers(topics.THRUST_COMMAND)  # a graph query: ~20 us
+        if controllers == 0 and self._had_controller:
             # the controller went away mid-run: pause the mission until one is back
             self.get_logger().warning(
                 f"no controller at t = {t:.2f} s: pausing up to "
                 f"{self.node_settings.await_graph_s:g} s for one"
             )
             back = min(deadline, time.monotonic() + self.node_settings.await_graph_s)
-            while self.count_publishers(topics.THRUST_COMMAND) == 0 and time.monotonic() < back:
+            while controllers == 0 and time.monotonic() < back:
                 executor.spin_once(timeout_sec=0.05)
-        if self.count_publishers(topics.THRUST_COMMAND) == 0:
+                controllers = self.count_publishers(topics.THRUST_COMMAND)
+        if controllers == 0:
             drain(executor)
             return
         limit = min(deadline, time.monotonic() + self.node_settings.lockstep_timeout_s)
