@@ -180,7 +180,10 @@ def run_trial(spec: CampaignSpec, draw: TrialDraw) -> dict[str, Any]:
     {type, message, traceback} when the trial raised. An online test's trial
     (:data:`.sampling.ONLINE_TESTS`) flies the whole online loop instead (:func:`_online_record`).
     """
-    from ..core.sitl import run_sitl  # scipy etc. in the worker only
+    # scipy etc. in the worker only
+    from auv_dock_guidance.core.control import ControllerSettings
+
+    from ..core.sitl import SitlSettings, run_sitl, scenario_sim_vehicle
 
     start, cpu = time.perf_counter(), time.thread_time()
     config_dir = Path(spec.config_dir) if spec.config_dir is not None else None
@@ -197,13 +200,22 @@ def run_trial(spec: CampaignSpec, draw: TrialDraw) -> dict[str, Any]:
         if spec.test in ONLINE_TESTS:
             record = _online_record(spec, draw, scenario, generator, config_dir)
         else:
+            # the files every trial would read again (a draw changes none of them)
             result = run_sitl(
                 scenario,
                 spec.method,
                 config_dir=config_dir,
+                settings=_cached(("sitl", spec.config_dir), lambda: SitlSettings.load(config_dir)),
                 seed=draw.sim_seed,
                 uncertainty=draw.uncertainty,
                 generator=generator,
+                controller_settings=_cached(
+                    ("controller", spec.config_dir), lambda: ControllerSettings.load(config_dir)
+                ),
+                sim_vehicle=_cached(
+                    ("sim vehicle", spec.scenario, spec.config_dir),
+                    lambda: scenario_sim_vehicle(nominal, config_dir),
+                ),
             )
     except Exception as err:  # noqa: BLE001 -- a failing trial is data, never the campaign's end
         record = error_record(spec, draw, err, _traceback_summary(err))

@@ -55,7 +55,14 @@ from .environment import (
 from .sim_params import SimVehicleParams, load_sim_vehicle
 from .vehicle import PLANT_STATES, SimulatedVehicle, initial_plant_state
 
-__all__ = ["SitlResult", "SitlSettings", "Tracking", "run_sitl", "simulate_plan"]
+__all__ = [
+    "SitlResult",
+    "SitlSettings",
+    "Tracking",
+    "run_sitl",
+    "scenario_sim_vehicle",
+    "simulate_plan",
+]
 
 Array = NDArray[np.float64]
 
@@ -288,12 +295,7 @@ def run_sitl(
     plan = gen.solve(problem)
     solve_time = time.perf_counter() - start
     if sim_vehicle is None:
-        source = (
-            scenario.vehicle.source
-            if scenario.vehicle.source is not None
-            else scenario.vehicle.name
-        )
-        sim_vehicle = load_sim_vehicle(source, config_dir)
+        sim_vehicle = scenario_sim_vehicle(scenario, config_dir)
     return simulate_plan(
         problem,
         plan,
@@ -307,6 +309,14 @@ def run_sitl(
         plan_solve_time_s=solve_time,
         method=method,
     )
+
+
+def scenario_sim_vehicle(scenario: Scenario, config_dir: Path | None = None) -> SimVehicleParams:
+    """The nominal 6-DoF coefficients of the scenario's vehicle (its file's ``sim`` section)."""
+    source = (
+        scenario.vehicle.source if scenario.vehicle.source is not None else scenario.vehicle.name
+    )
+    return load_sim_vehicle(source, config_dir)
 
 
 def simulate_plan(
