@@ -23,6 +23,7 @@ from auv_dock_guidance.core.estimation import (
     EstimatorStats,
     NavigationPose,
     UsblMeasurement,
+    chi2_quantile,
     fix_covariance,
     fix_to_position,
     line_of_sight_body,
@@ -837,3 +838,13 @@ def test_motion_model_settings_are_validated(tmp_path) -> None:
     )
     assert loaded.motion_model == "static" and loaded.acceleration_noise_m2_s3 == 1.0e-4
     assert loaded.velocity_prior_sigma_m_s == 1.0
+
+
+def test_chi2_quantile_is_scipy_stats_to_the_bit() -> None:
+    """The gate thresholds come from scipy.special (scipy.stats costs a second of start-up):
+    the same numbers as ``scipy.stats.chi2.ppf`` for the probabilities and DoF the gates use."""
+    from scipy.stats import chi2
+
+    for p in (0.9, 0.99, 0.999, 0.9999, 0.5):
+        for dof in range(1, 31):
+            assert chi2_quantile(p, dof) == float(chi2.ppf(p, df=dof))

@@ -104,7 +104,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation, Slerp
-from scipy.stats import chi2
+from scipy.special import gammaincinv
 
 from .config import (
     ANGLE_DEG,
@@ -267,6 +267,12 @@ def range_bearing_covariance(
 # --------------------------------------------------------------------------------------------------
 # Filter
 # --------------------------------------------------------------------------------------------------
+
+
+def chi2_quantile(probability: float, dof: int) -> float:
+    """The chi-square quantile: what ``scipy.stats.chi2.ppf`` computes, to the bit, without
+    importing scipy.stats (a second of a node's start-up)."""
+    return float(2.0 * gammaincinv(0.5 * dof, probability))
 
 
 @dataclass(frozen=True)
@@ -546,10 +552,10 @@ class DockEstimator:
             raise ValueError("relock_after must be 0 (never) or >= 2: one fix tests no consensus")
         self.settings = settings
         self._motion = _Motion(settings)
-        self._gate = float(chi2.ppf(settings.gate_probability, df=3))
+        self._gate = chi2_quantile(settings.gate_probability, 3)
         # threshold of a run of n candidates at index n - 1 (3 (n - 1) DoF; one fix always fits)
         self._consistency = [math.inf] + [
-            float(chi2.ppf(settings.gate_probability, df=3 * k))
+            chi2_quantile(settings.gate_probability, 3 * k)
             for k in range(1, max(settings.lock_fixes, settings.relock_after))
         ]
         self._x: Array | None = None  # state (3,) or (5,) (module docstring)
