@@ -3,6 +3,9 @@ ROOT := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
 VENV := $(ROOT)/.venv
 PYTHON := $(VENV)/bin/python
 PYTEST_ARGS ?=
+# pytest-xdist workers for `make test` (auto: one per core; 0 runs in this process). Each test file
+# runs whole on one worker (--dist loadfile), so a module's built solvers are built once.
+PYTEST_WORKERS ?= auto
 # Set by .ci/run: file that receives pytest's exit status (make itself only reports 0 or 2).
 PYTEST_STATUS_FILE ?=
 
@@ -19,7 +22,7 @@ demo: bootstrap
 	cd "$(ROOT)" && "$(VENV)/bin/auv-dock" demo --scenario s5 --out out/demo
 
 test: bootstrap
-	@cd "$(ROOT)" && rc=0 && "$(PYTHON)" -m pytest $(PYTEST_ARGS) || rc=$$?; \
+	@cd "$(ROOT)" && rc=0 && "$(PYTHON)" -m pytest -n $(PYTEST_WORKERS) --dist loadfile $(PYTEST_ARGS) || rc=$$?; \
 	if [ -n "$(PYTEST_STATUS_FILE)" ]; then echo "$$rc" > "$(PYTEST_STATUS_FILE)"; fi; \
 	exit $$rc
 

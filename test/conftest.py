@@ -4,10 +4,12 @@ Isolation of DDS traffic, set here at import time, i.e. before any test module i
 
 * ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` keeps discovery on this host (it still works across
   processes, so system tests may start nodes in subprocesses that inherit the environment).
-* ``ROS_DOMAIN_ID`` is distinct per pytest run: each run takes an exclusive ``flock`` on
+* ``ROS_DOMAIN_ID`` is distinct per pytest process (a run, or each of its xdist workers, which
+  import this file themselves): each takes an exclusive ``flock`` on
   ``$TMPDIR/auv_dock_ros_domain_<id>.lock`` for the first free id, starting from an offset derived from
   the pid, in 1..101 (the Fast DDS port range; 0 is the default domain that interactive ROS sessions
-  use). The lock is released when the process exits. ``AUV_DOCK_TEST_DOMAIN_ID=<id>`` forces an id.
+  use). The lock is released when the process exits. ``AUV_DOCK_TEST_DOMAIN_ID=<id>`` forces an id
+  (xdist worker ``gw<k>``: id + k).
 
 Fixtures (no imports needed in tests):
 
@@ -50,8 +52,9 @@ def _claim_domain_id(forced_env: str | None = 'AUV_DOCK_TEST_DOMAIN_ID') -> int:
     """Return a ROS domain id no other concurrent pytest run on this host holds (nor this one:
     each call claims another)."""
     forced = os.environ.get(forced_env) if forced_env else None
-    if forced:
-        return int(forced)
+    if forced:  # xdist worker gw<k> takes the forced id + k: workers never share a domain
+        worker = os.environ.get('PYTEST_XDIST_WORKER', 'gw0')
+        return int(forced) + int(worker.removeprefix('gw') or 0)
     n = len(_DOMAIN_IDS)
     start = os.getpid() % n
     for k in range(n):
