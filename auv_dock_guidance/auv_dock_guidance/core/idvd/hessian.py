@@ -120,14 +120,14 @@ class ActiveHessian(ca.Callback):
                 if pv is None:
                     pv = np.fromiter(p.nonzeros(), float, self._n[1])
                 tau = pv[kind.tau_slice][active]
-            # maps of 1, 2, 4, ... points (few to build), padded with zero multipliers
+            # maps of 1, 2, 4, ... points (few to build), padded with zero multipliers, summing
+            # the points' Hessians in point order (x and p shared)
             n = 1 << int(active.size - 1).bit_length()
             if (k, n) not in self._maps:
-                self._maps[(k, n)] = f.map(n)
+                self._maps[(k, n)] = f.map(f"{f.name()}_sum{n}", "serial", n, [0, 1], [0], {})
             taus = np.full((1, n), tau[0])
             taus[0, : active.size] = tau
             lams = np.zeros((lam_points.shape[0], n))
             lams[:, : active.size] = lam_points[:, active]
-            out = self._maps[(k, n)](x, p, taus, lams)
-            hess += sum(ca.horzsplit(out, self._n[0])) if n > 1 else out
+            hess += self._maps[(k, n)](x, p, taus, lams)
         return [hess]
