@@ -14,7 +14,15 @@ from typing import Any
 
 import casadi as ca
 
-__all__ = ["derivative_options", "ipopt_derivatives", "ipopt_problem"]
+__all__ = ["WARM_START_OPTIONS", "derivative_options", "ipopt_derivatives", "ipopt_problem"]
+
+#: IPOPT started from given primal and dual values (a re-plan from the previous solution)
+WARM_START_OPTIONS: dict[str, Any] = {
+    "ipopt.warm_start_init_point": "yes",
+    "ipopt.mu_init": 1e-6,
+    "ipopt.warm_start_bound_push": 1e-9,
+    "ipopt.warm_start_mult_bound_push": 1e-9,
+}
 
 
 def ipopt_problem(x: Any, p: Any, f: Any, g: Any) -> ca.Function:

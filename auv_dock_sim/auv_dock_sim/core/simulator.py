@@ -44,8 +44,8 @@ from auv_dock_guidance.core.problem import DockingProblem
 from .closed_loop import PlantStepper
 from .docking import ArrivalDetector, DockingVerdict, MovingArrivalDetector, judge_docking
 from .environment import navigation_noise, perturb_hydrodynamics
-from .sim_params import SimVehicleParams, load_sim_vehicle
-from .sitl import SitlSettings
+from .sim_params import SimVehicleParams
+from .sitl import SitlSettings, scenario_sim_vehicle
 from .usbl import UsblFixSample, UsblSensor, UsblSettings
 from .vehicle import SimulatedVehicle, initial_plant_state
 
@@ -112,9 +112,7 @@ class Simulator:
         usbl: UsblSettings | None = None,
     ) -> None:
         if sim_vehicle is None:
-            sim_vehicle = load_sim_vehicle(
-                scenario.vehicle.source or scenario.vehicle.name, config_dir
-            )
+            sim_vehicle = scenario_sim_vehicle(scenario, config_dir)
         self.scenario, self.settings, self.sitl = scenario, settings, sitl
         rng = np.random.default_rng(settings.seed)
         params = (

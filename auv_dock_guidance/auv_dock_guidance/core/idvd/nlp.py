@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from .. import ipopt
 from ..compiled import Compilation, compile_derived
-from ..ipopt import derivative_options, ipopt_derivatives, ipopt_problem
+from ..ipopt import WARM_START_OPTIONS, derivative_options, ipopt_derivatives, ipopt_problem
 from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
 from . import hessian as _hessian_module
@@ -323,14 +323,7 @@ class IdvdNlp:
             "ipopt.max_wall_time": settings.ipopt_max_wall_time_s,
         }
         if warm:
-            opts.update(
-                {
-                    "ipopt.warm_start_init_point": "yes",
-                    "ipopt.mu_init": 1e-6,
-                    "ipopt.warm_start_bound_push": 1e-9,
-                    "ipopt.warm_start_mult_bound_push": 1e-9,
-                }
-            )
+            opts.update(WARM_START_OPTIONS)
         return opts
 
     def _ipopt_functions(self, compile_them: bool) -> tuple[Any, dict[str, Any]]:

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..config import VehicleParams
-from ..ipopt import derivative_options, ipopt_derivatives, ipopt_problem
+from ..ipopt import WARM_START_OPTIONS, derivative_options, ipopt_derivatives, ipopt_problem
 from ..model import Current, hydrodynamic_forces, reduced_dynamics, ten_state_dynamics
 from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
@@ -232,14 +232,7 @@ class PsNlp:
         """IPOPT's options; ``warm``: started from the given primal and dual values."""
         opts = dict(self._options)
         if warm:
-            opts.update(
-                {
-                    "ipopt.warm_start_init_point": "yes",
-                    "ipopt.mu_init": 1e-6,
-                    "ipopt.warm_start_bound_push": 1e-9,
-                    "ipopt.warm_start_mult_bound_push": 1e-9,
-                }
-            )
+            opts.update(WARM_START_OPTIONS)
         return opts
 
     def _build(self, warm: bool) -> Any:
