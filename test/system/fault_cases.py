@@ -1171,11 +1171,17 @@ def case_sim_death(
         rig.planner()
         ctl = rig.controller()
         commands: list[tuple[float, WrenchStamped]] = []
+        # why the controller published each command, read as it arrives (same executor): one
+        # odometry late by 0.5 s of sim time (62 ms of wall time at 8x) on a loaded machine makes
+        # one safe command, so "tracking" is the share of the last commands, not the last one
+        reasons: list[str] = []
+
+        def on_command(m: WrenchStamped) -> None:
+            commands.append((time.monotonic(), m))
+            reasons.append(ctl.safe_reason)
+
         rig.io.create_subscription(
-            WrenchStamped,
-            topics.THRUST_COMMAND,
-            lambda m: commands.append((time.monotonic(), m)),
-            topics.RELIABLE,
+            WrenchStamped, topics.THRUST_COMMAND, on_command, topics.RELIABLE
         )
         rig.expect[rig.name(topics.THRUST_COMMAND)] = lambda: ctl.commands_published
         if not rig.ready():
@@ -1191,7 +1197,9 @@ def case_sim_death(
         )
         # the process starts, waits for the graph (and settles), then runs at 8x real time
         rig.spin_until(lambda: clock[0] >= kill_at_s or not sim.alive, 60.0)
-        tracking = ctl.plan_id is not None and ctl.safe_reason == ""
+        last = reasons[-20:]
+        tracking_share = last.count("") / len(last) if last else 0.0
+        tracking = ctl.plan_id is not None and tracking_share >= 0.5
         before = [cv.wrench_to_thrust(m) for _, m in commands[-20:]]
         sim.kill()
         killed = time.monotonic()
@@ -1213,8 +1221,13 @@ def case_sim_death(
             lost,
             details={
                 "tracking_before": tracking,
+                "tracking_share_before": tracking_share,
+                "safe_reasons_before": sorted(set(last) - {""}),
                 "plan_id": ctl.plan_id,
-                "thrust_before": np.array(before).tolist()[-1:],
+                # the last tracking command before the kill
+                "thrust_before": [
+                    np.asarray(u).tolist() for u, why in zip(before, last, strict=True) if not why
+                ][-1:],
                 "first_after_s": watchdog[0][0] if watchdog else None,
                 "max_gap_s": float(np.max(gaps)),
                 "commands_after": len(watchdog),
