@@ -12,7 +12,10 @@ CasADi ``map``) only at the points with a non-zero multiplier, plus the objectiv
 
 It is the same Hessian to rounding (a unit test compares it with CasADi's own on random
 multipliers), so the SQP iterates, iterations and optima do not change. Its pieces
-(:func:`hessian_pieces`) can be swapped for compiled ones (:mod:`..compiled`).
+(:func:`hessian_pieces`) can be swapped for compiled ones (:mod:`..compiled`). The SQP calls it
+on the raw nonzero buffers (``eval_buffer``), and it evaluates its pieces on them: no CasADi
+matrix is made per call (S5: 0.70-0.82 -> 0.45-0.51 ms a call), which makes one instance
+unfit for concurrent calls, as the solver that owns it is.
 """
 
 from __future__ import annotations
@@ -74,13 +77,14 @@ class ActiveHessian(ca.Callback):
         self.sparsity = functions[0].sparsity_out(0)
         self._kinds = kinds
         self._n = shape
-        self._maps: dict[tuple[int, int], Any] = {}
+        self._maps: dict[tuple[int, int], tuple[Any, Any, NDArray[np.float64]]] = {}
         self.use(functions)
         self.construct("idvd_hess_l", {})
 
     def use(self, functions: Sequence[ca.Function]) -> None:
         """Evaluate with ``functions``, equivalents of the pieces (e.g. compiled)."""
         self.functions = list(functions)
+        self._objective = self.functions[0].buffer()
         self._maps.clear()
 
     # -- the Callback interface -------------------------------------------------------------------
@@ -102,32 +106,48 @@ class ActiveHessian(ca.Callback):
     def get_sparsity_out(self, i: int) -> Any:
         return self.sparsity
 
-    def eval(self, arg: Sequence[ca.DM]) -> list[Any]:
+    def has_eval_buffer(self) -> bool:
+        return True
+
+    def eval_buffer(self, arg: Sequence[memoryview], res: Sequence[memoryview]) -> int:
+        """The Hessian's nonzeros into ``res[0]`` from the nonzeros of (x, p, lam_f, lam_g) in
+        ``arg``, through the pieces' buffers: no matrices are made (every piece has the
+        Hessian's sparsity, so the points' pieces add up as nonzero vectors)."""
         x, p, lam_f, lam_g = arg
-        lam = np.fromiter(lam_g.nonzeros(), float, self._n[2])
-        hess = self.functions[0](x, p, lam_f)
+        hess = np.frombuffer(res[0], dtype=float)
+        buffer, evaluate = self._objective
+        for i, a in enumerate((x, p, lam_f)):
+            buffer.set_arg(i, a)
+        buffer.set_res(0, res[0])
+        evaluate()
+        lam = np.frombuffer(lam_g, dtype=float)
         if not lam.any():
-            return [hess]
-        pv = None
+            return 0
         for k, (f, kind) in enumerate(zip(self.functions[1:], self._kinds)):
             lam_points = lam[kind.rows]  # (m, n)
             active = np.flatnonzero(lam_points.any(axis=0))
             if active.size == 0:
                 continue
-            if kind.tau is not None:
-                tau = kind.tau[active]
-            else:
-                if pv is None:
-                    pv = np.fromiter(p.nonzeros(), float, self._n[1])
-                tau = pv[kind.tau_slice][active]
+            tau = (
+                kind.tau[active]
+                if kind.tau is not None
+                else np.frombuffer(p, dtype=float)[kind.tau_slice][active]
+            )
             # maps of 1, 2, 4, ... points (few to build), padded with zero multipliers, summing
             # the points' Hessians in point order (x and p shared)
             n = 1 << int(active.size - 1).bit_length()
             if (k, n) not in self._maps:
-                self._maps[(k, n)] = f.map(f"{f.name()}_sum{n}", "serial", n, [0, 1], [0], {})
-            taus = np.full((1, n), tau[0])
-            taus[0, : active.size] = tau
-            lams = np.zeros((lam_points.shape[0], n))
-            lams[:, : active.size] = lam_points[:, active]
-            hess += self._maps[(k, n)](x, p, taus, lams)
-        return [hess]
+                mapped = f.map(f"{f.name()}_sum{n}", "serial", n, [0, 1], [0], {})
+                self._maps[(k, n)] = (*mapped.buffer(), np.empty(hess.size))
+            buffer, evaluate, piece = self._maps[(k, n)]
+            taus = np.full(n, tau[0])
+            taus[: active.size] = tau
+            # column-major (m, n): each point's multipliers together
+            lams = np.zeros((n, lam_points.shape[0]))
+            lams[: active.size] = lam_points[:, active].T
+            for i, a in enumerate((x, p, memoryview(taus), memoryview(lams.reshape(-1)))):
+                buffer.set_arg(i, a)
+            buffer.set_res(0, memoryview(piece))
+            evaluate()
+            hess += piece
+        return 0
