@@ -116,9 +116,10 @@ class ActiveHessian(ca.Callback):
         x, p, lam_f, lam_g = arg
         hess = np.frombuffer(res[0], dtype=float)
         buffer, evaluate = self._objective
+        # a memoryview gives its size too (the stubs' separate size argument is not accepted)
         for i, a in enumerate((x, p, lam_f)):
-            buffer.set_arg(i, a)
-        buffer.set_res(0, res[0])
+            buffer.set_arg(i, a)  # type: ignore[call-arg]
+        buffer.set_res(0, res[0])  # type: ignore[call-arg]
         evaluate()
         lam = np.frombuffer(lam_g, dtype=float)
         if not lam.any():
