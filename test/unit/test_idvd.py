@@ -22,6 +22,7 @@ from auv_dock_guidance.core.idvd import (
     speed_factor_kappa,
     virtual_arc_of_time,
 )
+from auv_dock_guidance.core.idvd.basis import numeric_basis_matrices
 from auv_dock_guidance.core.idvd.warm_start import carried_over
 from auv_dock_guidance.core.model import reduced_dynamics, wrap_angle
 from auv_dock_guidance.core.problem import DockingProblem
@@ -58,6 +59,18 @@ def test_boundary_matrix_coefficients_reproduce_boundary_values(basis: str) -> N
     for d in range(a.shape[0] // 2):
         ends = basis_matrix(np.array([0.0, 1.0]), d, basis) @ c
         np.testing.assert_allclose(ends, b[2 * d : 2 * d + 2], rtol=1e-10, atol=1e-10)
+
+
+@pytest.mark.parametrize("basis", BASES)
+def test_numeric_basis_is_the_symbolic_one_evaluated(basis: str) -> None:
+    """Numbers and SX take separate paths through basis_matrix (the numeric one shares the
+    powers between derivatives): the same expressions, so the same values (to libm's and
+    CasADi's rounding of pow and sin)."""
+    tb = np.random.default_rng(3).random(9)
+    sym = ca.SX.sym("t", tb.size)
+    for d, numeric in enumerate(numeric_basis_matrices(tb, basis)):
+        evaluated = np.array(ca.Function("b", [sym], [basis_matrix(sym, d, basis)])(tb))
+        np.testing.assert_allclose(numeric, evaluated, rtol=1e-14, atol=1e-14)
 
 
 @pytest.mark.parametrize("basis", BASES)

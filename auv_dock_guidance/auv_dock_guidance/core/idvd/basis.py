@@ -31,19 +31,41 @@ def basis_matrix(tau_bar: Any, derivative: int, basis: BasisName) -> Any:
     n = 5 for (5-25), 3 for (5-2); shape (len(tau_bar), n + 3). ``tau_bar`` may be a CasADi SX
     column (check points that are NLP parameters); then the result is SX.
     """
-    symbolic = isinstance(tau_bar, ca.SX)
-    tb = tau_bar if symbolic else np.atleast_1d(np.asarray(tau_bar, dtype=float))
-    sin = ca.sin if symbolic else np.sin
+    if not isinstance(tau_bar, ca.SX):
+        return numeric_basis_matrices(tau_bar, basis, (derivative,))[0]
     cols = []
     for n in range(_POLY_DEGREE[basis] + 1):
         if derivative > n:
-            cols.append(0.0 * tb)
+            cols.append(0.0 * tau_bar)
         else:
-            cols.append(math.perm(n, derivative) * tb ** (n - derivative))
+            cols.append(math.perm(n, derivative) * tau_bar ** (n - derivative))
     for k in (1, 2):
         w = k * np.pi
-        cols.append(w**derivative * sin(w * tb + derivative * np.pi / 2.0))
-    return ca.horzcat(*cols) if symbolic else np.stack(cols, axis=1)
+        cols.append(w**derivative * ca.sin(w * tau_bar + derivative * np.pi / 2.0))
+    return ca.horzcat(*cols)
+
+
+def numeric_basis_matrices(
+    tau_bar: Any, basis: BasisName, derivatives: tuple[int, ...] = (0, 1, 2, 3)
+) -> list[NDArray[np.float64]]:
+    """:func:`basis_matrix` of numbers for each of ``derivatives``: the same expressions, with
+    the powers of tau_bar computed once for all of them, each matrix filled in place."""
+    tb = np.asarray(tau_bar, dtype=float).ravel()
+    degree = _POLY_DEGREE[basis]
+    powers = [tb**k for k in range(degree + 1)]
+    out = []
+    for derivative in derivatives:
+        m = np.empty((tb.size, degree + 3))
+        for n in range(degree + 1):
+            if derivative > n:
+                np.multiply(0.0, tb, out=m[:, n])
+            else:
+                np.multiply(math.perm(n, derivative), powers[n - derivative], out=m[:, n])
+        for k in (1, 2):
+            w = k * np.pi
+            m[:, degree + k] = w**derivative * np.sin(w * tb + derivative * np.pi / 2.0)
+        out.append(m)
+    return out
 
 
 def boundary_matrix(basis: BasisName) -> NDArray[np.float64]:

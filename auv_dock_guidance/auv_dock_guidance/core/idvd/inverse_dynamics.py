@@ -16,7 +16,7 @@ import numpy as np
 
 from ..model import hydrodynamic_forces
 from ..problem import DockingProblem
-from .basis import BasisName, basis_matrix
+from .basis import BasisName, basis_matrix, numeric_basis_matrices
 from .speed import speed_factor, speed_shape, time_of_arc
 
 
@@ -47,8 +47,11 @@ class NodeSet:
 
     @classmethod
     def make(cls, tau_bar: Any, basis: BasisName) -> NodeSet:
-        tb = tau_bar if isinstance(tau_bar, ca.SX) else np.asarray(tau_bar, dtype=float)
-        return cls(tb, tuple(basis_matrix(tb, d, basis) for d in range(4)), speed_shape(tb))
+        if isinstance(tau_bar, ca.SX):
+            bases = tuple(basis_matrix(tau_bar, d, basis) for d in range(4))
+            return cls(tau_bar, bases, speed_shape(tau_bar))
+        tb = np.asarray(tau_bar, dtype=float)
+        return cls(tb, tuple(numeric_basis_matrices(tb, basis)), speed_shape(tb))
 
 
 def profile(

@@ -24,11 +24,17 @@ SHAPE_INTEGRAL = 8.0 / 15.0  # integral of 16 t^2 (1 - t)^2 over [0, 1]
 def speed_shape(tb: Any) -> tuple[Any, Any, Any, Any]:
     """``phi`` = 16 t^2 (1-t)^2, its integral Phi, and phi', phi'' (returned in the order Phi, phi,
     phi', phi'')."""
-    phi = 16.0 * tb**2 * (1.0 - tb) ** 2
-    big_phi = 16.0 * (tb**3 / 3.0 - tb**4 / 2.0 + tb**5 / 5.0)
+    big_phi, phi = _shape_and_integral(tb)
     dphi = 32.0 * tb * (1.0 - tb) * (1.0 - 2.0 * tb)
     ddphi = 32.0 * (1.0 - 6.0 * tb + 6.0 * tb**2)
     return big_phi, phi, dphi, ddphi
+
+
+def _shape_and_integral(tb: Any) -> tuple[Any, Any]:
+    """Phi and phi of :func:`speed_shape` (all that inverting the time map needs)."""
+    phi = 16.0 * tb**2 * (1.0 - tb) ** 2
+    big_phi = 16.0 * (tb**3 / 3.0 - tb**4 / 2.0 + tb**5 / 5.0)
+    return big_phi, phi
 
 
 def speed_factor_kappa(tau_f: Any, tf: Any) -> Any:
@@ -57,7 +63,7 @@ def virtual_arc_of_time(t: NDArray[np.float64], tau_f: float, kappa: float) -> N
     target = np.clip(np.asarray(t, dtype=float), 0.0, tf) / tau_f
     tb: NDArray[np.float64] = target / (1.0 + kappa * SHAPE_INTEGRAL)
     for _ in range(50):
-        big_phi, phi, _, _ = speed_shape(tb)
+        big_phi, phi = _shape_and_integral(tb)
         step = (tb + kappa * big_phi - target) / (1.0 + kappa * phi)
         tb = np.clip(tb - step, 0.0, 1.0)
         if np.max(np.abs(step), initial=0.0) < 1e-14:
