@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from scipy.spatial.transform import Rotation
 
 from auv_dock_guidance.core.config import NoFlyZone
@@ -226,6 +226,31 @@ def test_trajectory_round_trip() -> None:
     np.testing.assert_array_equal(u2, u)
     with pytest.raises(ValueError):
         cv.trajectory_to_msg(t, x[:-1], u, 0.0, plan_id=1, method="idvd")
+
+
+@pytest.mark.parametrize("k", [0, 1, 241])
+@pytest.mark.parametrize(
+    ("method", "formulation", "frame_id"),
+    [("idvd", "7-state", "map_ned"), ("lgr-hp", "10-state", "m"), ("", "", ""), ("é", "ab", "abc")],
+)
+def test_encoded_trajectory_is_the_serialised_message(
+    k: int, method: str, formulation: str, frame_id: str
+) -> None:
+    """Every string length modulo 4 and empty, one and many points: rclpy reads the encoded
+    bytes as the message trajectory_to_msg makes, and its own serialisation is as long."""
+    t, x, u = _random_plan(k) if k else (np.zeros(0), np.zeros((0, 7)), np.zeros((0, 3)))
+    kw = {"plan_id": 2**32 - 1, "method": method, "formulation": formulation, "cost": 0.75}
+    msg = cv.trajectory_to_msg(t, x, u, 12.3456789, status=3, frame_id=frame_id, **kw)
+    raw = cv.encode_trajectory(t, x, u, 12.3456789, status=3, frame_id=frame_id, **kw)
+    assert deserialize_message(raw, ReferenceTrajectory) == msg
+    assert len(raw) == len(serialize_message(msg))
+    nan_cost = cv.encode_trajectory(t, x, u, 0.0, plan_id=0, method=method)
+    assert math.isnan(deserialize_message(nan_cost, ReferenceTrajectory).cost)
+    for bad in ({"plan_id": -1}, {"plan_id": 2**32}, {"status": 256}):
+        with pytest.raises(ValueError, match="uint"):
+            cv.encode_trajectory(t, x, u, 0.0, **{"plan_id": 1, "method": "idvd", **bad})
+    with pytest.raises(ValueError, match="need t"):
+        cv.encode_trajectory(t, x[:, :6], u, 0.0, plan_id=1, method="idvd")
 
 
 def test_trajectory_result_round_trip() -> None:

@@ -57,6 +57,7 @@ __all__ = [
     "OdometryFields",
     "decode_odometry",
     "dock_estimate_to_msg",
+    "encode_trajectory",
     "enu_to_ned",
     "euler_enu_to_ned",
     "euler_ned_to_enu",
@@ -135,10 +136,15 @@ def seconds_to_time(t: float) -> Time:
 def set_stamp(stamp: Time, t: float) -> None:
     """Set builtin_interfaces/Time ``stamp`` to ``t`` seconds (finite, >= 0), rounded to the
     nanosecond (in place: outgoing messages of the fast loops are reused)."""
+    stamp.sec, stamp.nanosec = _stamp_parts(t)
+
+
+def _stamp_parts(t: float) -> tuple[int, int]:
+    """(sec, nanosec) of ``t`` seconds (finite, >= 0), rounded to the nanosecond."""
     if not (math.isfinite(t) and t >= 0.0):
         raise ValueError(f"time must be finite and >= 0, got {t}")
     sec, ns = divmod(round(t * 1e9), 1_000_000_000)
-    stamp.sec, stamp.nanosec = sec, ns
+    return sec, ns
 
 
 # --------------------------------------------------------------------------------------------------
@@ -288,6 +294,8 @@ _STAMP_AND_FRAME = struct.Struct("<iII")  # header.stamp sec, nanosec; frame_id 
 _LENGTH = struct.Struct("<I")
 _POSE = struct.Struct("<7d")  # position, orientation
 _TWIST = struct.Struct("<6d")  # linear, angular
+_STAMP = struct.Struct("<iI")  # header.stamp sec, nanosec
+_COST_AND_STATUS = struct.Struct("<dB")  # ReferenceTrajectory cost (aligned to 8), status
 _COVARIANCE_BYTES = 36 * 8
 
 
@@ -512,12 +520,9 @@ def trajectory_to_msg(
 ) -> ReferenceTrajectory:
     """ReferenceTrajectory (NED, ``map_ned``) from node times ``t`` (K,) in s from the plan start
     ``t0`` (absolute, s; the header stamp), states ``x`` (K, 7) and controls ``u`` (K, 3)."""
-    t, x, u = (np.asarray(a, dtype=float) for a in (t, x, u))
-    if x.shape != (t.size, 7) or u.shape != (t.size, 3):
-        raise ValueError(f"need t (K,), x (K, 7), u (K, 3); got {t.shape}, {x.shape}, {u.shape}")
-    rows = np.column_stack([t, x, u]).tolist()
     points = [
-        ReferencePoint(time_from_start_s=r[0], **dict(zip(_POINT_FIELDS, r[1:]))) for r in rows
+        ReferencePoint(time_from_start_s=r[0], **dict(zip(_POINT_FIELDS, r[1:])))
+        for r in _trajectory_rows(t, x, u).tolist()
     ]
     return ReferenceTrajectory(
         header=_header(t0, frame_id),
@@ -528,6 +533,65 @@ def trajectory_to_msg(
         status=int(status),
         points=points,
     )
+
+
+def encode_trajectory(
+    t: Array,
+    x: Array,
+    u: Array,
+    t0: float,
+    *,
+    plan_id: int,
+    method: str,
+    formulation: str = "7-state",
+    cost: float = math.nan,
+    status: int = ReferenceTrajectory.STATUS_OK,
+    frame_id: str = topics.MAP_NED_FRAME,
+) -> bytes:
+    """:func:`trajectory_to_msg` serialised as rclpy's ``serialize_message`` does it
+    (little-endian plain CDR, the same bytes but for the alignment padding, which is zero here
+    and left unset there), written without making the K ReferencePoint objects (about 9 us
+    each: 2 ms for a 241-point plan, on the replan latency). A publisher sends them as they
+    are."""
+    rows = _trajectory_rows(t, x, u)
+    if not 0 <= plan_id < 2**32 or not 0 <= status < 2**8:
+        raise ValueError(f"plan_id {plan_id} must be a uint32 and status {status} a uint8")
+    out = bytearray(_CDR_LE + b"\x00\x00")
+    out += _STAMP.pack(*_stamp_parts(t0))
+    _put_string(out, frame_id)
+    _align(out, 4)
+    out += _LENGTH.pack(plan_id)
+    _put_string(out, method)
+    _put_string(out, formulation)
+    _align(out, 8)
+    out += _COST_AND_STATUS.pack(float(cost), status)
+    _align(out, 4)
+    out += _LENGTH.pack(len(rows))
+    if len(rows):
+        _align(out, 8)
+        out += rows.astype("<f8").tobytes()
+    return bytes(out)
+
+
+def _trajectory_rows(t: Array, x: Array, u: Array) -> Array:
+    """[t, x, u] (K, 11) of a trajectory message's points, checked."""
+    t, x, u = (np.asarray(a, dtype=float) for a in (t, x, u))
+    if x.shape != (t.size, 7) or u.shape != (t.size, 3):
+        raise ValueError(f"need t (K,), x (K, 7), u (K, 3); got {t.shape}, {x.shape}, {u.shape}")
+    return np.column_stack([t, x, u])
+
+
+def _align(out: bytearray, n: int) -> None:
+    """Pad CDR data to a multiple of ``n`` bytes from its start (after the 4-byte header)."""
+    out += bytes(-(len(out) - 4) % n)
+
+
+def _put_string(out: bytearray, text: str) -> None:
+    """A CDR string: its length with the terminating NUL (uint32, aligned to 4), UTF-8, NUL."""
+    data = text.encode()
+    _align(out, 4)
+    out += _LENGTH.pack(len(data) + 1)
+    out += data + b"\x00"
 
 
 def msg_to_trajectory(msg: ReferenceTrajectory) -> tuple[float, Array, Array, Array]:
