@@ -25,12 +25,14 @@ from auv_dock_msgs.msg import ReferenceTrajectory, UsblFix
 
 S6 = load_scenario("s6")
 SCENARIO = [Parameter("use_sim_time", value=True), Parameter("scenario", value="s6")]
+#: the lone planner has no controller to resume a mission from: it plans without waiting for one
+LONE_PLANNER = [*SCENARIO, Parameter("resume_timeout_s", value=0.0)]
 
 
 def test_the_planner_plans_the_intercept_once_the_velocity_of_the_pose_has_come(
     ros_context: Any, ros_executor: Any, spin_until: Callable[..., bool]
 ) -> None:
-    planner = IdvdPlannerNode(context=ros_context, parameter_overrides=SCENARIO)
+    planner = IdvdPlannerNode(context=ros_context, parameter_overrides=LONE_PLANNER)
     io = Node("moving_planner_io", context=ros_context)
     clock = io.create_publisher(Clock, topics.CLOCK, 10)
     odometry = io.create_publisher(Odometry, topics.ODOMETRY, 10)

@@ -30,7 +30,12 @@ class _Harness:
 
         self.node = rclpy.create_node("planner_test_harness", context=context)
         self.planner = IdvdPlannerNode(
-            context=context, parameter_overrides=[Parameter("use_sim_time", value=True)]
+            context=context,
+            # no controller here to resume a mission from: plan without waiting for one
+            parameter_overrides=[
+                Parameter("use_sim_time", value=True),
+                Parameter("resume_timeout_s", value=0.0),
+            ],
         )
         executor.add_node(self.node)
         executor.add_node(self.planner)

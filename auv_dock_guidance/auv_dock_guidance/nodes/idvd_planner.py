@@ -62,8 +62,12 @@ class IdvdPlannerNodeSettings:
     :class:`ReplannerSettings` reads strictly)."""
 
     sensor_qos: topics.SensorQos = topics.sensor_qos_field()
+    # longer than Fast DDS's 3 s participant announcement period: a restarted planner that
+    # missed the controller's first announcements on a loaded machine still hears from it in
+    # time (with 2 s, CI saw one plan fresh and restart the mission); a controller's latched
+    # message ends the wait as soon as it comes
     resume_timeout_s: float = field(
-        default=2.0,
+        default=5.0,
         metadata={
             **DURATION_S(max=60.0),
             "description": "wall time after configuring to wait for the controller's latched "

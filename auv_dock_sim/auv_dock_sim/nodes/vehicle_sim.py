@@ -77,8 +77,8 @@ __all__ = [
 NODE_NAME = "vehicle_sim"
 SECTION = f"{NODE_NAME}.ros__parameters"
 #: Wall time the graph must have been ready before the first step: endpoints that have just
-#: appeared still exchange their latched data, and a planner waits up to its resume_timeout_s
-#: (2 s) after it configured for the controller's latched active plan before its first plan;
+#: appeared still exchange their latched data, and a planner waits for the controller's latched
+#: active plan (at most its resume_timeout_s after it configured) before its first plan;
 #: stepping earlier lets sim time run meanwhile (at 8x real time, 16 s with zero thrust).
 GRAPH_SETTLE_S = 2.5
 
