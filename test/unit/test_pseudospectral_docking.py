@@ -158,8 +158,10 @@ def test_warm_resolve_builds_nothing_and_is_faster(
 def test_ipopt_on_shared_derivatives_equals_ipopt_deriving_its_own(
     settings: PseudospectralSettings, generators: dict, s1: DockingProblem, s1_plans: dict
 ) -> None:
-    """An NLP's cold and warm solvers share one set of derivative functions (IPOPT's own factory
-    calls): LGL's cold and warm plans are those of solvers deriving their own, to the bit."""
+    """An NLP's cold and warm solvers share one set of derivative functions (the lifted chain
+    rule, test_pseudospectral_derivatives.py): LGL's cold and warm plans are those of solvers
+    deriving their own from the NLP as written, to rounding (measured: 1e-16 in J, 1e-14
+    relative in the controls)."""
     own = PseudospectralGenerator("lgl", settings)
     nlp, _ = own._nlp(own.initial_grid(s1), own._structure(s1), ())
     nlp._cold = ca.nlpsol("reference", "ipopt", nlp._nlp, nlp.ipopt_options(warm=False))
@@ -171,8 +173,10 @@ def test_ipopt_on_shared_derivatives_equals_ipopt_deriving_its_own(
         (generators["lgl"].solve(s1, warm_start=shared_cold), own.solve(s1, warm_start=own_cold)),
     ]
     for a, b in pairs:
-        assert a.success and (a.cost, a.iterations) == (b.cost, b.iterations)
-        assert np.array_equal(a.x, b.x) and np.array_equal(a.u, b.u)
+        assert a.success and b.success and a.iterations == b.iterations
+        assert a.cost == pytest.approx(b.cost, rel=1e-12)
+        assert np.max(np.abs(a.x - b.x)) < 1e-11 * np.max(np.abs(b.x))
+        assert np.max(np.abs(a.u - b.u)) < 1e-11 * np.max(np.abs(b.u))
 
 
 def test_straight_guess_is_recorded_and_reaches_the_optimum(

@@ -5,7 +5,8 @@ solvers (docs/design.md §16).
 of the Lagrangian at construction, each solver its own. Derived once here with the same
 ``factory`` calls and passed as the ``grad_f``, ``jac_g`` and ``hess_lag`` options, they give
 the same numbers, and a second solver of the same NLP (cold and warm starts) costs a fraction of
-the first: 0.18 s against 3.9 s for S2's LGL NLP.
+the first. (The pseudospectral NLPs derive theirs through their linear maps instead:
+``pseudospectral/derivatives.py``.)
 """
 
 from __future__ import annotations

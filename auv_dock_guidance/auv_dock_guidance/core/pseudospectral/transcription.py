@@ -28,13 +28,15 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ..config import VehicleParams
-from ..ipopt import WARM_START_OPTIONS, derivative_options, ipopt_derivatives, ipopt_problem
+from ..ipopt import WARM_START_OPTIONS, derivative_options, ipopt_problem
 from ..model import Current, hydrodynamic_forces, reduced_dynamics, ten_state_dynamics
 from ..nlp_parameters import ParameterLayout
 from ..problem import DockingProblem
+from .derivatives import kron_map, lifted_derivatives, to_dm
 from .grid import Grid
 
 FloatArray = NDArray[np.float64]
@@ -150,9 +152,11 @@ class PsNlp:
             [dynamics(structure, xsym, usym, Current(csym[0], csym[1]))],  # type: ignore[arg-type]
         )
         fc = f.map(nc)(xc, u, ca.repmat(p[par["current"]], 1, nc))
-        dx = x @ _sparse(grid.differentiation.T)  # (nx, nc): dX/ds at collocation points
-        defect = ca.diag(ca.DM(1.0 / sx)) @ (dx - tf * fc)
         self.defect_scale = 1.0 / sx
+
+        def defects(dx: Any) -> Any:
+            """The scaled defects from dX/ds (nx, nc) at the collocation points."""
+            return ca.vec(ca.diag(ca.DM(self.defect_scale)) @ (dx - tf * fc))
 
         tc = xc[7:10, :] if structure.ten_state else u
         energy = (
@@ -161,7 +165,6 @@ class PsNlp:
         )
         objective = p[par.index("energy_weight")] * energy + p[par.index("time_weight")] * tf
 
-        g: list[Any] = [ca.vec(defect)]
         self.g_slices: dict[str, slice] = {}
         n = nx * nc
         self.g_slices["defect"] = slice(0, n)
@@ -185,7 +188,6 @@ class PsNlp:
             fx, _, _ = hydrodynamic_forces(xl[4], 0.0, 0.0, structure.vehicle, structure.smooth_eps)
             bc.append(ca.vertcat(xl[7] + fx, xl[8], xl[9]) / sx[7:10])
         bc_all = ca.vertcat(*bc)
-        g.append(bc_all)
         self.g_slices["boundary"] = slice(n, n + bc_all.shape[0])
         n += bc_all.shape[0]
 
@@ -193,12 +195,17 @@ class PsNlp:
             [grid.s_state, grid.between_points(structure.nfz_per_gap, structure.nfz_max_spacing)]
         )
         self.n_nfz_points = self.s_nfz.size if structure.n_zones else 0
-        if structure.n_zones:
-            pos = x[:3, :] @ _sparse(grid.state_interpolation(self.s_nfz).T)
+
+        def no_fly(pos: Any) -> list[Any]:
+            """(3-43) per zone from the positions (3, n_nfz_points) at the checks."""
+            out = []
             for m in range(structure.n_zones):
                 q = p[par.row("zones", m)]
                 d2 = ca.sum1((pos - ca.repmat(q[:3], 1, self.s_nfz.size)) ** 2)
-                g.append(ca.vec(d2 / q[3] ** 2 - 1.0))
+                out.append(ca.vec(d2 / q[3] ** 2 - 1.0))
+            return out
+
+        if structure.n_zones:
             self.g_slices["nfz"] = slice(n, n + structure.n_zones * self.s_nfz.size)
             n += structure.n_zones * self.s_nfz.size
         self.n_g = n
@@ -206,6 +213,24 @@ class PsNlp:
         self.ubg = np.zeros(n)
         if structure.n_zones:
             self.ubg[self.g_slices["nfz"]] = np.inf
+
+        # g as written, and as a function of the values of its linear maps (the derivatives)
+        d_matrix = grid.differentiation
+        e_matrix = grid.state_interpolation(self.s_nfz) if structure.n_zones else np.zeros((0, ns))
+        g = [defects(x @ _sparse(d_matrix.T)), bc_all, *no_fly(x[:3, :] @ _sparse(e_matrix.T))]
+        n_dx, n_pos = nx * nc, 3 * e_matrix.shape[0]
+        self._w = w = ca.SX.sym("w", n_dx + n_pos)
+        self._h = ca.vertcat(
+            defects(ca.reshape(w[:n_dx], nx, nc)),
+            bc_all,
+            *no_fly(ca.reshape(w[n_dx:], 3, e_matrix.shape[0])),
+        )
+        positions = np.hstack([np.diag(sx[:3]), np.zeros((3, nx - 3))])
+        self._lift = to_dm(
+            sp.vstack(
+                [kron_map(d_matrix, np.diag(sx), self.n_z), kron_map(e_matrix, positions, self.n_z)]
+            )
+        )
 
         self.objective = ca.Function("objective", [z, p], [objective])
         self.energy = ca.Function("energy", [z, p], [energy])
@@ -224,8 +249,10 @@ class PsNlp:
     def _ipopt_problem(self) -> tuple[ca.Function, dict[str, Any]]:
         """IPOPT's problem and its derivatives' options, derived once for both solvers."""
         if self._ipopt is None:
-            nlp = ipopt_problem(self._nlp["x"], self._nlp["p"], self._nlp["f"], self._nlp["g"])
-            self._ipopt = nlp, derivative_options(ipopt_derivatives(nlp))
+            z, p, f = self._nlp["x"], self._nlp["p"], self._nlp["f"]
+            nlp = ipopt_problem(z, p, f, self._nlp["g"])
+            derivatives = lifted_derivatives(nlp, z, p, f, self._w, self._h, self._lift)
+            self._ipopt = nlp, derivative_options(derivatives)
         return self._ipopt
 
     def ipopt_options(self, warm: bool) -> dict[str, Any]:
