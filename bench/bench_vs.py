@@ -15,8 +15,9 @@ Figures (the probes use only APIs both trees have):
 - ``idvd``: IDVD solve times from the default guess (cold, NLP built) on S1, S2 and S5, and the
   S1 warm re-solve of ``bench/bench_idvd.py`` (start 10 s along the plan, dock 1 m north).
 - ``sitl``: the core SITL of S1 and S5 (plan and fly, no ROS), their real-time factors.
-- ``plan``: ``auv-dock plan`` solve times: hp-LGR S1 (its meshes built inside the call) and IDVD
-  S5 cold (``--repeat 5``).
+- ``plan``: ``auv-dock plan`` solve times: hp-LGR S1 (IPOPT's time over its meshes, the
+  ``solve_time_s`` of the report) and IDVD S5 cold (``--repeat 5``); and the wall clock of the
+  whole hp-LGR S1 call (its meshes' NLPs built inside, the IDVD guess, the evaluation).
 - ``compare``: the wall clock of ``auv-dock compare --scenario s2`` (all four methods).
 - ``campaign``: the wall clock of the 200-trial MC1 campaign on 2 worker processes
   (``auv-dock campaign --test mc1 --trials 200 --workers 2 --no-figures``), cluster start
@@ -174,8 +175,10 @@ print(json.dumps(out))
 """,
     "plan": """
 compiled_first("s1", "s5")
+t = time.perf_counter()
 report = json.loads(command("plan", "--scenario", "s1", "--method", "lgr-hp", "--json"))
-out = {"hp-LGR s1 plan solve (ms)": 1e3 * report["solve_time_s"]}
+out = {"hp-LGR s1 plan solve (ms)": 1e3 * report["solve_time_s"],
+       "hp-LGR s1 plan call wall (ms)": 1e3 * (time.perf_counter() - t)}
 report = json.loads(command("plan", "--scenario", "s5", "--repeat", "5", "--json"))
 out["IDVD s5 plan cold (ms)"] = 1e3 * report["solve_time_s"]
 print(json.dumps(out))
