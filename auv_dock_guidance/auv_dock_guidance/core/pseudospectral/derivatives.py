@@ -6,7 +6,7 @@ and the no-fly checks (3-43) through the state interpolation, pos = X[:3] E^T. B
 dense over an interval: for the global LGL/CGL methods over all N + 1 nodes. Differentiated as
 written, every row of D and E multiplies through CasADi's automatic differentiation: for S2's
 LGL NLP (51 nodes, three zones) the Jacobian of g took 2.6 s to derive and the Hessian of the
-Lagrangian 1.6 s (900 000 SX instructions), three quarters of ``auv-dock compare``.
+Lagrangian 1.6 s (900 000 SX instructions).
 
 Here the maps are lifted out. With w = L z the values they produce (L constant and sparse), the
 constraints are g(z) = h(z, w) with h pointwise in w, and by the chain rule
