@@ -20,6 +20,11 @@ pseudospectral:
   mu_oracle: quality-function  # its mu oracle for lgl/cgl (probing: S2 0.30 -> 0.46 s, loqo 0.88 s)
   mu_oracle_hp: probing        # ... for the hp meshes (vs quality-function: S1 -7 %, S2 -15 %,
                                # S4 -20 % IPOPT time, same meshes and J; medians of 2 on a 2-core VM)
+  fast_steps_hp: true          # hp meshes: IPOPT's fast_step_computation and min_refinement_steps 0
+                               # (no residual check, no forced refinement of the KKT solves): S1, S2,
+                               # S4 the same iterations and J to 1e-13, IPOPT time -10/-11/-23 %; S3
+                               # 272 -> 280 iterations, -11 % (A/B in one process). Not for lgl/cgl
+                               # (S2: 10 -> 13 iterations)
   warm_duals_between_meshes: true   # hp: carry multipliers to the next mesh (warm IPOPT start)
   smooth_abs_eps: 1.0e-8       # |a| ~ sqrt(a^2 + eps) inside the NLP
   # hp-adaptive LGR (4.5): initial mesh hp-(2,4) as in thesis 4.6

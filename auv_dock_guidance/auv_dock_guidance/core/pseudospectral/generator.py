@@ -63,6 +63,7 @@ class PseudospectralSettings:
     mu_strategy: Literal["adaptive", "monotone"] = "adaptive"
     mu_oracle: Literal["quality-function", "probing", "loqo"] = "quality-function"
     mu_oracle_hp: Literal["quality-function", "probing", "loqo"] = "probing"
+    fast_steps_hp: bool = True
     warm_duals_between_meshes: bool = True
     smooth_abs_eps: float = field(default=1.0e-8, metadata={"min": 0.0})
     hp_initial_intervals: int = field(default=2, metadata={"min": 1, "max": 100})
@@ -106,7 +107,10 @@ class PseudospectralSettings:
         )
 
     def ipopt_options(self, hp: bool = False) -> dict[str, Any]:
-        """IPOPT options of the global methods, or of the hp meshes (``hp``: its mu oracle)."""
+        """IPOPT options of the global methods, or of the hp meshes (``hp``: its mu oracle and,
+        with ``fast_steps_hp``, KKT solves taken as they come: no residual check, no forced
+        iterative refinement)."""
+        fast = hp and self.fast_steps_hp
         return {
             "ipopt.print_level": 0,
             "print_time": False,
@@ -117,6 +121,11 @@ class PseudospectralSettings:
             "ipopt.hessian_approximation": self.hessian,
             "ipopt.mu_strategy": self.mu_strategy,
             "ipopt.mu_oracle": self.mu_oracle_hp if hp else self.mu_oracle,
+            **(
+                {"ipopt.fast_step_computation": "yes", "ipopt.min_refinement_steps": 0}
+                if fast
+                else {}
+            ),
         }
 
 
