@@ -4,6 +4,7 @@ random values, and the frame conventions against independent constructions (rota
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -226,6 +227,28 @@ def test_trajectory_round_trip() -> None:
     np.testing.assert_array_equal(u2, u)
     with pytest.raises(ValueError):
         cv.trajectory_to_msg(t, x[:-1], u, 0.0, plan_id=1, method="idvd")
+
+
+@pytest.mark.parametrize(
+    ("column", "field", "value"),
+    [
+        (0, "time_from_start_s", 2e6),
+        (3, "depth_m", -1e308),
+        (6, "heave_m_s", 60.0),
+        (10, "yaw_moment_nm", 1e308),
+        (4, "heading_rad", float("nan")),
+    ],
+)
+def test_a_trajectory_point_beyond_plausible_magnitudes_is_rejected_naming_it(
+    column: int, field: str, value: float
+) -> None:
+    t, x, u = _random_plan(5)
+    data = np.column_stack([t, x, u])
+    data[3, column] = value
+    msg = cv.trajectory_to_msg(data[:, 0], data[:, 1:8], data[:, 8:], 0.0, plan_id=4, method="m")
+    expected = "non-finite points" if np.isnan(value) else f"point 3 {field} = {value:g} beyond"
+    with pytest.raises(ValueError, match=re.escape(expected)):
+        cv.msg_to_trajectory(msg)
 
 
 @pytest.mark.parametrize("k", [0, 1, 241])

@@ -96,6 +96,8 @@ MAX_POSITION_M = 1.0e6  # 1000 km from the map origin
 MAX_SPEED_M_S = 50.0  # an AUV does < 5 m/s
 MAX_ANGULAR_RATE_RAD_S = 20.0
 MAX_THRUST = 1.0e5  # N or N m: far above any AUV thruster
+MAX_PLAN_DURATION_S = 1.0e6  # a trajectory point's time from the start: 11 days
+MAX_HEADING_RAD = 1.0e4  # a trajectory's heading is unwrapped: over a thousand turns
 
 
 def _check(name: str, values: tuple[float, ...], bound: float) -> None:
@@ -503,6 +505,11 @@ _POINT_FIELDS = (
     "heave_thrust_n",
     "yaw_moment_nm",
 )
+#: plausible magnitudes of a trajectory point's time from the start and _POINT_FIELDS
+_POINT_BOUNDS = np.array(
+    [MAX_PLAN_DURATION_S, *[MAX_POSITION_M] * 3, MAX_HEADING_RAD, MAX_SPEED_M_S, MAX_SPEED_M_S]
+    + [MAX_ANGULAR_RATE_RAD_S, *[MAX_THRUST] * 3]
+)
 
 
 def trajectory_to_msg(
@@ -595,13 +602,22 @@ def _put_string(out: bytearray, text: str) -> None:
 
 
 def msg_to_trajectory(msg: ReferenceTrajectory) -> tuple[float, Array, Array, Array]:
-    """Inverse of :func:`trajectory_to_msg`: (t0 (s), t (K,), x (K, 7), u (K, 3))."""
+    """Inverse of :func:`trajectory_to_msg`: (t0 (s), t (K,), x (K, 7), u (K, 3)). Raises
+    ``ValueError`` for a non-finite point or one beyond the plausible magnitudes (``MAX_*``), so
+    a corrupt value stops at the edge rather than in a spline of it."""
     data = np.array(
         [[p.time_from_start_s, *(getattr(p, f) for f in _POINT_FIELDS)] for p in msg.points],
         dtype=float,
     ).reshape(-1, 11)
     if not np.all(np.isfinite(data)):
         raise ValueError(f"trajectory {msg.plan_id} has non-finite points")
+    beyond = np.argwhere(np.abs(data) > _POINT_BOUNDS)
+    if beyond.size:
+        row, col = beyond[0]
+        raise ValueError(
+            f"trajectory {msg.plan_id}: point {row} {('time_from_start_s', *_POINT_FIELDS)[col]} "
+            f"= {data[row, col]:g} beyond the plausible magnitude {_POINT_BOUNDS[col]:g}"
+        )
     return time_to_seconds(msg.header.stamp), data[:, 0], data[:, 1:8], data[:, 8:11]
 
 
