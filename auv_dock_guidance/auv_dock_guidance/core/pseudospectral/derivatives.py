@@ -31,7 +31,8 @@ __all__ = ["kron_map", "lifted_derivatives", "to_dm"]
 
 
 def to_dm(m: sp.csr_matrix) -> ca.DM:
-    """A scipy sparse matrix as a DM with the same non-zeros (exact zeros dropped)."""
+    """A scipy sparse matrix as a DM with the same non-zeros (exact zeros dropped, so SX
+    products with it only create the nonzero terms)."""
     coo = m.tocoo()
     keep = coo.data != 0.0
     return ca.DM.triplet(

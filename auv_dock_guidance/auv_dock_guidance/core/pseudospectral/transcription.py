@@ -217,7 +217,11 @@ class PsNlp:
         # g as written, and as a function of the values of its linear maps (the derivatives)
         d_matrix = grid.differentiation
         e_matrix = grid.state_interpolation(self.s_nfz) if structure.n_zones else np.zeros((0, ns))
-        g = [defects(x @ _sparse(d_matrix.T)), bc_all, *no_fly(x[:3, :] @ _sparse(e_matrix.T))]
+        g = [
+            defects(x @ to_dm(sp.csr_matrix(d_matrix.T))),
+            bc_all,
+            *no_fly(x[:3, :] @ to_dm(sp.csr_matrix(e_matrix.T))),
+        ]
         n_dx, n_pos = nx * nc, 3 * e_matrix.shape[0]
         self._w = w = ca.SX.sym("w", n_dx + n_pos)
         self._h = ca.vertcat(
@@ -411,13 +415,6 @@ class PsNlp:
         if not self.structure.n_zones:
             return np.zeros((0, 0))
         return lam_g[self.g_slices["nfz"]].reshape((self.structure.n_zones, self.s_nfz.size))
-
-
-def _sparse(m: FloatArray) -> ca.DM:
-    """A numpy matrix as a structurally sparse DM (exact zeros dropped), so SX products only
-    create the nonzero terms."""
-    rows, cols = np.nonzero(m)
-    return ca.DM.triplet(rows.tolist(), cols.tolist(), ca.DM(m[rows, cols]), m.shape[0], m.shape[1])
 
 
 def _density_transfer(s_old: FloatArray, values: FloatArray, s_new: FloatArray) -> FloatArray:
