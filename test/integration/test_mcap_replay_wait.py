@@ -196,12 +196,22 @@ def test_replay_of_a_damaged_file_publishes_what_is_readable(
     assert not readable.scan.complete and 0 < readable.scan.messages < 404
     received: list[float] = []
     sink = Node("mcap_test_damaged_sink", context=ros_context)
+    # 400 messages in 0.4 s, published from the sink's own executor: on a busy machine the sink
+    # falls behind by more than RELIABLE's 100 (CI lost 26), so both histories hold them all
+    everything = QoSProfile(
+        depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
+    )
     sink.create_subscription(
-        Odometry, "/w/odometry", lambda m: received.append(m.pose.pose.position.x), RELIABLE
+        Odometry, "/w/odometry", lambda m: received.append(m.pose.pose.position.x), everything
     )
     ros_executor.add_node(sink)
     replay = _replay(
-        ros_context, path, topics=["/w/odometry"], rate=1.0, wait_for_topics=["/w/odometry"]
+        ros_context,
+        path,
+        topics=["/w/odometry"],
+        rate=1.0,
+        wait_for_topics=["/w/odometry"],
+        queue_depth=1000,
     )
     ros_executor.add_node(replay)
     expected = [m.pose.pose.position.x for _, m in readable.iter_decoded(["/w/odometry"])]

@@ -12,6 +12,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -389,3 +390,28 @@ def test_a_sigint_between_two_waits_is_a_clean_stop() -> None:
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     assert "Traceback" not in run.stderr, run.stderr
+
+
+def test_a_teardown_that_hangs_ends_with_the_stacks_and_status_1() -> None:
+    """A node whose destruction never returns (as a DDS deadlock in entity deletion would) does
+    not outlive its stop: after the teardown's time limit the stacks are on stderr, naming where
+    it hung, and the process exits with status 1 instead of waiting for SIGKILL."""
+    script = textwrap.dedent("""
+        import time
+        import rclpy
+        from rclpy.node import Node
+        from auv_dock_guidance.nodes.entry import shut_down
+
+        class Stuck(Node):
+            def destroy_node(self):
+                time.sleep(3600)
+
+        rclpy.init()
+        shut_down(Stuck("stuck_teardown"), timeout_s=1.0)
+    """)
+    start = time.monotonic()
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 1, run.stderr
+    assert time.monotonic() - start < 30.0
+    assert "Timeout" in run.stderr and "in destroy_node" in run.stderr, run.stderr
+    assert "in shut_down" in run.stderr, run.stderr

@@ -161,7 +161,7 @@ def spinning_nodes(
             procs[name] = subprocess.Popen(
                 cmd,
                 cwd=cwd,
-                env=dict(colcon_install.env),
+                env={**colcon_install.env, "PYTHONFAULTHANDLER": "1"},
                 text=True,
                 stdout=subprocess.PIPE,
                 stderr=subprocess.PIPE,
@@ -187,9 +187,13 @@ def spinning_nodes(
         for name, p in procs.items():
             try:
                 out, err = p.communicate(timeout=60)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                out, err = p.communicate()
+            except subprocess.TimeoutExpired:  # hung: SIGABRT makes faulthandler print the stacks
+                p.send_signal(signal.SIGABRT)
+                try:
+                    out, err = p.communicate(timeout=10)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    out, err = p.communicate()
             runs[name] = NodeRun(
                 name, namespaces[name], seen.get(name), alive[name], p.returncode, out, err
             )

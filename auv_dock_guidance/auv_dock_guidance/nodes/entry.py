@@ -17,6 +17,8 @@ Three entry points, from the most to the least complete:
   ``SystemExit(2)``; wrap the start-up (``init_rclpy`` and the node constructor, or the whole
   main: only start-up kinds of errors are mapped).
 * :func:`startup_error_message`: the mapping itself (exception -> one line, or None).
+* :func:`shut_down`: the end of every node main, bounded in time (a hung DDS teardown prints the
+  stacks and exits 1 after :data:`TEARDOWN_TIMEOUT_S`).
 
 Errors raised while a lifecycle node is configured or activated are mapped too: through
 :func:`run_node_main`'s ``transitions`` (which records the exception that rclpy's lifecycle
@@ -27,6 +29,7 @@ machinery would swallow), or when a node's own start-up raises an exception whos
 from __future__ import annotations
 
 import ast
+import faulthandler
 import os
 import re
 import signal
@@ -54,6 +57,7 @@ __all__ = [
     "StartupFailure",
     "init_rclpy",
     "run_node_main",
+    "shut_down",
     "spin_node",
     "startup_error_message",
     "startup_errors",
@@ -61,6 +65,8 @@ __all__ = [
 
 #: Exit status of a node that cannot start because of its input.
 EXIT_BAD_INPUT = 2
+#: Longest wall time the teardown of a node console script may take (:func:`shut_down`).
+TEARDOWN_TIMEOUT_S = 20.0
 
 _RCL_PARSE = re.compile(
     r"Couldn't parse (?P<what>[\w ]+?): '(?P<arg>.*?)'\.(?: Error: "
@@ -299,6 +305,7 @@ def run_node_main(
     args = list(argv) if argv is not None else list(sys.argv)
     name = program or _program(args)
     node: Node | None = None
+    runner: Executor | None = None
     try:
         with startup_errors(name, extra_errors):
             init_rclpy(args)
@@ -329,10 +336,47 @@ def run_node_main(
         # console main, so the process only exits after it, and SIGINT stays ignored (restoring
         # it let rclpy's chained handler raise KeyboardInterrupt at interpreter exit: exit -2)
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        shut_down(node, runner)
+    return 0
+
+
+def shut_down(
+    node: Node | None, executor: Executor | None = None, timeout_s: float = TEARDOWN_TIMEOUT_S
+) -> None:
+    """The end of a node console script, bounded in time: ``node.destroy_node()`` (what a
+    node's own does first, such as the recorder finalising its file, included), the executor's
+    and rclpy's shutdown, and the release of the process's DDS participant (the node's context),
+    which would otherwise happen at interpreter exit.
+
+    DDS entity and participant deletion can deadlock (Fast DDS has known ones; a
+    ``dock_controller`` once hung on SIGINT in CI until it was killed, without a word). If the
+    teardown takes longer than ``timeout_s``, :mod:`faulthandler` writes every thread's stack to
+    stderr and the process exits with status 1: a supervisor's stop always ends the process, and
+    says where it was stuck.
+    """
+    context = node.context if node is not None else None
+    armed = _arm_exit_after(timeout_s)
+    try:
         if node is not None:
             node.destroy_node()
+        if executor is not None:
+            executor.shutdown()
         rclpy.try_shutdown()
-    return 0
+        if context is not None:
+            context.destroy()
+    finally:
+        if armed:
+            faulthandler.cancel_dump_traceback_later()
+
+
+def _arm_exit_after(timeout_s: float) -> bool:
+    """Have faulthandler dump the stacks and exit with status 1 after ``timeout_s`` (False when
+    there is no usable stderr to write them to: then nothing is armed)."""
+    try:
+        faulthandler.dump_traceback_later(timeout_s, exit=True)
+    except (RuntimeError, ValueError, OSError, AttributeError):  # stderr None, closed, no fileno
+        return False
+    return True
 
 
 def spin_node(

@@ -58,7 +58,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 
-from auv_dock_guidance.nodes.entry import EXIT_BAD_INPUT, init_rclpy, startup_errors
+from auv_dock_guidance.nodes.entry import EXIT_BAD_INPUT, init_rclpy, shut_down, startup_errors
 
 from ..recording import (
     COMPRESSIONS,
@@ -449,10 +449,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ExternalShutdownException:
         pass
     finally:
-        if node is not None:
-            node.destroy_node()  # finalises the file
-        executor.shutdown()
-        rclpy.try_shutdown()
+        shut_down(node, executor)  # destroy_node finalises the file
         for signum, handler in previous.items():
             signal.signal(signum, handler)
     return 0

@@ -43,7 +43,7 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from auv_dock_guidance.nodes import topics
-from auv_dock_guidance.nodes.entry import EXIT_BAD_INPUT, init_rclpy, startup_errors
+from auv_dock_guidance.nodes.entry import EXIT_BAD_INPUT, init_rclpy, shut_down, startup_errors
 
 from ..recording import (
     ChannelInfo,
@@ -446,9 +446,7 @@ def run_replay(
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        shut_down(node)
     return 0
 
 
