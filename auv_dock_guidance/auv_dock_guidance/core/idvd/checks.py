@@ -113,18 +113,21 @@ def bound_peaks(
     three samples and evaluated there with ``at`` (a peak can sit between dense samples, just
     beside a check point that holds it at the bound)."""
     h = DENSE[1] - DENSE[0]
-    taus, quantity = [], []
-    for q, name in enumerate(BOUNDED):
-        row = np.abs(getattr(profile, name))
-        i = np.flatnonzero((row[1:-1] > row[:-2]) & (row[1:-1] >= row[2:])) + 1
-        curvature = np.minimum(row[i - 1] - 2.0 * row[i] + row[i + 1], -1e-300)
-        taus += [DENSE[i] + h * 0.5 * (row[i - 1] - row[i + 1]) / curvature]
-        quantity += [np.full(i.size, q)]
-        if row[-1] > row[-2]:
-            taus += [np.ones(1)]
-            quantity += [np.full(1, q)]
-    tau = np.clip(np.concatenate(taus), 0.0, 1.0)
-    which = np.concatenate(quantity).astype(np.int64)
+    rows = np.abs(np.stack([getattr(profile, name) for name in BOUNDED]))  # (4, K)
+    # candidates per quantity: the interior samples 1..K-2, then the end (a peak if rising there)
+    peak = np.empty((len(BOUNDED), rows.shape[1] - 1), dtype=bool)
+    peak[:, :-1] = (rows[:, 1:-1] > rows[:, :-2]) & (rows[:, 1:-1] >= rows[:, 2:])
+    peak[:, -1] = rows[:, -1] > rows[:, -2]
+    which, i = np.nonzero(peak)  # quantity-major, each one's peaks in tau order, the end last
+    i = i + 1
+    inner = i < rows.shape[1] - 1
+    q, k = which[inner], i[inner]
+    before, at_peak, after = rows[q, k - 1], rows[q, k], rows[q, k + 1]
+    curvature = np.minimum(before - 2.0 * at_peak + after, -1e-300)
+    tau = np.ones(i.size)
+    tau[inner] = DENSE[k] + h * 0.5 * (before - after) / curvature
+    tau = np.clip(tau, 0.0, 1.0)
+    which = which.astype(np.int64)
     if tau.size == 0:
         return Peaks(tau, np.zeros(0), which)
     exact = at(tau)

@@ -76,6 +76,10 @@ class ActiveHessian(ca.Callback):
             raise ValueError("the point kinds must cover each constraint of g exactly once")
         self.sparsity = functions[0].sparsity_out(0)
         self._kinds = kinds
+        #: the kind of each constraint of g: only kinds with a non-zero multiplier are visited
+        self._kind_of_row = np.empty(n_g, dtype=np.int64)
+        for k, kind in enumerate(kinds):
+            self._kind_of_row[kind.rows] = k
         self._n = shape
         self._maps: dict[tuple[int, int], tuple[Any, Any, NDArray[np.float64]]] = {}
         self.use(functions)
@@ -122,13 +126,10 @@ class ActiveHessian(ca.Callback):
         buffer.set_res(0, res[0])  # type: ignore[call-arg]
         evaluate()
         lam = np.frombuffer(lam_g, dtype=float)
-        if not lam.any():
-            return 0
-        for k, (f, kind) in enumerate(zip(self.functions[1:], self._kinds)):
+        for k in np.unique(self._kind_of_row[np.flatnonzero(lam)]).tolist():
+            f, kind = self.functions[1 + k], self._kinds[k]
             lam_points = lam[kind.rows]  # (m, n)
             active = np.flatnonzero(lam_points.any(axis=0))
-            if active.size == 0:
-                continue
             tau = (
                 kind.tau[active]
                 if kind.tau is not None

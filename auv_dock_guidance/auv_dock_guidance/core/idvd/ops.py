@@ -32,7 +32,11 @@ class Num:
 
     @staticmethod
     def stack(rows: list[Any]) -> Any:
-        return np.stack([np.broadcast_to(r, np.shape(rows[0])) for r in rows], axis=1)
+        """The rows side by side as columns, a scalar row repeated."""
+        out = np.empty((*np.shape(rows[0]), len(rows)))
+        for k, row in enumerate(rows):
+            out[..., k] = row
+        return out
 
 
 class Sym:
