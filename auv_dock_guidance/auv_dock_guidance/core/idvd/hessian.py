@@ -76,10 +76,13 @@ class ActiveHessian(ca.Callback):
             raise ValueError("the point kinds must cover each constraint of g exactly once")
         self.sparsity = functions[0].sparsity_out(0)
         self._kinds = kinds
-        #: the kind of each constraint of g: only kinds with a non-zero multiplier are visited
+        #: the kind and the point of each constraint of g: a call looks only at the non-zero
+        #: multipliers' kinds and points
         self._kind_of_row = np.empty(n_g, dtype=np.int64)
+        self._point_of_row = np.empty(n_g, dtype=np.int64)
         for k, kind in enumerate(kinds):
             self._kind_of_row[kind.rows] = k
+            self._point_of_row[kind.rows] = np.arange(kind.rows.shape[1])
         self._n = shape
         self._maps: dict[tuple[int, int], tuple[Any, Any, NDArray[np.float64]]] = {}
         self.use(functions)
@@ -126,10 +129,11 @@ class ActiveHessian(ca.Callback):
         buffer.set_res(0, res[0])  # type: ignore[call-arg]
         evaluate()
         lam = np.frombuffer(lam_g, dtype=float)
-        for k in np.unique(self._kind_of_row[np.flatnonzero(lam)]).tolist():
+        rows = np.flatnonzero(lam)
+        kind_of, point_of = self._kind_of_row[rows], self._point_of_row[rows]
+        for k in np.unique(kind_of).tolist():
             f, kind = self.functions[1 + k], self._kinds[k]
-            lam_points = lam[kind.rows]  # (m, n)
-            active = np.flatnonzero(lam_points.any(axis=0))
+            active = np.unique(point_of[kind_of == k])  # the points with a non-zero multiplier
             tau = (
                 kind.tau[active]
                 if kind.tau is not None
@@ -145,8 +149,8 @@ class ActiveHessian(ca.Callback):
             taus = np.full(n, tau[0])
             taus[: active.size] = tau
             # column-major (m, n): each point's multipliers together
-            lams = np.zeros((n, lam_points.shape[0]))
-            lams[: active.size] = lam_points[:, active].T
+            lams = np.zeros((n, kind.rows.shape[0]))
+            lams[: active.size] = lam[kind.rows[:, active]].T
             for i, a in enumerate((x, p, memoryview(taus), memoryview(lams.reshape(-1)))):
                 buffer.set_arg(i, a)
             buffer.set_res(0, memoryview(piece))
