@@ -193,6 +193,22 @@ def test_interpolation_matrix_reproduces_polynomials(rule: str) -> None:
     np.testing.assert_allclose(e @ L.legval(t, coef), L.legval(at, coef), atol=1e-11)
 
 
+def test_interpolation_at_and_near_support_points_and_the_caches_stay_private() -> None:
+    """A point within 1e-14 of a support point takes its value (the row is a unit row), one just
+    beyond is interpolated; the weights and LGR points computed once per point set are not
+    changed by what a caller does with its arrays."""
+    t, _ = nodes.lgr(6)
+    at = np.array([t[2], t[2] + 5e-15, t[2] + 1e-12])
+    e = nodes.interpolation_matrix(t, at)
+    np.testing.assert_array_equal(e[0], np.eye(6)[2])
+    np.testing.assert_array_equal(e[1], np.eye(6)[2])
+    assert not np.array_equal(e[2], np.eye(6)[2]) and np.isclose(e[2, 2], 1.0, atol=1e-9)
+    t[:] = 0.0  # the caller's copy
+    again, _ = nodes.lgr(6)
+    assert np.all(np.diff(again) > 0) and again[0] == -1.0
+    np.testing.assert_array_equal(nodes.interpolation_matrix(again, at), e)
+
+
 def test_radau_grid_layout_shares_interval_ends() -> None:
     """Continuity (4-45): interval k's end point is interval k+1's first point (one variable)."""
     grid = Grid.radau(np.array([0.0, 0.3, 1.0]), (4, 6))

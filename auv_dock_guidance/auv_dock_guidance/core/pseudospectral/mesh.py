@@ -26,6 +26,7 @@ Choices where the thesis is silent (documented in the settings file):
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -75,11 +76,56 @@ def _segment_values(
     return xs, u[:, row0 : row0 + seg.n_colloc]
 
 
+@dataclass(frozen=True)
+class _LocalMatrices:
+    """The matrices an interval's error estimate uses. They depend on its local support points
+    alone (the LGR points of its degree and +1), so every interval of a degree shares them: made
+    once per degree (a mesh has tens of intervals, an hp solve several meshes)."""
+
+    check: FloatArray  # where (4-46) is checked: the N_k + 1 LGR points and +1
+    state: FloatArray  # support values -> the state polynomial at ``check``
+    control: FloatArray  # collocation values -> the control polynomial at ``check``
+    derivative: FloatArray  # the differentiation matrix at the support points
+    integral: FloatArray  # :func:`_integration_matrix` at ``check``
+    fine: dict[int, tuple[FloatArray, FloatArray]]  # n_fine -> (tau, interpolation to it)
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_local_matrices(support: bytes, n_colloc: int) -> _LocalMatrices:
+    points = np.frombuffer(support, dtype=float)
+    check = np.append(nodes.lgr(n_colloc + 1)[0], 1.0)
+    out = _LocalMatrices(
+        check=check,
+        state=nodes.interpolation_matrix(points, check),
+        control=nodes.interpolation_matrix(points[:n_colloc], check),
+        derivative=nodes.differentiation_matrix(points),
+        integral=_integration_matrix(check),
+        fine={},
+    )
+    for matrix in (out.check, out.state, out.control, out.derivative, out.integral):
+        matrix.flags.writeable = False  # shared by every interval of the degree
+    return out
+
+
+def _local_matrices(seg: Segment) -> _LocalMatrices:
+    return _cached_local_matrices(np.asarray(seg.support, dtype=float).tobytes(), seg.n_colloc)
+
+
+def _fine_grid(seg: Segment, n_fine: int) -> tuple[FloatArray, FloatArray]:
+    """n_fine points evenly over [-1, 1] and the interpolation from the support points to them."""
+    local = _local_matrices(seg)
+    if n_fine not in local.fine:
+        tau = np.linspace(-1.0, 1.0, n_fine)
+        e = nodes.interpolation_matrix(seg.support, tau)
+        tau.flags.writeable = e.flags.writeable = False
+        local.fine[n_fine] = (tau, e)
+    return local.fine[n_fine]
+
+
 def _curvature(seg: Segment, xm: FloatArray, n_fine: int = 60) -> tuple[FloatArray, FloatArray]:
     """kappa(tau) of (4-48) for the state polynomial with support values xm, on a fine grid."""
-    d = nodes.differentiation_matrix(seg.support)
-    tau = np.linspace(-1.0, 1.0, n_fine)
-    e = nodes.interpolation_matrix(seg.support, tau)
+    d = _local_matrices(seg).derivative
+    tau, e = _fine_grid(seg, n_fine)
     d1 = e @ (d @ xm)
     d2 = e @ (d @ (d @ xm))
     return tau, np.abs(d2) / (1.0 + d1**2) ** 1.5
@@ -129,17 +175,16 @@ def interval_errors(
     tmax, rmax = problem.thrust_limits, problem.limits.yaw_rate_rad_s
     for k, seg in enumerate(grid.segments):
         xs, us = _segment_values(grid, seg, k, x, u)
-        check = np.append(nodes.lgr(seg.n_colloc + 1)[0], 1.0)
-        e = nodes.interpolation_matrix(seg.support, check)
-        xh = xs @ e.T
-        dxh = (xs @ nodes.differentiation_matrix(seg.support).T) @ e.T
-        uh = us @ nodes.interpolation_matrix(seg.support[: seg.n_colloc], check).T
+        local = _local_matrices(seg)
+        xh = xs @ local.state.T
+        uh = us @ local.control.T
         f = np.asarray(dynamics(structure, xh, uh, problem.current))
         norm = (1.0 + np.max(np.abs(xs), axis=1))[:, None]
         if estimate == "integrated":
-            integral = xs[:, :1] + seg.half * tf * (f @ _integration_matrix(check).T)
+            integral = xs[:, :1] + seg.half * tf * (f @ local.integral.T)
             resid = np.abs(integral - xh) / norm
         else:
+            dxh = (xs @ local.derivative.T) @ local.state.T
             resid = np.abs(dxh - seg.half * tf * f) / norm
         # (4-47) on the state path constraints only: controls exist at the collocation points,
         # where their bounds hold; their interpolant between them is no trajectory

@@ -15,6 +15,8 @@ also gives the non-square Radau matrix (4-42) (collocation rows only).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.special import eval_legendre, roots_jacobi
@@ -65,10 +67,17 @@ def cgl(n: int) -> tuple[FloatArray, FloatArray]:
 def lgr(n: int) -> tuple[FloatArray, FloatArray]:
     """Standard LGR nodes (including -1, excluding +1) and weights (4-44); ``n`` points.
 
-    The quadrature is exact for polynomials of degree <= 2n - 2.
+    The quadrature is exact for polynomials of degree <= 2n - 2. (Computed once per ``n``: an hp
+    mesh has tens of intervals of a few degrees; the arrays returned are the caller's own.)
     """
     if n < 1:
         raise ValueError(f"LGR needs >= 1 point, got {n}")
+    t, w = _lgr(n)
+    return t.copy(), w.copy()
+
+
+@functools.lru_cache(maxsize=128)
+def _lgr(n: int) -> tuple[FloatArray, FloatArray]:
     free = roots_jacobi(n - 1, 0.0, 1.0)[0] if n > 1 else np.zeros(0)
     t = np.concatenate([[-1.0], np.sort(free)])
     w = np.empty(n)
@@ -86,6 +95,15 @@ def barycentric_weights(points: FloatArray) -> FloatArray:
     span = max(float(np.ptp(x)), 1e-300)
     w: FloatArray = 1.0 / np.prod(diff * (4.0 / span), axis=1)
     return w / float(np.max(np.abs(w)))
+
+
+@functools.lru_cache(maxsize=256)
+def _shared_weights(points: bytes) -> FloatArray:
+    """:func:`barycentric_weights` of the points in ``points`` (bytes, so that they can key the
+    cache: an hp mesh interpolates on the same few local point sets over and over), read-only."""
+    w = barycentric_weights(np.frombuffer(points, dtype=float))
+    w.flags.writeable = False
+    return w
 
 
 def differentiation_matrix(points: FloatArray) -> FloatArray:
@@ -110,9 +128,9 @@ def interpolation_matrix(points: FloatArray, at: FloatArray) -> FloatArray:
     """
     x = np.asarray(points, dtype=float)
     s = np.atleast_1d(np.asarray(at, dtype=float))
-    w = barycentric_weights(x)
+    w = _shared_weights(x.tobytes())
     diff = s[:, None] - x[None, :]
-    exact = np.isclose(diff, 0.0, rtol=0.0, atol=1e-14)
+    exact = np.abs(diff) <= 1e-14  # at a support point (np.isclose's test, without its generality)
     diff[exact] = 1.0
     e: FloatArray = w[None, :] / diff
     e /= np.sum(e, axis=1, keepdims=True)
