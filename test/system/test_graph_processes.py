@@ -7,7 +7,9 @@ kills ride on the start orders):
 
 * (a) sim, estimator, planner, controller (1-2 s apart), lockstep: (e) the estimator SIGKILLed
   at t = 45 s and restarted, (f) later the controller (the lockstep simulator waits for it);
-* (b) the reverse order, 8x real time: (g) the recorder SIGKILLed after the DockingReport;
+* (b) the reverse order, 4x real time: (g) the recorder SIGKILLed after the DockingReport (at 8x
+  the controller's 20 Hz is 160 Hz of wall time: on 2 cores shared with another test worker its
+  commands fell behind, the vehicle was 3 m off its plan at t = 7 s and missed the dock, in CI);
 * (c) controller, sim, planner, estimator, 4x real time: (d) the planner SIGKILLed at t = 45 s
   and restarted. 4x, not 8x: a planner restart (imports and its NLP build) took 5-11 s of wall
   time on the 2 loaded cores here, and it must be planning before t ~ 105 s (the last replan
@@ -170,14 +172,14 @@ def test_sim_first_then_estimator_planner_controller_with_estimator_and_controll
 def test_reverse_order_docks_and_a_killed_recorder_keeps_the_report(
     process_graph: ProcessGraph, graph_probe: GraphProbe
 ) -> None:
-    """(b) controller, planner, estimator, sim at 8x real time; (g) the recorder SIGKILLed once
+    """(b) controller, planner, estimator, sim at 4x real time; (g) the recorder SIGKILLed once
     the DockingReport is out, while the controller's watchdog and the diagnostics still flow."""
     start = time.monotonic()
     start_in_order(
         process_graph,
         ["dock_controller", "idvd_planner", "dock_estimator", "vehicle_sim"],
         [1.0, 1.0, 1.5],
-        {**SIM_GRAPH, "real_time_factor": 8.0},
+        {**SIM_GRAPH, "real_time_factor": 4.0},
     )
     report = graph_probe.wait_report(MISSION_WALL_S)
     assert report is not None, process_graph.logs()
