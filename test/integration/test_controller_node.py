@@ -158,6 +158,50 @@ def test_safe_commands_and_tracking(rig: Rig) -> None:
     assert node.controller.reference.states[0, 0] == pytest.approx(x[0, 0])
 
 
+def _since(commands: list[WrenchStamped], t: float) -> list[WrenchStamped]:
+    """The commands stamped at or after t (the wall-clock watchdog may have published some
+    stamped 0 before the first clock tick)."""
+    return [c for c in commands if cv.time_to_seconds(c.header.stamp) >= t - 1e-9]
+
+
+def test_started_mid_mission_it_waits_for_the_latched_plan(
+    ros_context, ros_executor, spin_until
+) -> None:
+    """Restarted 60 s into a mission, the controller publishes no command while the planner's
+    latched plan is on its way (discovery), then flies that plan; with no plan coming, it
+    commands the safe command once ``resume_timeout_s`` has passed."""
+    rig = Rig(ros_context, ros_executor, spin_until)
+    try:
+        t, x, u = _plan(rig.node.controller.vehicle, t0=60.0)
+        rig.odometry(60.0, x[0])
+        rig.clock.publish(Clock(clock=cv.seconds_to_time(60.0)))
+        spin_until(ros_executor, lambda: False, 0.5)
+        assert rig.node._last_t == pytest.approx(60.0) and _since(rig.commands, 60.0) == []
+        rig.traj.publish(cv.trajectory_to_msg(t, x, u, 60.0, plan_id=7, method="idvd"))
+        assert spin_until(ros_executor, lambda: rig.node.plan_id == 7, 10.0)
+        cmd = rig.tick(60.05)
+        assert rig.node.safe_reason == "" and _since(rig.commands, 60.0)[0] is cmd
+        assert cv.wrench_to_thrust(cmd)[0] > 1.0  # tracking: forward thrust, not the zero one
+    finally:
+        rig.destroy()
+    rig = Rig(
+        ros_context,
+        ros_executor,
+        spin_until,
+        overrides=[Parameter("resume_timeout_s", value=0.5)],
+    )
+    try:
+        rig.odometry(60.0, x[0])
+        rig.clock.publish(Clock(clock=cv.seconds_to_time(60.0)))
+        spin_until(ros_executor, lambda: False, 0.3)
+        assert _since(rig.commands, 60.0) == []
+        spin_until(ros_executor, lambda: False, 0.4)
+        cmd = rig.tick(60.05)
+        assert rig.node.safe_reason == "no plan" and cv.wrench_to_thrust(cmd).tolist() == [0, 0, 0]
+    finally:
+        rig.destroy()
+
+
 def test_station_keeping_safe_command(ros_context, ros_executor, spin_until) -> None:
     rig = Rig(
         ros_context,

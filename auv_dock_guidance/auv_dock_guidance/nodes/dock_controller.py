@@ -10,13 +10,15 @@ traveling waypoint (:data:`topics.WAYPOINT`, PointStamped in ``map`` ENU). It ec
 flies on :data:`topics.ACTIVE_PLAN` (latched), from which a restarted planner resumes the
 mission. Without a valid plan, without odometry, with odometry older than
 ``odometry_timeout_s``, or while the node is inactive (lifecycle) it holds the configured safe
-command (``zero`` or ``station_keeping``). A wall-clock watchdog publishes the safe command
-when no odometry or no clock tick has come for ``watchdog_timeout_s`` of wall time (a dead
-simulator or navigation stops the sim clock too, and with it the control timer). A trajectory
-with a new ``plan_id`` and status OK replaces the reference; the core carries its integrators
-over (bumpless replanning). For a moving station (the scenario's ``dock.velocity_m_s``) it
-also subscribes the estimator's velocity (:data:`topics.DOCK_VELOCITY`): a plan's final-leg
-extension moves with the station across its axis (docs/design.md §17).
+command (``zero`` or ``station_keeping``); started mid-mission, it first waits up to
+``resume_timeout_s`` of wall time for the planner's latched plan, publishing nothing. A
+wall-clock watchdog publishes the safe command when no odometry or no clock tick has come for
+``watchdog_timeout_s`` of wall time (a dead simulator or navigation stops the sim clock too,
+and with it the control timer). A trajectory with a new ``plan_id`` and status OK replaces the
+reference; the core carries its integrators over (bumpless replanning). For a moving station
+(the scenario's ``dock.velocity_m_s``) it also subscribes the estimator's velocity
+(:data:`topics.DOCK_VELOCITY`): a plan's final-leg extension moves with the station across its
+axis (docs/design.md §17).
 
 Parameters: the gains of ``config/nodes/dock_controller.yaml`` (``ControllerSettings``) plus the
 node-level :class:`DockControllerNodeSettings` (not in that file, whose section the core loader
@@ -50,6 +52,8 @@ __all__ = ["DockControllerNode", "DockControllerNodeSettings", "main"]
 
 NODE_NAME = "dock_controller"
 SECTION = f"{NODE_NAME}.ros__parameters"
+#: a first control tick later than this ROS time (s) is a start mid-mission (``resume_timeout_s``)
+RESUME_AFTER_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -77,6 +81,18 @@ class DockControllerNodeSettings:
             **DURATION_S("positive", max=60.0),
             "description": "wall time without odometry or without a clock tick after which the safe "
             "command is published (s)",
+        },
+    )
+    # a controller restarted mid-mission gets the planner's latched plan once discovery has
+    # matched them (1-2 s on a loaded machine); commanding the safe command meanwhile stopped
+    # the vehicle for 7 s of a lockstep simulator's time in CI, and it missed the dock
+    resume_timeout_s: float = field(
+        default=3.0,
+        metadata={
+            **DURATION_S(max=60.0),
+            "description": "started mid-mission (its first control tick later than 1 s of ROS "
+            "time), the wall time to wait for the planner's latched plan before the first "
+            "command; the wall-clock watchdog still runs (s; 0: do not wait)",
         },
     )
 
@@ -131,6 +147,9 @@ class DockControllerNode(ManagedNode):
         self._odometry_wall = -math.inf
         self._tick_wall = time.monotonic()
         self._last_t = 0.0
+        #: wall time until which a controller started mid-mission waits for the latched plan
+        #: (None: not decided before the first tick; -inf: no wait)
+        self._resume_until: float | None = None
         self._odometry_order = StampOrder("odometry")
         self._endpoints: list = []
         self._thrust_msg, self._waypoint_msg = WrenchStamped(), PointStamped()
@@ -248,8 +267,25 @@ class DockControllerNode(ManagedNode):
         t = self._now()
         self._tick_wall = time.monotonic()
         self._last_t = t
+        if self._awaiting_latched_plan(t):
+            return
         command, reason = self.compute(t)
         self._publish_command(t, command, reason)
+
+    def _awaiting_latched_plan(self, t: float) -> bool:
+        """Whether this tick publishes nothing: started mid-mission (the first tick later than
+        ``RESUME_AFTER_S``), the controller waits up to ``resume_timeout_s`` of wall time for the
+        planner's latched plan instead of commanding the safe command at once."""
+        now = time.monotonic()
+        if self._resume_until is None:
+            timeout = self.node_settings.resume_timeout_s
+            mid_mission = t > RESUME_AFTER_S and timeout > 0.0
+            self._resume_until = now + timeout if mid_mission else -math.inf
+            if mid_mission:
+                self.get_logger().info(
+                    f"started at t = {t:.2f} s: waiting up to {timeout:g} s for the latched plan"
+                )
+        return self.plan_id is None and now < self._resume_until
 
     def _on_watchdog(self) -> None:
         """The wall-clock watchdog: the sim clock or the odometry stopped."""
