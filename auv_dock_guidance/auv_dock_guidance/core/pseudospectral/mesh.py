@@ -78,16 +78,15 @@ def _segment_values(
 
 @dataclass(frozen=True)
 class _LocalMatrices:
-    """The matrices an interval's error estimate uses. They depend on its local support points
-    alone (the LGR points of its degree and +1), so every interval of a degree shares them: made
-    once per degree (a mesh has tens of intervals, an hp solve several meshes)."""
+    """The matrices an interval's error estimate uses at its check points (the N_k + 1 LGR points
+    and +1). They depend on its local support points alone (the LGR points of its degree and +1),
+    so every interval of a degree shares them: made once per degree (a mesh has tens of
+    intervals, an hp solve several meshes), read-only."""
 
-    check: FloatArray  # where (4-46) is checked: the N_k + 1 LGR points and +1
-    state: FloatArray  # support values -> the state polynomial at ``check``
-    control: FloatArray  # collocation values -> the control polynomial at ``check``
+    state: FloatArray  # support values -> the state polynomial at the check points
+    control: FloatArray  # collocation values -> the control polynomial at the check points
     derivative: FloatArray  # the differentiation matrix at the support points
-    integral: FloatArray  # :func:`_integration_matrix` at ``check``
-    fine: dict[int, tuple[FloatArray, FloatArray]]  # n_fine -> (tau, interpolation to it)
+    integral: FloatArray  # :func:`_integration_matrix` at the check points
 
 
 @functools.lru_cache(maxsize=256)
@@ -95,15 +94,13 @@ def _cached_local_matrices(support: bytes, n_colloc: int) -> _LocalMatrices:
     points = np.frombuffer(support, dtype=float)
     check = np.append(nodes.lgr(n_colloc + 1)[0], 1.0)
     out = _LocalMatrices(
-        check=check,
         state=nodes.interpolation_matrix(points, check),
         control=nodes.interpolation_matrix(points[:n_colloc], check),
         derivative=nodes.differentiation_matrix(points),
         integral=_integration_matrix(check),
-        fine={},
     )
-    for matrix in (out.check, out.state, out.control, out.derivative, out.integral):
-        matrix.flags.writeable = False  # shared by every interval of the degree
+    for matrix in (out.state, out.control, out.derivative, out.integral):
+        matrix.flags.writeable = False
     return out
 
 
@@ -111,21 +108,20 @@ def _local_matrices(seg: Segment) -> _LocalMatrices:
     return _cached_local_matrices(np.asarray(seg.support, dtype=float).tobytes(), seg.n_colloc)
 
 
-def _fine_grid(seg: Segment, n_fine: int) -> tuple[FloatArray, FloatArray]:
-    """n_fine points evenly over [-1, 1] and the interpolation from the support points to them."""
-    local = _local_matrices(seg)
-    if n_fine not in local.fine:
-        tau = np.linspace(-1.0, 1.0, n_fine)
-        e = nodes.interpolation_matrix(seg.support, tau)
-        tau.flags.writeable = e.flags.writeable = False
-        local.fine[n_fine] = (tau, e)
-    return local.fine[n_fine]
+@functools.lru_cache(maxsize=256)
+def _fine_grid(support: bytes, n_fine: int) -> tuple[FloatArray, FloatArray]:
+    """n_fine points evenly over [-1, 1] and the interpolation from the support points to them
+    (shared, like :func:`_cached_local_matrices`, by every interval of a degree; read-only)."""
+    tau = np.linspace(-1.0, 1.0, n_fine)
+    e = nodes.interpolation_matrix(np.frombuffer(support, dtype=float), tau)
+    tau.flags.writeable = e.flags.writeable = False
+    return tau, e
 
 
 def _curvature(seg: Segment, xm: FloatArray, n_fine: int = 60) -> tuple[FloatArray, FloatArray]:
     """kappa(tau) of (4-48) for the state polynomial with support values xm, on a fine grid."""
     d = _local_matrices(seg).derivative
-    tau, e = _fine_grid(seg, n_fine)
+    tau, e = _fine_grid(np.asarray(seg.support, dtype=float).tobytes(), n_fine)
     d1 = e @ (d @ xm)
     d2 = e @ (d @ (d @ xm))
     return tau, np.abs(d2) / (1.0 + d1**2) ** 1.5
