@@ -251,9 +251,9 @@ class IdvdGenerator:
                 checks = second
                 p = nlp.parameters(problem, tau_scale, checks)
             iterations += int(stats.get("iter_count", 0))
-            z0 = np.asarray(sol["x"], dtype=float).ravel()
-            lam_g0 = np.asarray(sol["lam_g"], dtype=float).ravel() if nlp.has_g else None
-            lam_x0 = np.asarray(sol["lam_x"], dtype=float).ravel()
+            z0 = sol["x"]
+            lam_g0 = sol["lam_g"] if nlp.has_g else None
+            lam_x0 = sol["lam_x"]
             solved = bool(stats.get("success", False)) and bool(np.all(np.isfinite(z0)))
             dense, peaks = self._dense_profile_and_peaks(problem, nlp, z0, p)
             found = dense_check(problem, dense, peaks)
@@ -345,13 +345,10 @@ class IdvdGenerator:
             attempts.append((fallback, "", lambda: args))
         failed = []
         for name, start, given in attempts:
-            solver = nlp.solver(name, warm="lam_x0" in args)
-            sol = solver(**given())
-            try:
-                stats = solver.stats()
-            except RuntimeError:  # sqpmethod leaves no status when its line search gives up
+            sol, stats = nlp.run(name, "lam_x0" in args, given())
+            if not stats:  # sqpmethod leaves no status when its line search gives up
                 stats = {"return_status": "no_status", "success": False}
-            if stats.get("success", False) and np.all(np.isfinite(np.asarray(sol["x"]))):
+            if stats.get("success", False) and np.all(np.isfinite(sol["x"])):
                 break
             status = stats.get("return_status", "unknown")
             if status == "Solve_Succeeded":  # sqpmethod can say so with success false
@@ -379,7 +376,7 @@ class IdvdGenerator:
         iterations: int,
         warm: WarmStart,
     ) -> TrajectoryResult:
-        cost = float(nlp.objective(z, p))
+        cost = nlp.cost(z, p)
         success = success and bool(np.isfinite(cost))
         _, tau_f, kappa = nlp.numeric_reference(z, p)
         psi0 = float(problem.start[3])

@@ -74,13 +74,17 @@ def profile(
     big_phi, phi, dphi, ddphi = (ops.const(s) for s in nodes.shape)
     lam, lam_t, lam_tt = speed_factor(phi, dphi, ddphi, kappa, tau_f)
     pos, vel, acc, jerk = [], [], [], []
-    for c in coeffs:
-        d = [ops.const(b) @ c for b in nodes.basis]
-        d1, d2, d3 = d[1] / tau_f, d[2] / tau_f**2, d[3] / tau_f**3
+    for axis, c in enumerate(coeffs):
+        d = [ops.const(b) @ c for b in nodes.basis[:3]]
+        d1, d2 = d[1] / tau_f, d[2] / tau_f**2
         pos.append(d[0])
         vel.append(lam * d1)
         acc.append(lam**2 * d2 + lam * lam_t * d1)
-        jerk.append(lam * (lam**2 * d3 + 3.0 * lam * lam_t * d2 + (lam_t**2 + lam * lam_tt) * d1))
+        if axis < 2:  # the yaw acceleration needs the horizontal jerk only
+            d3 = (ops.const(nodes.basis[3]) @ c) / tau_f**3
+            jerk.append(
+                lam * (lam**2 * d3 + 3.0 * lam * lam_t * d2 + (lam_t**2 + lam * lam_tt) * d1)
+            )
     hx, hy = vel[0] - current[0], vel[1] - current[1]
     u_sq = hx**2 + hy**2
     u = u_sq**0.5

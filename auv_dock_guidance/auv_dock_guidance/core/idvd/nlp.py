@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import ipopt
+from ..buffered import BufferedFunction
 from ..compiled import Compilation, compile_derived
 from ..ipopt import WARM_START_OPTIONS, derivative_options, ipopt_derivatives, ipopt_problem
 from ..nlp_parameters import ParameterLayout
@@ -203,6 +204,7 @@ class IdvdNlp:
         self._jac_fg: Any = None
         self._last_reference: tuple[tuple[bytes, bytes], Any] | None = None
         self._solvers: dict[tuple[str, bool], Any] = {}
+        self._buffered: dict[str, BufferedFunction] = {}  # by name, of the functions in use
         self._ipopt_problem: tuple[Any, dict[str, Any]] | None = None
         self._ipopt_compilation: Compilation | None = None
         self.solver(settings.solver, warm=False)
@@ -310,6 +312,27 @@ class IdvdNlp:
                 opts = {**self.ipopt_options(key[1]), **derivatives}
                 self._solvers[key] = ca.nlpsol("idvd_ipopt", "ipopt", problem, opts)
         return self._solvers[key]
+
+    def _buffered_call(self, name: str, function: Any) -> BufferedFunction:
+        """``function`` behind a buffer (:mod:`..buffered`), made again when ``name`` is another
+        function now (compiled ones swapped in, solvers rebuilt)."""
+        buffered = self._buffered.get(name)
+        if buffered is None or buffered.function is not function:
+            buffered = self._buffered[name] = BufferedFunction(function)
+        return buffered
+
+    def run(
+        self, name: SolverName, warm: bool, args: dict[str, Any]
+    ) -> tuple[dict[str, NDArray[np.float64]], dict[str, Any]]:
+        """Solve with :meth:`solver` ``name`` from nlpsol's inputs ``args``: its outputs (flat
+        arrays) and stats (``{}`` when sqpmethod leaves none)."""
+        solver = self.solver(name, warm)
+        return self._buffered_call(f"solver {name} {warm and name == 'ipopt'}", solver)(**args)
+
+    def cost(self, z: NDArray[np.float64], p: NDArray[np.float64]) -> float:
+        """The reported :attr:`objective` at decision vector ``z`` and parameters ``p``."""
+        out, _ = self._buffered_call("objective", self.objective)(z, p)
+        return float(next(iter(out.values()))[0])
 
     def ipopt_options(self, warm: bool) -> dict[str, Any]:
         """IPOPT's options; ``warm``: started from the given primal and dual values."""
@@ -551,8 +574,7 @@ class IdvdNlp:
     def decision(self, z: NDArray[np.float64], p: NDArray[np.float64]) -> dict[str, float]:
         """The named decision variables in SI units: tau_f, kappa, u_f when free and the physical
         end jerks P''' of (5-25), also as magnitude and orientations (Table 5.1)."""
-        _, tau_f, kappa, _ = self.reference(Num, z, p)
-        tau_f, kappa = float(tau_f), float(kappa)
+        _, tau_f, kappa = self.numeric_reference(z, p)
         decision = dict(zip(self.names, z.tolist()))
         decision["tau_f"] = tau_f
         decision["kappa"] = kappa
