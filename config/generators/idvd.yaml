@@ -21,6 +21,8 @@ idvd:
   # 2.5-3.5x faster to evaluate; false, or no compiler, = CasADi's virtual machine
   compile_functions: true
   compile_optimisation: 0      # the compiler's -O level: S5 compiles in ~10 s at 0, minutes at 1
+  compile_optimisation_hessian: 1   # the -O level of the Hessian's pieces (each one point's code,
+                               # mapped over the points): seconds at 1, and 2.5x faster than at 0
   sqp_tolerance: 1.0e-6        # sqpmethod tol_pr and tol_du (S1, S2: J as with 1e-8 to 7 digits)
   sqp_max_iterations: 60       # sqpmethod max_iter (it converges in 5-15 when it converges)
   ipopt_tolerance: 1.0e-8      # IPOPT tol (1e-6 stops S2 5e-5 above the optimum)

@@ -6,12 +6,13 @@ exact zeros to the multipliers of inactive constraints, and at an IDVD iterate a
 constraint is inactive (S5's optimum: 2 of 429). The constraints are the same few formulas at
 many points (each node's or check point's thrusts, yaw rate and surge; each zone check point's
 clearance), so the Hessian is assembled from one small Hessian per kind of point, evaluated (a
-CasADi ``map``) only at the points with a non-zero multiplier, plus the objective's:
+CasADi ``map``) only at the points with a non-zero multiplier, plus the objective's (itself
+the sum of its quadrature nodes' Hessians, :func:`objective_hessian`):
 
     H = sigma grad^2 f + sum_{points i: lam_i != 0} grad^2 (lam_i' g_i).
 
 It is the same Hessian to rounding (a unit test compares it with CasADi's own on random
-multipliers), so the SQP iterates, iterations and optima do not change. Its pieces
+multipliers), so the SQP's iterations and optima do not change (its iterates do, by rounding). Its pieces
 (:func:`hessian_pieces`) can be swapped for compiled ones (:mod:`..compiled`). The SQP calls it
 on the raw nonzero buffers (``eval_buffer``), and it evaluates its pieces on them: no CasADi
 matrix is made per call (S5: 0.70-0.82 -> 0.45-0.51 ms a call), which makes one instance
@@ -44,18 +45,62 @@ class PointKind:
     tau_slice: slice | None = None
 
 
-def hessian_pieces(z: Any, p: Any, objective: Any, kinds: list[PointKind]) -> list[ca.Function]:
-    """The pieces of :class:`ActiveHessian`: the objective's Hessian (z, p, sigma) and each
-    kind's at one point (z, p, tau_bar, its multipliers), all on the union of their sparsities.
-    ``z``, ``p``: the NLP's symbols; ``objective``: f."""
-    sigma = ca.SX.sym("sigma")
-    hess_f = ca.hessian(sigma * objective, z)[0]
+@dataclass(frozen=True)
+class QuadratureObjective:
+    """An objective f(z, p) = outer(z, p, S) of a quadrature S = sum_j weights_j
+    integrand(z, p, nodes_j): ``integrand`` SX in the NLP's z, p and the symbol ``point``,
+    ``outer`` SX in z, p and the symbol ``total`` (S)."""
+
+    integrand: Any
+    point: Any
+    nodes: NDArray[np.float64]
+    weights: NDArray[np.float64]
+    outer: Any
+    total: Any
+
+
+def objective_hessian(z: Any, p: Any, objective: QuadratureObjective) -> tuple[Any, Any]:
+    """The Hessian of ``objective`` in z times sigma: MX, and its symbols (z, p, sigma).
+
+    By the chain rule through S:
+
+        grad^2 f = F_zz + F_zS grad(S)' + grad(S) F_zS' + F_SS grad(S) grad(S)' + F_S grad^2 S,
+
+    with F = outer and grad^2 S the sum of the nodes' Hessians, each node's from one small SX
+    function mapped over the nodes. CasADi's Hessian of the whole sum is one SX graph (S1: 81k
+    instructions) that a C compiler optimises (-O1) only in minutes; the node's (5k) in a second,
+    and that code evaluates in 76 us against the whole graph's 190 us at -O0 (S1). Equal to the
+    whole sum's Hessian to rounding (1e-14)."""
+    weight = ca.SX.sym("weight")
+    term = weight * objective.integrand
+    h_term, g_term = ca.hessian(term, z)
+    node = ca.Function("hess_f_node", [z, p, objective.point, weight], [term, g_term, h_term])
+    s = objective.total
+    f_zz, f_z = ca.hessian(objective.outer, z)
+    f_ss, f_s = ca.hessian(objective.outer, s)
+    outer = ca.Function("hess_f_outer", [z, p, s], [f_zz, ca.jacobian(f_z, s), f_s, f_ss])
+    zm, pm, sigma = ca.MX.sym("z", z.shape[0]), ca.MX.sym("p", p.shape[0]), ca.MX.sym("sigma")
+    nodes = node.map("hess_f_nodes", "serial", objective.nodes.size, [0, 1], [0, 1, 2])
+    total, grad, hess = nodes(zm, pm, ca.DM(objective.nodes).T, ca.DM(objective.weights).T)
+    f_zz, f_zs, f_s, f_ss = outer(zm, pm, total)
+    cross = ca.mtimes(f_zs, grad.T)
+    h = f_zz + cross + cross.T + f_ss * ca.mtimes(grad, grad.T) + f_s * hess
+    return sigma * h, (zm, pm, sigma)
+
+
+def hessian_pieces(
+    z: Any, p: Any, objective: QuadratureObjective, kinds: list[PointKind]
+) -> list[ca.Function]:
+    """The pieces of :class:`ActiveHessian`: the objective's Hessian (z, p, sigma;
+    :func:`objective_hessian`) and each kind's at one point (z, p, tau_bar, its multipliers),
+    all on the union of their sparsities. ``z``, ``p``: the NLP's symbols."""
+    hess_f, symbols = objective_hessian(z, p, objective)
     lams = [ca.SX.sym(f"lam_{k.name}", k.rows.shape[0]) for k in kinds]
     hess_k = [ca.hessian(ca.dot(lam, k.g), z)[0] for lam, k in zip(lams, kinds)]
     sparsity = hess_f.sparsity()
     for h in hess_k:
         sparsity = sparsity.unite(h.sparsity())
-    return [ca.Function("hess_f", [z, p, sigma], [ca.project(hess_f, sparsity)])] + [
+    return [ca.Function("hess_f", list(symbols), [ca.project(hess_f, sparsity)])] + [
         ca.Function(f"hess_{k.name}", [z, p, k.point, lam], [ca.project(h, sparsity)])
         for k, lam, h in zip(kinds, lams, hess_k)
     ]

@@ -37,7 +37,7 @@ from .basis import (
     jerk_orientation,
 )
 from .checks import DENSE, Checks
-from .hessian import ActiveHessian, PointKind, hessian_pieces
+from .hessian import ActiveHessian, PointKind, QuadratureObjective, hessian_pieces
 from .inverse_dynamics import NodeSet, Profile, profile
 from .ops import Num, Sym
 from .speed import speed_factor_kappa
@@ -146,25 +146,30 @@ class IdvdNlp:
         at_nodes = profile(ops, interior, coeffs, tau_f, kappa, cur, problem, eps)
         at_checks = profile(ops, checks, coeffs, tau_f, kappa, cur, problem, eps)
 
-        def cost(quadrature_nodes: int) -> Any:
-            """(4-9) by Gauss-Legendre quadrature in tau_bar: dt = tau_f dtau_bar / lambda."""
-            gl_x, gl_w = np.polynomial.legendre.leggauss(quadrature_nodes)
+        def integrand(tau_bar: Any) -> Any:
+            """|T|^2 / lambda at ``tau_bar``: (4-9)'s integrand in tau_bar, dt = tau_f dtau_bar
+            / lambda (the factor tau_f is outside, in :func:`cost_of`)."""
             at = profile(
-                ops,
-                NodeSet.make(0.5 * (gl_x + 1.0), self.basis),
-                coeffs,
-                tau_f,
-                kappa,
-                cur,
-                problem,
-                eps,
+                ops, NodeSet.make(tau_bar, self.basis), coeffs, tau_f, kappa, cur, problem, eps
             )
-            thrust_sq = at.Tu**2 + at.Tw**2 + at.Tr**2
-            integral = tau_f * ca.dot(ca.DM(0.5 * gl_w), thrust_sq / at.lam)
-            energy = integral / (tf * p[par.index("limits", 0)] ** 2)
+            return (at.Tu**2 + at.Tw**2 + at.Tr**2) / at.lam
+
+        def cost_of(total: Any) -> Any:
+            """(4-9) from the quadrature ``total`` of :func:`integrand`."""
+            energy = tau_f * total / (tf * p[par.index("limits", 0)] ** 2)
             return p[par.index("energy_weight")] * energy + p[par.index("time_weight")] * tf
 
+        def cost(quadrature_nodes: int) -> Any:
+            """(4-9) by Gauss-Legendre quadrature in tau_bar."""
+            gl_x, gl_w = np.polynomial.legendre.leggauss(quadrature_nodes)
+            return cost_of(ca.dot(ca.DM(0.5 * gl_w), integrand(0.5 * (gl_x + 1.0))))
+
         objective = cost(settings.quadrature_nodes)
+        gl_x, gl_w = np.polynomial.legendre.leggauss(settings.quadrature_nodes)
+        point, total = ca.SX.sym("tau_bar"), ca.SX.sym("total")
+        self._quadrature = QuadratureObjective(
+            integrand(point), point, 0.5 * (gl_x + 1.0), 0.5 * gl_w, cost_of(total), total
+        )
 
         limits = [p[par.index("limits", k)] for k in range(4)]
         g, lbg, ubg = [], [], []
@@ -391,13 +396,15 @@ class IdvdNlp:
 
             def build() -> list[Any]:
                 jac_fg = fg.factory("nlp_jac_fg", ["x", "p"], ["f", "grad:f:x", "g", "jac:g:x"])
-                return [fg, jac_fg, objective, *hessian_pieces(x, p, self._nlp["f"], kinds)]
+                return [fg, jac_fg, objective, *hessian_pieces(x, p, self._quadrature, kinds)]
 
             if self.settings.compile_functions:
                 names = ["nlp_fg", "nlp_jac_fg", "objective", "hess_f"]
                 names += [f"hess_{k.name}" for k in kinds]
+                levels = [self.settings.compile_optimisation] * 3
+                levels += [self.settings.compile_optimisation_hessian] * (1 + len(kinds))
                 functions, self._compilation = self._compiled(
-                    names, build, self._derivation_key(fg, kinds)
+                    names, build, self._derivation_key(fg, kinds), levels
                 )
             else:
                 functions = build()
@@ -407,12 +414,18 @@ class IdvdNlp:
         return self._fg, {"jac_fg": self._jac_fg, "hess_lag": self._hessian}
 
     def _compiled(
-        self, names: list[str], build: Callable[[], list[Any]], key: str
+        self,
+        names: list[str],
+        build: Callable[[], list[Any]],
+        key: str,
+        levels: list[int] | None = None,
     ) -> tuple[list[Any], Compilation | None]:
         """The functions ``build`` makes, compiled (:func:`..compiled.compile_derived`): the
         compiled ones from the cache and None, or, while they are being compiled, the functions
         themselves and the compilation to swap in later."""
-        compilation = compile_derived(names, build, key, self.settings.compile_optimisation)
+        compilation = compile_derived(
+            names, build, key, levels if levels is not None else self.settings.compile_optimisation
+        )
         if compilation.ready():
             return compilation.result(), None
         assert compilation.functions is not None  # built for the compiler
@@ -423,7 +436,10 @@ class IdvdNlp:
         the constraints of each kind of point, and the code that derives the Jacobian and the
         Hessian pieces from them (this module and :mod:`.hessian`)."""
         x, p = self._nlp["x"], self._nlp["p"]
-        parts = [fg.serialize(), self.objective.serialize(), _DERIVATION_SOURCE]
+        q = self._quadrature
+        quadrature = ca.Function("quadrature", [x, p, q.point, q.total], [q.integrand, q.outer])
+        parts = [fg.serialize(), self.objective.serialize(), quadrature.serialize()]
+        parts += [repr((q.nodes.tolist(), q.weights.tolist())), _DERIVATION_SOURCE]
         parts += [ca.Function(f"g_{k.name}", [x, p, k.point], [k.g]).serialize() for k in kinds]
         return "\0".join(parts)
 
