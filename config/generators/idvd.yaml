@@ -20,9 +20,9 @@ idvd:
   # machine, cached in $AUV_DOCK_CACHE_DIR (else ~/.cache/auv_dock): the same numbers to the bit,
   # 2.5-3.5x faster to evaluate; false, or no compiler, = CasADi's virtual machine
   compile_functions: true
-  compile_optimisation: 0      # the compiler's -O level: S5 compiles in ~10 s at 0, minutes at 1
-  compile_optimisation_hessian: 1   # the -O level of the Hessian's pieces (each one point's code,
-                               # mapped over the points): seconds at 1, and 2.5x faster than at 0
+  compile_optimisation: 1      # the compiler's -O level for the SQP's functions: S5 compiles in
+                               # ~18 s at 1 (~10 s at 0), its solves 1.2-1.4x faster than at 0
+  compile_optimisation_ipopt: 0   # the same for IPOPT's (S5's Hessian: ~20 s at 0, minutes at 1)
   sqp_tolerance: 1.0e-6        # sqpmethod tol_pr and tol_du (S1, S2: J as with 1e-8 to 7 digits)
   sqp_max_iterations: 60       # sqpmethod max_iter (it converges in 5-15 when it converges)
   ipopt_tolerance: 1.0e-8      # IPOPT tol (1e-6 stops S2 5e-5 above the optimum)

@@ -26,10 +26,14 @@ def test_a_solve_through_the_buffer_is_the_ordinary_call_to_the_bit(
     args = {"x0": [-1.0, 2.0], "p": 100.0, "lbg": -np.inf, "ubg": 1.5}
     expected = rosenbrock(**args)
     expected_stats = rosenbrock.stats()
-    out, stats = BufferedFunction(rosenbrock)(**args)
+    buffered = BufferedFunction(rosenbrock)
+    out, stats = buffered(**args)
     for name in rosenbrock.name_out():
         assert np.array_equal(out[name], np.asarray(expected[name]).ravel(), equal_nan=True), name
     assert stats["iter_count"] == expected_stats["iter_count"] > 0
+    _, stats_again = buffered(**args)
+    # calls and times of one solve each, as the ordinary call's stats count them
+    assert stats["n_call_nlp_fg"] == stats_again["n_call_nlp_fg"] == expected_stats["n_call_nlp_fg"]
     assert stats["success"] and stats["return_status"] == expected_stats["return_status"]
 
 

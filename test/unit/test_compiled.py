@@ -124,28 +124,6 @@ def test_the_cache_compiles_once(monkeypatch: pytest.MonkeyPatch, tmp_path: Path
     assert float(again(x)) == float(first(x)) == float(f(x))
 
 
-def test_each_function_can_have_its_own_optimisation_level(
-    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
-) -> None:
-    monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path))
-    f = _small()
-    g = ca.Function("other_fn", f.sx_in(), [2.0 * f(*f.sx_in())])
-    both = compile_derived(["small_fn", "other_fn"], lambda: [f, g], key="k", optimisation=[0, 2])
-    x = np.array([0.3, -1.2, 2.5])
-    assert [float(h(x)) for h in both.result()] == [float(f(x)), float(g(x))]
-    assert all(h.class_name() == "External" for h in both.result())
-
-    def no_compiler(*args: object, **kwargs: object) -> None:
-        raise AssertionError("a cached library was compiled again")
-
-    monkeypatch.setattr(subprocess, "Popen", no_compiler)
-    # other_fn's library is the -O2 one: asked for at -O2 alone, it is a cache hit
-    [again] = compile_derived(["other_fn"], lambda: [g], key="k", optimisation=2).result()
-    assert again.class_name() == "External" and float(again(x)) == float(g(x))
-    with pytest.raises(ValueError, match="2 optimisation levels for 1 functions"):
-        compile_derived(["small_fn"], lambda: [f], key="k", optimisation=[0, 1])
-
-
 def test_a_keyed_cache_hit_does_not_build_the_functions(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:

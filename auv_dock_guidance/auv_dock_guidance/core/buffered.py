@@ -15,6 +15,9 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+#: stats that a function's memory accumulates (calls and times of its parts)
+_COUNTERS = ("n_call_", "t_wall_", "t_proc_")
+
 
 class BufferedFunction:
     """Calls of a CasADi function with dense inputs and outputs, through one buffer.
@@ -39,6 +42,7 @@ class BufferedFunction:
         self._defaults = [function.default_in(i) for i in range(n_in)]
         self._buffer, self._evaluate = function.buffer()
         self._lock = threading.Lock()
+        self._counted: dict[str, float] = {}  # the memory's counters after the last call
 
     def __call__(
         self, *positional: ArrayLike, **args: ArrayLike
@@ -74,4 +78,9 @@ class BufferedFunction:
                 stats = dict(self._buffer.stats())
             except RuntimeError:
                 stats = {}
+            # the buffer's memory keeps counting calls and times over its calls: this call's
+            for key, value in stats.items():
+                if key.startswith(_COUNTERS) and isinstance(value, (int, float)):
+                    stats[key] = value - self._counted.get(key, 0)
+                    self._counted[key] = value
         return dict(zip(self._names_out, outputs)), stats

@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import fcntl
 import hashlib
-import json
 import logging
 import os
 import shlex
@@ -78,7 +77,7 @@ class Compilation:
         names: Sequence[str],
         build: Callable[[], Sequence[ca.Function]],
         key: str,
-        optimisation: int | Sequence[int],
+        optimisation: int,
     ) -> None:
         self.names = list(names)
         self._build = build
@@ -87,23 +86,17 @@ class Compilation:
         self._result: list[ca.Function] | None = None
         self._paths: list[Path] = []
         self._thread: threading.Thread | None = None
-        levels = [optimisation] * len(names) if isinstance(optimisation, int) else optimisation
-        if len(levels) != len(self.names):
-            raise ValueError(f"{len(levels)} optimisation levels for {len(self.names)} functions")
         try:
-            commands = [compiler_command(level) for level in levels]
+            command = compiler_command(optimisation)
             directory = cache_dir()
             directory.mkdir(parents=True, exist_ok=True)
-            self._paths = [
-                _library_path(key, name, command, directory)
-                for name, command in zip(self.names, commands)
-            ]
+            self._paths = [_library_path(key, name, command, directory) for name in self.names]
             if all(p.exists() for p in self._paths):
                 self._load()
             else:
                 self._thread = threading.Thread(
                     target=self._compile,
-                    args=([f.serialize() for f in self._built()], commands, directory),
+                    args=([f.serialize() for f in self._built()], command, directory),
                     name="compile-" + self.names[0],
                     daemon=True,
                 )
@@ -132,18 +125,17 @@ class Compilation:
         assert self._result is not None
         return self._result
 
-    def _compile(self, serialised: list[str], commands: list[list[str]], directory: Path) -> None:
+    def _compile(self, serialised: list[str], command: list[str], directory: Path) -> None:
         """Have the helper process compile the missing libraries, and wait for it."""
         jobs: Path | None = None
         try:
             jobs = Path(tempfile.mkdtemp(prefix="jobs-", dir=directory))
-            for k, (text, path, command) in enumerate(zip(serialised, self._paths, commands)):
+            for k, (text, path) in enumerate(zip(serialised, self._paths)):
                 (jobs / f"{k}.casadi").write_text(text)
                 (jobs / f"{k}.target").write_text(str(path))
-                (jobs / f"{k}.command").write_text(json.dumps(command))
             # its own session: it finishes (and fills the cache) even if this process is stopped
             done = subprocess.run(
-                [sys.executable, "-m", __name__, str(jobs)],
+                [sys.executable, "-m", __name__, str(jobs), "--", *command],
                 capture_output=True,
                 text=True,
                 start_new_session=True,
@@ -177,12 +169,12 @@ def compile_derived(
     names: Sequence[str],
     build: Callable[[], Sequence[ca.Function]],
     key: str,
-    optimisation: int | Sequence[int] = 0,
+    optimisation: int = 0,
 ) -> Compilation:
     """Start compiling the functions ``build()`` makes, called ``names``, keyed by ``key``: a
     text that determines them completely (e.g. the serialisation of the functions they are
     derived from and the code that derives them), so a cache hit neither builds nor serialises
-    them. ``optimisation``: the compiler's -O level, for all of them or one per name."""
+    them."""
     return Compilation(names, build, key, optimisation)
 
 
@@ -194,16 +186,15 @@ def _library_path(key: str, name: str, command: Sequence[str], directory: Path) 
     return directory / f"{name}-{digest.hexdigest()[:24]}.so"
 
 
-def _build(jobs: Path) -> list[str]:
+def _build(jobs: Path, command: Sequence[str]) -> list[str]:
     """Generate C for each ``jobs/<k>.casadi`` whose library ``jobs/<k>.target`` is missing and
-    compile them in parallel with the compiler command ``jobs/<k>.command``; each library
-    appears under its name only when complete. Returns the failures."""
+    compile them in parallel; each library appears under its name only when complete. Returns
+    the failures."""
     running = []
     for serialised in sorted(jobs.glob("*.casadi")):
         target = Path(serialised.with_suffix(".target").read_text())
         if target.exists():  # compiled meanwhile by another process
             continue
-        command = json.loads(serialised.with_suffix(".command").read_text())
         generator = ca.CodeGenerator("generated.c", {"with_header": False})
         generator.add(ca.Function.deserialize(serialised.read_text()))
         source = serialised.with_suffix(".c")
@@ -229,15 +220,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     """The helper process (module docstring): compile the jobs of a directory, under the cache's
     lock, at low priority; the directory is removed at the end."""
     parser = argparse.ArgumentParser(description="compile serialised CasADi functions")
-    parser.add_argument(
-        "jobs", type=Path, help="directory of <k>.casadi, <k>.target and <k>.command files"
-    )
+    parser.add_argument("jobs", type=Path, help="directory of <k>.casadi and <k>.target files")
+    parser.add_argument("command", nargs="+", help="the compiler and its flags")
     args = parser.parse_args(argv)
     os.nice(NICENESS)
     try:
         with open(args.jobs.parent / ".lock", "a") as lock:
             fcntl.flock(lock, fcntl.LOCK_EX)  # one process compiles; the others then load
-            failures = _build(args.jobs)
+            failures = _build(args.jobs, args.command)
     finally:
         shutil.rmtree(args.jobs, ignore_errors=True)
     for failure in failures:

@@ -49,8 +49,8 @@ class IdvdSettings:
     solver: SolverName = "sqp"
     fallback_solver: SolverName | None = field(default="ipopt", metadata={"none_word": "none"})
     compile_functions: bool = True
-    compile_optimisation: int = field(default=0, metadata={"min": 0, "max": 3})
-    compile_optimisation_hessian: int = field(default=1, metadata={"min": 0, "max": 3})
+    compile_optimisation: int = field(default=1, metadata={"min": 0, "max": 3})
+    compile_optimisation_ipopt: int = field(default=0, metadata={"min": 0, "max": 3})
     sqp_tolerance: float = field(default=1.0e-6, metadata={"gt": 0.0, "lt": 1.0})
     sqp_max_iterations: int = field(default=60, metadata={"min": 1})
     ipopt_tolerance: float = field(default=1.0e-8, metadata={"gt": 0.0, "lt": 1.0})

@@ -373,6 +373,7 @@ class IdvdNlp:
                     ["ipopt_nlp", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l"],
                     build,
                     "\0".join([nlp.serialize(), _DERIVATION_SOURCE]),
+                    self.settings.compile_optimisation_ipopt,
                 )
             else:
                 functions = build()
@@ -401,10 +402,11 @@ class IdvdNlp:
             if self.settings.compile_functions:
                 names = ["nlp_fg", "nlp_jac_fg", "objective", "hess_f"]
                 names += [f"hess_{k.name}" for k in kinds]
-                levels = [self.settings.compile_optimisation] * 3
-                levels += [self.settings.compile_optimisation_hessian] * (1 + len(kinds))
                 functions, self._compilation = self._compiled(
-                    names, build, self._derivation_key(fg, kinds), levels
+                    names,
+                    build,
+                    self._derivation_key(fg, kinds),
+                    self.settings.compile_optimisation,
                 )
             else:
                 functions = build()
@@ -418,14 +420,12 @@ class IdvdNlp:
         names: list[str],
         build: Callable[[], list[Any]],
         key: str,
-        levels: list[int] | None = None,
+        optimisation: int,
     ) -> tuple[list[Any], Compilation | None]:
         """The functions ``build`` makes, compiled (:func:`..compiled.compile_derived`): the
         compiled ones from the cache and None, or, while they are being compiled, the functions
         themselves and the compilation to swap in later."""
-        compilation = compile_derived(
-            names, build, key, levels if levels is not None else self.settings.compile_optimisation
-        )
+        compilation = compile_derived(names, build, key, optimisation)
         if compilation.ready():
             return compilation.result(), None
         assert compilation.functions is not None  # built for the compiler
