@@ -48,7 +48,10 @@ PACKAGES: dict[str, str] = {
 SIM_TIME_NODES = frozenset({"dock_estimator", "idvd_planner", "dock_controller"})
 #: S5's graph: the four nodes a docking run needs
 GRAPH_NODES = ("vehicle_sim", "dock_estimator", "idvd_planner", "dock_controller")
-STOP_TIMEOUT_S = 20.0
+#: a stopped node's teardown is bounded at TEARDOWN_TIMEOUT_S (20 s: then it prints its stacks
+#: and exits 1); a node still running after this long is hung elsewhere, and gets SIGABRT (its
+#: stacks, PYTHONFAULTHANDLER) before SIGKILL
+STOP_TIMEOUT_S = 30.0
 
 
 def ros_value(value: object) -> str:
@@ -109,7 +112,7 @@ class Exit:
 
     start: int  # 1 for the first start, 2 after a restart, ...
     returncode: int
-    signal_sent: str  # "SIGKILL", "SIGINT", "SIGINT+SIGKILL" (did not stop) or ""
+    signal_sent: str  # "SIGKILL", "SIGINT", "SIGINT+SIGABRT"/"SIGINT+SIGKILL" (hung) or ""
 
 
 class NodeProcess:
@@ -119,7 +122,7 @@ class NodeProcess:
     def __init__(self, name: str, cmd: list[str], env: Mapping[str, str], log_dir: Path) -> None:
         self.name = name
         self.cmd = cmd
-        self._env = dict(env)
+        self._env = {**env, "PYTHONFAULTHANDLER": "1"}
         self._log_dir = log_dir
         self.popen: subprocess.Popen[bytes] | None = None
         self.starts = 0
@@ -161,7 +164,18 @@ class NodeProcess:
         try:
             return self._signal(signal.SIGINT, "SIGINT", timeout_s)
         except subprocess.TimeoutExpired:
+            self.abort()
             return self._signal(signal.SIGKILL, "SIGINT+SIGKILL", 10.0)
+
+    def abort(self, wait_s: float = 5.0) -> None:
+        """SIGABRT a node that did not stop: faulthandler writes its stacks to its stderr log."""
+        if self.alive:
+            self._signal_sent = "SIGINT+SIGABRT"
+            self.popen.send_signal(signal.SIGABRT)
+            try:
+                self.popen.wait(timeout=wait_s)
+            except subprocess.TimeoutExpired:
+                pass
 
     def send(self, signum: int, label: str) -> None:
         """Send ``signum`` (recorded as ``label``) without waiting."""
@@ -238,7 +252,7 @@ class ProcessGraph:
     ...     graph.start("dock_controller")
     ...     graph["dock_controller"].kill(); graph["dock_controller"].restart()
 
-    On exit every node still running gets SIGINT (SIGKILL after ``STOP_TIMEOUT_S``).
+    On exit every node still running gets SIGINT (SIGABRT and SIGKILL after ``STOP_TIMEOUT_S``).
     """
 
     def __init__(
@@ -306,6 +320,7 @@ class ProcessGraph:
             for name in group:
                 p = self.nodes[name]
                 if p.alive and p.wait(max(0.1, deadline - time.monotonic())) is None:
+                    p.abort()
                     p.send(signal.SIGKILL, "SIGINT+SIGKILL")
                     p.wait(10.0)
                 p._collect()

@@ -1,6 +1,6 @@
 """The console entry shared by the nodes: init rclpy from the command line (``--ros-args``), build
-one node, spin it until Ctrl-C or shutdown, destroy it, shut down, and turn start-up errors into
-the project's one-line message with exit status 2.
+one node, spin it until SIGINT, SIGTERM or shutdown, destroy it, shut down (all in the main
+thread), and turn start-up errors into the project's one-line message with exit status 2.
 
 A node that cannot start because of its input (a parameter out of range or of the wrong type, a
 scenario that does not exist, an unreadable ``--params-file``, a ROS-argument syntax error) prints
@@ -49,6 +49,7 @@ from rclpy.exceptions import (
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from ..core.config import ConfigError, UnknownNameError, display_path
 
@@ -59,6 +60,7 @@ __all__ = [
     "run_node_main",
     "shut_down",
     "spin_node",
+    "spin_until_stopped",
     "startup_error_message",
     "startup_errors",
 ]
@@ -67,6 +69,8 @@ __all__ = [
 EXIT_BAD_INPUT = 2
 #: Longest wall time the teardown of a node console script may take (:func:`shut_down`).
 TEARDOWN_TIMEOUT_S = 20.0
+#: Longest wait of a node main's loop, so that its signal handlers run this soon (s).
+SIGNAL_POLL_S = 0.1
 
 _RCL_PARSE = re.compile(
     r"Couldn't parse (?P<what>[\w ]+?): '(?P<arg>.*?)'\.(?: Error: "
@@ -290,8 +294,9 @@ def run_node_main(
 
     ``rclpy.init`` from ``argv`` (default ``sys.argv``); ``node = make_node()``; the lifecycle
     ``transitions`` in turn (e.g. ``("configure", "activate")`` for a lifecycle node that does not
-    start itself); ``run(node, executor)`` (default: ``executor.spin()``) until Ctrl-C or an
-    external shutdown; then the node is destroyed and rclpy shut down.
+    start itself); ``run(node, executor)`` (default: :func:`spin_until_stopped`) until SIGINT,
+    SIGTERM or an external shutdown; then the node is destroyed and rclpy shut down, all in the
+    main thread (rclpy's signal handlers are not installed).
 
     Returns
     -------
@@ -306,9 +311,14 @@ def run_node_main(
     name = program or _program(args)
     node: Node | None = None
     runner: Executor | None = None
+    # SIGINT and SIGTERM stop the node from the main thread: KeyboardInterrupt there, and the
+    # teardown below. rclpy's own handlers would shut the context down from a thread of their
+    # own while the main thread stops, two threads tearing the same DDS entities down.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         with startup_errors(name, extra_errors):
-            init_rclpy(args)
+            init_rclpy(args, signal_handler_options=SignalHandlerOptions.NO)
             node = make_node()
             raised = _recording_transitions(node) if transitions else []
             for transition in transitions:
@@ -318,7 +328,7 @@ def run_node_main(
         if run is not None:
             run(node, runner)
         else:
-            runner.spin()
+            spin_until_stopped(runner)
     except SystemExit as stop:
         if stop.code == EXIT_BAD_INPUT:
             return EXIT_BAD_INPUT
@@ -326,18 +336,25 @@ def run_node_main(
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except _rclpy.RCLError:
-        # a SIGINT that shuts the context down while the executor builds its next wait set
-        # surfaces as "context is not valid" instead of ExternalShutdownException: still a stop
+        # a context shut down elsewhere while the executor builds its next wait set surfaces
+        # as "context is not valid" instead of ExternalShutdownException: still a stop
         if rclpy.ok():
             raise
     finally:
-        # shutting down already: a SIGINT from now on (a second Ctrl-C, or a supervisor's stop
-        # racing the node's own exit) must not turn a clean exit into death by signal; this is a
-        # console main, so the process only exits after it, and SIGINT stays ignored (restoring
-        # it let rclpy's chained handler raise KeyboardInterrupt at interpreter exit: exit -2)
+        # shutting down already: a SIGINT or SIGTERM from now on (a second Ctrl-C, or a
+        # supervisor's stop racing the node's own exit) must not interrupt the teardown; this is
+        # a console main, so the process only exits after it, and both stay ignored
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         shut_down(node, runner)
     return 0
+
+
+def spin_until_stopped(executor: Executor) -> None:
+    """``executor.spin()``, waking at least every :data:`SIGNAL_POLL_S`: a Python signal handler
+    runs only when the main thread is back from a wait."""
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=SIGNAL_POLL_S)
 
 
 def shut_down(

@@ -53,7 +53,7 @@ from auv_dock_guidance.core.config import (
 from auv_dock_guidance.nodes import conversions as conv
 from auv_dock_guidance.nodes import topics
 from auv_dock_guidance.nodes.base import ManagedNode, StampOrder
-from auv_dock_guidance.nodes.entry import run_node_main
+from auv_dock_guidance.nodes.entry import run_node_main, spin_until_stopped
 from auv_dock_guidance.nodes.parameters import (
     declare_settings,
     given_parameters,
@@ -453,7 +453,7 @@ def _run(node: Node, executor: Executor) -> None:
     if not isinstance(node, VehicleSimNode):  # run_node_main passes the node main() made
         raise TypeError(f"expected a VehicleSimNode, got {type(node).__name__}")
     if node.node_settings.real_time_factor > 0.0:
-        executor.spin()
+        spin_until_stopped(executor)
         return
     node.run_until_done(executor)
     end = time.monotonic() + 1.0  # let late subscribers take the latched report

@@ -12,8 +12,8 @@ the sum of its quadrature nodes' Hessians, :func:`objective_hessian`):
     H = sigma grad^2 f + sum_{points i: lam_i != 0} grad^2 (lam_i' g_i).
 
 It is the same Hessian to rounding (a unit test compares it with CasADi's own on random
-multipliers), so the SQP's iterations and optima do not change (its iterates do, by rounding). Its pieces
-(:func:`hessian_pieces`) can be swapped for compiled ones (:mod:`..compiled`). The SQP calls it
+multipliers), so the SQP's iterations and optima do not change (its iterates do, by rounding).
+Its pieces (:func:`hessian_pieces`) can be swapped for compiled ones (:mod:`..compiled`). The SQP calls it
 on the raw nonzero buffers (``eval_buffer``), and it evaluates its pieces on them: no CasADi
 matrix is made per call (S5: 0.70-0.82 -> 0.45-0.51 ms a call), which makes one instance
 unfit for concurrent calls, as the solver that owns it is.

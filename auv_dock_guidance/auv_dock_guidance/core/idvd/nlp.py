@@ -58,6 +58,12 @@ SolverName = Literal["sqp", "ipopt"]
 REPORT_QUADRATURE_NODES = 80  # Gauss-Legendre nodes of a result's reported cost
 
 
+def _gauss_legendre(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The n Gauss-Legendre nodes and weights on tau_bar in [0, 1]."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (x + 1.0), 0.5 * w
+
+
 def parameter_layout(
     n_zones: int, n_checks: int, n_nfz_points: int, moving_dock: bool = False
 ) -> ParameterLayout:
@@ -161,14 +167,17 @@ class IdvdNlp:
 
         def cost(quadrature_nodes: int) -> Any:
             """(4-9) by Gauss-Legendre quadrature in tau_bar."""
-            gl_x, gl_w = np.polynomial.legendre.leggauss(quadrature_nodes)
-            return cost_of(ca.dot(ca.DM(0.5 * gl_w), integrand(0.5 * (gl_x + 1.0))))
+            tau_bar, weights = _gauss_legendre(quadrature_nodes)
+            return cost_of(ca.dot(ca.DM(weights), integrand(tau_bar)))
 
         objective = cost(settings.quadrature_nodes)
-        gl_x, gl_w = np.polynomial.legendre.leggauss(settings.quadrature_nodes)
         point, total = ca.SX.sym("tau_bar"), ca.SX.sym("total")
         self._quadrature = QuadratureObjective(
-            integrand(point), point, 0.5 * (gl_x + 1.0), 0.5 * gl_w, cost_of(total), total
+            integrand(point),
+            point,
+            *_gauss_legendre(settings.quadrature_nodes),
+            cost_of(total),
+            total,
         )
 
         limits = [p[par.index("limits", k)] for k in range(4)]
