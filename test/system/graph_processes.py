@@ -164,18 +164,21 @@ class NodeProcess:
         try:
             return self._signal(signal.SIGINT, "SIGINT", timeout_s)
         except subprocess.TimeoutExpired:
-            self.abort()
-            return self._signal(signal.SIGKILL, "SIGINT+SIGKILL", 10.0)
+            return self.force_stop()
 
-    def abort(self, wait_s: float = 5.0) -> None:
-        """SIGABRT a node that did not stop: faulthandler writes its stacks to its stderr log."""
+    def force_stop(self, abort_wait_s: float = 5.0) -> int:
+        """End a node that did not stop when asked: SIGABRT first (faulthandler writes its
+        stacks to its stderr log), then SIGKILL if that did not end it; its exit status."""
+        assert self.popen is not None, f"{self.name} was never started"
         if self.alive:
             self._signal_sent = "SIGINT+SIGABRT"
             self.popen.send_signal(signal.SIGABRT)
             try:
-                self.popen.wait(timeout=wait_s)
+                self.popen.wait(timeout=abort_wait_s)
             except subprocess.TimeoutExpired:
-                pass
+                return self._signal(signal.SIGKILL, "SIGINT+SIGKILL", 10.0)
+        self._collect()
+        return self.popen.returncode
 
     def send(self, signum: int, label: str) -> None:
         """Send ``signum`` (recorded as ``label``) without waiting."""
@@ -320,9 +323,7 @@ class ProcessGraph:
             for name in group:
                 p = self.nodes[name]
                 if p.alive and p.wait(max(0.1, deadline - time.monotonic())) is None:
-                    p.abort()
-                    p.send(signal.SIGKILL, "SIGINT+SIGKILL")
-                    p.wait(10.0)
+                    p.force_stop()
                 p._collect()
         return {
             name: (p.popen.returncode if p.popen is not None else None)

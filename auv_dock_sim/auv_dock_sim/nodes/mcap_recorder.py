@@ -58,7 +58,13 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 
-from auv_dock_guidance.nodes.entry import EXIT_BAD_INPUT, init_rclpy, shut_down, startup_errors
+from auv_dock_guidance.nodes.entry import (
+    EXIT_BAD_INPUT,
+    SIGNAL_POLL_S,
+    init_rclpy,
+    shut_down,
+    startup_errors,
+)
 
 from ..recording import (
     COMPRESSIONS,
@@ -75,7 +81,6 @@ from ..recording import (
 NODE_NAME = "mcap_recorder"
 #: Topics never recorded unless listed in ``topics`` (every node publishes them).
 EXCLUDED_BY_DEFAULT = frozenset({"/rosout", "/parameter_events"})
-_SIGNAL_POLL_S = 0.1  # longest wait of main()'s loop before it looks at the stop flag (s)
 _DRAIN_IDLE_S = 0.2  # after a stop request: quiet time that ends the drain (s)
 
 
@@ -438,7 +443,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             node = McapRecorderNode(source_timestamps=True)
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
-            executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
+            executor.spin_once(timeout_sec=SIGNAL_POLL_S)
         if rclpy.ok():
             _drain(executor, node, idle_s=_DRAIN_IDLE_S)
     except SystemExit as exc:  # startup_errors printed the one line

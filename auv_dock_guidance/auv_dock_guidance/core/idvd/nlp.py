@@ -58,6 +58,12 @@ SolverName = Literal["sqp", "ipopt"]
 REPORT_QUADRATURE_NODES = 80  # Gauss-Legendre nodes of a result's reported cost
 
 
+def _solver_key(name: SolverName, warm: bool) -> tuple[str, bool]:
+    """What tells :meth:`IdvdNlp.solver`'s solvers apart: SQP takes warm starts in one solver,
+    IPOPT has a warm one of its own."""
+    return (name, warm and name == "ipopt")
+
+
 def _gauss_legendre(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The n Gauss-Legendre nodes and weights on tau_bar in [0, 1]."""
     x, w = np.polynomial.legendre.leggauss(n)
@@ -218,7 +224,7 @@ class IdvdNlp:
         self._jac_fg: Any = None
         self._last_reference: tuple[tuple[bytes, bytes], Any] | None = None
         self._solvers: dict[tuple[str, bool], Any] = {}
-        self._buffered: dict[str, BufferedFunction] = {}  # by name, of the functions in use
+        self._buffered: dict[Any, BufferedFunction] = {}  # the functions in use, by key
         self._ipopt_problem: tuple[Any, dict[str, Any]] | None = None
         self._ipopt_compilation: Compilation | None = None
         self.solver(settings.solver, warm=False)
@@ -282,7 +288,7 @@ class IdvdNlp:
 
     def has_solver(self, name: SolverName, warm: bool) -> bool:
         """Whether :meth:`solver` has built solver ``name`` for ``warm`` starts yet."""
-        return (name, warm and name == "ipopt") in self._solvers
+        return _solver_key(name, warm) in self._solvers
 
     def solver(self, name: SolverName, warm: bool, compile_ipopt: bool = False) -> Any:
         """The CasADi solver ``name``, built on first use; ``warm`` means it is started from given
@@ -290,7 +296,7 @@ class IdvdNlp:
         ``warm_start_init_point`` is set). ``compile_ipopt``: if IPOPT's functions are made now,
         compile them too (:meth:`_ipopt_functions`; what an online planner's ``prepare`` asks
         for, not a one-off fallback)."""
-        key = (name, warm and name == "ipopt")
+        key = _solver_key(name, warm)
         if self._compilation is not None and self._compilation.ready():
             self._use(self._compilation.result())  # the same numbers, faster
             self._compilation = None
@@ -327,12 +333,12 @@ class IdvdNlp:
                 self._solvers[key] = ca.nlpsol("idvd_ipopt", "ipopt", problem, opts)
         return self._solvers[key]
 
-    def _buffered_call(self, name: str, function: Any) -> BufferedFunction:
-        """``function`` behind a buffer (:mod:`..buffered`), made again when ``name`` is another
-        function now (compiled ones swapped in, solvers rebuilt)."""
-        buffered = self._buffered.get(name)
+    def _buffered_call(self, key: Any, function: Any) -> BufferedFunction:
+        """``function`` behind a buffer (:mod:`..buffered`), made again when ``key`` names
+        another function now (compiled ones swapped in, solvers rebuilt)."""
+        buffered = self._buffered.get(key)
         if buffered is None or buffered.function is not function:
-            buffered = self._buffered[name] = BufferedFunction(function)
+            buffered = self._buffered[key] = BufferedFunction(function)
         return buffered
 
     def run(
@@ -340,8 +346,7 @@ class IdvdNlp:
     ) -> tuple[dict[str, NDArray[np.float64]], dict[str, Any]]:
         """Solve with :meth:`solver` ``name`` from nlpsol's inputs ``args``: its outputs (flat
         arrays) and stats (``{}`` when sqpmethod leaves none)."""
-        solver = self.solver(name, warm)
-        return self._buffered_call(f"solver {name} {warm and name == 'ipopt'}", solver)(**args)
+        return self._buffered_call(_solver_key(name, warm), self.solver(name, warm))(**args)
 
     def cost(self, z: NDArray[np.float64], p: NDArray[np.float64]) -> float:
         """The reported :attr:`objective` at decision vector ``z`` and parameters ``p``."""

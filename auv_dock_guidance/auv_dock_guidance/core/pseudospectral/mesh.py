@@ -120,8 +120,9 @@ def _fine_grid(support: bytes, n_fine: int) -> tuple[FloatArray, FloatArray]:
 
 def _curvature(seg: Segment, xm: FloatArray, n_fine: int = 60) -> tuple[FloatArray, FloatArray]:
     """kappa(tau) of (4-48) for the state polynomial with support values xm, on a fine grid."""
-    d = _local_matrices(seg).derivative
-    tau, e = _fine_grid(np.asarray(seg.support, dtype=float).tobytes(), n_fine)
+    support = np.asarray(seg.support, dtype=float).tobytes()
+    d = _cached_local_matrices(support, seg.n_colloc).derivative
+    tau, e = _fine_grid(support, n_fine)
     d1 = e @ (d @ xm)
     d2 = e @ (d @ (d @ xm))
     return tau, np.abs(d2) / (1.0 + d1**2) ** 1.5
